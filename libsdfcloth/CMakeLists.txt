@@ -1,0 +1,63 @@
+# libsdfcloth: the library every tool, test and binding links.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_package(assimp REQUIRED)
+
+add_library(sdfcloth
+  src/util/atomic_file.cpp
+  src/util/hash.cpp
+  src/mesh/tri_mesh.cpp
+  src/mesh/validate.cpp
+  src/mesh/winding_number.cpp
+  src/mesh/distance.cpp
+  src/io/mesh_io.cpp
+  src/io/vdb_io.cpp
+  src/sdf/analytic.cpp
+  src/sdf/vdb_sdf.cpp
+  src/bake/bake.cpp
+  src/bake/accuracy.cpp
+)
+add_library(sdfcloth::sdfcloth ALIAS sdfcloth)
+
+target_compile_features(sdfcloth PUBLIC cxx_std_17)
+set_target_properties(sdfcloth PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  CXX_VISIBILITY_PRESET default
+  POSITION_INDEPENDENT_CODE ON
+  EXPORT_NAME sdfcloth)
+target_include_directories(sdfcloth PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(sdfcloth PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# OpenVDB and TBB appear in public headers (grids, the bake's result); assimp and xxhash do not.
+target_link_libraries(sdfcloth
+  PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
+  PRIVATE assimp::assimp PkgConfig::XXHASH)
+target_compile_options(sdfcloth PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
+
+configure_file(include/sdfcloth/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/sdfcloth/version.h @ONLY)
+
+# ---- install: headers, library, and a relocatable CMake package -------------------------
+include(CMakePackageConfigHelpers)
+set(SDFCLOTH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sdfcloth)
+install(TARGETS sdfcloth EXPORT sdfclothTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/sdfcloth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/sdfcloth/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sdfcloth)
+install(EXPORT sdfclothTargets NAMESPACE sdfcloth:: DESTINATION ${SDFCLOTH_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sdfclothConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfig.cmake INSTALL_DESTINATION ${SDFCLOTH_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES
+  ${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfigVersion.cmake
+  ${PROJECT_SOURCE_DIR}/cmake/SdfclothDependencies.cmake
+  DESTINATION ${SDFCLOTH_CMAKE_DIR})

@@ -1,0 +1,75 @@
+#include <sdfcloth/util/atomic_file.h>
+#include <sdfcloth/util/errors.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <unistd.h>
+
+namespace sdfcloth {
+namespace {
+
+std::string tempPathFor(const std::string& path)
+{
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    // Hidden, unique, and recognisable as ours if a SIGKILL ever strands one.
+    std::random_device rd;
+    char suffix[32];
+    std::snprintf(suffix, sizeof suffix, ".%08x.tmp", rd());
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    return (dir / ("." + target.filename().string() + suffix)).string();
+}
+
+void fsyncPath(const std::string& path)
+{
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd >= 0) {
+        ::fsync(fd);
+        ::close(fd);
+    }
+}
+
+} // namespace
+
+void writeFileAtomically(const std::string& path,
+                         const std::function<void(const std::string& tempPath)>& write)
+{
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) {
+        throw IoError(path + ": output folder '" + dir.string() + "' does not exist");
+    }
+    const std::string temp = tempPathFor(path);
+    try {
+        write(temp);
+        if (!fs::exists(temp, ec)) {
+            throw IoError(path + ": nothing was written");
+        }
+        fsyncPath(temp);
+        if (std::rename(temp.c_str(), path.c_str()) != 0) {
+            throw IoError(path + ": cannot rename temp file into place: " + std::strerror(errno));
+        }
+    } catch (...) {
+        fs::remove(temp, ec);
+        throw;
+    }
+}
+
+void writeFileAtomically(const std::string& path, const std::string& content)
+{
+    writeFileAtomically(path, [&](const std::string& temp) {
+        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+        if (!out) throw IoError(path + ": cannot create '" + temp + "': " + std::strerror(errno));
+        out.write(content.data(), std::streamsize(content.size()));
+        out.flush();
+        if (!out) throw IoError(path + ": write failed: " + std::strerror(errno));
+    });
+}
+
+} // namespace sdfcloth

@@ -1,0 +1,34 @@
+# Tests mirror libsdfcloth/src: tests/<module>/test_<unit>.cpp. Each file is its own gtest
+# executable, registered with ctest by gtest_discover_tests so every TEST is one ctest test.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Meshes shared by the team live in ../shared/data/meshes beside the checkout. Tests that need
+# them carry the "shared" label and report themselves skipped when the folder is missing.
+get_filename_component(SDFCLOTH_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes" ABSOLUTE)
+
+add_library(sdfcloth_testutil STATIC util/test_paths.cpp)
+target_link_libraries(sdfcloth_testutil PUBLIC sdfcloth::sdfcloth GTest::gtest)
+target_include_directories(sdfcloth_testutil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(sdfcloth_testutil PRIVATE
+  SDFCLOTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SDFCLOTH_SHARED_MESHES="${SDFCLOTH_SHARED_MESHES}"
+  SDFCLOTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# sdfcloth_add_test(<name> <source>... [LABELS <label>...])
+function(sdfcloth_add_test name)
+  cmake_parse_arguments(T "" "" "LABELS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE sdfcloth_testutil GTest::gtest_main)
+  set(labels unit ${T_LABELS})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(util)
+add_subdirectory(mesh)
+add_subdirectory(io)
+add_subdirectory(sdf)
+add_subdirectory(bake)
+if(SDFCLOTH_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()

@@ -1,0 +1,1 @@
+sdfcloth_add_test(test_atomic_file test_atomic_file.cpp)

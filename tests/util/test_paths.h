@@ -1,0 +1,24 @@
+// Where tests find their inputs and may put their outputs.
+#pragma once
+
+#include <string>
+
+namespace sdfcloth::test {
+
+/// The repository root (for data/ and the shipped scenes and meshes).
+std::string sourceDir();
+/// ../shared/data/meshes beside the checkout, absolute; may not exist on a user's clone.
+std::string sharedMeshDir();
+/// sharedMeshDir()/name, or "" when the shared folder is missing.
+std::string sharedMesh(const std::string& name);
+/// A fresh, empty folder for this test's outputs (under the build tree), created on demand.
+std::string scratchDir(const std::string& testName);
+
+} // namespace sdfcloth::test
+
+/// Inside a TEST: skip (with the reason printed) when ../shared is missing.
+#define SDFCLOTH_REQUIRE_SHARED()                                                         \
+    do {                                                                                  \
+        if (::sdfcloth::test::sharedMesh("SOURCES.md").empty())                           \
+            GTEST_SKIP() << "../shared/data/meshes not found: shared-mesh tests skipped"; \
+    } while (0)
