@@ -1,1 +1,1 @@
-# tests for mesh
+sdfcloth_add_test(test_validate test_validate.cpp)
