@@ -15,6 +15,11 @@ endif()
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(SdfclothDependencies)
+# Private dependencies of libsdfcloth (not needed by consumers of the installed shared library),
+# found here so tests and tools see the same imported targets.
+find_package(assimp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET GLOBAL libxxhash)
 
 # Build-tree binaries find libsdfcloth.so; installed ones look next to themselves.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

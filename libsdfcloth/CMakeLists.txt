@@ -1,7 +1,4 @@
 # libsdfcloth: the library every tool, test and binding links.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
-find_package(assimp REQUIRED)
 
 add_library(sdfcloth
   src/util/atomic_file.cpp

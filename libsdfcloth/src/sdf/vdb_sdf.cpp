@@ -1,1 +1,358 @@
-// placeholder: being written
+#include <sdfcloth/sdf/vdb_sdf.h>
+#include <sdfcloth/util/errors.h>
+
+#include <nanovdb/NanoVDB.h>
+#include <nanovdb/util/GridHandle.h>
+#include <nanovdb/util/OpenToNanoVDB.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace sdfcloth {
+namespace {
+
+// Both read paths expose the same two operations to the interpolation kernels:
+//   leafValues(i,j,k) -> the 512 values of the leaf holding (i,j,k), or nullptr for a tile;
+//   value(i,j,k)      -> the value at (i,j,k) (tile or voxel).
+// A one-entry cache of the last 8^3 block makes coherent queries skip the tree entirely.
+constexpr int kLeafMask = ~7;
+
+struct NanoSource {
+    using Acc = nanovdb::FloatGrid::AccessorType;
+    explicit NanoSource(const nanovdb::FloatGrid& g) : acc(g.getAccessor()) {}
+
+    const float* leafValues(int i, int j, int k, float* tileValue)
+    {
+        const int oi = i & kLeafMask, oj = j & kLeafMask, ok = k & kLeafMask;
+        if (oi != ci || oj != cj || ok != ck || !cacheValid) {
+            const nanovdb::Coord ijk(i, j, k);
+            const auto* leaf = acc.probeLeaf(ijk);
+            cachedLeaf = leaf ? leaf->data()->mValues : nullptr;
+            cachedTile = leaf ? 0.f : acc.getValue(ijk);
+            ci = oi, cj = oj, ck = ok;
+            cacheValid = true;
+        }
+        *tileValue = cachedTile;
+        return cachedLeaf;
+    }
+    float value(int i, int j, int k) { return acc.getValue(nanovdb::Coord(i, j, k)); }
+
+    Acc acc;
+    const float* cachedLeaf = nullptr;
+    float cachedTile = 0.f;
+    int ci = 0, cj = 0, ck = 0;
+    bool cacheValid = false;
+};
+
+struct OpenSource {
+    using Acc = openvdb::FloatGrid::ConstAccessor;
+    explicit OpenSource(const openvdb::FloatGrid& g) : acc(g.getConstAccessor()) {}
+
+    const float* leafValues(int i, int j, int k, float* tileValue)
+    {
+        const int oi = i & kLeafMask, oj = j & kLeafMask, ok = k & kLeafMask;
+        if (oi != ci || oj != cj || ok != ck || !cacheValid) {
+            const openvdb::Coord ijk(i, j, k);
+            const auto* leaf = acc.probeConstLeaf(ijk);
+            cachedLeaf = leaf ? leaf->buffer().data() : nullptr;
+            cachedTile = leaf ? 0.f : acc.getValue(ijk);
+            ci = oi, cj = oj, ck = ok;
+            cacheValid = true;
+        }
+        *tileValue = cachedTile;
+        return cachedLeaf;
+    }
+    float value(int i, int j, int k) { return acc.getValue(openvdb::Coord(i, j, k)); }
+
+    Acc acc;
+    const float* cachedLeaf = nullptr;
+    float cachedTile = 0.f;
+    int ci = 0, cj = 0, ck = 0;
+    bool cacheValid = false;
+};
+
+inline int leafOffset(int i, int j, int k) { return ((i & 7) << 6) | ((j & 7) << 3) | (k & 7); }
+
+/// Trilinear value and index-space gradient at index point x.
+template <typename Src>
+inline float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */)
+{
+    const float fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+    const int i = int(fx), j = int(fy), k = int(fz);
+    const float tx = x - fx, ty = y - fy, tz = z - fz;
+    float v[8]; // v[(di<<2)|(dj<<1)|dk]
+    if ((i & 7) != 7 && (j & 7) != 7 && (k & 7) != 7) {
+        // 2x2x2 inside one 8^3 block (~67% of random points, most coherent ones): either all
+        // in one leaf or all in one tile.
+        float tile;
+        if (const float* d = src.leafValues(i, j, k, &tile)) {
+            const int b = leafOffset(i, j, k);
+            v[0] = d[b], v[1] = d[b + 1], v[2] = d[b + 8], v[3] = d[b + 9];
+            v[4] = d[b + 64], v[5] = d[b + 65], v[6] = d[b + 72], v[7] = d[b + 73];
+        } else {
+            if (g) g[0] = g[1] = g[2] = 0.f;
+            return tile;
+        }
+    } else {
+        for (int n = 0; n < 8; ++n) v[n] = src.value(i + (n >> 2), j + ((n >> 1) & 1), k + (n & 1));
+    }
+    // Interpolate along z, then y, then x.
+    const float a00 = v[0] + tz * (v[1] - v[0]), a01 = v[2] + tz * (v[3] - v[2]);
+    const float a10 = v[4] + tz * (v[5] - v[4]), a11 = v[6] + tz * (v[7] - v[6]);
+    const float b0 = a00 + ty * (a01 - a00), b1 = a10 + ty * (a11 - a10);
+    if (g) {
+        // d/dz: lerp over x,y of the z-differences; d/dy: lerp over x of y-differences; d/dx.
+        const float dz00 = v[1] - v[0], dz01 = v[3] - v[2], dz10 = v[5] - v[4], dz11 = v[7] - v[6];
+        const float dz0 = dz00 + ty * (dz01 - dz00), dz1 = dz10 + ty * (dz11 - dz10);
+        g[2] = dz0 + tx * (dz1 - dz0);
+        const float dy0 = a01 - a00, dy1 = a11 - a10;
+        g[1] = dy0 + tx * (dy1 - dy0);
+        g[0] = b1 - b0;
+    }
+    return b0 + tx * (b1 - b0);
+}
+
+inline void bsplineWeights(float t, float w[3], float dw[3])
+{
+    // Uniform quadratic B-spline around the nearest node, t in [-0.5, 0.5].
+    const float a = 0.5f - t, b = 0.5f + t;
+    w[0] = 0.5f * a * a, w[1] = 0.75f - t * t, w[2] = 0.5f * b * b;
+    dw[0] = -a, dw[1] = -2.f * t, dw[2] = b;
+}
+
+/// Triquadratic B-spline value and index-space gradient at index point x.
+template <typename Src>
+inline float triquadratic(Src& src, float x, float y, float z, float* g)
+{
+    const float rx = std::nearbyint(x), ry = std::nearbyint(y), rz = std::nearbyint(z);
+    const int i = int(rx), j = int(ry), k = int(rz);
+    float wx[3], wy[3], wz[3], dx[3], dy[3], dz[3];
+    bsplineWeights(x - rx, wx, dx);
+    bsplineWeights(y - ry, wy, dy);
+    bsplineWeights(z - rz, wz, dz);
+    float v[27]; // v[9a + 3b + c] at (i+a-1, j+b-1, k+c-1)
+    const auto inner = [](int c) { const int m = c & 7; return m >= 1 && m <= 6; };
+    float tile;
+    const float* d = nullptr;
+    if (inner(i) && inner(j) && inner(k) && (d = src.leafValues(i, j, k, &tile)) == nullptr) {
+        if (g) g[0] = g[1] = g[2] = 0.f;
+        return tile;
+    }
+    if (d) {
+        const int b = leafOffset(i - 1, j - 1, k - 1);
+        for (int a = 0; a < 3; ++a)
+            for (int bb = 0; bb < 3; ++bb)
+                for (int c = 0; c < 3; ++c) v[9 * a + 3 * bb + c] = d[b + 64 * a + 8 * bb + c];
+    } else {
+        for (int a = 0; a < 3; ++a)
+            for (int bb = 0; bb < 3; ++bb)
+                for (int c = 0; c < 3; ++c)
+                    v[9 * a + 3 * bb + c] = src.value(i + a - 1, j + bb - 1, k + c - 1);
+    }
+    float val = 0.f, gx = 0.f, gy = 0.f, gz = 0.f;
+    for (int a = 0; a < 3; ++a) {
+        float sv = 0.f, sdy = 0.f, sdz = 0.f;
+        for (int bb = 0; bb < 3; ++bb) {
+            const float* row = v + 9 * a + 3 * bb;
+            const float r = wz[0] * row[0] + wz[1] * row[1] + wz[2] * row[2];
+            const float rdz = dz[0] * row[0] + dz[1] * row[1] + dz[2] * row[2];
+            sv += wy[bb] * r;
+            sdy += dy[bb] * r;
+            sdz += wy[bb] * rdz;
+        }
+        val += wx[a] * sv;
+        gx += dx[a] * sv;
+        gy += wx[a] * sdy;
+        gz += wx[a] * sdz;
+    }
+    if (g) g[0] = gx, g[1] = gy, g[2] = gz;
+    return val;
+}
+
+} // namespace
+
+struct VdbSdf::Impl {
+    openvdb::FloatGrid::ConstPtr grid;
+    VdbSdfSettings settings;
+    nanovdb::GridHandle<nanovdb::HostBuffer> nanoHandle;
+    const nanovdb::FloatGrid* nano = nullptr;
+    // World -> index: idx = M (p - t); world gradient = M^T g_idx.
+    float m[9];
+    float t[3];
+    bool axisAligned = false; // M diagonal: skip 6 multiplies per query
+    double voxelSize = 0.0;
+    BBox3f bounds;
+
+    void toIndex(const Vec3f& p, float& x, float& y, float& z) const
+    {
+        const float px = p.x - t[0], py = p.y - t[1], pz = p.z - t[2];
+        if (axisAligned) {
+            x = m[0] * px, y = m[4] * py, z = m[8] * pz;
+        } else {
+            x = m[0] * px + m[1] * py + m[2] * pz;
+            y = m[3] * px + m[4] * py + m[5] * pz;
+            z = m[6] * px + m[7] * py + m[8] * pz;
+        }
+    }
+    Vec3f gradToWorld(const float g[3]) const
+    {
+        if (axisAligned) return {m[0] * g[0], m[4] * g[1], m[8] * g[2]};
+        return {m[0] * g[0] + m[3] * g[1] + m[6] * g[2], m[1] * g[0] + m[4] * g[1] + m[7] * g[2],
+                m[2] * g[0] + m[5] * g[1] + m[8] * g[2]};
+    }
+
+    template <typename Src>
+    float sampleOne(Src& src, const Vec3f& p, Vec3f* grad) const
+    {
+        float x, y, z, g[3];
+        toIndex(p, x, y, z);
+        const float v = settings.interpolation == SdfInterpolation::Trilinear
+                            ? trilinear(src, x, y, z, grad ? g : nullptr)
+                            : triquadratic(src, x, y, z, grad ? g : nullptr);
+        if (grad) *grad = gradToWorld(g);
+        return v;
+    }
+
+    template <typename Src>
+    void sampleRange(Src& src, const Vec3f* points, std::size_t b, std::size_t e, float* phi,
+                     Vec3f* grad) const
+    {
+        for (std::size_t i = b; i != e; ++i) {
+            const float v = sampleOne(src, points[i], grad ? &grad[i] : nullptr);
+            if (phi) phi[i] = v;
+        }
+    }
+
+    template <typename F>
+    auto withSource(F&& f) const
+    {
+        if (nano) {
+            NanoSource src(*nano);
+            return f(src);
+        }
+        OpenSource src(*grid);
+        return f(src);
+    }
+};
+
+VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings)
+    : mImpl(std::make_unique<Impl>())
+{
+    if (!grid) throw ValueError("VdbSdf: null grid");
+    const openvdb::math::Transform& xf = grid->transform();
+    if (!xf.isLinear()) {
+        throw ValueError("VdbSdf: grid '" + grid->getName() +
+                         "' has a non-linear (frustum) transform; only affine transforms are supported");
+    }
+    // Make delayed-loaded leaf buffers resident once, so queries never touch the file.
+    grid->tree().readNonresidentBuffers();
+
+    // Refuse non-finite voxels up front: every query result is then finite for finite input.
+    std::size_t nonFinite = 0;
+    for (auto it = grid->cbeginValueAll(); it; ++it) {
+        if (!std::isfinite(*it)) ++nonFinite;
+    }
+    if (!std::isfinite(grid->background()) || nonFinite > 0) {
+        throw ValueError("VdbSdf: grid '" + grid->getName() + "' has " + std::to_string(nonFinite) +
+                         " non-finite values");
+    }
+
+    Impl& d = *mImpl;
+    d.grid = grid;
+    d.settings = settings;
+
+    // Extract the affine index->world map from the transform itself (convention-free), invert.
+    const openvdb::Vec3d o = xf.indexToWorld(openvdb::Vec3d(0, 0, 0));
+    double a[9]; // columns: world image of index axes
+    for (int c = 0; c < 3; ++c) {
+        openvdb::Vec3d e(0, 0, 0);
+        e[c] = 1.0;
+        const openvdb::Vec3d w = xf.indexToWorld(e) - o;
+        for (int r = 0; r < 3; ++r) a[3 * r + c] = w[r];
+    }
+    const double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+                       a[2] * (a[3] * a[7] - a[4] * a[6]);
+    if (!(std::fabs(det) > 0.0) || !std::isfinite(det)) {
+        throw ValueError("VdbSdf: grid '" + grid->getName() + "' has a singular transform");
+    }
+    const double inv[9] = {(a[4] * a[8] - a[5] * a[7]) / det, (a[2] * a[7] - a[1] * a[8]) / det,
+                           (a[1] * a[5] - a[2] * a[4]) / det, (a[5] * a[6] - a[3] * a[8]) / det,
+                           (a[0] * a[8] - a[2] * a[6]) / det, (a[2] * a[3] - a[0] * a[5]) / det,
+                           (a[3] * a[7] - a[4] * a[6]) / det, (a[1] * a[6] - a[0] * a[7]) / det,
+                           (a[0] * a[4] - a[1] * a[3]) / det};
+    for (int n = 0; n < 9; ++n) d.m[n] = float(inv[n]);
+    for (int n = 0; n < 3; ++n) d.t[n] = float(o[n]);
+    d.axisAligned = inv[1] == 0 && inv[2] == 0 && inv[3] == 0 && inv[5] == 0 && inv[6] == 0 && inv[7] == 0;
+    d.voxelSize = std::cbrt(std::fabs(det));
+
+    const openvdb::CoordBBox ib = grid->evalActiveVoxelBoundingBox();
+    if (!ib.empty()) {
+        for (int c = 0; c < 8; ++c) {
+            const openvdb::Vec3d corner((c & 4) ? ib.max().x() + 0.5 : ib.min().x() - 0.5,
+                                        (c & 2) ? ib.max().y() + 0.5 : ib.min().y() - 0.5,
+                                        (c & 1) ? ib.max().z() + 0.5 : ib.min().z() - 0.5);
+            const openvdb::Vec3d w = xf.indexToWorld(corner);
+            d.bounds.expand(Vec3f(float(w.x()), float(w.y()), float(w.z())));
+        }
+    }
+
+    if (settings.readPath == VdbReadPath::NanoVdb) {
+        d.nanoHandle = nanovdb::openToNanoVDB(*grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
+        d.nano = d.nanoHandle.grid<float>();
+        if (!d.nano) throw ValueError("VdbSdf: NanoVDB conversion of grid '" + grid->getName() + "' failed");
+    }
+}
+
+VdbSdf::~VdbSdf() = default;
+
+float VdbSdf::wsValue(const Vec3f& p) const
+{
+    return mImpl->withSource([&](auto& src) { return mImpl->sampleOne(src, p, nullptr); });
+}
+
+float VdbSdf::wsValueAndGradient(const Vec3f& p, Vec3f* grad) const
+{
+    return mImpl->withSource([&](auto& src) { return mImpl->sampleOne(src, p, grad); });
+}
+
+void VdbSdf::wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const
+{
+    const Impl& d = *mImpl;
+    constexpr std::size_t kSerialBelow = 2048;
+    if (n < kSerialBelow) {
+        d.withSource([&](auto& src) { d.sampleRange(src, points, 0, n, phi, grad); return 0; });
+        return;
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          d.withSource([&](auto& src) {
+                              d.sampleRange(src, points, r.begin(), r.end(), phi, grad);
+                              return 0;
+                          });
+                      });
+}
+
+BBox3f VdbSdf::wsBounds() const { return mImpl->bounds; }
+
+std::string VdbSdf::describe() const
+{
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "vdb grid '%s', voxel %g, %llu active voxels, %s, %s",
+                  mImpl->grid->getName().c_str(), mImpl->voxelSize,
+                  (unsigned long long)mImpl->grid->activeVoxelCount(),
+                  mImpl->settings.interpolation == SdfInterpolation::Trilinear ? "trilinear"
+                                                                                : "triquadratic",
+                  mImpl->nano ? "nanovdb" : "openvdb");
+    return buf;
+}
+
+const openvdb::FloatGrid& VdbSdf::grid() const { return *mImpl->grid; }
+const VdbSdfSettings& VdbSdf::settings() const { return mImpl->settings; }
+double VdbSdf::voxelSize() const { return mImpl->voxelSize; }
+float VdbSdf::background() const { return mImpl->grid->background(); }
+std::size_t VdbSdf::queryMemoryBytes() const { return mImpl->nano ? mImpl->nanoHandle.size() : 0; }
+
+} // namespace sdfcloth

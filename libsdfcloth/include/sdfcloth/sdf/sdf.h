@@ -1,0 +1,42 @@
+// The Sdf interface: signed distance and its gradient at world points, one or many at a time.
+//
+// Conventions (every implementation): phi < 0 inside the solid, phi > 0 outside, in world
+// units; the gradient is d(phi)/dx in world space and points away from the solid. Queries are
+// const and thread-safe: any number of threads may sample one Sdf at once.
+#pragma once
+
+#include <sdfcloth/util/vec.h>
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+namespace sdfcloth {
+
+class Sdf {
+public:
+    virtual ~Sdf() = default;
+
+    /// phi at world point p.
+    virtual float wsValue(const Vec3f& p) const = 0;
+    /// phi at world point p, and its world-space gradient in *grad. Never NaN for finite p.
+    virtual float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const = 0;
+
+    /// Batched query, parallel over points (TBB) and deterministic.
+    ///   points: (n, 3) world positions;
+    ///   phi:    (n) output, or nullptr;
+    ///   grad:   (n, 3) output, or nullptr.
+    /// Implementations override this with a faster path than n single queries.
+    virtual void wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const;
+
+    /// World box outside which the field is only known to be "far outside" (positive). Infinite
+    /// for analytic shapes that extend everywhere.
+    virtual BBox3f wsBounds() const = 0;
+
+    /// One line naming the shape and its parameters, for logs and `--explain`.
+    virtual std::string describe() const = 0;
+};
+
+using SdfPtr = std::shared_ptr<const Sdf>;
+
+} // namespace sdfcloth
