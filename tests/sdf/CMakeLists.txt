@@ -1,1 +1,2 @@
-# tests for sdf
+sdfcloth_add_test(test_analytic test_analytic.cpp)
+sdfcloth_add_test(test_vdb_sdf test_vdb_sdf.cpp)

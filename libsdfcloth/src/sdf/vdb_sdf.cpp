@@ -196,6 +196,12 @@ struct VdbSdf::Impl {
             y = m[3] * px + m[4] * py + m[5] * pz;
             z = m[6] * px + m[7] * py + m[8] * pz;
         }
+        // Far-away (or non-finite) points would overflow the int conversion: clamp them to a
+        // coordinate far outside any grid, where the tree answers with its background.
+        constexpr float kFar = float(1 << 30);
+        x = std::fmin(std::fmax(x, -kFar), kFar);
+        y = std::fmin(std::fmax(y, -kFar), kFar);
+        z = std::fmin(std::fmax(z, -kFar), kFar);
     }
     Vec3f gradToWorld(const float g[3]) const
     {
