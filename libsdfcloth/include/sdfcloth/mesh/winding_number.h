@@ -14,16 +14,29 @@ namespace sdfcloth {
 double exactWindingNumber(const TriMesh& mesh, const Vec3f& p);
 
 struct WindingNumberSettings {
-    /// Barill's accuracy parameter beta: a node's dipole expansion is used when the query is
-    /// farther than beta times the node's radius from the node's centre. Larger is slower and
+    /// Barill's accuracy parameter beta: a node's far-field expansion is used when the query
+    /// is farther than beta times the node's radius from the node's centre. Larger is slower and
     /// more accurate; 2 is the paper's default.
     float beta = 2.f;
-    /// Triangles per leaf of the tree.
+    /// Triangles per leaf of the tree (clamped to >= 1).
     int leafSize = 8;
+    /// Order of each node's far-field Taylor expansion, numbered as in Barill et al. and
+    /// libigl's fast_winding_number, clamped to [0, 2]:
+    ///   0: the dipole, the area-weighted normal sum N = sum a_t n_t;
+    ///   1: adds the first moments C = sum a_t (c_t - p~) (x) n_t (c_t: triangle centroid);
+    ///   2: adds each triangle's exact second moment, integral (x - p~)(x - p~)^T n_t dA.
+    /// On a smooth surface terms 1 and 2 are of the same order in the node size (a curved
+    /// patch's first moment is O(curvature h^2)), so order 1 alone gains little over 0; order
+    /// 2 is the paper's choice and the default, about 10x more accurate than 0 at beta = 2.
+    int order = 2;
 };
 
-/// Fast winding number: a BVH over the triangles with a second-order dipole (Taylor) expansion
-/// per node. Built once, queried from any number of threads (queries are const and lock-free).
+/// Fast winding number: a BVH over the triangles with a Taylor (dipole) expansion of the
+/// solid-angle kernel per node (Barill, Dickson, Schmidt, Levin, Jacobson 2018, "Fast Winding
+/// Numbers for Soups and Clouds"). Built once, queried from any number of threads (queries are
+/// const and lock-free). The build is deterministic: the same mesh and settings give the same
+/// tree and bit-identical answers whatever the number of threads. Triangles with out-of-range
+/// indices or non-finite corners are ignored, as in exactWindingNumber().
 class FastWindingNumber {
 public:
     explicit FastWindingNumber(const TriMesh& mesh, const WindingNumberSettings& settings = {});
