@@ -15,13 +15,23 @@ target_compile_definitions(sdfcloth_testutil PRIVATE
   SDFCLOTH_SHARED_MESHES="${SDFCLOTH_SHARED_MESHES}"
   SDFCLOTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-# sdfcloth_add_test(<name> <source>... [LABELS <label>...])
+# sdfcloth_add_test(<name> <source>... [LABELS shared])
+# Test suites whose name ends in "Shared" need ../shared/data/meshes: they get the label
+# "shared" (and skip themselves when it is missing); all others get "unit". With LABELS shared
+# the whole executable is "shared". Otherwise the executable is discovered twice with
+# complementary filters, because gtest_discover_tests flattens list-valued properties
+# (LABELS "unit;shared" would arrive as two arguments).
 function(sdfcloth_add_test name)
   cmake_parse_arguments(T "" "" "LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE sdfcloth_testutil GTest::gtest_main)
-  set(labels unit ${T_LABELS})
-  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  if("shared" IN_LIST T_LABELS)
+    gtest_discover_tests(${name} PROPERTIES LABELS shared DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${name} TEST_FILTER "-*Shared.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} TEST_FILTER "*Shared.*" TEST_LIST ${name}_shared_TESTS
+                         PROPERTIES LABELS shared DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(util)
