@@ -7,7 +7,7 @@ include(GoogleTest)
 # them carry the "shared" label and report themselves skipped when the folder is missing.
 get_filename_component(SDFCLOTH_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes" ABSOLUTE)
 
-add_library(sdfcloth_testutil STATIC util/test_paths.cpp)
+add_library(sdfcloth_testutil STATIC util/test_paths.cpp util/run_command.cpp)
 target_link_libraries(sdfcloth_testutil PUBLIC sdfcloth::sdfcloth GTest::gtest)
 target_include_directories(sdfcloth_testutil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sdfcloth_testutil PRIVATE
@@ -42,3 +42,10 @@ add_subdirectory(bake)
 if(SDFCLOTH_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
+
+# The installed CMake package works for a pipeline: install, then build tests/consumer against it.
+add_test(NAME install.consumer_find_package
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer-test -DGENERATOR=${CMAKE_GENERATOR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(install.consumer_find_package PROPERTIES LABELS install TIMEOUT 600)
