@@ -436,3 +436,35 @@ TEST(FastWindingNumberShared, Suzanne)
     EXPECT_LE(c.maxErrFar, 0.01);
     EXPECT_GE(c.signAgreement, 0.999);
 }
+
+namespace {
+/// isInside() (cheap pass, then full accuracy near 0.5) must answer exactly like
+/// operator() > 0.5, including near holes and open edges where the cheap pass defers.
+void expectIsInsideMatchesFullEvaluation(const TriMesh& mesh, const char* name)
+{
+    const FastWindingNumber fwn(mesh);
+    const auto pts = randomPointsInBox(boundsOf(mesh), 0.1, 20000, 99);
+    std::size_t disagree = 0, inside = 0;
+    for (const Vec3f& p : pts) {
+        const bool full = fwn(p) > 0.5f;
+        disagree += fwn.isInside(p) != full;
+        inside += full;
+    }
+    EXPECT_EQ(disagree, 0u) << name;
+    EXPECT_GT(inside, 0u) << name;
+}
+} // namespace
+
+TEST(FastWindingNumber, IsInsideMatchesFullEvaluationOnAnOpenSphere)
+{
+    TriMesh open = makeUVSphere(48, 24);
+    open.triangles.resize(open.triangles.size() - 40); // a hole near one pole
+    expectIsInsideMatchesFullEvaluation(open, "open sphere");
+}
+
+TEST(FastWindingNumberShared, IsInsideMatchesFullEvaluation)
+{
+    SDFCLOTH_REQUIRE_SHARED();
+    for (const char* name : {"stanford-bunny.obj", "teapot.obj", "suzanne.obj"})
+        expectIsInsideMatchesFullEvaluation(loadShared(name), name);
+}

@@ -114,7 +114,7 @@ void signWithWindingNumbers(openvdb::FloatGrid& grid, const TriMesh& mesh, const
             for (auto it = leaf.beginValueOn(); it; ++it) {
                 const Vec3d w = xf.indexToWorld(it.getCoord());
                 const float unsignedDist = *it;
-                const bool inside = fwn(Vec3f(float(w.x()), float(w.y()), float(w.z()))) > 0.5f;
+                const bool inside = fwn.isInside(Vec3f(float(w.x()), float(w.y()), float(w.z())));
                 if (inside) {
                     if (unsignedDist >= inBg) leaf.setValueOff(it.pos(), -inBg);
                     else it.setValue(-unsignedDist);
@@ -134,7 +134,7 @@ void signWithWindingNumbers(openvdb::FloatGrid& grid, const TriMesh& mesh, const
         if (it.getLevel() == 0) continue;
         const CoordBBox b = it.getBoundingBox();
         const Vec3d c = xf.indexToWorld(0.5 * (b.min().asVec3d() + b.max().asVec3d()));
-        it.setValue(fwn(Vec3f(float(c.x()), float(c.y()), float(c.z()))) > 0.5f ? -inBg : exBg);
+        it.setValue(fwn.isInside(Vec3f(float(c.x()), float(c.y()), float(c.z()))) ? -inBg : exBg);
     }
     tools::changeAsymmetricLevelSetBackground(grid.tree(), exBg, -inBg);
     tools::pruneLevelSet(grid.tree());

@@ -102,8 +102,11 @@ struct FastWindingNumber::Impl {
     std::vector<Node> nodes;
     std::vector<D3> corners; ///< 3 per triangle, in tree order
     int order = 2;
+    double beta = 2.;
 
-    double eval(const D3& q) const;
+    /// farScaleSq scales every node's far-field distance: 1 evaluates at the settings' beta,
+    /// (b / beta)^2 at beta b.
+    double eval(const D3& q, double farScaleSq = 1.) const;
 };
 
 namespace {
@@ -125,6 +128,7 @@ FastWindingNumber::FastWindingNumber(const TriMesh& mesh, const WindingNumberSet
     impl.order = std::clamp(settings.order, 0, 2);
     const std::uint32_t leafSize = std::uint32_t(std::max(settings.leafSize, 1));
     const double beta = std::isfinite(settings.beta) ? std::max(double(settings.beta), 0.) : 2.;
+    impl.beta = beta;
 
     // Valid triangles only, with their corners, centroids and area vectors a_t n_t.
     std::vector<std::array<D3, 3>> tri;
@@ -237,7 +241,7 @@ FastWindingNumber::FastWindingNumber(const TriMesh& mesh, const WindingNumberSet
     });
 }
 
-double FastWindingNumber::Impl::eval(const D3& q) const
+double FastWindingNumber::Impl::eval(const D3& q, double farScaleSq) const
 {
     if (nodes.empty()) return 0.;
     double sum = 0.;
@@ -250,7 +254,7 @@ double FastWindingNumber::Impl::eval(const D3& q) const
         const Node& node = nodes[stack[--top]];
         const D3 r = node.center - q;
         const double d2 = dot(r, r);
-        if (d2 > node.farDistSq) {
+        if (d2 > node.farDistSq * farScaleSq) {
             const double id2 = 1. / d2, id1 = std::sqrt(id2), id3 = id1 * id2, id5 = id3 * id2;
             double w = dot(r, node.N) * id3;
             if (order >= 1) {
@@ -299,6 +303,21 @@ FastWindingNumber& FastWindingNumber::operator=(FastWindingNumber&&) noexcept = 
 float FastWindingNumber::operator()(const Vec3f& p) const
 {
     return mImpl ? float(mImpl->eval(toD3(p))) : 0.f;
+}
+
+bool FastWindingNumber::isInside(const Vec3f& p) const
+{
+    if (!mImpl) return false;
+    // The cheap pass (beta 1.25) was measured within 0.07 of the beta-2 value on the bunny's
+    // band voxels; a margin of 0.3 around 0.5 leaves 4x headroom before the answer can flip.
+    constexpr double kCheapBeta = 1.25, kMargin = 0.3;
+    const D3 q = toD3(p);
+    if (mImpl->beta > kCheapBeta) {
+        const double s = kCheapBeta / mImpl->beta;
+        const double w = mImpl->eval(q, s * s);
+        if (std::fabs(w - 0.5) > kMargin) return w > 0.5;
+    }
+    return mImpl->eval(q) > 0.5;
 }
 
 void FastWindingNumber::evaluate(const Vec3f* points, float* out, std::size_t n) const
