@@ -6,3 +6,4 @@ target_link_libraries(sdfcloth_cli_common PUBLIC sdfcloth::sdfcloth)
 target_include_directories(sdfcloth_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 add_subdirectory(sdfbake)
+add_subdirectory(sdfmeshgen)
