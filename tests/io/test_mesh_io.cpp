@@ -557,6 +557,86 @@ TEST(MeshIo, OutOfRangeFaceIndexIsFormatError)
     expectFormatError(dir + "/range.ply");
 }
 
+TEST(MeshIo, InputsAssimpMisreadsAreRefusedFirst)
+{
+    // Each of these makes assimp 5.2.5 hang, allocate gigabytes, or return a wrong mesh
+    // without an error; loadMesh must refuse them quickly.
+    const std::string dir = test::scratchDir("mesh_io_quirks");
+    const auto scene = makeScene(boxMesh(), {aiMatrix4x4()});
+    exportScene(*scene, "plyb", dir + "/full.ply");
+    const std::string ply = readBytes(dir + "/full.ply");
+    const std::string cutHeader = ply.substr(0, ply.find("end_header") + 5);
+
+    // PLY header without end_header: assimp's header parser never returns.
+    writeText(dir + "/cut_header.ply", cutHeader);
+    expectFormatError(dir + "/cut_header.ply", "no end_header");
+    // The same bytes behind other extensions: assimp would fall back to its PLY reader.
+    writeText(dir + "/cut_header.glb", cutHeader);
+    expectFormatError(dir + "/cut_header.glb", "cannot read mesh");
+    writeText(dir + "/cut_header.gltf", cutHeader);
+    expectFormatError(dir + "/cut_header.gltf", "cannot read mesh");
+    // Counts far beyond the file's size.
+    writeText(dir + "/huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty float x\n"
+                                 "property float y\nproperty float z\nend_header\n" + std::string(36, '\0'));
+    expectFormatError(dir + "/huge.ply", "more data than the file");
+    writeText(dir + "/noprops.ply", "ply\nformat ascii 1.0\nelement junk 4000000000\nend_header\n");
+    expectFormatError(dir + "/noprops.ply", "no properties");
+    writeText(dir + "/huge.off", "OFF\n2000000000 1 0\n0 0 0\n");
+    expectFormatError(dir + "/huge.off", "truncated");
+    // ASCII PLY with values missing from a face line (assimp fills in whatever it likes).
+    writeText(dir + "/short_face.ply", boxPlyAscii().substr(0, boxPlyAscii().size() - 5) + "\n");
+    expectFormatError(dir + "/short_face.ply", "missing or bad value");
+
+    // OFF: truncated face list (assimp drops the missing faces), a face line where a vertex
+    // line should be (read as a vertex), and polygons of more than 9 corners (dropped).
+    const std::string off = boxOff();
+    writeText(dir + "/cut.off", off.substr(0, off.rfind("\n4 ") + 1)); // last face line gone
+    expectFormatError(dir + "/cut.off", "truncated");
+    writeText(dir + "/few_vertices.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    expectFormatError(dir + "/few_vertices.off", "truncated");
+    writeText(dir + "/big_polygon.off", "OFF\n10 1 0\n" + std::string("0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 2 0\n"
+                                        "3 3 0\n4 4 0\n5 5 0\n6 6 0\n7 7 0\n") + "10 0 1 2 3 4 5 6 7 8 9\n");
+    expectFormatError(dir + "/big_polygon.off", "at most 9");
+    writeText(dir + "/blank_face.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n   \n3 0 1 2\n");
+    expectFormatError(dir + "/blank_face.off", "corner count");
+
+    // ASCII STL cut after a complete facet: without "endsolid" it would load as a smaller mesh.
+    const std::string stl = boxStlAscii();
+    writeText(dir + "/cut.stl", stl.substr(0, stl.find("endfacet", stl.size() / 2) + 9));
+    expectFormatError(dir + "/cut.stl", "endsolid");
+}
+
+TEST(MeshIo, ShippedGeneratedMeshesAreClosedAndExact)
+{
+    // data/meshes is written by sdfmeshgen (see its README); the bakes' exact-SDF tests rely
+    // on these properties.
+    const TriMesh sphere = loadMesh(test::sourceDir() + "/data/meshes/uv-sphere.obj");
+    const MeshReport rs = validateMesh(sphere);
+    EXPECT_EQ(rs.triangles, 3968u);
+    EXPECT_EQ(rs.vertices, 1986u);
+    EXPECT_TRUE(rs.isWatertight()) << rs.summary();
+    EXPECT_EQ(rs.degenerateTriangles, 0u);
+    EXPECT_GT(signedVolume(sphere), 0.52);
+    EXPECT_LT(signedVolume(sphere), 4.0 / 3.0 * M_PI * 0.125);
+    for (const Vec3f& p : sphere.positions) ASSERT_NEAR(length(p), 0.5f, 1e-6f);
+
+    const TriMesh box = loadMesh(test::sourceDir() + "/data/meshes/box.obj");
+    const MeshReport rb = validateMesh(box);
+    EXPECT_EQ(rb.triangles, 416u);
+    EXPECT_EQ(rb.vertices, 210u);
+    EXPECT_TRUE(rb.isWatertight()) << rb.summary();
+    EXPECT_EQ(rb.degenerateTriangles, 0u);
+    EXPECT_NEAR(signedVolume(box), 0.8 * 0.6 * 0.4, 1e-6);
+    const BBox3f b = box.bounds();
+    EXPECT_EQ(b.min, Vec3f(-0.4f, -0.3f, -0.2f));
+    EXPECT_EQ(b.max, Vec3f(0.4f, 0.3f, 0.2f));
+    // Every vertex is on the surface: one coordinate at +-half extent.
+    for (const Vec3f& p : box.positions) {
+        const bool onFace = std::abs(p.x) == 0.4f || std::abs(p.y) == 0.3f || std::abs(p.z) == 0.2f;
+        ASSERT_TRUE(onFace) << p.x << " " << p.y << " " << p.z;
+    }
+}
+
 TEST(MeshIo, EveryTruncationAndByteFlipIsHandled)
 {
     // The robustness sweep: cut each format at many lengths and corrupt single bytes. Each

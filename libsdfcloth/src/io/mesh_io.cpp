@@ -22,6 +22,7 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -80,14 +81,15 @@ void restrictImporters(Assimp::Importer& importer, const std::string& ext)
     throw FormatError(path + ": cannot read mesh: " + why);
 }
 
-std::string readWhole(const std::string& path, std::uintmax_t size)
+/// `size` bytes of the file from `offset` (clamped to its end).
+std::string readBytes(const std::string& path, std::uintmax_t offset, std::uintmax_t size)
 {
-    std::string bytes(std::size_t(size), '\0');
     std::ifstream in(path, std::ios::binary);
+    in.seekg(std::streamoff(offset));
+    std::string bytes(std::size_t(size), '\0');
     in.read(bytes.data(), std::streamsize(bytes.size()));
-    if (!in || std::size_t(in.gcount()) != bytes.size()) {
-        throw IoError(path + ": read failed: " + std::strerror(errno));
-    }
+    if (in.bad()) throw IoError(path + ": read failed: " + std::strerror(errno));
+    bytes.resize(std::size_t(in.gcount()));
     return bytes;
 }
 
@@ -158,8 +160,11 @@ std::string quoted(std::string_view s)
 /// an ASCII body with missing values without complaint, and allocates whatever counts a corrupt
 /// header declares. Checks the header strictly, the ASCII body value by value, and that a
 /// binary body is at least as long as its fixed-size fields.
-void checkPly(const std::string& path, const std::string& bytes)
+void checkPly(const std::string& path, std::uintmax_t fileSize)
 {
+    // The header is read first: a binary body is not needed, an ASCII one is read whole.
+    constexpr std::size_t kMaxHeader = 1 << 20;
+    std::string bytes = readBytes(path, 0, std::min<std::uintmax_t>(fileSize, kMaxHeader));
     const auto bad = [&path](const std::string& why) { malformed(path, "PLY: " + why); };
     const auto sizeOf = [](std::string_view t) -> int {
         if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -177,8 +182,7 @@ void checkPly(const std::string& path, const std::string& bytes)
     std::vector<Element> elements;
     bool ascii = false, sawFormat = false, sawEnd = false;
     std::size_t pos = 0, lineNo = 0;
-    constexpr std::size_t kMaxHeader = 1 << 20;
-    while (pos < bytes.size() && pos < kMaxHeader) {
+    while (pos < bytes.size()) {
         const std::size_t eol = bytes.find('\n', pos);
         if (eol == std::string::npos) break;
         std::string_view line(bytes.data() + pos, eol - pos);
@@ -229,16 +233,18 @@ void checkPly(const std::string& path, const std::string& bytes)
         if (e.count > 0 && e.isList.empty()) bad("element '" + e.name + "' has no properties");
     }
 
-    const std::string_view body(bytes.data() + pos, bytes.size() - pos);
+    const std::uintmax_t bodySize = fileSize - pos;
     if (!ascii) {
         long double need = 0;
         for (const Element& e : elements) need += (long double)e.count * (long double)e.minBinaryBytes;
-        if (need > (long double)body.size()) {
-            bad("header declares more data than the file's " + std::to_string(body.size()) +
+        if (need > (long double)bodySize) {
+            bad("header declares more data than the file's " + std::to_string(bodySize) +
                 " bytes after it (truncated file?)");
         }
         return; // assimp itself detects binary bodies that end early
     }
+    if (bytes.size() < fileSize) bytes += readBytes(path, bytes.size(), fileSize - bytes.size());
+    const std::string_view body(bytes.data() + pos, bytes.size() - pos);
     // ASCII: one line per element instance, as assimp reads them.
     const std::vector<std::string_view> lines = splitLines(body);
     std::size_t li = 0;
@@ -335,19 +341,23 @@ void checkOff(const std::string& path, const std::string& bytes)
 /// ASCII STL has no counts, so a truncated file looks like a smaller one to assimp; the closing
 /// "endsolid" line is what shows it is complete. Binary STL is recognised as assimp does (the
 /// size matches the facet count) and assimp checks that one itself.
-void checkStl(const std::string& path, const std::string& bytes)
+void checkStl(const std::string& path, std::uintmax_t fileSize)
 {
-    if (bytes.size() >= 84) {
+    const std::string head = readBytes(path, 0, 84);
+    if (head.size() == 84) {
         std::uint32_t facets = 0;
-        std::memcpy(&facets, bytes.data() + 80, 4); // little-endian, as STL is, like x86/arm64
-        if (84 + 50 * std::uint64_t(facets) == bytes.size()) return;
+        std::memcpy(&facets, head.data() + 80, 4); // little-endian, as STL is, like x86/arm64
+        if (84 + 50 * std::uint64_t(facets) == fileSize) return;
     }
-    const std::size_t first = bytes.find_first_not_of(" \t\r\n");
-    if (first == std::string::npos || bytes.compare(first, 5, "solid") != 0) return; // assimp refuses it
-    const std::size_t lastEnd = bytes.find_last_not_of(" \t\r\n\f\v");
-    const std::size_t lastLine = bytes.find_last_of("\r\n", lastEnd);
-    const std::size_t start = bytes.find_first_not_of(" \t", lastLine == std::string::npos ? 0 : lastLine + 1);
-    if (bytes.compare(start, 8, "endsolid") != 0) {
+    const std::size_t first = head.find_first_not_of(" \t\r\n");
+    if (first == std::string::npos || head.compare(first, 5, "solid") != 0) return; // assimp refuses it
+    // The last line (an "endsolid" line is short; 4 KiB leaves room for a long solid name).
+    const std::uintmax_t tailSize = std::min<std::uintmax_t>(fileSize, 4096);
+    const std::string tail = readBytes(path, fileSize - tailSize, tailSize);
+    const std::size_t lastEnd = tail.find_last_not_of(" \t\r\n\f\v");
+    const std::size_t lastLine = tail.find_last_of("\r\n", lastEnd);
+    const std::size_t start = tail.find_first_not_of(" \t", lastLine == std::string::npos ? 0 : lastLine + 1);
+    if (start == std::string::npos || tail.compare(start, 8, "endsolid") != 0) {
         malformed(path, "ASCII STL does not end with an 'endsolid' line (truncated file?)");
     }
 }
@@ -384,12 +394,9 @@ void checkFile(const std::string& path, const MeshLoadSettings& settings,
         throw FormatError(path + ": file is " + std::to_string(size) + " bytes, over the limit of " +
                           std::to_string(settings.maxFileBytes) + " bytes (maxFileBytes)");
     }
-    if (ext == "ply" || ext == "off" || ext == "stl") {
-        const std::string bytes = readWhole(path, size);
-        if (ext == "ply") checkPly(path, bytes);
-        if (ext == "off") checkOff(path, bytes);
-        if (ext == "stl") checkStl(path, bytes);
-    }
+    if (ext == "ply") checkPly(path, size);
+    if (ext == "off") checkOff(path, readBytes(path, 0, size));
+    if (ext == "stl") checkStl(path, size);
 }
 
 /// Position key for welding: the bits of the three floats, with -0 folded into +0 (the same

@@ -16,7 +16,10 @@ struct MeshReport {
     std::size_t nonFiniteVertices = 0;   ///< vertices with a NaN or infinite coordinate
     std::size_t outOfRangeTriangles = 0; ///< triangles with an index >= vertices
     // Warnings: the mesh can be baked, but not every method gives correct signs.
-    std::size_t degenerateTriangles = 0; ///< repeated index or (near) zero area
+    std::size_t degenerateTriangles = 0; ///< repeated index, a non-finite corner, or area
+                                         ///< <= 1e-12 * (bbox diagonal)^2
+    // Edge counts are over undirected edges. Triangles with an out-of-range or repeated index
+    // take no part in them; zero-area triangles with three distinct corners do.
     std::size_t boundaryEdges = 0;       ///< edges used by exactly one triangle (holes)
     std::size_t nonManifoldEdges = 0;    ///< edges used by three or more triangles
     std::size_t inconsistentEdges = 0;   ///< manifold edges whose two triangles traverse it in
@@ -32,7 +35,8 @@ struct MeshReport {
     std::string summary() const;
 };
 
-/// Counts the problems of a mesh. Never throws; O(T log T).
+/// Counts the problems of a mesh. Never throws; O(T log T) (sorts the 3T edge uses), and the
+/// result depends only on the mesh.
 MeshReport validateMesh(const TriMesh& mesh);
 
 /// Throws FormatError naming `source` (a file path or a description) and every error in the
