@@ -637,6 +637,32 @@ TEST(MeshIo, ShippedGeneratedMeshesAreClosedAndExact)
     }
 }
 
+#ifdef SDFMESHGEN_EXE
+TEST(MeshIo, ShippedMeshesAreWhatTheReadmeCommandsWrite)
+{
+    // Runs every `build/tools/sdfmeshgen/sdfmeshgen ... -o data/meshes/NAME` line of the README
+    // with the freshly built tool and output in the scratch folder, and compares the bytes.
+    const std::string dir = test::scratchDir("mesh_io_meshgen");
+    const std::string readme = readBytes(test::sourceDir() + "/data/meshes/README.md");
+    const std::string prefix = "`build/tools/sdfmeshgen/sdfmeshgen ";
+    std::size_t commands = 0;
+    for (std::size_t at = readme.find(prefix); at != std::string::npos; at = readme.find(prefix, at + 1)) {
+        const std::size_t end = readme.find('`', at + 1);
+        std::string args = readme.substr(at + prefix.size(), end - at - prefix.size());
+        const std::size_t out = args.find("-o data/meshes/");
+        ASSERT_NE(out, std::string::npos) << args;
+        const std::string name = args.substr(out + 15, args.find(' ', out + 3) - out - 15);
+        args.replace(out, 15 + name.size(), "-q -o '" + dir + "/" + name + "'");
+        SCOPED_TRACE(args);
+        ASSERT_EQ(std::system((std::string("'") + SDFMESHGEN_EXE + "' " + args).c_str()), 0);
+        EXPECT_TRUE(readBytes(dir + "/" + name) == readBytes(test::sourceDir() + "/data/meshes/" + name))
+            << name << " differs from what its README command writes";
+        ++commands;
+    }
+    EXPECT_EQ(commands, 2u);
+}
+#endif
+
 TEST(MeshIo, EveryTruncationAndByteFlipIsHandled)
 {
     // The robustness sweep: cut each format at many lengths and corrupt single bytes. Each
