@@ -876,4 +876,41 @@ TEST(MeshIoShared, EveryMeshLoads)
     }
 }
 
+TEST(MeshIoShared, EveryFormatGivesTheSameMesh)
+{
+    // A real mesh through every format assimp can write: same triangles, same welded vertices.
+    SDFCLOTH_REQUIRE_SHARED();
+    const std::string dir = test::scratchDir("mesh_io_shared_formats");
+    for (const char* name : {"stanford-bunny.obj", "teapot.obj"}) {
+        const TriMesh ref = loadMesh(test::sharedMesh(name));
+        const MeshReport want = validateMesh(ref);
+        const auto scene = makeScene(ref, {aiMatrix4x4()});
+        const std::pair<const char*, const char*> formats[] = {
+            {"stlb", "stl"}, {"stl", "stl"}, {"plyb", "ply"}, {"ply", "ply"}, {"glb2", "glb"}, {"objnomtl", "obj"}};
+        for (const auto& [id, ext] : formats) {
+            const std::string path = dir + "/" + name + "." + id + "." + ext;
+            exportScene(*scene, id, path);
+            SCOPED_TRACE(path);
+            TriMesh m;
+            ASSERT_NO_THROW(m = loadMesh(path));
+            const MeshReport r = validateMesh(m);
+            EXPECT_EQ(r.triangles, want.triangles);
+            EXPECT_EQ(r.vertices, want.vertices);
+            EXPECT_EQ(r.boundaryEdges, want.boundaryEdges);
+            EXPECT_EQ(r.nonManifoldEdges, want.nonManifoldEdges);
+            EXPECT_EQ(r.inconsistentEdges, want.inconsistentEdges);
+            // Binary formats carry the floats; text ones go through printf and fast_atof.
+            const int ulps = std::string(id) == "stlb" || std::string(id) == "plyb" || std::string(id) == "glb2" ? 0 : 1;
+            std::size_t off = 0;
+            for (std::size_t t = 0; t < ref.triangles.size() && t < m.triangles.size(); ++t) {
+                for (int k = 0; k < 3; ++k) {
+                    const Vec3f a = m.positions[m.triangles[t][k]], b = ref.positions[ref.triangles[t][k]];
+                    for (int c = 0; c < 3; ++c) off += !(a[c] == b[c] || nearUlps(a[c], b[c], ulps));
+                }
+            }
+            EXPECT_EQ(off, 0u);
+        }
+    }
+}
+
 #endif // SDFCLOTH_TEST_SHARED_MESHES
