@@ -7,6 +7,7 @@
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/mesh/distance.h>
 #include <sdfcloth/mesh/winding_number.h>
+#include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/util/errors.h>
 
@@ -74,20 +75,43 @@ void expectMatchesExactSdf(const std::string& name, SignMethod sign)
     std::cout << name << " (" << toString(r.signUsed) << "): band error RMS " << rms << " max " << maxErr << " voxels\n";
     EXPECT_LT(rms, 0.1) << name;
 
-    // |grad phi| of the interpolant at cell centres of band voxels away from the band's edge.
-    std::size_t good = 0, total = 0;
+    // |grad phi| of the grid: central differences at every band voxel whose +-1 neighbours
+    // are all inside the band (|phi| <= (band - 1) voxels, OpenVDB's own norm-grad check), and
+    // the gradient our trilinear interpolant returns at the centre of every cell whose eight
+    // corners all lie within two voxels of the surface.
+    auto acc = r.grid->getConstAccessor();
+    std::size_t goodCd = 0, totalCd = 0, goodCell = 0, totalCell = 0;
     for (auto it = r.grid->cbeginValueOn(); it; ++it) {
-        if (std::fabs(*it) > 2.0 * h) continue;
-        const openvdb::Vec3d w = r.grid->transform().indexToWorld(it.getCoord().asVec3d() + openvdb::Vec3d(0.5));
+        const openvdb::Coord c = it.getCoord();
+        if (std::fabs(*it) <= 2.0 * h) {
+            const auto diff = [&](int axis) {
+                openvdb::Coord a = c, b = c;
+                a[axis] += 1;
+                b[axis] -= 1;
+                return (acc.getValue(a) - acc.getValue(b)) / (2.0 * h);
+            };
+            const double l = std::sqrt(diff(0) * diff(0) + diff(1) * diff(1) + diff(2) * diff(2));
+            goodCd += l >= 0.97 && l <= 1.03;
+            ++totalCd;
+        }
+        bool near = true;
+        for (int n = 0; n < 8 && near; ++n) {
+            near = std::fabs(acc.getValue(c.offsetBy(n >> 2, (n >> 1) & 1, n & 1))) <= 2.0 * h;
+        }
+        if (!near) continue;
+        const openvdb::Vec3d w = r.grid->transform().indexToWorld(c.asVec3d() + openvdb::Vec3d(0.5));
         Vec3f g;
         sdf.wsValueAndGradient(Vec3f(float(w.x()), float(w.y()), float(w.z())), &g);
         const float l = length(g);
-        good += l >= 0.97f && l <= 1.03f;
-        ++total;
+        goodCell += l >= 0.97f && l <= 1.03f;
+        ++totalCell;
     }
-    const double frac = double(good) / double(total);
-    std::cout << name << ": |grad| in [0.97, 1.03] on " << 100.0 * frac << "% of " << total << " band voxels\n";
-    EXPECT_GE(frac, 0.95) << name;
+    const double fracCd = double(goodCd) / double(totalCd), fracCell = double(goodCell) / double(totalCell);
+    std::cout << name << ": |grad| in [0.97, 1.03] on " << 100.0 * fracCd << "% of " << totalCd
+              << " band voxels (central differences), " << 100.0 * fracCell << "% of " << totalCell
+              << " cells (interpolant)\n";
+    EXPECT_GE(fracCd, 0.95) << name;
+    EXPECT_GE(fracCell, 0.95) << name;
 }
 
 } // namespace
@@ -95,6 +119,34 @@ void expectMatchesExactSdf(const std::string& name, SignMethod sign)
 TEST(Bake, UvSphereMatchesExactSdf) { expectMatchesExactSdf("uv-sphere.obj", SignMethod::Auto); }
 TEST(Bake, BoxMatchesExactSdf) { expectMatchesExactSdf("box.obj", SignMethod::Auto); }
 TEST(Bake, WindingSignOnClosedMeshMatchesExactSdfToo) { expectMatchesExactSdf("uv-sphere.obj", SignMethod::WindingNumber); }
+
+TEST(Bake, BoxMatchesTheAnalyticBoxSdf)
+{
+    // data/meshes/box.obj is exactly the box of half-extents (0.4, 0.3, 0.2): its grid must
+    // match BoxSdf (no mesh code involved in the reference) at random band points.
+    const TriMesh mesh = loadMesh(dataMesh("box.obj"));
+    BakeSettings s;
+    s.resolution = 128;
+    const BakeResult r = bakeMesh(mesh, s);
+    const double h = r.voxelSize;
+    const VdbSdf sdf(r.grid);
+    const BoxSdf exact({0, 0, 0}, {0.4f, 0.3f, 0.2f});
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> ux(-0.45f, 0.45f), uy(-0.35f, 0.35f), uz(-0.25f, 0.25f);
+    double sumSq = 0.0;
+    std::size_t n = 0;
+    while (n < 20000) {
+        const Vec3f p{ux(rng), uy(rng), uz(rng)};
+        const float e = exact.wsValue(p);
+        if (std::fabs(e) > 2.0 * h) continue;
+        const double err = (double(sdf.wsValue(p)) - e) / h;
+        sumSq += err * err;
+        ++n;
+    }
+    const double rms = std::sqrt(sumSq / double(n));
+    std::cout << "box vs BoxSdf: RMS " << rms << " voxels\n";
+    EXPECT_LT(rms, 0.1);
+}
 
 TEST(Bake, FloodAndWindingAgreeOnAClosedMesh)
 {
