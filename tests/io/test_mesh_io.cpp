@@ -455,12 +455,17 @@ TEST(MeshIo, MissingFileOrFolderIsIoErrorNamingThePath)
 
 TEST(MeshIo, UnreadableFileIsIoError)
 {
-    if (::geteuid() == 0) GTEST_SKIP() << "root reads files whatever their mode";
     const std::string dir = test::scratchDir("mesh_io_unreadable");
-    writeText(dir + "/box.obj", boxObj());
-    fs::permissions(dir + "/box.obj", fs::perms::none);
-    EXPECT_THROW(loadMesh(dir + "/box.obj"), IoError);
-    fs::permissions(dir + "/box.obj", fs::perms::owner_all);
+    // A folder under a mesh's name cannot be read by anyone, root included.
+    fs::create_directories(dir + "/folder.obj");
+    EXPECT_THROW(loadMesh(dir + "/folder.obj"), IoError);
+    // Permissions only bind non-root users (CI runs as root, developers may not).
+    if (::geteuid() != 0) {
+        writeText(dir + "/box.obj", boxObj());
+        fs::permissions(dir + "/box.obj", fs::perms::none);
+        EXPECT_THROW(loadMesh(dir + "/box.obj"), IoError);
+        fs::permissions(dir + "/box.obj", fs::perms::owner_all);
+    }
 }
 
 TEST(MeshIo, EmptyAndOversizedFilesAreRefusedBeforeAssimp)
