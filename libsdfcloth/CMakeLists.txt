@@ -8,6 +8,7 @@ add_library(sdfcloth
   src/mesh/winding_number.cpp
   src/mesh/distance.cpp
   src/io/mesh_io.cpp
+  src/io/mesh_precheck.cpp
   src/io/vdb_io.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
