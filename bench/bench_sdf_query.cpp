@@ -17,8 +17,6 @@
 //   raw_openvdb      openvdb::tools::BoxSampler::sample(acc, xyz) for the value +
 //                    math::BoxStencil (moveTo, gradient) for the world gradient,
 //                    world->index by transform().worldToIndex
-//   cand_nano        a copy of ours_nano's kernel with the changes proposed for vdb_sdf.cpp
-//                    (see the candidate namespace below and bench/README.md)
 // The table printed at the end puts them side by side per (grid, order, threads) with
 // ours_nano / raw_nanovdb and ours_nano / raw_openvdb (best of the repetitions, see SummaryReporter).
 #include "common.h"
@@ -58,156 +56,10 @@ using namespace sdfcloth::bench;
 constexpr std::size_t kBlock = 1024;
 
 
-// ---- candidate kernel --------------------------------------------------------------------
-// A copy of VdbSdf's trilinear NanoVDB kernel (libsdfcloth/src/sdf/vdb_sdf.cpp) with the two
-// changes proposed for it, so they can be measured side by side ("cand_nano"):
-//  1. the per-point loop is specialised (template) on what the library decides at run time per
-//     point (interpolation, phi/grad requested, axis-aligned transform) and keeps the transform
-//     in locals, outputs __restrict: no per-point branches on settings, no reloads of the
-//     transform after each float store (which may alias it), kernel fully inlined;
-//  2. cells straddling a leaf boundary (i, j or k = 7 mod 8: a third of random points) resolve
-//     each distinct neighbouring leaf once (2, 4 or 8 probeLeaf) and read from the leaf arrays,
-//     instead of 8 accessor getValue() calls.
-namespace candidate {
 
-constexpr int kLeafMask = ~7;
-inline int leafOffset(int i, int j, int k) { return ((i & 7) << 6) | ((j & 7) << 3) | (k & 7); }
-
-struct NanoSource {
-    explicit NanoSource(const nanovdb::FloatGrid& g) : acc(g.getAccessor()) {}
-    const float* leafValues(int i, int j, int k, float* tileValue)
-    {
-        const int oi = i & kLeafMask, oj = j & kLeafMask, ok = k & kLeafMask;
-        if (oi != ci || oj != cj || ok != ck || !cacheValid) {
-            const nanovdb::Coord ijk(i, j, k);
-            const auto* leaf = acc.probeLeaf(ijk);
-            cachedLeaf = leaf ? leaf->data()->mValues : nullptr;
-            cachedTile = leaf ? 0.f : acc.getValue(ijk);
-            ci = oi, cj = oj, ck = ok;
-            cacheValid = true;
-        }
-        *tileValue = cachedTile;
-        return cachedLeaf;
-    }
-    nanovdb::FloatGrid::AccessorType acc;
-    const float* cachedLeaf = nullptr;
-    float cachedTile = 0.f;
-    int ci = 0, cj = 0, ck = 0;
-    bool cacheValid = false;
-};
-
-__attribute__((always_inline)) inline float trilinear(NanoSource& src, float x, float y, float z, float g[3])
-{
-    const float fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
-    const int i = int(fx), j = int(fy), k = int(fz);
-    const float tx = x - fx, ty = y - fy, tz = z - fz;
-    float v[8]; // v[(di<<2)|(dj<<1)|dk]
-    const int ei = (i & 7) == 7, ej = (j & 7) == 7, ek = (k & 7) == 7;
-    if (!(ei | ej | ek)) {
-        float tile;
-        if (const float* d = src.leafValues(i, j, k, &tile)) {
-            const int b = leafOffset(i, j, k);
-            v[0] = d[b], v[1] = d[b + 1], v[2] = d[b + 8], v[3] = d[b + 9];
-            v[4] = d[b + 64], v[5] = d[b + 65], v[6] = d[b + 72], v[7] = d[b + 73];
-        } else {
-            g[0] = g[1] = g[2] = 0.f;
-            return tile;
-        }
-    } else {
-        // Leaf m holds corner (di,dj,dk) iff m = (di&ei, dj&ej, dk&ek): look each up once.
-        const float* leafData[8];
-        float tileValue[8];
-        for (int m = 0; m < 8; ++m) {
-            const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
-            if ((di > ei) | (dj > ej) | (dk > ek)) continue;
-            const nanovdb::Coord c(i + di, j + dj, k + dk);
-            const auto* leaf = src.acc.probeLeaf(c);
-            leafData[m] = leaf ? leaf->data()->mValues : nullptr;
-            tileValue[m] = leaf ? 0.f : src.acc.getValue(c);
-        }
-        for (int m = 0; m < 8; ++m) {
-            const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
-            const int lm = ((di & ei) << 2) | ((dj & ej) << 1) | (dk & ek);
-            v[m] = leafData[lm] ? leafData[lm][leafOffset(i + di, j + dj, k + dk)] : tileValue[lm];
-        }
-    }
-    const float a00 = v[0] + tz * (v[1] - v[0]), a01 = v[2] + tz * (v[3] - v[2]);
-    const float a10 = v[4] + tz * (v[5] - v[4]), a11 = v[6] + tz * (v[7] - v[6]);
-    const float b0 = a00 + ty * (a01 - a00), b1 = a10 + ty * (a11 - a10);
-    const float dz00 = v[1] - v[0], dz01 = v[3] - v[2], dz10 = v[5] - v[4], dz11 = v[7] - v[6];
-    const float dz0 = dz00 + ty * (dz01 - dz00), dz1 = dz10 + ty * (dz11 - dz10);
-    g[2] = dz0 + tx * (dz1 - dz0);
-    const float dy0 = a01 - a00, dy1 = a11 - a10;
-    g[1] = dy0 + tx * (dy1 - dy0);
-    g[0] = b1 - b0;
-    return b0 + tx * (b1 - b0);
-}
-
-/// World -> index as VdbSdf extracts it: idx = M (p - t).
-struct Map {
-    float m[9], t[3];
-    bool axisAligned;
-    explicit Map(const openvdb::math::Transform& xf)
-    {
-        const openvdb::Vec3d o = xf.indexToWorld(openvdb::Vec3d(0, 0, 0));
-        openvdb::Mat3d a;
-        for (int c = 0; c < 3; ++c) {
-            openvdb::Vec3d e(0, 0, 0);
-            e[c] = 1.0;
-            const openvdb::Vec3d w = xf.indexToWorld(e) - o;
-            for (int r = 0; r < 3; ++r) a(r, c) = w[r];
-        }
-        const openvdb::Mat3d inv = a.inverse();
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) m[3 * r + c] = float(inv(r, c));
-        for (int n = 0; n < 3; ++n) t[n] = float(o[n]);
-        axisAligned = m[1] == 0 && m[2] == 0 && m[3] == 0 && m[5] == 0 && m[6] == 0 && m[7] == 0;
-    }
-};
-
-template <bool AxisAligned>
-void sampleRange(const nanovdb::FloatGrid& g, const Map& map, const Vec3f* __restrict pts, std::size_t b,
-                 std::size_t e, float* __restrict phi, Vec3f* __restrict grad)
-{
-    NanoSource src(g);
-    float m[9], t[3];
-    for (int n = 0; n < 9; ++n) m[n] = map.m[n];
-    for (int n = 0; n < 3; ++n) t[n] = map.t[n];
-    constexpr float kFar = float(1 << 30);
-    for (std::size_t i = b; i != e; ++i) {
-        const float px = pts[i].x - t[0], py = pts[i].y - t[1], pz = pts[i].z - t[2];
-        float x, y, z;
-        if (AxisAligned) {
-            x = m[0] * px, y = m[4] * py, z = m[8] * pz;
-        } else {
-            x = m[0] * px + m[1] * py + m[2] * pz;
-            y = m[3] * px + m[4] * py + m[5] * pz;
-            z = m[6] * px + m[7] * py + m[8] * pz;
-        }
-        x = std::fmin(std::fmax(x, -kFar), kFar);
-        y = std::fmin(std::fmax(y, -kFar), kFar);
-        z = std::fmin(std::fmax(z, -kFar), kFar);
-        float gi[3];
-        phi[i] = trilinear(src, x, y, z, gi);
-        if (AxisAligned) grad[i] = Vec3f(m[0] * gi[0], m[4] * gi[1], m[8] * gi[2]);
-        else grad[i] = Vec3f(m[0] * gi[0] + m[3] * gi[1] + m[6] * gi[2], m[1] * gi[0] + m[4] * gi[1] + m[7] * gi[2],
-                             m[2] * gi[0] + m[5] * gi[1] + m[8] * gi[2]);
-    }
-}
-
-void sample(const nanovdb::FloatGrid& g, const Map& map, const Vec3f* pts, std::size_t n, float* phi, Vec3f* grad)
-{
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kBlock), [&](const tbb::blocked_range<std::size_t>& r) {
-        if (map.axisAligned) sampleRange<true>(g, map, pts, r.begin(), r.end(), phi, grad);
-        else sampleRange<false>(g, map, pts, r.begin(), r.end(), phi, grad);
-    });
-}
-
-} // namespace candidate
-
-enum class Variant { OursNano, OursOpen, OursTriquad, RawNano, RawOpen, CandNano };
+enum class Variant { OursNano, OursOpen, OursTriquad, RawNano, RawOpen };
 constexpr Variant kAllVariants[] = {Variant::OursNano, Variant::OursOpen, Variant::OursTriquad,
-                                    Variant::RawNano,  Variant::RawOpen,  Variant::CandNano};
+                                    Variant::RawNano,  Variant::RawOpen};
 const char* variantName(Variant v)
 {
     switch (v) {
@@ -216,7 +68,6 @@ const char* variantName(Variant v)
     case Variant::OursTriquad: return "ours_triquad";
     case Variant::RawNano: return "raw_nanovdb";
     case Variant::RawOpen: return "raw_openvdb";
-    case Variant::CandNano: return "cand_nano";
     }
     return "?";
 }
@@ -228,7 +79,6 @@ struct GridCase {
     nanovdb::GridHandle<nanovdb::HostBuffer> nanoHandle; // for raw_nanovdb only
     const nanovdb::FloatGrid* nano = nullptr;
     std::unique_ptr<VdbSdf> oursNano, oursOpen, oursTriquad;
-    std::unique_ptr<candidate::Map> candMap;
     std::vector<Vec3f> coherent, random;
     double voxelSize = 0;
     std::map<Variant, std::string> guardError; // a variant that disagrees with the baselines fails
@@ -276,7 +126,6 @@ void runVariant(const GridCase& c, Variant v, const std::vector<Vec3f>& pts, flo
     case Variant::OursTriquad: c.oursTriquad->wsSample(pts.data(), pts.size(), phi, grad); break;
     case Variant::RawNano: rawNanoVdb(*c.nano, pts.data(), pts.size(), phi, grad); break;
     case Variant::RawOpen: rawOpenVdb(*c.grid, pts.data(), pts.size(), phi, grad); break;
-    case Variant::CandNano: candidate::sample(*c.nano, *c.candMap, pts.data(), pts.size(), phi, grad); break;
     }
 }
 
@@ -331,7 +180,6 @@ void correctnessGuard(GridCase& c)
         {Variant::OursNano, Variant::RawOpen, 1e-5, 1e-3f, 1e-3},
         {Variant::OursOpen, Variant::RawOpen, 1e-5, 1e-3f, 1e-3},
         {Variant::RawNano, Variant::RawOpen, 1e-5, 1e-3f, 1e-3},
-        {Variant::CandNano, Variant::RawNano, 1e-5, 1e-3f, 1e-3},
         // Triquadratic is a different (smoothing, C1) interpolant: only sanity bounds, one voxel
         // on the value, and the gradient within 50% of the trilinear one but at 1% of points
         // (thin features, where the two differ most).
@@ -388,7 +236,6 @@ std::unique_ptr<GridCase> prepare(const std::string& name)
     c->oursOpen = std::make_unique<VdbSdf>(c->grid, VdbSdfSettings{SdfInterpolation::Trilinear, VdbReadPath::OpenVdb});
     c->oursTriquad =
         std::make_unique<VdbSdf>(c->grid, VdbSdfSettings{SdfInterpolation::TriquadraticBSpline, VdbReadPath::NanoVdb});
-    c->candMap = std::make_unique<candidate::Map>(c->grid->transform());
     c->description += ", NanoVDB copy " + fmtMB(c->nanoHandle.size());
 
     c->coherent = nearSurfacePoints(mesh, nPoints, float(2.5 * c->voxelSize), 12345);
@@ -454,8 +301,8 @@ void summarize(const std::map<std::string, SummaryReporter::Result>& results, st
         out << "correctness guard (" << c->coherent.size() << " points):\n" << c->guardSummary;
     }
     out << "\n| grid | order | threads | ours_nano | ours_openvdb | ours_triquad | raw_nanovdb | raw_openvdb "
-           "| ours_nano / raw_nanovdb | ours_nano / raw_openvdb | ours_openvdb / raw_openvdb | cand_nano | cand_nano / ours_nano |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+           "| ours_nano / raw_nanovdb | ours_nano / raw_openvdb | ours_openvdb / raw_openvdb  |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
     const auto mpts = [&](const std::string& n) -> double {
         const auto it = results.find(n);
         return it == results.end() || it->second.error ? 0.0 : it->second.bestItemsPerSecond() * 1e-6;
@@ -480,19 +327,17 @@ void summarize(const std::map<std::string, SummaryReporter::Result>& results, st
                 const double oq = mpts(benchName(grid, order, Variant::OursTriquad, t));
                 const double rn = mpts(benchName(grid, order, Variant::RawNano, t));
                 const double ro = mpts(benchName(grid, order, Variant::RawOpen, t));
-                const double cn = mpts(benchName(grid, order, Variant::CandNano, t));
-                if (on + oo + oq + rn + ro + cn == 0.0) continue;
+                if (on + oo + oq + rn + ro == 0.0) continue;
                 out << "| " << grid << " | " << order << " | " << t << " | " << cell(on) << " | " << cell(oo) << " | "
                     << cell(oq) << " | " << cell(rn) << " | " << cell(ro) << " | " << ratio(on, rn) << " | "
-                    << ratio(on, ro) << " | " << ratio(oo, ro) << " | " << cell(cn) << " | " << ratio(cn, on) << " |\n";
+                    << ratio(on, ro) << " | " << ratio(oo, ro) << " |\n";
             }
         }
     }
     for (const auto& [name, r] : results) {
         if (r.error) out << "ERROR " << name << ": " << r.errorMessage << "\n";
     }
-    out << "targets: ours_nano >= raw_nanovdb (coherent), ours_nano >= 1.5x raw_openvdb\n"
-           "cand_nano: a copy of ours_nano's kernel with the changes proposed in bench/README.md\n";
+    out << "targets: ours_nano >= raw_nanovdb (coherent), ours_nano >= 1.5x raw_openvdb\n";
 }
 
 } // namespace

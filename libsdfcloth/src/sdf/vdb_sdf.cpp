@@ -39,6 +39,14 @@ struct NanoSource {
         return cachedLeaf;
     }
     float value(int i, int j, int k) { return acc.getValue(nanovdb::Coord(i, j, k)); }
+    /// The values of the leaf holding (i,j,k), or nullptr and its tile value in *tile.
+    const float* probe(int i, int j, int k, float* tile)
+    {
+        const nanovdb::Coord ijk(i, j, k);
+        const auto* leaf = acc.probeLeaf(ijk);
+        *tile = leaf ? 0.f : acc.getValue(ijk);
+        return leaf ? leaf->data()->mValues : nullptr;
+    }
 
     Acc acc;
     const float* cachedLeaf = nullptr;
@@ -66,6 +74,14 @@ struct OpenSource {
         return cachedLeaf;
     }
     float value(int i, int j, int k) { return acc.getValue(openvdb::Coord(i, j, k)); }
+    /// The values of the leaf holding (i,j,k), or nullptr and its tile value in *tile.
+    const float* probe(int i, int j, int k, float* tile)
+    {
+        const openvdb::Coord ijk(i, j, k);
+        const auto* leaf = acc.probeConstLeaf(ijk);
+        *tile = leaf ? 0.f : acc.getValue(ijk);
+        return leaf ? leaf->buffer().data() : nullptr;
+    }
 
     Acc acc;
     const float* cachedLeaf = nullptr;
@@ -77,14 +93,17 @@ struct OpenSource {
 inline int leafOffset(int i, int j, int k) { return ((i & 7) << 6) | ((j & 7) << 3) | (k & 7); }
 
 /// Trilinear value and index-space gradient at index point x.
+#define SDFCLOTH_INLINE inline __attribute__((always_inline))
+
 template <typename Src>
-inline float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */)
+SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */)
 {
     const float fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
     const int i = int(fx), j = int(fy), k = int(fz);
     const float tx = x - fx, ty = y - fy, tz = z - fz;
     float v[8]; // v[(di<<2)|(dj<<1)|dk]
-    if ((i & 7) != 7 && (j & 7) != 7 && (k & 7) != 7) {
+    const int ei = (i & 7) == 7, ej = (j & 7) == 7, ek = (k & 7) == 7;
+    if (!(ei | ej | ek)) {
         // 2x2x2 inside one 8^3 block (~67% of random points, most coherent ones): either all
         // in one leaf or all in one tile.
         float tile;
@@ -97,7 +116,20 @@ inline float trilinear(Src& src, float x, float y, float z, float* g /* 3 or nul
             return tile;
         }
     } else {
-        for (int n = 0; n < 8; ++n) v[n] = src.value(i + (n >> 2), j + ((n >> 1) & 1), k + (n & 1));
+        // The 2x2x2 straddles 2, 4 or 8 blocks: corner (di,dj,dk) lies in block
+        // (di&ei, dj&ej, dk&ek). Look each block up once, then read from its leaf or tile.
+        const float* block[8];
+        float tile[8];
+        for (int m = 0; m < 8; ++m) {
+            const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
+            if ((di > ei) | (dj > ej) | (dk > ek)) continue;
+            block[m] = src.probe(i + di, j + dj, k + dk, &tile[m]);
+        }
+        for (int m = 0; m < 8; ++m) {
+            const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
+            const int b = ((di & ei) << 2) | ((dj & ej) << 1) | (dk & ek);
+            v[m] = block[b] ? block[b][leafOffset(i + di, j + dj, k + dk)] : tile[b];
+        }
     }
     // Interpolate along z, then y, then x.
     const float a00 = v[0] + tz * (v[1] - v[0]), a01 = v[2] + tz * (v[3] - v[2]);
@@ -125,7 +157,7 @@ inline void bsplineWeights(float t, float w[3], float dw[3])
 
 /// Triquadratic B-spline value and index-space gradient at index point x.
 template <typename Src>
-inline float triquadratic(Src& src, float x, float y, float z, float* g)
+SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g)
 {
     const float rx = std::nearbyint(x), ry = std::nearbyint(y), rz = std::nearbyint(z);
     const int i = int(rx), j = int(ry), k = int(rz);
@@ -186,50 +218,73 @@ struct VdbSdf::Impl {
     double voxelSize = 0.0;
     BBox3f bounds;
 
-    void toIndex(const Vec3f& p, float& x, float& y, float& z) const
+    /// The batched loop, specialised on everything that is fixed for a whole batch, with the
+    /// transform in locals and restrict outputs (stores cannot alias it): ~1.2x over calling
+    /// sampleOne() per point (bench_sdf_query).
+    template <SdfInterpolation Interp, bool AxisAligned, bool WantPhi, bool WantGrad, typename Src>
+    void sampleRangeT(Src& src, const Vec3f* __restrict points, std::size_t b, std::size_t e,
+                      float* __restrict phi, Vec3f* __restrict grad) const
     {
-        const float px = p.x - t[0], py = p.y - t[1], pz = p.z - t[2];
-        if (axisAligned) {
-            x = m[0] * px, y = m[4] * py, z = m[8] * pz;
-        } else {
-            x = m[0] * px + m[1] * py + m[2] * pz;
-            y = m[3] * px + m[4] * py + m[5] * pz;
-            z = m[6] * px + m[7] * py + m[8] * pz;
-        }
-        // Far-away (or non-finite) points would overflow the int conversion: clamp them to a
-        // coordinate far outside any grid, where the tree answers with its background.
+        float lm[9], lt[3];
+        for (int n = 0; n < 9; ++n) lm[n] = m[n];
+        for (int n = 0; n < 3; ++n) lt[n] = t[n];
         constexpr float kFar = float(1 << 30);
-        x = std::fmin(std::fmax(x, -kFar), kFar);
-        y = std::fmin(std::fmax(y, -kFar), kFar);
-        z = std::fmin(std::fmax(z, -kFar), kFar);
+        for (std::size_t i = b; i != e; ++i) {
+            const float px = points[i].x - lt[0], py = points[i].y - lt[1], pz = points[i].z - lt[2];
+            float x, y, z;
+            if (AxisAligned) {
+                x = lm[0] * px, y = lm[4] * py, z = lm[8] * pz;
+            } else {
+                x = lm[0] * px + lm[1] * py + lm[2] * pz;
+                y = lm[3] * px + lm[4] * py + lm[5] * pz;
+                z = lm[6] * px + lm[7] * py + lm[8] * pz;
+            }
+            x = std::fmin(std::fmax(x, -kFar), kFar);
+            y = std::fmin(std::fmax(y, -kFar), kFar);
+            z = std::fmin(std::fmax(z, -kFar), kFar);
+            float g[3];
+            const float v = Interp == SdfInterpolation::Trilinear ? trilinear(src, x, y, z, WantGrad ? g : nullptr)
+                                                                  : triquadratic(src, x, y, z, WantGrad ? g : nullptr);
+            if (WantPhi) phi[i] = v;
+            if (WantGrad) {
+                if (AxisAligned) {
+                    grad[i] = Vec3f(lm[0] * g[0], lm[4] * g[1], lm[8] * g[2]);
+                } else {
+                    grad[i] = Vec3f(lm[0] * g[0] + lm[3] * g[1] + lm[6] * g[2], lm[1] * g[0] + lm[4] * g[1] + lm[7] * g[2],
+                                    lm[2] * g[0] + lm[5] * g[1] + lm[8] * g[2]);
+                }
+            }
+        }
     }
-    Vec3f gradToWorld(const float g[3]) const
+
+    template <SdfInterpolation Interp, bool AxisAligned, typename Src>
+    void sampleRangeOutputs(Src& src, const Vec3f* points, std::size_t b, std::size_t e, float* phi, Vec3f* grad) const
     {
-        if (axisAligned) return {m[0] * g[0], m[4] * g[1], m[8] * g[2]};
-        return {m[0] * g[0] + m[3] * g[1] + m[6] * g[2], m[1] * g[0] + m[4] * g[1] + m[7] * g[2],
-                m[2] * g[0] + m[5] * g[1] + m[8] * g[2]};
+        if (phi && grad) sampleRangeT<Interp, AxisAligned, true, true>(src, points, b, e, phi, grad);
+        else if (phi) sampleRangeT<Interp, AxisAligned, true, false>(src, points, b, e, phi, grad);
+        else if (grad) sampleRangeT<Interp, AxisAligned, false, true>(src, points, b, e, phi, grad);
+    }
+
+    template <typename Src>
+    void sampleRange(Src& src, const Vec3f* points, std::size_t b, std::size_t e, float* phi, Vec3f* grad) const
+    {
+        constexpr auto kLin = SdfInterpolation::Trilinear;
+        constexpr auto kQuad = SdfInterpolation::TriquadraticBSpline;
+        if (settings.interpolation == kLin) {
+            if (axisAligned) sampleRangeOutputs<kLin, true>(src, points, b, e, phi, grad);
+            else sampleRangeOutputs<kLin, false>(src, points, b, e, phi, grad);
+        } else {
+            if (axisAligned) sampleRangeOutputs<kQuad, true>(src, points, b, e, phi, grad);
+            else sampleRangeOutputs<kQuad, false>(src, points, b, e, phi, grad);
+        }
     }
 
     template <typename Src>
     float sampleOne(Src& src, const Vec3f& p, Vec3f* grad) const
     {
-        float x, y, z, g[3];
-        toIndex(p, x, y, z);
-        const float v = settings.interpolation == SdfInterpolation::Trilinear
-                            ? trilinear(src, x, y, z, grad ? g : nullptr)
-                            : triquadratic(src, x, y, z, grad ? g : nullptr);
-        if (grad) *grad = gradToWorld(g);
+        float v;
+        sampleRange(src, &p, 0, 1, &v, grad);
         return v;
-    }
-
-    template <typename Src>
-    void sampleRange(Src& src, const Vec3f* points, std::size_t b, std::size_t e, float* phi,
-                     Vec3f* grad) const
-    {
-        for (std::size_t i = b; i != e; ++i) {
-            const float v = sampleOne(src, points[i], grad ? &grad[i] : nullptr);
-            if (phi) phi[i] = v;
-        }
     }
 
     template <typename F>
