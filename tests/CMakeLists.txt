@@ -7,7 +7,7 @@ include(GoogleTest)
 # them carry the "shared" label and report themselves skipped when the folder is missing.
 get_filename_component(SDFCLOTH_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes" ABSOLUTE)
 
-add_library(sdfcloth_testutil STATIC util/test_paths.cpp util/run_command.cpp)
+add_library(sdfcloth_testutil STATIC util/test_paths.cpp util/run_command.cpp util/test_meshes.cpp)
 target_link_libraries(sdfcloth_testutil PUBLIC sdfcloth::sdfcloth GTest::gtest)
 target_include_directories(sdfcloth_testutil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sdfcloth_testutil PRIVATE

@@ -2,6 +2,7 @@
 // triangle, and a scan over all triangles of a mesh.
 #include <sdfcloth/mesh/distance.h>
 
+#include "util/test_meshes.h"
 #include "util/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -20,68 +21,9 @@ using namespace sdfcloth;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
-/// UV sphere, outward: nu segments around z, nv bands pole to pole.
-TriMesh makeUVSphere(int nu, int nv, float radius = 1.f, Vec3f center = {})
-{
-    TriMesh m;
-    m.positions.push_back(center + Vec3f{0, 0, radius});
-    for (int j = 1; j < nv; ++j)
-        for (int i = 0; i < nu; ++i) {
-            const double th = kPi * j / nv, ph = 2 * kPi * i / nu;
-            m.positions.push_back(center + Vec3f{float(std::sin(th) * std::cos(ph)),
-                                                 float(std::sin(th) * std::sin(ph)),
-                                                 float(std::cos(th))} * radius);
-        }
-    const std::uint32_t s = std::uint32_t(m.positions.size());
-    m.positions.push_back(center + Vec3f{0, 0, -radius});
-    auto v = [&](int i, int j) { return std::uint32_t(1 + (j - 1) * nu + (i % nu)); };
-    for (int i = 0; i < nu; ++i) m.triangles.push_back({0u, v(i, 1), v(i + 1, 1)});
-    for (int j = 1; j < nv - 1; ++j)
-        for (int i = 0; i < nu; ++i) {
-            m.triangles.push_back({v(i, j), v(i, j + 1), v(i + 1, j + 1)});
-            m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i + 1, j)});
-        }
-    for (int i = 0; i < nu; ++i) m.triangles.push_back({s, v(i + 1, nv - 1), v(i, nv - 1)});
-    return m;
-}
 
-/// Test-local OBJ reader (v and f lines only; polygons fan-triangulated; 1-based or negative
-/// indices; "a/b/c" tokens keep the position index). Here so these tests do not depend on
-/// io/mesh_io; returns an empty mesh when the file cannot be read.
-TriMesh readObj(const std::string& path)
-{
-    TriMesh m;
-    std::ifstream in(path);
-    std::string line;
-    while (std::getline(in, line)) {
-        std::istringstream ss(line);
-        std::string tag;
-        ss >> tag;
-        if (tag == "v") {
-            Vec3f p;
-            ss >> p.x >> p.y >> p.z;
-            m.positions.push_back(p);
-        } else if (tag == "f") {
-            std::vector<std::uint32_t> idx;
-            std::string tok;
-            while (ss >> tok) {
-                const long i = std::stol(tok.substr(0, tok.find('/')));
-                idx.push_back(std::uint32_t(i > 0 ? i - 1 : long(m.positions.size()) + i));
-            }
-            for (std::size_t k = 2; k < idx.size(); ++k) m.triangles.push_back({idx[0], idx[k - 1], idx[k]});
-        }
-    }
-    return m;
-}
 
-BBox3f boundsOf(const TriMesh& m)
-{
-    BBox3f b;
-    for (const Vec3f& p : m.positions) b.expand(p);
-    return b;
-}
 
 double distD(const Vec3f& a, const Vec3f& b)
 {
@@ -279,7 +221,7 @@ std::vector<Vec3f> randomPoints(const BBox3f& box, float enlarge, std::size_t n,
 void checkAgainstBruteForce(const TriMesh& mesh)
 {
     const MeshDistance md(mesh);
-    const BBox3f box = boundsOf(mesh);
+    const BBox3f box = mesh.bounds();
     const double diag = length(box.extent());
     const std::vector<Vec3f> pts = randomPoints(box, 0.5f, 1000, 77u);
     std::vector<std::pair<double, std::uint32_t>> brute(pts.size());
@@ -315,7 +257,7 @@ void checkAgainstBruteForce(const TriMesh& mesh)
 
 TEST(MeshDistance, SphereMatchesBruteForce)
 {
-    checkAgainstBruteForce(makeUVSphere(64, 32, 1.5f, {0.2f, -0.3f, 0.4f}));
+    checkAgainstBruteForce(test::makeUVSphere(64, 32, 1.5f, {0.2f, -0.3f, 0.4f}));
 }
 
 TEST(MeshDistance, EmptyAndFarAndInvalid)
@@ -346,9 +288,9 @@ TEST(MeshDistance, EmptyAndFarAndInvalid)
 
 TEST(MeshDistance, ConcurrentQueriesMatchSerial)
 {
-    const TriMesh mesh = makeUVSphere(96, 48);
+    const TriMesh mesh = test::makeUVSphere(96, 48);
     const MeshDistance md(mesh);
-    const std::vector<Vec3f> pts = randomPoints(boundsOf(mesh), 1.f, 20000, 5u);
+    const std::vector<Vec3f> pts = randomPoints(mesh.bounds(), 1.f, 20000, 5u);
     std::vector<MeshDistance::Hit> par(pts.size());
     tbb::parallel_for(std::size_t(0), pts.size(), [&](std::size_t i) { par[i] = md.closest(pts[i]); });
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -357,7 +299,7 @@ TEST(MeshDistance, ConcurrentQueriesMatchSerial)
         ASSERT_EQ(s.triangle, par[i].triangle);
     }
     // Moving keeps the tree.
-    MeshDistance copy(makeUVSphere(8, 4));
+    MeshDistance copy(test::makeUVSphere(8, 4));
     copy = MeshDistance(mesh);
     EXPECT_EQ(copy.closest(pts[0]).distance, par[0].distance);
 }
@@ -365,7 +307,7 @@ TEST(MeshDistance, ConcurrentQueriesMatchSerial)
 TEST(MeshDistanceShared, StanfordBunnyMatchesBruteForce)
 {
     SDFCLOTH_REQUIRE_SHARED();
-    const TriMesh mesh = readObj(test::sharedMesh("stanford-bunny.obj"));
+    const TriMesh mesh = test::readObjPlain(test::sharedMesh("stanford-bunny.obj"));
     ASSERT_EQ(mesh.triangleCount(), 69451u);
     checkAgainstBruteForce(mesh);
 }

@@ -3,6 +3,7 @@
 #include <sdfcloth/mesh/distance.h>
 #include <sdfcloth/mesh/winding_number.h>
 
+#include "util/test_meshes.h"
 #include "util/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -23,49 +24,8 @@ using namespace sdfcloth;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
-/// Unit right tetrahedron at the origin, faces counter-clockwise seen from outside.
-TriMesh makeTetrahedron()
-{
-    TriMesh m;
-    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    m.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-    return m;
-}
 
-/// UV sphere of the given radius: nu segments around z, nv bands pole to pole, outward.
-/// With hemisphere set, only the bands of z >= 0 (nv even), open along the equator z = 0.
-TriMesh makeUVSphere(int nu, int nv, float radius = 1.f, Vec3f center = {}, bool hemisphere = false)
-{
-    TriMesh m;
-    const int rings = hemisphere ? nv / 2 : nv - 1; // latitude rings below the north pole
-    m.positions.push_back(center + Vec3f{0, 0, radius});
-    for (int j = 1; j <= rings; ++j) {
-        const double th = kPi * j / nv;
-        for (int i = 0; i < nu; ++i) {
-            const double ph = 2 * kPi * i / nu;
-            // The equator exactly at z = 0 so that the hemisphere's rim is planar.
-            const double z = (2 * j == nv) ? 0. : std::cos(th);
-            m.positions.push_back(center + Vec3f{float(std::sin(th) * std::cos(ph)),
-                                                 float(std::sin(th) * std::sin(ph)), float(z)} *
-                                               radius);
-        }
-    }
-    auto v = [&](int i, int j) { return std::uint32_t(1 + (j - 1) * nu + (i % nu)); };
-    for (int i = 0; i < nu; ++i) m.triangles.push_back({0u, v(i, 1), v(i + 1, 1)});
-    for (int j = 1; j < rings; ++j)
-        for (int i = 0; i < nu; ++i) {
-            m.triangles.push_back({v(i, j), v(i, j + 1), v(i + 1, j + 1)});
-            m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i + 1, j)});
-        }
-    if (!hemisphere) {
-        const std::uint32_t s = std::uint32_t(m.positions.size());
-        m.positions.push_back(center + Vec3f{0, 0, -radius});
-        for (int i = 0; i < nu; ++i) m.triangles.push_back({s, v(i + 1, rings), v(i, rings)});
-    }
-    return m;
-}
 
 TriMesh flipped(TriMesh m)
 {
@@ -84,42 +44,7 @@ double signedVolume(const TriMesh& m)
     return v;
 }
 
-BBox3f boundsOf(const TriMesh& m)
-{
-    BBox3f b;
-    for (const Vec3f& p : m.positions)
-        if (isFinite(p)) b.expand(p);
-    return b;
-}
 
-/// Test-local OBJ reader (v and f lines only; polygons fan-triangulated; 1-based or negative
-/// indices; "a/b/c" tokens keep the position index). Here so these tests do not depend on
-/// io/mesh_io; returns an empty mesh when the file cannot be read.
-TriMesh readObj(const std::string& path)
-{
-    TriMesh m;
-    std::ifstream in(path);
-    std::string line;
-    while (std::getline(in, line)) {
-        std::istringstream ss(line);
-        std::string tag;
-        ss >> tag;
-        if (tag == "v") {
-            Vec3f p;
-            ss >> p.x >> p.y >> p.z;
-            m.positions.push_back(p);
-        } else if (tag == "f") {
-            std::vector<std::uint32_t> idx;
-            std::string tok;
-            while (ss >> tok) {
-                const long i = std::stol(tok.substr(0, tok.find('/')));
-                idx.push_back(std::uint32_t(i > 0 ? i - 1 : long(m.positions.size()) + i));
-            }
-            for (std::size_t k = 2; k < idx.size(); ++k) m.triangles.push_back({idx[0], idx[k - 1], idx[k]});
-        }
-    }
-    return m;
-}
 
 std::vector<Vec3f> randomPointsInBox(const BBox3f& box, double enlarge, std::size_t n, unsigned seed)
 {
@@ -143,7 +68,7 @@ struct Comparison {
 Comparison compare(const TriMesh& mesh, const std::string& name, const WindingNumberSettings& s = {},
                    bool print = true)
 {
-    const BBox3f box = boundsOf(mesh);
+    const BBox3f box = mesh.bounds();
     const float diag = length(box.extent());
     const std::vector<Vec3f> pts = randomPointsInBox(box, 0.1, 2000, 1234u);
 
@@ -195,7 +120,7 @@ Comparison compare(const TriMesh& mesh, const std::string& name, const WindingNu
 
 TEST(WindingNumberExact, TetrahedronInsideIsOneOutsideIsZero)
 {
-    const TriMesh tet = makeTetrahedron();
+    const TriMesh tet = test::makeTetrahedron();
     ASSERT_NEAR(signedVolume(tet), 1. / 6., 1e-7);
     EXPECT_NEAR(exactWindingNumber(tet, {0.1f, 0.2f, 0.3f}), 1., 1e-12);
     EXPECT_NEAR(exactWindingNumber(tet, {0.25f, 0.25f, 0.25f}), 1., 1e-12);
@@ -207,7 +132,7 @@ TEST(WindingNumberExact, TetrahedronInsideIsOneOutsideIsZero)
 
 TEST(WindingNumberExact, ClosedSphereIsOneInsideZeroOutside)
 {
-    const TriMesh sphere = makeUVSphere(48, 24, 2.f, {1.f, -1.f, 0.5f});
+    const TriMesh sphere = test::makeUVSphere(48, 24, 2.f, {1.f, -1.f, 0.5f});
     ASSERT_GT(signedVolume(sphere), 0.);
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(-1.f, 1.f);
@@ -232,14 +157,14 @@ TEST(WindingNumberExact, ClosedSphereIsOneInsideZeroOutside)
 
 TEST(WindingNumberExact, FlippingOrientationNegates)
 {
-    const TriMesh s = makeUVSphere(16, 8, 1.f, {}, /*hemisphere=*/true);
+    const TriMesh s = test::makeUVSphere(16, 8, 1.f, {}, /*hemisphere=*/true);
     const TriMesh f = flipped(s);
     for (const Vec3f& p : {Vec3f{0, 0, 0.3f}, Vec3f{0.2f, -0.1f, -0.4f}, Vec3f{3, 1, 2},
                            Vec3f{0, 0, 0}, Vec3f{0.9f, 0.f, 0.2f}}) {
         const double w = exactWindingNumber(s, p);
         EXPECT_NEAR(exactWindingNumber(f, p), -w, 1e-12);
     }
-    const TriMesh tet = makeTetrahedron();
+    const TriMesh tet = test::makeTetrahedron();
     EXPECT_NEAR(exactWindingNumber(flipped(tet), {0.2f, 0.2f, 0.2f}), -1., 1e-12);
 }
 
@@ -249,7 +174,7 @@ TEST(WindingNumberExact, FlippingOrientationNegates)
 // (inside the dome). At the rim's centre it is exactly 1/2.
 TEST(WindingNumberExact, OpenHemisphereMatchesDiskSolidAngle)
 {
-    const TriMesh h = makeUVSphere(256, 128, 1.f, {}, /*hemisphere=*/true);
+    const TriMesh h = test::makeUVSphere(256, 128, 1.f, {}, /*hemisphere=*/true);
     // The facets' projections from the centre tile the upper half of the sphere exactly.
     EXPECT_NEAR(exactWindingNumber(h, {0, 0, 0}), 0.5, 1e-9);
     double prev = -1.;
@@ -267,7 +192,7 @@ TEST(WindingNumberExact, OpenHemisphereMatchesDiskSolidAngle)
 
 TEST(WindingNumberExact, SkipsInvalidTriangles)
 {
-    TriMesh tet = makeTetrahedron();
+    TriMesh tet = test::makeTetrahedron();
     tet.positions.push_back({NAN, 0.f, 0.f});
     tet.triangles.push_back({0, 1, 99});   // out of range
     tet.triangles.push_back({0, 1, 4});    // non-finite corner
@@ -294,7 +219,7 @@ TEST(FastWindingNumber, EmptyMeshIsZero)
 
 TEST(FastWindingNumber, SphereMatchesExact)
 {
-    const TriMesh sphere = makeUVSphere(96, 48, 1.f, {0.3f, 0.f, -0.2f});
+    const TriMesh sphere = test::makeUVSphere(96, 48, 1.f, {0.3f, 0.f, -0.2f});
     const Comparison c = compare(sphere, "uv-sphere");
     EXPECT_LE(c.maxErrFar, 0.01);
     EXPECT_LE(c.rmsErr, 3e-3); // measured 1.6e-3 at beta 2
@@ -332,7 +257,7 @@ TEST(FastWindingNumber, EachOrderCutsTheErrorOfASmallPatch)
 // On a closed sphere at beta = 2 the full expansion is much better than the dipole alone.
 TEST(FastWindingNumber, SecondOrderBeatsLowerOrdersOnASphere)
 {
-    const TriMesh sphere = makeUVSphere(96, 48);
+    const TriMesh sphere = test::makeUVSphere(96, 48);
     Comparison c[3];
     for (int order = 0; order <= 2; ++order) {
         WindingNumberSettings s;
@@ -346,7 +271,7 @@ TEST(FastWindingNumber, SecondOrderBeatsLowerOrdersOnASphere)
 
 TEST(FastWindingNumber, LargerBetaIsMoreAccurate)
 {
-    const TriMesh sphere = makeUVSphere(64, 32);
+    const TriMesh sphere = test::makeUVSphere(64, 32);
     WindingNumberSettings s;
     s.beta = 1.5f;
     const double loose = compare(sphere, "uv-sphere", s).rmsErr;
@@ -360,8 +285,8 @@ TEST(FastWindingNumber, LargerBetaIsMoreAccurate)
 
 TEST(FastWindingNumber, DeterministicAcrossThreadCounts)
 {
-    const TriMesh mesh = makeUVSphere(128, 64, 1.f, {0.1f, 0.2f, 0.3f});
-    const std::vector<Vec3f> pts = randomPointsInBox(boundsOf(mesh), 0.1, 5000, 99u);
+    const TriMesh mesh = test::makeUVSphere(128, 64, 1.f, {0.1f, 0.2f, 0.3f});
+    const std::vector<Vec3f> pts = randomPointsInBox(mesh.bounds(), 0.1, 5000, 99u);
     auto run = [&](int threads) {
         std::vector<float> out(pts.size());
         tbb::task_arena arena(threads);
@@ -394,7 +319,7 @@ namespace {
 TriMesh loadShared(const std::string& name)
 {
     const std::string path = test::sharedMesh(name);
-    TriMesh m = path.empty() ? TriMesh{} : readObj(path);
+    TriMesh m = path.empty() ? TriMesh{} : test::readObjPlain(path);
     return m;
 }
 
@@ -443,7 +368,7 @@ namespace {
 void expectIsInsideMatchesFullEvaluation(const TriMesh& mesh, const char* name)
 {
     const FastWindingNumber fwn(mesh);
-    const auto pts = randomPointsInBox(boundsOf(mesh), 0.1, 20000, 99);
+    const auto pts = randomPointsInBox(mesh.bounds(), 0.1, 20000, 99);
     std::size_t disagree = 0, inside = 0;
     for (const Vec3f& p : pts) {
         const bool full = fwn(p) > 0.5f;
@@ -457,7 +382,7 @@ void expectIsInsideMatchesFullEvaluation(const TriMesh& mesh, const char* name)
 
 TEST(FastWindingNumber, IsInsideMatchesFullEvaluationOnAnOpenSphere)
 {
-    TriMesh open = makeUVSphere(48, 24);
+    TriMesh open = test::makeUVSphere(48, 24);
     open.triangles.resize(open.triangles.size() - 40); // a hole near one pole
     expectIsInsideMatchesFullEvaluation(open, "open sphere");
 }
