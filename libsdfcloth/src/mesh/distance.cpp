@@ -4,6 +4,7 @@
 // evaluated in double; zero-area triangles, where its face-region division breaks down, fall
 // back to the closest of the three edge segments. The mesh query walks an AABB tree depth-first,
 // nearer child first, pruned by the squared distance to each box.
+#include "util/vec3d.h"
 #include <sdfcloth/mesh/distance.h>
 
 #include <algorithm>
@@ -15,19 +16,6 @@ namespace sdfcloth {
 
 namespace {
 
-struct D3 {
-    double x = 0., y = 0., z = 0.;
-};
-inline D3 toD3(const Vec3f& v) { return {double(v.x), double(v.y), double(v.z)}; }
-inline Vec3f toVec3f(const D3& v) { return {float(v.x), float(v.y), float(v.z)}; }
-inline D3 operator+(const D3& a, const D3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline D3 operator-(const D3& a, const D3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline D3 operator*(const D3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-inline double dot(const D3& a, const D3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline D3 cross(const D3& a, const D3& b)
-{
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
 
 /// Closest point to p on segment [a, b] (a point when a == b).
 inline D3 closestOnSegment(const D3& p, const D3& a, const D3& b)

@@ -10,6 +10,7 @@
 //   order 2:  1/2 sum_ijk d2K_i/dx_j dx_k C3_ijk,  C3_i = sum_t a_t n_t,i M_t
 // where M_t = (1/a_t) integral_t (x - p~)(x - p~)^T dA is the triangle's exact second moment.
 // Everything is computed in double; only the final answer is rounded to float.
+#include "util/vec3d.h"
 #include <sdfcloth/mesh/winding_number.h>
 
 #include <tbb/blocked_range.h>
@@ -28,20 +29,6 @@ namespace {
 
 constexpr double kInv4Pi = 0.079577471545947667884441881686257181; // 1 / (4 pi)
 
-struct D3 {
-    double x = 0., y = 0., z = 0.;
-};
-inline D3 toD3(const Vec3f& v) { return {double(v.x), double(v.y), double(v.z)}; }
-inline D3 operator+(const D3& a, const D3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline D3 operator-(const D3& a, const D3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline D3 operator*(const D3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-inline double dot(const D3& a, const D3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline D3 cross(const D3& a, const D3& b)
-{
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-inline double norm(const D3& a) { return std::sqrt(dot(a, a)); }
-inline double comp(const D3& a, int i) { return i == 0 ? a.x : (i == 1 ? a.y : a.z); }
 
 /// Signed solid angle (steradians, in (-2 pi, 2 pi]) of the triangle with corners a, b, c given
 /// relative to the query point (Van Oosterom & Strackee 1983). Positive when the query lies on
