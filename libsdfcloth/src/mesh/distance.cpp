@@ -4,8 +4,9 @@
 // evaluated in double; zero-area triangles, where its face-region division breaks down, fall
 // back to the closest of the three edge segments. The mesh query walks an AABB tree depth-first,
 // nearer child first, pruned by the squared distance to each box.
-#include "util/vec3d.h"
 #include <sdfcloth/mesh/distance.h>
+
+#include "util/vec3d.h"
 
 #include <algorithm>
 #include <cmath>

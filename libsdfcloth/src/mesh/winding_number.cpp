@@ -10,8 +10,9 @@
 //   order 2:  1/2 sum_ijk d2K_i/dx_j dx_k C3_ijk,  C3_i = sum_t a_t n_t,i M_t
 // where M_t = (1/a_t) integral_t (x - p~)(x - p~)^T dA is the triangle's exact second moment.
 // Everything is computed in double; only the final answer is rounded to float.
-#include "util/vec3d.h"
 #include <sdfcloth/mesh/winding_number.h>
+
+#include "util/vec3d.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

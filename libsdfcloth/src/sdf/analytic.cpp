@@ -33,6 +33,12 @@ std::string fmt(const Vec3f& v)
 
 } // namespace
 
+float Sdf::wsValue(const Vec3f& p) const
+{
+    Vec3f g;
+    return wsValueAndGradient(p, &g);
+}
+
 // The default batched path for shapes that have nothing faster: a TBB loop over single queries.
 // (Defined here rather than in sdf.h so that header does not pull in TBB.)
 void Sdf::wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const
@@ -107,11 +113,6 @@ BoxSdf::BoxSdf(const Vec3f& center, const Vec3f& halfExtents, float rounding)
     if (!(rounding >= 0.f) || rounding > std::min({halfExtents.x, halfExtents.y, halfExtents.z}))
         throw ValueError("box rounding: must be in [0, smallest half-extent]");
 }
-float BoxSdf::wsValue(const Vec3f& p) const
-{
-    Vec3f g;
-    return wsValueAndGradient(p, &g);
-}
 float BoxSdf::wsValueAndGradient(const Vec3f& p, Vec3f* grad) const
 {
     const Vec3f d = p - mCenter;
@@ -147,11 +148,6 @@ CapsuleSdf::CapsuleSdf(const Vec3f& a, const Vec3f& b, float radius) : mA(a), mB
     requireFinite(a, "capsule a");
     requireFinite(b, "capsule b");
     requirePositive(radius, "capsule radius");
-}
-float CapsuleSdf::wsValue(const Vec3f& p) const
-{
-    Vec3f g;
-    return wsValueAndGradient(p, &g);
 }
 float CapsuleSdf::wsValueAndGradient(const Vec3f& p, Vec3f* grad) const
 {
@@ -196,11 +192,6 @@ TorusSdf::TorusSdf(const Vec3f& center, float majorRadius, float minorRadius)
     requireFinite(center, "torus center");
     requirePositive(majorRadius, "torus major radius");
     requirePositive(minorRadius, "torus minor radius");
-}
-float TorusSdf::wsValue(const Vec3f& p) const
-{
-    Vec3f g;
-    return wsValueAndGradient(p, &g);
 }
 float TorusSdf::wsValueAndGradient(const Vec3f& p, Vec3f* grad) const
 {

@@ -44,7 +44,6 @@ private:
 class BoxSdf final : public Sdf {
 public:
     BoxSdf(const Vec3f& center, const Vec3f& halfExtents, float rounding = 0.f);
-    float wsValue(const Vec3f& p) const override;
     float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const override;
     BBox3f wsBounds() const override;
     std::string describe() const override;
@@ -59,7 +58,6 @@ private:
 class CapsuleSdf final : public Sdf {
 public:
     CapsuleSdf(const Vec3f& a, const Vec3f& b, float radius);
-    float wsValue(const Vec3f& p) const override;
     float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const override;
     BBox3f wsBounds() const override;
     std::string describe() const override;
@@ -75,7 +73,6 @@ private:
 class TorusSdf final : public Sdf {
 public:
     TorusSdf(const Vec3f& center, float majorRadius, float minorRadius);
-    float wsValue(const Vec3f& p) const override;
     float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const override;
     BBox3f wsBounds() const override;
     std::string describe() const override;

@@ -17,8 +17,9 @@ class Sdf {
 public:
     virtual ~Sdf() = default;
 
-    /// phi at world point p.
-    virtual float wsValue(const Vec3f& p) const = 0;
+    /// phi at world point p. The default evaluates wsValueAndGradient() and drops the
+    /// gradient; shapes with a cheaper value-only path override it.
+    virtual float wsValue(const Vec3f& p) const;
     /// phi at world point p, and its world-space gradient in *grad. Never NaN for finite p.
     virtual float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const = 0;
 
