@@ -14,6 +14,13 @@ add_library(sdfcloth
   src/sdf/vdb_sdf.cpp
   src/bake/bake.cpp
   src/bake/accuracy.cpp
+  src/cloth/model.cpp
+  src/sim/solver.cpp
+  src/sim/keyframes.cpp
+  src/sim/gravity.cpp
+  src/sim/damping.cpp
+  src/sim/pins.cpp
+  src/sim/collider.cpp
 )
 add_library(sdfcloth::sdfcloth ALIAS sdfcloth)
 

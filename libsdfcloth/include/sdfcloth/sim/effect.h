@@ -1,0 +1,43 @@
+// Effect: one self-contained piece of physics a scene can ask for (gravity, stretch, a
+// collider, ...). The solver's step is the ordered list of the effects that were built; an
+// effect not built costs nothing.
+#pragma once
+
+#include <sdfcloth/cloth/model.h>
+
+#include <string>
+
+namespace sdfcloth {
+
+/// What one substep tells the effects.
+struct SubstepContext {
+    float h = 0.f;      ///< substep length, s
+    double time = 0.0;  ///< time at the end of this substep, s
+    int substep = 0;    ///< index within the frame step, 0 .. substeps-1
+};
+
+/// The phases of a substep (Macklin et al. 2019, "Small Steps"), in order:
+///  1. Forces:       v += h * a                       (gravity, wind, ...)
+///  2. (solver)      xPrev = x; x += h * v
+///  3. Constraints:  project x, one XPBD iteration     (stretch, bending, pins, contacts)
+///  4. (solver)      v = (x - xPrev) / h
+///  5. Velocities:   velocity-level corrections        (damping, friction, contact response)
+/// An effect names the phases it joins; the solver calls nothing else.
+class Effect {
+public:
+    enum Phase : unsigned { Forces = 1u, Constraints = 2u, Velocities = 4u };
+
+    virtual ~Effect() = default;
+    /// Short, stable name ("gravity", "stretch").
+    virtual std::string name() const = 0;
+    /// One line with every parameter and its unit, for `sdfcloth simulate --explain`.
+    virtual std::string describe() const = 0;
+    /// Bitwise OR of Phase values.
+    virtual unsigned phases() const = 0;
+
+    virtual void applyForces(const ClothModel&, ClothState&, const SubstepContext&) {}
+    virtual void project(const ClothModel&, ClothState&, const SubstepContext&) {}
+    virtual void solveVelocities(const ClothModel&, ClothState&, const SubstepContext&) {}
+};
+
+} // namespace sdfcloth

@@ -1,0 +1,69 @@
+#include <sdfcloth/sim/solver.h>
+#include <sdfcloth/util/errors.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace sdfcloth {
+
+Solver::Solver(ClothModel model, std::vector<std::unique_ptr<Effect>> effects, const SolverSettings& settings)
+    : mModel(std::move(model)), mEffects(std::move(effects)), mSettings(settings)
+{
+    if (mSettings.substeps < 1) throw ValueError("solver: substeps must be >= 1");
+    for (const auto& e : mEffects) {
+        if (!e) throw ValueError("solver: null effect");
+        const unsigned p = e->phases();
+        if (p & Effect::Forces) mForces.push_back(e.get());
+        if (p & Effect::Constraints) mConstraints.push_back(e.get());
+        if (p & Effect::Velocities) mVelocities.push_back(e.get());
+    }
+}
+
+void Solver::step(ClothState& s, float dt)
+{
+    if (!(dt > 0.f) || !std::isfinite(dt)) throw ValueError("solver: dt must be > 0 and finite");
+    const std::size_t n = mModel.vertexCount();
+    if (s.x.size() != n || s.v.size() != n || s.xPrev.size() != n) {
+        throw ValueError("solver: state does not match the model's vertex count");
+    }
+    const int substeps = mSettings.substeps;
+    const float h = dt / float(substeps);
+    const float* invMass = mModel.invMass.data();
+    const double t0 = s.time;
+    const tbb::blocked_range<std::size_t> all(0, n, 2048);
+    for (int k = 0; k < substeps; ++k) {
+        const SubstepContext ctx{h, t0 + double(h) * (k + 1), k};
+        for (Effect* e : mForces) e->applyForces(mModel, s, ctx);
+        // Predict: free vertices move with their velocity; pinned/kinematic ones (w = 0) stay
+        // until their effect places them.
+        tbb::parallel_for(all, [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                s.xPrev[i] = s.x[i];
+                if (invMass[i] > 0.f) s.x[i] += s.v[i] * h;
+            }
+        });
+        for (Effect* e : mConstraints) e->project(mModel, s, ctx);
+        const float invH = 1.f / h;
+        tbb::parallel_for(all, [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) s.v[i] = (s.x[i] - s.xPrev[i]) * invH;
+        });
+        for (Effect* e : mVelocities) e->solveVelocities(mModel, s, ctx);
+    }
+    s.time = t0 + double(dt);
+}
+
+std::string Solver::explain() const
+{
+    std::ostringstream out;
+    out << "model: " << mModel.vertexCount() << " vertices, " << mModel.rest.triangles.size() << " triangles, "
+        << mModel.edges.size() << " edges\n";
+    out << "step: " << mSettings.substeps << " substeps, " << mEffects.size() << " effects\n";
+    int i = 1;
+    for (const auto& e : mEffects) out << "  " << i++ << ". " << e->describe() << "\n";
+    return out.str();
+}
+
+} // namespace sdfcloth
