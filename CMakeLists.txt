@@ -18,6 +18,7 @@ include(SdfclothDependencies)
 # Private dependencies of libsdfcloth (not needed by consumers of the installed shared library),
 # found here so tests and tools see the same imported targets.
 find_package(assimp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET GLOBAL libxxhash)
 

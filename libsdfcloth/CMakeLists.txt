@@ -1,6 +1,7 @@
 # libsdfcloth: the library every tool, test and binding links.
 
 add_library(sdfcloth
+  src/scene/scene.cpp
   src/util/atomic_file.cpp
   src/util/hash.cpp
   src/mesh/tri_mesh.cpp
@@ -39,7 +40,7 @@ target_include_directories(sdfcloth PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # OpenVDB and TBB appear in public headers (grids, the bake's result); assimp and xxhash do not.
 target_link_libraries(sdfcloth
   PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
-  PRIVATE assimp::assimp PkgConfig::XXHASH)
+  PRIVATE assimp::assimp PkgConfig::XXHASH nlohmann_json::nlohmann_json)
 target_compile_options(sdfcloth PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 
 configure_file(include/sdfcloth/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/sdfcloth/version.h @ONLY)

@@ -1,0 +1,201 @@
+// Scene files: one JSON document that names a cloth, its material, the effects that act on it
+// (gravity, wind, pins, colliders, ...) and how often to write frames. docs/scene-format.md is
+// the reference for every key.
+//
+// Parsing is strict: an unknown key, a wrong type, a non-finite or out-of-range number, a
+// missing required key or a missing referenced file is an error whose message names the file
+// and the key path, e.g. "scene.json: effects.colliders[1].thickness: must be > 0".
+//
+// SceneDesc is plain data with every default filled in, all units SI (m, s, kg). An effect the
+// file does not name is absent here (an empty std::optional or vector), so a builder constructs
+// only what the scene asks for.
+#pragma once
+
+#include <sdfcloth/cloth/model.h>
+#include <sdfcloth/util/vec.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace sdfcloth {
+
+/// Scene files larger than this are refused before parsing (hostile or mistaken input).
+constexpr std::size_t kSceneMaxFileBytes = 16u << 20; // 16 MiB
+/// Objects and arrays nested deeper than this are refused while parsing.
+constexpr int kSceneMaxDepth = 64;
+/// The only value of the optional top-level "version" key this parser understands.
+constexpr int kSceneFormatVersion = 1;
+
+/// A cloth read from a triangle mesh file (any format loadMesh() reads).
+struct MeshClothDesc {
+    std::string path;            ///< resolved against the scene file's folder; exists
+    Vec3f translate{0.f, 0.f, 0.f}; ///< m, applied after scale
+    float scale = 1.f;           ///< uniform, > 0
+};
+
+/// Exactly one of rectangle and mesh is set.
+struct ClothDesc {
+    std::optional<RectangleSettings> rectangle;
+    std::optional<MeshClothDesc> mesh;
+    /// Vertex count when it is known without reading a file (rectangle: rows * columns), else 0.
+    std::size_t knownVertexCount() const;
+};
+
+enum class BendingModel {
+    Dihedral,  ///< angle between adjacent triangles (Mueller et al. 2007)
+    Isometric, ///< quadratic isometric bending (Bergou et al. 2006)
+};
+/// "dihedral", "isometric".
+const char* toString(BendingModel m);
+
+/// Properties of the cloth itself; the per-effect values default to these.
+struct MaterialDesc {
+    float densityKgPerM2 = 0.1f;     ///< areal density, kg/m^2, > 0
+    float stretchCompliance = 1e-8f; ///< m/N, >= 0 (0: inextensible)
+    float shearCompliance = 1e-6f;   ///< m/N, >= 0
+    float bendCompliance = 1e-2f;    ///< 1/(N m), >= 0
+    BendingModel bending = BendingModel::Dihedral;
+    float dampingPerS = 0.f;         ///< 1/s, >= 0: default of effects.damping.coefficient
+    float thicknessM = 0.005f;       ///< m, > 0: default contact distance of colliders
+    float friction = 0.3f;           ///< Coulomb coefficient, >= 0: default of colliders
+};
+
+struct GravityDesc {
+    Vec3f accelerationMPerS2{0.f, -9.81f, 0.f};
+};
+
+/// Velocity damping v *= exp(-coefficient * h) per substep.
+struct DampingDesc {
+    float coefficientPerS = 0.f; ///< 1/s, >= 0
+};
+
+/// Aerodynamic drag and lift per triangle against a uniform wind.
+struct WindDesc {
+    Vec3f velocityMPerS{0.f, 0.f, 0.f};
+    float drag = 1.f;                  ///< dimensionless coefficient, >= 0
+    float lift = 0.f;                  ///< dimensionless coefficient, >= 0
+    float airDensityKgPerM3 = 1.2f;    ///< kg/m^3, > 0
+};
+
+struct StretchDesc {
+    float compliance = 0.f; ///< m/N, >= 0 (from material.stretch_compliance unless given)
+};
+struct ShearDesc {
+    float compliance = 0.f; ///< m/N, >= 0 (from material.shear_compliance unless given)
+};
+struct BendingDesc {
+    float compliance = 0.f;                      ///< 1/(N m), >= 0
+    BendingModel model = BendingModel::Dihedral; ///< from material.bending unless given
+};
+
+/// One key of a piecewise-linear motion. Times strictly increase along a key list; before the
+/// first key the motion holds the first key's value, after the last the last key's.
+struct MotionKey {
+    double timeS = 0.0;             ///< s, >= 0
+    Vec3f translateM{0.f, 0.f, 0.f};///< m, offset from the rest pose
+    Vec3f rotateDeg{0.f, 0.f, 0.f}; ///< degrees about x, then y, then z (colliders only)
+};
+
+/// Vertices held where they are (invMass = 0).
+struct PinDesc {
+    std::vector<std::uint32_t> vertices; ///< resolved (grid_row/grid_column expanded), unique
+};
+
+/// Vertices moved along a key-framed path from their rest positions.
+struct KinematicPinDesc {
+    std::vector<std::uint32_t> vertices;
+    std::vector<MotionKey> keys; ///< non-empty; rotateDeg is always 0
+};
+
+struct VdbColliderDesc {
+    std::string path; ///< a .vdb level set, resolved against the scene file's folder; exists
+};
+struct PlaneColliderDesc {
+    Vec3f normal{0.f, 1.f, 0.f}; ///< non-zero (normalised by PlaneSdf)
+    float offsetM = 0.f;         ///< solid where dot(normal, p) < offset
+};
+struct SphereColliderDesc {
+    Vec3f centerM{0.f, 0.f, 0.f};
+    float radiusM = 0.f; ///< > 0
+};
+struct BoxColliderDesc {
+    Vec3f centerM{0.f, 0.f, 0.f};
+    Vec3f halfExtentsM{0.f, 0.f, 0.f}; ///< each > 0
+    float roundingM = 0.f;             ///< in [0, min half extent]; 0: sharp edges
+};
+struct CapsuleColliderDesc {
+    Vec3f aM{0.f, 0.f, 0.f}, bM{0.f, 0.f, 0.f};
+    float radiusM = 0.f; ///< > 0
+};
+struct TorusColliderDesc {
+    Vec3f centerM{0.f, 0.f, 0.f};
+    float majorRadiusM = 0.f, minorRadiusM = 0.f; ///< each > 0
+};
+using ColliderShape = std::variant<VdbColliderDesc, PlaneColliderDesc, SphereColliderDesc,
+                                   BoxColliderDesc, CapsuleColliderDesc, TorusColliderDesc>;
+
+struct ColliderDesc {
+    ColliderShape shape;
+    float thicknessM = 0.f; ///< > 0 (from material.thickness unless given)
+    float friction = 0.f;   ///< >= 0 (from material.friction unless given)
+    /// Rigid motion of the collider (empty: static).
+    std::vector<MotionKey> motion;
+};
+
+/// The effects the scene asks for. Absent means not built.
+struct EffectsDesc {
+    std::optional<GravityDesc> gravity;
+    std::optional<DampingDesc> damping;
+    std::optional<WindDesc> wind;
+    std::optional<StretchDesc> stretch;
+    std::optional<ShearDesc> shear; ///< rectangle cloths only (quad diagonals)
+    std::optional<BendingDesc> bending;
+    std::vector<PinDesc> pins;
+    std::vector<KinematicPinDesc> kinematicPins;
+    std::vector<ColliderDesc> colliders;
+};
+
+enum class OutputFormat { Obj, Ply };
+/// "obj", "ply".
+const char* toString(OutputFormat f);
+
+struct OutputDesc {
+    OutputFormat format = OutputFormat::Obj;
+    int every = 1; ///< write every n-th frame, >= 1
+};
+
+struct SceneDesc {
+    std::string sourceName;  ///< the name errors use (the path given to loadScene)
+    std::string baseDir;     ///< where relative paths were resolved
+    std::string description; ///< free text, "" when absent
+    double frameRateHz = 100.0; ///< > 0; one frame step is 1 / frameRateHz seconds
+    int frames = 100;           ///< >= 1
+    int substeps = 5;           ///< >= 1, per frame
+    ClothDesc cloth;
+    MaterialDesc material;
+    EffectsDesc effects;
+    OutputDesc output;
+
+    double frameDtS() const { return 1.0 / frameRateHz; }
+    double substepDtS() const { return 1.0 / (frameRateHz * substeps); }
+    double durationS() const { return frames / frameRateHz; }
+};
+
+/// Reads and validates the scene file at `path`. Relative paths inside resolve against the
+/// file's folder. Throws IoError (cannot read the scene or a file it references), FormatError
+/// (not JSON, too large or too deep, unknown key, wrong type, missing key) or ValueError
+/// (a number out of range, inconsistent values), the message "<path>: <key.path>: <what>".
+SceneDesc loadScene(const std::string& path);
+
+/// Same, from text. `baseDir` resolves relative paths ("" : the current directory);
+/// `sourceName` starts every error message.
+SceneDesc parseScene(const std::string& jsonText, const std::string& baseDir,
+                     const std::string& sourceName);
+
+/// A few lines summarising the scene: cloth, material and each effect with its units.
+std::string describeScene(const SceneDesc& scene);
+
+} // namespace sdfcloth

@@ -1,0 +1,719 @@
+// Scene file parsing and strict validation (see docs/scene-format.md).
+#include <sdfcloth/scene/scene.h>
+
+#include <sdfcloth/util/errors.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <map>
+#include <set>
+#include <sstream>
+#include <type_traits>
+#include <variant>
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+namespace sdfcloth {
+
+std::size_t ClothDesc::knownVertexCount() const
+{
+    return rectangle ? std::size_t(rectangle->rows) * std::size_t(rectangle->columns) : 0;
+}
+
+const char* toString(BendingModel m) { return m == BendingModel::Dihedral ? "dihedral" : "isometric"; }
+const char* toString(OutputFormat f) { return f == OutputFormat::Obj ? "obj" : "ply"; }
+
+namespace {
+
+// Upper bounds that catch typos and hostile input, not physics.
+constexpr int kMaxGridSide = 4096;
+constexpr std::size_t kMaxGridVertices = 4u << 20; // 4M vertices
+constexpr int kMaxFrames = 10'000'000;
+constexpr int kMaxSubsteps = 10'000;
+constexpr double kMaxFrameRate = 1e6;
+constexpr std::size_t kMaxKeys = 1'000'000;
+
+std::string child(const std::string& path, const std::string& key)
+{
+    return path.empty() ? key : path + "." + key;
+}
+std::string child(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+const char* typeName(const Json& v)
+{
+    switch (v.type()) {
+    case Json::value_t::null: return "null";
+    case Json::value_t::object: return "an object";
+    case Json::value_t::array: return "an array";
+    case Json::value_t::string: return "a string";
+    case Json::value_t::boolean: return "a boolean";
+    case Json::value_t::number_integer:
+    case Json::value_t::number_unsigned: return "an integer";
+    case Json::value_t::number_float: return "a number";
+    default: return "an unsupported value";
+    }
+}
+
+std::string fmt(double v)
+{
+    std::ostringstream s;
+    s.precision(9);
+    s << v;
+    return s.str();
+}
+
+/// Everything one parse needs: the name errors start with and the folder paths resolve against.
+class Parser {
+public:
+    Parser(std::string source, std::string baseDir) : mSource(std::move(source)), mBase(std::move(baseDir)) {}
+
+    [[noreturn]] void formatError(const std::string& path, const std::string& what) const
+    {
+        throw FormatError(mSource + ": " + (path.empty() ? std::string("(root)") : path) + ": " + what);
+    }
+    [[noreturn]] void valueError(const std::string& path, const std::string& what) const
+    {
+        throw ValueError(mSource + ": " + (path.empty() ? std::string("(root)") : path) + ": " + what);
+    }
+
+    // ---- structure ------------------------------------------------------------------------
+    void requireObject(const Json& v, const std::string& path) const
+    {
+        if (!v.is_object()) formatError(path, std::string("must be an object, got ") + typeName(v));
+    }
+    /// An object whose keys are all in `allowed`.
+    void checkKeys(const Json& v, const std::string& path, std::initializer_list<const char*> allowed) const
+    {
+        requireObject(v, path);
+        for (auto it = v.begin(); it != v.end(); ++it) {
+            const bool ok = std::any_of(allowed.begin(), allowed.end(),
+                                        [&](const char* a) { return it.key() == a; });
+            if (!ok) {
+                std::string list;
+                for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+                formatError(child(path, it.key()), "unknown key (allowed here: " + list + ")");
+            }
+        }
+    }
+    static const Json* find(const Json& obj, const char* key)
+    {
+        const auto it = obj.find(key);
+        return it == obj.end() ? nullptr : &*it;
+    }
+    const Json& require(const Json& obj, const std::string& path, const char* key) const
+    {
+        const Json* v = find(obj, key);
+        if (!v) formatError(child(path, key), "missing required key");
+        return *v;
+    }
+    const Json& requireArray(const Json& v, const std::string& path) const
+    {
+        if (!v.is_array()) formatError(path, std::string("must be an array, got ") + typeName(v));
+        return v;
+    }
+
+    // ---- scalars --------------------------------------------------------------------------
+    double number(const Json& v, const std::string& path) const
+    {
+        if (!v.is_number()) formatError(path, std::string("must be a number, got ") + typeName(v));
+        const double d = v.get<double>();
+        if (!std::isfinite(d)) valueError(path, "must be finite");
+        return d;
+    }
+    float floatValue(const Json& v, const std::string& path) const
+    {
+        const double d = number(v, path);
+        if (std::fabs(d) > double(FLT_MAX)) valueError(path, "out of the range of a 32-bit float");
+        return float(d);
+    }
+    float positive(const Json& v, const std::string& path) const
+    {
+        const float f = floatValue(v, path);
+        if (!(f > 0.f)) valueError(path, "must be > 0, got " + fmt(v.get<double>()));
+        return f;
+    }
+    float nonNegative(const Json& v, const std::string& path) const
+    {
+        const float f = floatValue(v, path);
+        if (f < 0.f) valueError(path, "must be >= 0, got " + fmt(v.get<double>()));
+        return f;
+    }
+    /// An integer literal (2, not 2.0 or 2.5) in [lo, hi].
+    long long integer(const Json& v, const std::string& path, long long lo, long long hi) const
+    {
+        if (!v.is_number_integer())
+            formatError(path, std::string("must be an integer, got ") +
+                                  (v.is_number_float() ? "the number " + fmt(v.get<double>()) : typeName(v)));
+        if (v.is_number_unsigned() && v.get<unsigned long long>() > (unsigned long long)hi)
+            valueError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                                 std::to_string(v.get<unsigned long long>()));
+        const long long i = v.get<long long>();
+        if (i < lo || i > hi)
+            valueError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(i));
+        return i;
+    }
+    std::string string(const Json& v, const std::string& path) const
+    {
+        if (!v.is_string()) formatError(path, std::string("must be a string, got ") + typeName(v));
+        return v.get<std::string>();
+    }
+    template <typename E>
+    E enumValue(const Json& v, const std::string& path, std::initializer_list<std::pair<const char*, E>> names) const
+    {
+        const std::string s = string(v, path);
+        std::string list;
+        for (const auto& [n, e] : names) {
+            if (s == n) return e;
+            list += (list.empty() ? "\"" : ", \"") + std::string(n) + "\"";
+        }
+        valueError(path, "unknown value \"" + s + "\" (expected one of " + list + ")");
+    }
+    Vec3f vec3(const Json& v, const std::string& path) const
+    {
+        if (!v.is_array() || v.size() != 3)
+            formatError(path, std::string("must be an array of 3 numbers [x, y, z], got ") +
+                                  (v.is_array() ? "an array of " + std::to_string(v.size()) : typeName(v)));
+        return {floatValue(v[0], child(path, 0)), floatValue(v[1], child(path, 1)), floatValue(v[2], child(path, 2))};
+    }
+    Vec3f nonZeroVec3(const Json& v, const std::string& path) const
+    {
+        const Vec3f a = vec3(v, path);
+        if (!(lengthSq(a) > 0.f) || !std::isfinite(lengthSq(a))) valueError(path, "must be a non-zero, finite-length vector");
+        return a;
+    }
+    /// A referenced file: resolved against the scene's folder, must exist as a regular file.
+    std::string filePath(const Json& v, const std::string& path) const
+    {
+        const std::string s = string(v, path);
+        if (s.empty()) valueError(path, "must not be empty");
+        fs::path p(s);
+        if (p.is_relative() && !mBase.empty()) p = fs::path(mBase) / p;
+        std::error_code ec;
+        if (!fs::is_regular_file(p, ec))
+            throw IoError(mSource + ": " + path + ": file not found: " + p.string() +
+                          (fs::exists(p, ec) ? " (not a regular file)" : ""));
+        return p.lexically_normal().string();
+    }
+
+    // ---- optional-key helpers: assign only when present ------------------------------------
+    template <typename F>
+    void opt(const Json& obj, const std::string& path, const char* key, F&& read) const
+    {
+        if (const Json* v = find(obj, key)) read(*v, child(path, key));
+    }
+
+    // ---- scene pieces -----------------------------------------------------------------------
+    ClothDesc cloth(const Json& v, const std::string& path) const
+    {
+        checkKeys(v, path, {"rectangle", "mesh"});
+        const Json* r = find(v, "rectangle");
+        const Json* m = find(v, "mesh");
+        if (r && m) valueError(path, "give exactly one of \"rectangle\" and \"mesh\", not both");
+        if (!r && !m) formatError(path, "missing \"rectangle\" or \"mesh\" (give exactly one)");
+        ClothDesc c;
+        if (r) c.rectangle = rectangle(*r, child(path, "rectangle"));
+        if (m) c.mesh = mesh(*m, child(path, "mesh"));
+        return c;
+    }
+
+    RectangleSettings rectangle(const Json& v, const std::string& path) const
+    {
+        checkKeys(v, path, {"width", "height", "columns", "rows", "center", "u_axis", "v_axis"});
+        RectangleSettings r;
+        opt(v, path, "width", [&](const Json& x, const std::string& p) { r.width = positive(x, p); });
+        opt(v, path, "height", [&](const Json& x, const std::string& p) { r.height = positive(x, p); });
+        opt(v, path, "columns", [&](const Json& x, const std::string& p) { r.columns = int(integer(x, p, 2, kMaxGridSide)); });
+        opt(v, path, "rows", [&](const Json& x, const std::string& p) { r.rows = int(integer(x, p, 2, kMaxGridSide)); });
+        if (std::size_t(r.rows) * std::size_t(r.columns) > kMaxGridVertices)
+            valueError(path, "rows x columns = " + std::to_string(std::size_t(r.rows) * r.columns) +
+                                 " vertices, more than the limit of " + std::to_string(kMaxGridVertices));
+        opt(v, path, "center", [&](const Json& x, const std::string& p) { r.center = vec3(x, p); });
+        opt(v, path, "u_axis", [&](const Json& x, const std::string& p) { r.uAxis = nonZeroVec3(x, p); });
+        opt(v, path, "v_axis", [&](const Json& x, const std::string& p) { r.vAxis = nonZeroVec3(x, p); });
+        const Vec3f u = normalizedOrZero(r.uAxis), w = normalizedOrZero(r.vAxis);
+        if (length(cross(u, w)) < 1e-4f) valueError(child(path, "v_axis"), "must not be parallel to u_axis");
+        return r;
+    }
+
+    MeshClothDesc mesh(const Json& v, const std::string& path) const
+    {
+        checkKeys(v, path, {"path", "transform"});
+        MeshClothDesc m;
+        m.path = filePath(require(v, path, "path"), child(path, "path"));
+        opt(v, path, "transform", [&](const Json& t, const std::string& p) {
+            checkKeys(t, p, {"translate", "scale"});
+            opt(t, p, "translate", [&](const Json& x, const std::string& q) { m.translate = vec3(x, q); });
+            opt(t, p, "scale", [&](const Json& x, const std::string& q) { m.scale = positive(x, q); });
+        });
+        return m;
+    }
+
+    BendingModel bendingModel(const Json& v, const std::string& path) const
+    {
+        return enumValue<BendingModel>(v, path, {{"dihedral", BendingModel::Dihedral}, {"isometric", BendingModel::Isometric}});
+    }
+
+    MaterialDesc material(const Json& v, const std::string& path) const
+    {
+        checkKeys(v, path, {"density", "stretch_compliance", "shear_compliance", "bend_compliance", "bending",
+                            "damping", "thickness", "friction"});
+        MaterialDesc m;
+        opt(v, path, "density", [&](const Json& x, const std::string& p) { m.densityKgPerM2 = positive(x, p); });
+        opt(v, path, "stretch_compliance", [&](const Json& x, const std::string& p) { m.stretchCompliance = nonNegative(x, p); });
+        opt(v, path, "shear_compliance", [&](const Json& x, const std::string& p) { m.shearCompliance = nonNegative(x, p); });
+        opt(v, path, "bend_compliance", [&](const Json& x, const std::string& p) { m.bendCompliance = nonNegative(x, p); });
+        opt(v, path, "bending", [&](const Json& x, const std::string& p) { m.bending = bendingModel(x, p); });
+        opt(v, path, "damping", [&](const Json& x, const std::string& p) { m.dampingPerS = nonNegative(x, p); });
+        opt(v, path, "thickness", [&](const Json& x, const std::string& p) { m.thicknessM = positive(x, p); });
+        opt(v, path, "friction", [&](const Json& x, const std::string& p) { m.friction = nonNegative(x, p); });
+        return m;
+    }
+
+    /// Key list: non-empty array of {time, translate[, rotate_deg]}, times strictly increasing.
+    std::vector<MotionKey> keys(const Json& v, const std::string& path, bool allowRotation) const
+    {
+        requireArray(v, path);
+        if (v.empty()) valueError(path, "must have at least one key");
+        if (v.size() > kMaxKeys) valueError(path, "more than " + std::to_string(kMaxKeys) + " keys");
+        std::vector<MotionKey> out;
+        out.reserve(v.size());
+        for (std::size_t i = 0; i < v.size(); ++i) {
+            const std::string p = child(path, i);
+            if (allowRotation) checkKeys(v[i], p, {"time", "translate", "rotate_deg"});
+            else checkKeys(v[i], p, {"time", "translate"});
+            MotionKey k;
+            k.timeS = number(require(v[i], p, "time"), child(p, "time"));
+            if (k.timeS < 0.0) valueError(child(p, "time"), "must be >= 0, got " + fmt(k.timeS));
+            if (i > 0 && !(k.timeS > out.back().timeS))
+                valueError(child(p, "time"), "key times must strictly increase (" + fmt(k.timeS) +
+                                                 " after " + fmt(out.back().timeS) + ")");
+            opt(v[i], p, "translate", [&](const Json& x, const std::string& q) { k.translateM = vec3(x, q); });
+            if (allowRotation)
+                opt(v[i], p, "rotate_deg", [&](const Json& x, const std::string& q) { k.rotateDeg = vec3(x, q); });
+            out.push_back(k);
+        }
+        return out;
+    }
+
+    /// Resolves a vertex selection (exactly one of vertices, grid_row, grid_column) inside the
+    /// object `v`, whose other keys the caller checks.
+    std::vector<std::uint32_t> selection(const Json& v, const std::string& path, const ClothDesc& cloth) const
+    {
+        const Json* verts = find(v, "vertices");
+        const Json* row = find(v, "grid_row");
+        const Json* col = find(v, "grid_column");
+        const int given = (verts != nullptr) + (row != nullptr) + (col != nullptr);
+        if (given == 0) formatError(path, "missing the vertices to hold: give one of \"vertices\", \"grid_row\", \"grid_column\"");
+        if (given > 1) valueError(path, "give only one of \"vertices\", \"grid_row\", \"grid_column\"");
+        const std::size_t n = cloth.knownVertexCount();
+        std::vector<std::uint32_t> out;
+        if (verts) {
+            const std::string p = child(path, "vertices");
+            requireArray(*verts, p);
+            if (verts->empty()) valueError(p, "must list at least one vertex");
+            std::set<std::uint32_t> seen;
+            const long long hi = n ? (long long)n - 1 : (long long)UINT32_MAX;
+            for (std::size_t i = 0; i < verts->size(); ++i) {
+                const std::string q = child(p, i);
+                if (n && (*verts)[i].is_number_integer() && (*verts)[i].get<long long>() > hi)
+                    valueError(q, "vertex " + std::to_string((*verts)[i].get<long long>()) +
+                                      " out of range: the cloth has " + std::to_string(n) + " vertices");
+                const auto idx = std::uint32_t(integer((*verts)[i], q, 0, hi));
+                if (!seen.insert(idx).second) valueError(q, "vertex " + std::to_string(idx) + " listed twice");
+                out.push_back(idx);
+            }
+            return out;
+        }
+        if (!cloth.rectangle)
+            valueError(child(path, row ? "grid_row" : "grid_column"), "needs a rectangle cloth (use \"vertices\" for a mesh)");
+        const int rows = cloth.rectangle->rows, cols = cloth.rectangle->columns;
+        if (row) {
+            const int r = int(integer(*row, child(path, "grid_row"), 0, rows - 1));
+            for (int c = 0; c < cols; ++c) out.push_back(std::uint32_t(r * cols + c));
+        } else {
+            const int c = int(integer(*col, child(path, "grid_column"), 0, cols - 1));
+            for (int r = 0; r < rows; ++r) out.push_back(std::uint32_t(r * cols + c));
+        }
+        return out;
+    }
+
+    ColliderShape colliderShape(const Json& v, const std::string& path) const
+    {
+        requireObject(v, path);
+        checkKeys(v, path, {"vdb", "plane", "sphere", "box", "capsule", "torus"});
+        if (v.empty()) formatError(path, "must name one shape: vdb, plane, sphere, box, capsule or torus");
+        if (v.size() > 1) valueError(path, "must name exactly one shape, got " + std::to_string(v.size()));
+        const auto it = v.begin();
+        const std::string kind = it.key();
+        const Json& s = it.value();
+        const std::string p = child(path, kind);
+        if (kind == "vdb") return VdbColliderDesc{filePath(s, p)};
+        if (kind == "plane") {
+            checkKeys(s, p, {"normal", "offset"});
+            PlaneColliderDesc d;
+            opt(s, p, "normal", [&](const Json& x, const std::string& q) { d.normal = nonZeroVec3(x, q); });
+            opt(s, p, "offset", [&](const Json& x, const std::string& q) { d.offsetM = floatValue(x, q); });
+            return d;
+        }
+        if (kind == "sphere") {
+            checkKeys(s, p, {"center", "radius"});
+            SphereColliderDesc d;
+            opt(s, p, "center", [&](const Json& x, const std::string& q) { d.centerM = vec3(x, q); });
+            d.radiusM = positive(require(s, p, "radius"), child(p, "radius"));
+            return d;
+        }
+        if (kind == "box") {
+            checkKeys(s, p, {"center", "half_extents", "rounding"});
+            BoxColliderDesc d;
+            opt(s, p, "center", [&](const Json& x, const std::string& q) { d.centerM = vec3(x, q); });
+            const std::string hp = child(p, "half_extents");
+            d.halfExtentsM = vec3(require(s, p, "half_extents"), hp);
+            for (int i = 0; i < 3; ++i)
+                if (!(d.halfExtentsM[i] > 0.f)) valueError(child(hp, std::size_t(i)), "must be > 0, got " + fmt(d.halfExtentsM[i]));
+            opt(s, p, "rounding", [&](const Json& x, const std::string& q) {
+                d.roundingM = nonNegative(x, q);
+                const float m = std::min({d.halfExtentsM.x, d.halfExtentsM.y, d.halfExtentsM.z});
+                if (d.roundingM > m) valueError(q, "must be <= the smallest half extent (" + fmt(m) + "), got " + fmt(d.roundingM));
+            });
+            return d;
+        }
+        if (kind == "capsule") {
+            checkKeys(s, p, {"a", "b", "radius"});
+            CapsuleColliderDesc d;
+            d.aM = vec3(require(s, p, "a"), child(p, "a"));
+            d.bM = vec3(require(s, p, "b"), child(p, "b"));
+            d.radiusM = positive(require(s, p, "radius"), child(p, "radius"));
+            return d;
+        }
+        // torus (checkKeys allowed nothing else)
+        checkKeys(s, p, {"center", "major_radius", "minor_radius"});
+        TorusColliderDesc d;
+        opt(s, p, "center", [&](const Json& x, const std::string& q) { d.centerM = vec3(x, q); });
+        d.majorRadiusM = positive(require(s, p, "major_radius"), child(p, "major_radius"));
+        d.minorRadiusM = positive(require(s, p, "minor_radius"), child(p, "minor_radius"));
+        return d;
+    }
+
+    EffectsDesc effects(const Json& v, const std::string& path, const ClothDesc& cloth, const MaterialDesc& mat) const
+    {
+        checkKeys(v, path, {"gravity", "damping", "wind", "stretch", "shear", "bending", "pins", "kinematic_pins", "colliders"});
+        EffectsDesc e;
+        opt(v, path, "gravity", [&](const Json& x, const std::string& p) {
+            checkKeys(x, p, {"acceleration"});
+            GravityDesc g;
+            opt(x, p, "acceleration", [&](const Json& y, const std::string& q) { g.accelerationMPerS2 = vec3(y, q); });
+            e.gravity = g;
+        });
+        opt(v, path, "damping", [&](const Json& x, const std::string& p) {
+            checkKeys(x, p, {"coefficient"});
+            DampingDesc d{mat.dampingPerS};
+            opt(x, p, "coefficient", [&](const Json& y, const std::string& q) { d.coefficientPerS = nonNegative(y, q); });
+            e.damping = d;
+        });
+        opt(v, path, "wind", [&](const Json& x, const std::string& p) {
+            checkKeys(x, p, {"velocity", "drag", "lift", "air_density"});
+            WindDesc w;
+            w.velocityMPerS = vec3(require(x, p, "velocity"), child(p, "velocity"));
+            opt(x, p, "drag", [&](const Json& y, const std::string& q) { w.drag = nonNegative(y, q); });
+            opt(x, p, "lift", [&](const Json& y, const std::string& q) { w.lift = nonNegative(y, q); });
+            opt(x, p, "air_density", [&](const Json& y, const std::string& q) { w.airDensityKgPerM3 = positive(y, q); });
+            e.wind = w;
+        });
+        opt(v, path, "stretch", [&](const Json& x, const std::string& p) {
+            checkKeys(x, p, {"compliance"});
+            StretchDesc s{mat.stretchCompliance};
+            opt(x, p, "compliance", [&](const Json& y, const std::string& q) { s.compliance = nonNegative(y, q); });
+            e.stretch = s;
+        });
+        opt(v, path, "shear", [&](const Json& x, const std::string& p) {
+            checkKeys(x, p, {"compliance"});
+            if (!cloth.rectangle) valueError(p, "needs a rectangle cloth (shear acts on the grid's quad diagonals)");
+            ShearDesc s{mat.shearCompliance};
+            opt(x, p, "compliance", [&](const Json& y, const std::string& q) { s.compliance = nonNegative(y, q); });
+            e.shear = s;
+        });
+        opt(v, path, "bending", [&](const Json& x, const std::string& p) {
+            checkKeys(x, p, {"compliance", "model"});
+            BendingDesc b{mat.bendCompliance, mat.bending};
+            opt(x, p, "compliance", [&](const Json& y, const std::string& q) { b.compliance = nonNegative(y, q); });
+            opt(x, p, "model", [&](const Json& y, const std::string& q) { b.model = bendingModel(y, q); });
+            e.bending = b;
+        });
+
+        // A vertex is held by at most one pin: fixed and moved at once is a contradiction.
+        std::map<std::uint32_t, std::string> owner;
+        const auto claim = [&](const std::vector<std::uint32_t>& verts, const std::string& p) {
+            for (const std::uint32_t i : verts) {
+                const auto [it, fresh] = owner.emplace(i, p);
+                if (!fresh) valueError(p, "vertex " + std::to_string(i) + " is already held by " + it->second);
+            }
+        };
+        opt(v, path, "pins", [&](const Json& x, const std::string& p) {
+            requireArray(x, p);
+            for (std::size_t i = 0; i < x.size(); ++i) {
+                const std::string q = child(p, i);
+                checkKeys(x[i], q, {"vertices", "grid_row", "grid_column"});
+                PinDesc pin{selection(x[i], q, cloth)};
+                claim(pin.vertices, q);
+                e.pins.push_back(std::move(pin));
+            }
+        });
+        opt(v, path, "kinematic_pins", [&](const Json& x, const std::string& p) {
+            requireArray(x, p);
+            for (std::size_t i = 0; i < x.size(); ++i) {
+                const std::string q = child(p, i);
+                checkKeys(x[i], q, {"vertices", "grid_row", "grid_column", "keys"});
+                KinematicPinDesc pin;
+                pin.vertices = selection(x[i], q, cloth);
+                pin.keys = keys(require(x[i], q, "keys"), child(q, "keys"), false);
+                claim(pin.vertices, q);
+                e.kinematicPins.push_back(std::move(pin));
+            }
+        });
+        opt(v, path, "colliders", [&](const Json& x, const std::string& p) {
+            requireArray(x, p);
+            for (std::size_t i = 0; i < x.size(); ++i) {
+                const std::string q = child(p, i);
+                checkKeys(x[i], q, {"sdf", "thickness", "friction", "motion"});
+                ColliderDesc c{colliderShape(require(x[i], q, "sdf"), child(q, "sdf")), mat.thicknessM, mat.friction, {}};
+                opt(x[i], q, "thickness", [&](const Json& y, const std::string& r) { c.thicknessM = positive(y, r); });
+                opt(x[i], q, "friction", [&](const Json& y, const std::string& r) { c.friction = nonNegative(y, r); });
+                opt(x[i], q, "motion", [&](const Json& y, const std::string& r) {
+                    checkKeys(y, r, {"keys"});
+                    c.motion = keys(require(y, r, "keys"), child(r, "keys"), true);
+                });
+                e.colliders.push_back(std::move(c));
+            }
+        });
+        return e;
+    }
+
+    OutputDesc output(const Json& v, const std::string& path) const
+    {
+        checkKeys(v, path, {"format", "every"});
+        OutputDesc o;
+        opt(v, path, "format", [&](const Json& x, const std::string& p) {
+            o.format = enumValue<OutputFormat>(x, p, {{"obj", OutputFormat::Obj}, {"ply", OutputFormat::Ply}});
+        });
+        opt(v, path, "every", [&](const Json& x, const std::string& p) { o.every = int(integer(x, p, 1, kMaxFrames)); });
+        return o;
+    }
+
+    SceneDesc scene(const Json& root) const
+    {
+        if (!root.is_object()) formatError("", std::string("a scene must be a JSON object, got ") + typeName(root));
+        checkKeys(root, "", {"version", "description", "frame_rate", "frames", "substeps", "cloth", "material", "effects", "output"});
+        SceneDesc s;
+        s.sourceName = mSource;
+        s.baseDir = mBase;
+        opt(root, "", "version", [&](const Json& x, const std::string& p) {
+            const long long v = integer(x, p, 0, 1'000'000);
+            if (v != kSceneFormatVersion)
+                valueError(p, "unsupported format version " + std::to_string(v) + " (this parser reads version " +
+                                  std::to_string(kSceneFormatVersion) + ")");
+        });
+        opt(root, "", "description", [&](const Json& x, const std::string& p) { s.description = string(x, p); });
+        opt(root, "", "frame_rate", [&](const Json& x, const std::string& p) {
+            s.frameRateHz = number(x, p);
+            if (!(s.frameRateHz > 0.0) || s.frameRateHz > kMaxFrameRate)
+                valueError(p, "must be in (0, " + fmt(kMaxFrameRate) + "] Hz, got " + fmt(s.frameRateHz));
+        });
+        opt(root, "", "frames", [&](const Json& x, const std::string& p) { s.frames = int(integer(x, p, 1, kMaxFrames)); });
+        opt(root, "", "substeps", [&](const Json& x, const std::string& p) { s.substeps = int(integer(x, p, 1, kMaxSubsteps)); });
+        s.cloth = cloth(require(root, "", "cloth"), "cloth");
+        opt(root, "", "material", [&](const Json& x, const std::string& p) { s.material = material(x, p); });
+        opt(root, "", "effects", [&](const Json& x, const std::string& p) { s.effects = effects(x, p, s.cloth, s.material); });
+        opt(root, "", "output", [&](const Json& x, const std::string& p) { s.output = output(x, p); });
+        return s;
+    }
+
+private:
+    std::string mSource, mBase;
+};
+
+/// "line L, column C" of byte offset `pos` in `text` (1-based).
+std::string lineColumn(const std::string& text, std::size_t pos)
+{
+    pos = std::min(pos, text.size());
+    std::size_t line = 1, col = 1;
+    for (std::size_t i = 0; i < pos; ++i) {
+        if (text[i] == '\n') { ++line; col = 1; }
+        else ++col;
+    }
+    return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+/// nlohmann's message without its "[json.exception.xxx.nnn] " prefix.
+std::string stripPrefix(const std::string& what)
+{
+    const auto close = what.find("] ");
+    return (what.rfind("[json.exception.", 0) == 0 && close != std::string::npos) ? what.substr(close + 2) : what;
+}
+
+/// Parses with a nesting limit and refuses duplicate keys (nlohmann would keep the last),
+/// reporting the duplicate's key path.
+Json parseJson(const std::string& text, const std::string& source)
+{
+    struct Frame {
+        bool isArray = false;
+        std::size_t count = 0;    // arrays: elements completed so far
+        std::string key;          // objects: the key being read
+        std::set<std::string> keys;
+    };
+    std::vector<Frame> stack;
+    const auto pathOf = [&](std::size_t upTo) {
+        std::string p;
+        for (std::size_t i = 0; i < upTo; ++i) {
+            const Frame& f = stack[i];
+            p = f.isArray ? child(p, f.count) : child(p, f.key);
+        }
+        return p;
+    };
+    const auto elementDone = [&] {
+        if (!stack.empty() && stack.back().isArray) ++stack.back().count;
+    };
+    const Json::parser_callback_t cb = [&](int /*depth*/, Json::parse_event_t ev, Json& parsed) {
+        switch (ev) {
+        case Json::parse_event_t::object_start:
+        case Json::parse_event_t::array_start:
+            if (int(stack.size()) >= kSceneMaxDepth)
+                throw FormatError(source + ": " + (stack.empty() ? std::string("(root)") : pathOf(stack.size())) +
+                                  ": nested deeper than " + std::to_string(kSceneMaxDepth) + " levels");
+            stack.push_back(Frame{ev == Json::parse_event_t::array_start, 0, {}, {}});
+            break;
+        case Json::parse_event_t::key: { // `parsed` is the key, as a JSON string
+            Frame& f = stack.back();
+            std::string k = parsed.get<std::string>();
+            if (!f.keys.insert(k).second)
+                throw FormatError(source + ": " + child(pathOf(stack.size() - 1), k) + ": duplicate key");
+            f.key = std::move(k);
+            break;
+        }
+        case Json::parse_event_t::object_end:
+        case Json::parse_event_t::array_end:
+            stack.pop_back();
+            elementDone();
+            break;
+        case Json::parse_event_t::value:
+            elementDone();
+            break;
+        }
+        return true;
+    };
+    try {
+        return Json::parse(text, cb, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+    } catch (const Json::parse_error& e) {
+        throw FormatError(source + ": " + stripPrefix(e.what()));
+    } catch (const Json::out_of_range& e) {
+        // "number overflow parsing '1e999'": find the literal to say where it is.
+        std::string msg = stripPrefix(e.what());
+        const auto q0 = msg.find('\''), q1 = msg.rfind('\'');
+        std::string where;
+        if (q0 != std::string::npos && q1 > q0) {
+            const auto pos = text.find(msg.substr(q0 + 1, q1 - q0 - 1));
+            if (pos != std::string::npos) where = lineColumn(text, pos) + ": ";
+        }
+        throw FormatError(source + ": " + where + msg + " (numbers must be finite)");
+    } catch (const Json::exception& e) {
+        throw FormatError(source + ": " + stripPrefix(e.what()));
+    }
+}
+
+} // namespace
+
+SceneDesc parseScene(const std::string& jsonText, const std::string& baseDir, const std::string& sourceName)
+{
+    if (jsonText.size() > kSceneMaxFileBytes)
+        throw FormatError(sourceName + ": " + std::to_string(jsonText.size()) + " bytes, more than the scene limit of " +
+                          std::to_string(kSceneMaxFileBytes));
+    const Json root = parseJson(jsonText, sourceName);
+    return Parser(sourceName, baseDir).scene(root);
+}
+
+SceneDesc loadScene(const std::string& path)
+{
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) throw IoError(path + ": scene file not found");
+    const auto size = fs::file_size(path, ec);
+    if (ec) throw IoError(path + ": cannot read: " + ec.message());
+    if (size > kSceneMaxFileBytes)
+        throw FormatError(path + ": " + std::to_string(size) + " bytes, more than the scene limit of " +
+                          std::to_string(kSceneMaxFileBytes));
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path + ": cannot open");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw IoError(path + ": read failed");
+    const fs::path parent = fs::path(path).parent_path();
+    return parseScene(ss.str(), parent.empty() ? std::string(".") : parent.string(), path);
+}
+
+namespace {
+std::string v3(const Vec3f& v) { return "[" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + "]"; }
+std::string keysText(const std::vector<MotionKey>& keys, bool rot)
+{
+    std::string s = std::to_string(keys.size()) + " key(s), t = " + fmt(keys.front().timeS) + " .. " + fmt(keys.back().timeS) +
+                    " s, final translate " + v3(keys.back().translateM) + " m";
+    if (rot) s += ", rotate " + v3(keys.back().rotateDeg) + " deg";
+    return s;
+}
+} // namespace
+
+std::string describeScene(const SceneDesc& s)
+{
+    std::ostringstream o;
+    o << "scene " << s.sourceName << ": " << s.frames << " frames at " << fmt(s.frameRateHz) << " Hz ("
+      << fmt(s.durationS()) << " s), " << s.substeps << " substeps of " << fmt(s.substepDtS()) << " s\n";
+    if (s.cloth.rectangle) {
+        const auto& r = *s.cloth.rectangle;
+        o << "cloth: rectangle " << fmt(r.width) << " x " << fmt(r.height) << " m, " << r.columns << " x " << r.rows
+          << " vertices, center " << v3(r.center) << " m\n";
+    } else if (s.cloth.mesh) {
+        o << "cloth: mesh " << s.cloth.mesh->path << ", scale " << fmt(s.cloth.mesh->scale) << ", translate "
+          << v3(s.cloth.mesh->translate) << " m\n";
+    }
+    const auto& m = s.material;
+    o << "material: density " << fmt(m.densityKgPerM2) << " kg/m^2, thickness " << fmt(m.thicknessM) << " m, friction "
+      << fmt(m.friction) << "\n";
+    const auto& e = s.effects;
+    if (e.gravity) o << "gravity: " << v3(e.gravity->accelerationMPerS2) << " m/s^2\n";
+    if (e.damping) o << "damping: " << fmt(e.damping->coefficientPerS) << " 1/s\n";
+    if (e.wind)
+        o << "wind: " << v3(e.wind->velocityMPerS) << " m/s, drag " << fmt(e.wind->drag) << ", lift " << fmt(e.wind->lift)
+          << ", air " << fmt(e.wind->airDensityKgPerM3) << " kg/m^3\n";
+    if (e.stretch) o << "stretch: compliance " << fmt(e.stretch->compliance) << " m/N\n";
+    if (e.shear) o << "shear: compliance " << fmt(e.shear->compliance) << " m/N\n";
+    if (e.bending) o << "bending: " << toString(e.bending->model) << ", compliance " << fmt(e.bending->compliance) << " 1/(N m)\n";
+    for (const auto& p : e.pins) o << "pin: " << p.vertices.size() << " vertices\n";
+    for (const auto& p : e.kinematicPins) o << "kinematic pin: " << p.vertices.size() << " vertices, " << keysText(p.keys, false) << "\n";
+    for (const auto& c : e.colliders) {
+        o << "collider: ";
+        std::visit(
+            [&](const auto& d) {
+                using T = std::decay_t<decltype(d)>;
+                if constexpr (std::is_same_v<T, VdbColliderDesc>) o << "vdb " << d.path;
+                else if constexpr (std::is_same_v<T, PlaneColliderDesc>) o << "plane normal " << v3(d.normal) << ", offset " << fmt(d.offsetM) << " m";
+                else if constexpr (std::is_same_v<T, SphereColliderDesc>) o << "sphere center " << v3(d.centerM) << " m, radius " << fmt(d.radiusM) << " m";
+                else if constexpr (std::is_same_v<T, BoxColliderDesc>)
+                    o << "box center " << v3(d.centerM) << " m, half extents " << v3(d.halfExtentsM) << " m, rounding " << fmt(d.roundingM) << " m";
+                else if constexpr (std::is_same_v<T, CapsuleColliderDesc>)
+                    o << "capsule " << v3(d.aM) << " - " << v3(d.bM) << " m, radius " << fmt(d.radiusM) << " m";
+                else o << "torus center " << v3(d.centerM) << " m, radii " << fmt(d.majorRadiusM) << " / " << fmt(d.minorRadiusM) << " m";
+            },
+            c.shape);
+        o << ", thickness " << fmt(c.thicknessM) << " m, friction " << fmt(c.friction);
+        if (!c.motion.empty()) o << ", moving: " << keysText(c.motion, true);
+        o << "\n";
+    }
+    o << "output: " << toString(s.output.format) << " every " << s.output.every << " frame(s)\n";
+    return o.str();
+}
+
+} // namespace sdfcloth

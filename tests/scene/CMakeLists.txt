@@ -1,0 +1,1 @@
+sdfcloth_add_test(test_scene test_scene.cpp)

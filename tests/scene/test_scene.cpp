@@ -1,0 +1,440 @@
+// Scene files: every shipped scene parses to the values it says, defaults are filled in, an
+// effect not named is absent, and every kind of bad input gives a typed error naming the file
+// and the key path.
+#include "util/test_paths.h"
+
+#include <sdfcloth/bake/bake.h>
+#include <sdfcloth/io/vdb_io.h>
+#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/util/errors.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+using namespace sdfcloth;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string scenesDir() { return (fs::path(test::sourceDir()) / "data" / "scenes").string(); }
+std::string meshesDir() { return (fs::path(test::sourceDir()) / "data" / "meshes").string(); }
+std::string scenePath(const std::string& name) { return (fs::path(scenesDir()) / name).string(); }
+
+/// Parses `text` as "t.json" with relative paths resolving in data/meshes.
+SceneDesc parse(const std::string& text) { return parseScene(text, meshesDir(), "t.json"); }
+
+std::vector<std::uint32_t> range(std::uint32_t first, std::uint32_t count, std::uint32_t stride = 1)
+{
+    std::vector<std::uint32_t> v;
+    for (std::uint32_t i = 0; i < count; ++i) v.push_back(first + i * stride);
+    return v;
+}
+
+// ---- shipped scenes ---------------------------------------------------------------------
+
+TEST(SceneShipped, EveryShippedSceneParses)
+{
+    int parsed = 0;
+    for (const auto& entry : fs::directory_iterator(scenesDir())) {
+        if (entry.path().extension() != ".json") continue;
+        if (entry.path().filename() == "drape-box-vdb.json") continue; // needs the bake (below)
+        SCOPED_TRACE(entry.path().string());
+        const SceneDesc s = loadScene(entry.path().string());
+        EXPECT_FALSE(s.description.empty()) << "shipped scenes say what they are";
+        EXPECT_TRUE(s.cloth.rectangle.has_value() != s.cloth.mesh.has_value());
+        EXPECT_TRUE(s.effects.gravity.has_value());
+        EXPECT_FALSE(describeScene(s).empty());
+        ++parsed;
+    }
+    EXPECT_GE(parsed, 5);
+}
+
+TEST(SceneShipped, DragPlaneIsThePapersScene)
+{
+    const SceneDesc s = loadScene(scenePath("drag-plane.json"));
+    EXPECT_DOUBLE_EQ(s.frameDtS(), 0.01);
+    EXPECT_EQ(s.substeps, 5);
+    EXPECT_EQ(s.frames, 200);
+    ASSERT_TRUE(s.cloth.rectangle);
+    EXPECT_EQ(s.cloth.rectangle->rows, 21);
+    EXPECT_EQ(s.cloth.rectangle->columns, 21);
+    EXPECT_EQ(s.cloth.knownVertexCount(), 441u);
+    ASSERT_EQ(s.effects.kinematicPins.size(), 1u);
+    const auto& pin = s.effects.kinematicPins[0];
+    EXPECT_EQ(pin.vertices, range(0, 21)); // grid row 0
+    ASSERT_EQ(pin.keys.size(), 2u);
+    const double speed = (pin.keys[1].translateM.x - pin.keys[0].translateM.x) / (pin.keys[1].timeS - pin.keys[0].timeS);
+    EXPECT_NEAR(speed, 0.5, 1e-6);
+    EXPECT_EQ(pin.keys[1].translateM.y, 0.f);
+    ASSERT_EQ(s.effects.colliders.size(), 1u);
+    const auto* plane = std::get_if<PlaneColliderDesc>(&s.effects.colliders[0].shape);
+    ASSERT_NE(plane, nullptr);
+    EXPECT_EQ(plane->normal, Vec3f(0, 1, 0));
+    EXPECT_EQ(plane->offsetM, 0.f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].thicknessM, 0.005f); // from material
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].friction, 0.5f);     // from material
+    EXPECT_TRUE(s.effects.pins.empty());
+    EXPECT_FALSE(s.effects.wind);
+    EXPECT_EQ(s.effects.gravity->accelerationMPerS2, Vec3f(0.f, -9.81f, 0.f));
+}
+
+TEST(SceneShipped, FlagWindPinsAColumnAndBlows)
+{
+    const SceneDesc s = loadScene(scenePath("flag-wind.json"));
+    ASSERT_TRUE(s.cloth.rectangle);
+    ASSERT_EQ(s.effects.pins.size(), 1u);
+    EXPECT_EQ(s.effects.pins[0].vertices, range(0, 21, 31)); // column 0 of 21 rows x 31 columns
+    ASSERT_TRUE(s.effects.wind);
+    EXPECT_EQ(s.effects.wind->velocityMPerS, Vec3f(8, 0, 1));
+    EXPECT_FLOAT_EQ(s.effects.wind->lift, 0.3f);
+    EXPECT_EQ(s.output.format, OutputFormat::Ply);
+    EXPECT_EQ(s.material.bending, BendingModel::Isometric);
+    ASSERT_TRUE(s.effects.bending);
+    EXPECT_EQ(s.effects.bending->model, BendingModel::Isometric); // from material
+    EXPECT_TRUE(s.effects.colliders.empty());
+}
+
+TEST(SceneShipped, HangPinsTwoTopCornersWithDefaults)
+{
+    const SceneDesc s = loadScene(scenePath("hang.json"));
+    ASSERT_EQ(s.effects.pins.size(), 1u);
+    EXPECT_EQ(s.effects.pins[0].vertices, (std::vector<std::uint32_t>{420, 440}));
+    const MaterialDesc defaults;
+    EXPECT_EQ(s.material.densityKgPerM2, defaults.densityKgPerM2);
+    ASSERT_TRUE(s.effects.damping);
+    EXPECT_EQ(s.effects.damping->coefficientPerS, defaults.dampingPerS);
+    ASSERT_TRUE(s.effects.stretch);
+    EXPECT_EQ(s.effects.stretch->compliance, defaults.stretchCompliance);
+    EXPECT_EQ(s.output.format, OutputFormat::Obj);
+    EXPECT_EQ(s.output.every, 1);
+}
+
+TEST(SceneShipped, DrapeSphereAndBoxColliders)
+{
+    const SceneDesc sphere = loadScene(scenePath("drape-sphere.json"));
+    ASSERT_EQ(sphere.effects.colliders.size(), 2u);
+    const auto* sp = std::get_if<SphereColliderDesc>(&sphere.effects.colliders[0].shape);
+    ASSERT_NE(sp, nullptr);
+    EXPECT_EQ(sp->centerM, Vec3f(0, 0.5f, 0));
+    EXPECT_FLOAT_EQ(sp->radiusM, 0.3f);
+    EXPECT_FLOAT_EQ(sphere.effects.damping->coefficientPerS, 0.1f);
+    EXPECT_EQ(sphere.output.every, 2);
+
+    const SceneDesc box = loadScene(scenePath("drape-box.json"));
+    const auto* bx = std::get_if<BoxColliderDesc>(&box.effects.colliders[0].shape);
+    ASSERT_NE(bx, nullptr);
+    EXPECT_EQ(bx->halfExtentsM, Vec3f(0.4f, 0.3f, 0.2f));
+    EXPECT_EQ(bx->roundingM, 0.f);
+    const auto* floor = std::get_if<PlaneColliderDesc>(&box.effects.colliders[1].shape);
+    ASSERT_NE(floor, nullptr);
+    EXPECT_EQ(floor->normal, Vec3f(0, 1, 0)); // plane {} takes the defaults
+}
+
+TEST(SceneShipped, VdbSceneNamesTheMissingBake)
+{
+    if (fs::exists(scenePath("box.vdb"))) GTEST_SKIP() << "data/scenes/box.vdb was baked here";
+    try {
+        loadScene(scenePath("drape-box-vdb.json"));
+        FAIL() << "expected IoError";
+    } catch (const IoError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("drape-box-vdb.json: effects.colliders[0].sdf.vdb: file not found"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("box.vdb"), std::string::npos) << msg;
+    }
+}
+
+TEST(SceneShipped, VdbSceneParsesOnceBaked)
+{
+    const fs::path dir = test::scratchDir("SceneShipped.VdbSceneParsesOnceBaked");
+    fs::copy_file(scenePath("drape-box-vdb.json"), dir / "drape-box-vdb.json");
+    BakeSettings bs;
+    bs.resolution = 24;
+    const BakeResult bake = bakeMeshFile((fs::path(meshesDir()) / "box.obj").string(), bs);
+    writeVdb((dir / "box.vdb").string(), {bake.grid});
+
+    const SceneDesc s = loadScene((dir / "drape-box-vdb.json").string());
+    ASSERT_EQ(s.effects.colliders.size(), 2u);
+    const auto* vdb = std::get_if<VdbColliderDesc>(&s.effects.colliders[0].shape);
+    ASSERT_NE(vdb, nullptr);
+    EXPECT_TRUE(fs::equivalent(vdb->path, dir / "box.vdb")) << vdb->path;
+    ASSERT_EQ(s.effects.colliders[0].motion.size(), 1u);
+    EXPECT_EQ(s.effects.colliders[0].motion[0].translateM, Vec3f(0, 0.3f, 0));
+}
+
+// ---- defaults, optional effects, paths --------------------------------------------------
+
+TEST(SceneParse, MinimalSceneHasEveryDefaultAndNoEffects)
+{
+    const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}})");
+    EXPECT_EQ(s.sourceName, "t.json");
+    EXPECT_EQ(s.frameRateHz, 100.0);
+    EXPECT_EQ(s.frames, 100);
+    EXPECT_EQ(s.substeps, 5);
+    EXPECT_DOUBLE_EQ(s.substepDtS(), 0.002);
+    EXPECT_DOUBLE_EQ(s.durationS(), 1.0);
+    ASSERT_TRUE(s.cloth.rectangle);
+    const RectangleSettings r;
+    EXPECT_EQ(s.cloth.rectangle->rows, r.rows);
+    EXPECT_EQ(s.cloth.rectangle->columns, r.columns);
+    EXPECT_EQ(s.cloth.rectangle->center, r.center);
+    EXPECT_EQ(s.cloth.rectangle->vAxis, r.vAxis);
+    EXPECT_FALSE(s.cloth.mesh);
+    EXPECT_EQ(s.material.thicknessM, MaterialDesc().thicknessM);
+    const EffectsDesc& e = s.effects;
+    EXPECT_FALSE(e.gravity || e.damping || e.wind || e.stretch || e.shear || e.bending);
+    EXPECT_TRUE(e.pins.empty() && e.kinematicPins.empty() && e.colliders.empty());
+    EXPECT_EQ(s.output.format, OutputFormat::Obj);
+}
+
+TEST(SceneParse, OnlyTheNamedEffectsArePresent)
+{
+    const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"wind": {"velocity": [1, 2, 3]}}})");
+    ASSERT_TRUE(s.effects.wind);
+    EXPECT_FLOAT_EQ(s.effects.wind->drag, 1.f);
+    EXPECT_FLOAT_EQ(s.effects.wind->airDensityKgPerM3, 1.2f);
+    EXPECT_FALSE(s.effects.gravity);
+    EXPECT_FALSE(s.effects.stretch);
+    EXPECT_TRUE(s.effects.colliders.empty());
+}
+
+TEST(SceneParse, EffectValuesDefaultToTheMaterialAndOverrideIt)
+{
+    const SceneDesc s = parse(R"({
+      "cloth": {"rectangle": {}},
+      "material": {"stretch_compliance": 2e-7, "shear_compliance": 3e-6, "bend_compliance": 0.5,
+                   "damping": 0.25, "thickness": 0.01, "friction": 0.7, "bending": "isometric"},
+      "effects": {"stretch": {}, "shear": {"compliance": 1e-5}, "bending": {"model": "dihedral"},
+                  "damping": {},
+                  "colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "thickness": 0.02, "friction": 0}]}})");
+    EXPECT_FLOAT_EQ(s.effects.stretch->compliance, 2e-7f);
+    EXPECT_FLOAT_EQ(s.effects.shear->compliance, 1e-5f);
+    EXPECT_FLOAT_EQ(s.effects.bending->compliance, 0.5f);
+    EXPECT_EQ(s.effects.bending->model, BendingModel::Dihedral);
+    EXPECT_FLOAT_EQ(s.effects.damping->coefficientPerS, 0.25f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].thicknessM, 0.01f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].friction, 0.7f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[1].thicknessM, 0.02f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[1].friction, 0.f);
+}
+
+TEST(SceneParse, EveryColliderShapeAndMotion)
+{
+    const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"colliders": [
+      {"sdf": {"capsule": {"a": [0, 0, 0], "b": [1, 0, 0], "radius": 0.1}},
+       "motion": {"keys": [{"time": 0}, {"time": 1.5, "translate": [0, 1, 0], "rotate_deg": [0, 90, 0]}]}},
+      {"sdf": {"torus": {"center": [0, 1, 0], "major_radius": 0.5, "minor_radius": 0.1}}},
+      {"sdf": {"box": {"half_extents": [1, 2, 3], "rounding": 0.5}}}]}})");
+    const auto& c = s.effects.colliders;
+    ASSERT_EQ(c.size(), 3u);
+    const auto* cap = std::get_if<CapsuleColliderDesc>(&c[0].shape);
+    ASSERT_NE(cap, nullptr);
+    EXPECT_EQ(cap->bM, Vec3f(1, 0, 0));
+    ASSERT_EQ(c[0].motion.size(), 2u);
+    EXPECT_EQ(c[0].motion[0].translateM, Vec3f());
+    EXPECT_EQ(c[0].motion[1].rotateDeg, Vec3f(0, 90, 0));
+    EXPECT_DOUBLE_EQ(c[0].motion[1].timeS, 1.5);
+    const auto* tor = std::get_if<TorusColliderDesc>(&c[1].shape);
+    ASSERT_NE(tor, nullptr);
+    EXPECT_FLOAT_EQ(tor->minorRadiusM, 0.1f);
+    EXPECT_FLOAT_EQ(std::get<BoxColliderDesc>(c[2].shape).roundingM, 0.5f);
+    EXPECT_TRUE(c[1].motion.empty());
+}
+
+TEST(SceneParse, MeshClothResolvesAgainstTheBaseDir)
+{
+    const SceneDesc s = parse(R"({"cloth": {"mesh": {"path": "box.obj", "transform": {"translate": [0, 1, 0], "scale": 2}}},
+                                  "effects": {"pins": [{"vertices": [0, 5]}]}})");
+    ASSERT_TRUE(s.cloth.mesh);
+    EXPECT_TRUE(fs::equivalent(s.cloth.mesh->path, fs::path(meshesDir()) / "box.obj"));
+    EXPECT_EQ(s.cloth.mesh->translate, Vec3f(0, 1, 0));
+    EXPECT_EQ(s.cloth.mesh->scale, 2.f);
+    EXPECT_EQ(s.cloth.knownVertexCount(), 0u);
+    EXPECT_EQ(s.effects.pins[0].vertices, (std::vector<std::uint32_t>{0, 5}));
+
+    // An absolute path ignores the base folder.
+    const std::string abs = (fs::path(meshesDir()) / "box.obj").string();
+    const SceneDesc a = parseScene(R"({"cloth": {"mesh": {"path": ")" + abs + R"("}}})", "/nonexistent", "a.json");
+    EXPECT_TRUE(fs::equivalent(a.cloth.mesh->path, abs));
+}
+
+TEST(SceneParse, LoadSceneResolvesAgainstTheSceneFolder)
+{
+    const fs::path dir = test::scratchDir("SceneParse.LoadSceneResolvesAgainstTheSceneFolder");
+    fs::create_directories(dir / "sub");
+    fs::copy_file(fs::path(meshesDir()) / "box.obj", dir / "sub" / "cloth.obj");
+    std::ofstream(dir / "s.json") << R"({"cloth": {"mesh": {"path": "sub/cloth.obj"}}})";
+    const SceneDesc s = loadScene((dir / "s.json").string());
+    EXPECT_TRUE(fs::equivalent(s.cloth.mesh->path, dir / "sub" / "cloth.obj"));
+    fs::remove(dir / "sub" / "cloth.obj");
+    EXPECT_THROW(loadScene((dir / "s.json").string()), IoError);
+}
+
+TEST(SceneParse, MissingSceneFileIsAnIoError)
+{
+    EXPECT_THROW(loadScene("/nonexistent/scene.json"), IoError);
+}
+
+TEST(SceneParse, OversizedInputIsRefused)
+{
+    const std::string big = R"({"cloth": {"rectangle": {}}, "description": ")" + std::string(kSceneMaxFileBytes, 'x') + "\"}";
+    try {
+        parse(big);
+        FAIL() << "expected FormatError";
+    } catch (const FormatError& e) {
+        EXPECT_NE(std::string(e.what()).find("t.json: "), std::string::npos);
+        EXPECT_NE(std::string(e.what()).find("limit"), std::string::npos) << e.what();
+    }
+}
+
+TEST(SceneParse, NestingUpToTheLimitIsAccepted)
+{
+    // 1 (root) + 62 arrays = 63 levels, under the limit of 64 (the error cases test 65+).
+    std::string deep = std::string(62, '[') + std::string(62, ']');
+    EXPECT_THROW(parse(R"({"cloth": {"rectangle": {}}, "description": )" + deep + "}"), FormatError)
+        << "accepted by the depth check, rejected as a non-string description";
+    try {
+        parse(R"({"cloth": {"rectangle": {}}, "description": )" + deep + "}");
+    } catch (const FormatError& e) {
+        EXPECT_NE(std::string(e.what()).find("description: must be a string"), std::string::npos) << e.what();
+    }
+}
+
+// ---- bad input: one table, each case with its exception type and message ------------------
+
+enum class Kind { Format, Value, Io };
+
+struct BadCase {
+    const char* name;
+    std::string text;
+    Kind kind;
+    std::string message; ///< must appear after "t.json: "
+};
+
+std::ostream& operator<<(std::ostream& o, const BadCase& c) { return o << c.name; }
+
+const std::string kRect = R"("cloth": {"rectangle": {}})";
+std::string withEffects(const std::string& effects) { return "{" + kRect + R"(, "effects": )" + effects + "}"; }
+
+const std::vector<BadCase> kBadCases = {
+    {"UnknownTopLevelKey", "{" + kRect + R"(, "fps": 30})", Kind::Format, "fps: unknown key (allowed here: version, description"},
+    {"UnknownNestedKey", R"({"cloth": {"rectangle": {"colums": 3}}})", Kind::Format, "cloth.rectangle.colums: unknown key"},
+    {"UnknownEffect", withEffects(R"({"magnetism": {}})"), Kind::Format, "effects.magnetism: unknown key"},
+    {"UnknownShape", withEffects(R"({"colliders": [{"sdf": {"cone": {}}}]})"), Kind::Format, "effects.colliders[0].sdf.cone: unknown key"},
+    {"WrongTypeString", "{" + kRect + R"(, "frames": "100"})", Kind::Format, "frames: must be an integer, got a string"},
+    {"WrongTypeBool", "{" + kRect + R"(, "material": {"friction": true}})", Kind::Format, "material.friction: must be a number, got a boolean"},
+    {"WrongTypeNull", R"({"cloth": {"rectangle": {"width": null}}})", Kind::Format, "cloth.rectangle.width: must be a number, got null"},
+    {"NegativeColliderThickness", withEffects(R"({"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "thickness": -0.01}]})"),
+     Kind::Value, "effects.colliders[1].thickness: must be > 0, got -0.01"},
+    {"ZeroDensity", "{" + kRect + R"(, "material": {"density": 0}})", Kind::Value, "material.density: must be > 0, got 0"},
+    {"NegativeCompliance", "{" + kRect + R"(, "material": {"bend_compliance": -1}})", Kind::Value, "material.bend_compliance: must be >= 0"},
+    {"OverflowToInfinity", "{" + kRect + ",\n" + R"("frame_rate": 1e999})", Kind::Format, "line 2, column 15: number overflow parsing '1e999'"},
+    {"OverflowToMinusInfinity", R"({"cloth": {"rectangle": {"center": [0, -1e400, 0]}}})", Kind::Format, "line 1, column 40: number overflow parsing '-1e400' (numbers must be finite)"},
+    {"OutOfFloatRange", R"({"cloth": {"rectangle": {"width": 1e300}}})", Kind::Value, "cloth.rectangle.width: out of the range of a 32-bit float"},
+    {"RowsOne", R"({"cloth": {"rectangle": {"rows": 1}}})", Kind::Value, "cloth.rectangle.rows: must be in [2, 4096], got 1"},
+    {"RowsFraction", R"({"cloth": {"rectangle": {"rows": 2.5}}})", Kind::Format, "cloth.rectangle.rows: must be an integer, got the number 2.5"},
+    {"RowsFloatLiteral", R"({"cloth": {"rectangle": {"columns": 3.0}}})", Kind::Format, "cloth.rectangle.columns: must be an integer"},
+    {"RowsHuge", R"({"cloth": {"rectangle": {"rows": 18446744073709551615}}})", Kind::Value, "cloth.rectangle.rows: must be in [2, 4096], got 18446744073709551615"},
+    {"TooManyGridVertices", R"({"cloth": {"rectangle": {"rows": 4096, "columns": 4096}}})", Kind::Value, "cloth.rectangle: rows x columns = 16777216"},
+    {"ParallelAxes", R"({"cloth": {"rectangle": {"u_axis": [1, 0, 0], "v_axis": [-2, 0, 0]}}})", Kind::Value, "cloth.rectangle.v_axis: must not be parallel"},
+    {"ZeroAxis", R"({"cloth": {"rectangle": {"u_axis": [0, 0, 0]}}})", Kind::Value, "cloth.rectangle.u_axis: must be a non-zero"},
+    {"BothRectangleAndMesh", R"({"cloth": {"rectangle": {}, "mesh": {"path": "box.obj"}}})", Kind::Value, "cloth: give exactly one of \"rectangle\" and \"mesh\""},
+    {"NeitherRectangleNorMesh", R"({"cloth": {}})", Kind::Format, "cloth: missing \"rectangle\" or \"mesh\""},
+    {"MissingCloth", R"({"frames": 10})", Kind::Format, "cloth: missing required key"},
+    {"MissingMeshFile", R"({"cloth": {"mesh": {"path": "no-such-cloth.obj"}}})", Kind::Io, "cloth.mesh.path: file not found: "},
+    {"MeshPathIsAFolder", R"({"cloth": {"mesh": {"path": "."}}})", Kind::Io, "cloth.mesh.path: file not found: "},
+    {"MissingVdbFile", withEffects(R"({"colliders": [{"sdf": {"vdb": "missing.vdb"}}]})"), Kind::Io, "effects.colliders[0].sdf.vdb: file not found: "},
+    {"BadBendingEnum", "{" + kRect + R"(, "material": {"bending": "cubic"}})", Kind::Value,
+     "material.bending: unknown value \"cubic\" (expected one of \"dihedral\", \"isometric\")"},
+    {"BadOutputFormat", "{" + kRect + R"(, "output": {"format": "stl"}})", Kind::Value, "output.format: unknown value \"stl\""},
+    {"ZeroOutputEvery", "{" + kRect + R"(, "output": {"every": 0}})", Kind::Value, "output.every: must be in [1, "},
+    {"CollidersNotAnArray", withEffects(R"({"colliders": {"sdf": {"plane": {}}}})"), Kind::Format, "effects.colliders: must be an array, got an object"},
+    {"ColliderWithoutSdf", withEffects(R"({"colliders": [{"thickness": 0.01}]})"), Kind::Format, "effects.colliders[0].sdf: missing required key"},
+    {"TwoShapesInOneSdf", withEffects(R"({"colliders": [{"sdf": {"plane": {}, "sphere": {"radius": 1}}}]})"), Kind::Value,
+     "effects.colliders[0].sdf: must name exactly one shape, got 2"},
+    {"SphereWithoutRadius", withEffects(R"({"colliders": [{"sdf": {"sphere": {"center": [0, 0, 0]}}}]})"), Kind::Format,
+     "effects.colliders[0].sdf.sphere.radius: missing required key"},
+    {"ZeroPlaneNormal", withEffects(R"({"colliders": [{"sdf": {"plane": {"normal": [0, 0, 0]}}}]})"), Kind::Value,
+     "effects.colliders[0].sdf.plane.normal: must be a non-zero"},
+    {"BoxRoundingTooLarge", withEffects(R"({"colliders": [{"sdf": {"box": {"half_extents": [1, 0.2, 1], "rounding": 0.3}}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.box.rounding: must be <= the smallest half extent (0.2"},
+    {"BoxZeroHalfExtent", withEffects(R"({"colliders": [{"sdf": {"box": {"half_extents": [1, 0, 1]}}}]})"), Kind::Value,
+     "effects.colliders[0].sdf.box.half_extents[1]: must be > 0"},
+    {"ShortVector", withEffects(R"({"gravity": {"acceleration": [0, -9.81]}})"), Kind::Format,
+     "effects.gravity.acceleration: must be an array of 3 numbers [x, y, z], got an array of 2"},
+    {"VectorElementWrongType", R"({"cloth": {"rectangle": {"center": [0, "1", 0]}}})", Kind::Format,
+     "cloth.rectangle.center[1]: must be a number, got a string"},
+    {"EmptyKeys", withEffects(R"({"kinematic_pins": [{"grid_row": 0, "keys": []}]})"), Kind::Value,
+     "effects.kinematic_pins[0].keys: must have at least one key"},
+    {"NonIncreasingKeyTimes", withEffects(R"({"kinematic_pins": [{"grid_row": 0, "keys": [{"time": 1}, {"time": 1}]}]})"), Kind::Value,
+     "effects.kinematic_pins[0].keys[1].time: key times must strictly increase (1 after 1)"},
+    {"NegativeKeyTime", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "motion": {"keys": [{"time": -1}]}}]})"), Kind::Value,
+     "effects.colliders[0].motion.keys[0].time: must be >= 0"},
+    {"KeyWithoutTime", withEffects(R"({"kinematic_pins": [{"grid_row": 0, "keys": [{"translate": [0, 0, 0]}]}]})"), Kind::Format,
+     "effects.kinematic_pins[0].keys[0].time: missing required key"},
+    {"RotationOnAPin", withEffects(R"({"kinematic_pins": [{"grid_row": 0, "keys": [{"time": 0, "rotate_deg": [0, 0, 0]}]}]})"),
+     Kind::Format, "effects.kinematic_pins[0].keys[0].rotate_deg: unknown key"},
+    {"GridRowOutOfRange", withEffects(R"({"pins": [{"grid_row": 21}]})"), Kind::Value, "effects.pins[0].grid_row: must be in [0, 20], got 21"},
+    {"VertexOutOfRange", withEffects(R"({"pins": [{"vertices": [0, 441]}]})"), Kind::Value,
+     "effects.pins[0].vertices[1]: vertex 441 out of range: the cloth has 441 vertices"},
+    {"NegativeVertex", withEffects(R"({"pins": [{"vertices": [-1]}]})"), Kind::Value, "effects.pins[0].vertices[0]: must be in [0, 440], got -1"},
+    {"VertexTwice", withEffects(R"({"pins": [{"vertices": [3, 3]}]})"), Kind::Value, "effects.pins[0].vertices[1]: vertex 3 listed twice"},
+    {"EmptyVertices", withEffects(R"({"pins": [{"vertices": []}]})"), Kind::Value, "effects.pins[0].vertices: must list at least one vertex"},
+    {"TwoSelectors", withEffects(R"({"pins": [{"vertices": [0], "grid_row": 0}]})"), Kind::Value, "effects.pins[0]: give only one of"},
+    {"NoSelector", withEffects(R"({"pins": [{}]})"), Kind::Format, "effects.pins[0]: missing the vertices to hold"},
+    {"PinnedAndKinematic", withEffects(R"({"pins": [{"vertices": [5]}], "kinematic_pins": [{"grid_row": 0, "keys": [{"time": 0}]}]})"),
+     Kind::Value, "effects.kinematic_pins[0]: vertex 5 is already held by effects.pins[0]"},
+    {"GridRowOnAMesh", R"({"cloth": {"mesh": {"path": "box.obj"}}, "effects": {"pins": [{"grid_row": 0}]}})", Kind::Value,
+     "effects.pins[0].grid_row: needs a rectangle cloth"},
+    {"ShearOnAMesh", R"({"cloth": {"mesh": {"path": "box.obj"}}, "effects": {"shear": {}}})", Kind::Value, "effects.shear: needs a rectangle cloth"},
+    {"ZeroMeshScale", R"({"cloth": {"mesh": {"path": "box.obj", "transform": {"scale": 0}}}})", Kind::Value,
+     "cloth.mesh.transform.scale: must be > 0"},
+    {"ZeroFrameRate", "{" + kRect + R"(, "frame_rate": 0})", Kind::Value, "frame_rate: must be in (0, 1000000] Hz, got 0"},
+    {"ZeroSubsteps", "{" + kRect + R"(, "substeps": 0})", Kind::Value, "substeps: must be in [1, 10000], got 0"},
+    {"UnknownVersion", "{" + kRect + R"(, "version": 2})", Kind::Value, "version: unsupported format version 2 (this parser reads version 1)"},
+    {"SyntaxErrorWithLine", "{\n  \"cloth\": {\"rectangle\": {}},\n  \"frames\": 10,,\n}", Kind::Format, "parse error at line 3, column 16"},
+    {"TrailingGarbage", "{" + kRect + "} x", Kind::Format, "parse error at line 1"},
+    {"EmptyText", "", Kind::Format, "parse error at line 1, column 1"},
+    {"RootNotAnObject", "[1, 2]", Kind::Format, "(root): a scene must be a JSON object, got an array"},
+    {"DuplicateKey", "{" + kRect + R"(, "frames": 1, "frames": 2})", Kind::Format, "frames: duplicate key"},
+    {"DuplicateNestedKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "friction": 0, "friction": 1}]})"),
+     Kind::Format, "effects.colliders[1].friction: duplicate key"},
+    {"TooDeepNesting", "{" + kRect + R"(, "description": )" + std::string(100, '[') + std::string(100, ']') + "}", Kind::Format,
+     "description" + [] { std::string s; for (int i = 0; i < 63; ++i) s += "[0]"; return s; }() + ": nested deeper than 64 levels"},
+};
+
+class SceneBadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(SceneBadInput, ThrowsTypedErrorWithKeyPath)
+{
+    const BadCase& c = GetParam();
+    try {
+        parse(c.text);
+        FAIL() << "accepted: " << c.text.substr(0, 200);
+    } catch (const Error& e) {
+        const std::string msg = e.what();
+        switch (c.kind) {
+        case Kind::Format: EXPECT_NE(dynamic_cast<const FormatError*>(&e), nullptr) << "not a FormatError: " << msg; break;
+        case Kind::Value: EXPECT_NE(dynamic_cast<const ValueError*>(&e), nullptr) << "not a ValueError: " << msg; break;
+        case Kind::Io: EXPECT_NE(dynamic_cast<const IoError*>(&e), nullptr) << "not an IoError: " << msg; break;
+        }
+        EXPECT_EQ(msg.rfind("t.json: ", 0), 0u) << msg;
+        EXPECT_NE(msg.find("t.json: " + c.message), std::string::npos) << "message: " << msg << "\nexpected: " << c.message;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, SceneBadInput, ::testing::ValuesIn(kBadCases),
+                         [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
+
+TEST(SceneBadInputNames, CaseNamesAreUnique)
+{
+    std::set<std::string> names;
+    for (const BadCase& c : kBadCases) EXPECT_TRUE(names.insert(c.name).second) << c.name;
+    EXPECT_GE(kBadCases.size(), 25u);
+}
+
+} // namespace
