@@ -83,6 +83,17 @@ TEST(SceneShipped, DragPlaneIsThePapersScene)
     EXPECT_EQ(s.effects.gravity->accelerationMPerS2, Vec3f(0.f, -9.81f, 0.f));
 }
 
+TEST(SceneShipped, DescribeSceneListsOnlyTheBuiltEffects)
+{
+    const std::string d = describeScene(loadScene(scenePath("drag-plane.json")));
+    EXPECT_NE(d.find("200 frames at 100 Hz (2 s), 5 substeps of 0.002 s"), std::string::npos) << d;
+    EXPECT_NE(d.find("kinematic pin: 21 vertices"), std::string::npos) << d;
+    EXPECT_NE(d.find("collider: plane normal [0, 1, 0], offset 0 m, thickness 0.005 m"), std::string::npos) << d;
+    EXPECT_NE(d.find("gravity: [0, -9.81, 0] m/s^2"), std::string::npos) << d;
+    EXPECT_EQ(d.find("wind"), std::string::npos) << d;
+    EXPECT_EQ(d.find("damping"), std::string::npos) << d;
+}
+
 TEST(SceneShipped, FlagWindPinsAColumnAndBlows)
 {
     const SceneDesc s = loadScene(scenePath("flag-wind.json"));

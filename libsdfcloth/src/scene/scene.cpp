@@ -64,7 +64,7 @@ const char* typeName(const Json& v)
 std::string fmt(double v)
 {
     std::ostringstream s;
-    s.precision(9);
+    s.precision(7); // a float's significant digits: 0.005, not 0.00499999989
     s << v;
     return s.str();
 }
