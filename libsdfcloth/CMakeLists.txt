@@ -15,6 +15,10 @@ add_library(sdfcloth
   src/sdf/vdb_sdf.cpp
   src/bake/bake.cpp
   src/bake/accuracy.cpp
+  src/cloth/constraints.cpp
+  src/cloth/coloring.cpp
+  src/sim/stretch.cpp
+  src/sim/bending.cpp
   src/cloth/model.cpp
   src/sim/solver.cpp
   src/sim/keyframes.cpp

@@ -28,19 +28,31 @@ Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float
                                float h);
 
 /// Dihedral-angle bending over a hinge (x0, x1: the shared edge; x2, x3: the opposite
-/// corners), C = angle - restAngle (radians); compliance in rad/(N m) ... per unit "stiffness";
-/// after Mueller et al. 2007, Appendix A.
+/// corners), C = dihedralAngle(x) - restAngle (radians); compliance in rad^2/(N m) (the
+/// inverse of a stiffness in N m/rad^2); after Mueller et al. 2007, Appendix A, with the
+/// gradient in a closed form that stays finite at flat hinges (see constraints.cpp). The angle
+/// is unsigned, as in Appendix A: a hinge folded the other way by the same amount also has
+/// C = 0. Zero corrections for a degenerate hinge (zero-length edge, zero-area triangle).
 Correction4 dihedralBendingCorrection(const std::array<Vec3f, 4>& x, const std::array<float, 4>& w, float restAngle,
                                       float compliance, float h);
 
-/// The dihedral angle (radians, in [0, pi]; pi when flat) of a hinge, as the rest angle above.
+/// The dihedral angle (radians, in [0, pi]; pi when flat) of a hinge, as the rest angle above;
+/// pi (flat) for a degenerate hinge.
 float dihedralAngle(const std::array<Vec3f, 4>& x);
 
 /// Isometric bending (Bergou et al. 2006): the constant symmetric 4x4 matrix Q of a hinge at
-/// rest (stored as its 10 upper-triangle entries, row-major), valid for inextensible cloth.
+/// rest (stored as its 10 upper-triangle entries, row-major: Q00 Q01 Q02 Q03 Q11 Q12 Q13 Q22
+/// Q23 Q33), in 1/m^2, valid for inextensible cloth. Q = 3/(A0 + A1) K K^T with cotangent
+/// weights K that depend only on the rest edge lengths; all zeros for a degenerate hinge.
 std::array<float, 10> isometricBendingQ(const std::array<Vec3f, 4>& rest);
 
-/// Isometric bending correction, C = 1/2 sum_ij Q_ij x_i . x_j (zero in the rest shape).
+/// Isometric bending correction, C = 1/2 sum_ij Q_ij x_i . x_j (dimensionless, >= 0),
+/// grad_i C = sum_j Q_ij x_j. C is zero exactly when the hinge is flat (Bergou's model assumes
+/// a flat rest shape: a hinge folded at rest to dihedral angle theta has
+/// C = 6 |e|^2 cos^2(theta/2) / (A0 + A1) there, and is pulled towards flat). The constraint
+/// is C itself, so compliance is in 1/(N m). q must come from isometricBendingQ (rank one,
+/// positive semi-definite): it is evaluated through its factor, which keeps C >= 0 and the
+/// correction of a flat hinge zero despite the float rounding of the 10 entries.
 Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& x, const std::array<float, 4>& w,
                                        const std::array<float, 10>& q, float compliance, float h);
 

@@ -1,0 +1,61 @@
+// Stretch and shear: XPBD distance constraints between vertex pairs, projected colour by
+// colour (cloth/coloring.h) so the result does not depend on the thread count.
+#pragma once
+
+#include <sdfcloth/cloth/coloring.h>
+#include <sdfcloth/cloth/model.h>
+#include <sdfcloth/sim/effect.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace sdfcloth {
+
+/// Distance constraints C_k = |x_a - x_b| - rest_k between (P, 2) vertex pairs, one shared
+/// compliance. Joins the Constraints phase: one XPBD iteration per substep.
+class DistanceEffect : public Effect {
+public:
+    /// pairs: (P, 2) vertex indices < model.vertexCount(), a != b; restLengths: (P) metres,
+    /// finite and >= 0; compliance: m/N (0 = inextensible), finite and >= 0. name: what
+    /// name() returns ("stretch", "shear"); `what` names the pairs in describe() ("edges").
+    /// Throws ValueError on any of these being out of range or inconsistent.
+    DistanceEffect(const ClothModel& model, std::vector<Edge> pairs, std::vector<float> restLengths,
+                   float compliance, std::string name = "distance", std::string what = "pairs");
+
+    std::string name() const override { return mName; }
+    /// e.g. "stretch: 840 edges, compliance 0 m/N, 7 colours".
+    std::string describe() const override;
+    unsigned phases() const override { return Constraints; }
+    /// One Gauss-Seidel sweep over the colours in order, each colour in parallel (its
+    /// constraints share no vertex), writing into state.x. Bitwise identical at any thread
+    /// count. Throws ValueError when the state or model does not have this effect's vertex count.
+    void project(const ClothModel& model, ClothState& state, const SubstepContext& ctx) override;
+
+    const std::vector<Edge>& pairs() const { return mPairs; }
+    const std::vector<float>& restLengths() const { return mRest; }
+    float compliance() const { return mCompliance; }
+    const Coloring& coloring() const { return mColoring; }
+
+private:
+    std::vector<Edge> mPairs;
+    std::vector<float> mRest;
+    float mCompliance;
+    std::string mName, mWhat;
+    std::size_t mVertexCount;
+    Coloring mColoring;
+};
+
+/// Stretch: one distance constraint per model edge (model.edges), rest lengths from
+/// model.rest. compliance in m/N. Throws ValueError for compliance < 0 or non-finite.
+std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance);
+
+/// Shear: distance constraints along the diagonals of a grid model's quads (vertex
+/// r * gridColumns + c) that are not already edges. makeRectangleMesh splits each quad along one
+/// diagonal, which stretch already holds, so this adds the other one per quad:
+/// (gridRows - 1) * (gridColumns - 1) constraints. compliance in m/N.
+/// Throws ValueError for a model without a grid (gridRows or gridColumns < 2, or
+/// gridRows * gridColumns != vertexCount) or a compliance < 0 or non-finite.
+std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance);
+
+} // namespace sdfcloth

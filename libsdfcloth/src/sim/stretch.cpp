@@ -1,0 +1,131 @@
+#include <sdfcloth/cloth/constraints.h>
+#include <sdfcloth/sim/stretch.h>
+#include <sdfcloth/util/errors.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <unordered_set>
+
+namespace sdfcloth {
+
+namespace {
+
+void checkCompliance(const char* who, float compliance)
+{
+    if (!std::isfinite(compliance) || compliance < 0.f)
+        throw ValueError(std::string(who) + ": compliance must be finite and >= 0 m/N, got " +
+                         std::to_string(compliance));
+}
+
+std::vector<float> restLengthsOf(const ClothModel& model, const std::vector<Edge>& pairs)
+{
+    std::vector<float> rest(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        if (pairs[k][0] >= model.vertexCount() || pairs[k][1] >= model.vertexCount())
+            throw ValueError("distance constraints: pair " + std::to_string(k) + " is out of range");
+        rest[k] = length(model.rest.positions[pairs[k][0]] - model.rest.positions[pairs[k][1]]);
+    }
+    return rest;
+}
+
+} // namespace
+
+DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs, std::vector<float> restLengths,
+                               float compliance, std::string name, std::string what)
+    : mPairs(std::move(pairs)), mRest(std::move(restLengths)), mCompliance(compliance), mName(std::move(name)),
+      mWhat(std::move(what)), mVertexCount(model.vertexCount())
+{
+    checkCompliance(mName.c_str(), compliance);
+    if (mRest.size() != mPairs.size())
+        throw ValueError(mName + ": " + std::to_string(mPairs.size()) + " pairs but " +
+                         std::to_string(mRest.size()) + " rest lengths");
+    if (model.invMass.size() != mVertexCount)
+        throw ValueError(mName + ": model has " + std::to_string(model.invMass.size()) + " inverse masses for " +
+                         std::to_string(mVertexCount) + " vertices");
+    for (std::size_t k = 0; k < mPairs.size(); ++k) {
+        if (mPairs[k][0] == mPairs[k][1])
+            throw ValueError(mName + ": pair " + std::to_string(k) + " joins vertex " +
+                             std::to_string(mPairs[k][0]) + " to itself");
+        if (!std::isfinite(mRest[k]) || mRest[k] < 0.f)
+            throw ValueError(mName + ": rest length " + std::to_string(k) + " must be finite and >= 0 m");
+    }
+    // Also range-checks the indices.
+    mColoring = colorConstraints(mPairs.empty() ? nullptr : mPairs.front().data(), mPairs.size(), 2, mVertexCount);
+}
+
+std::string DistanceEffect::describe() const
+{
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s: %zu %s, compliance %g m/N, %zu colours", mName.c_str(), mPairs.size(),
+                  mWhat.c_str(), double(mCompliance), mColoring.colorCount());
+    return buf;
+}
+
+void DistanceEffect::project(const ClothModel& model, ClothState& state, const SubstepContext& ctx)
+{
+    if (state.x.size() != mVertexCount || model.invMass.size() != mVertexCount)
+        throw ValueError(mName + ": built for " + std::to_string(mVertexCount) + " vertices, given a state of " +
+                         std::to_string(state.x.size()) + " and a model of " +
+                         std::to_string(model.invMass.size()));
+    Vec3f* x = state.x.data();
+    const float* w = model.invMass.data();
+    const float alpha = mCompliance, h = ctx.h;
+    for (std::size_t c = 0; c < mColoring.colorCount(); ++c) {
+        // Within a colour no two constraints share a vertex, so each reads and writes only its
+        // own two positions: any split of the range gives the same bits.
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(mColoring.offsets[c], mColoring.offsets[c + 1], 256),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                                  const std::uint32_t k = mColoring.order[i];
+                                  const std::uint32_t a = mPairs[k][0], b = mPairs[k][1];
+                                  const Correction2 d = distanceCorrection(x[a], x[b], w[a], w[b], mRest[k], alpha, h);
+                                  x[a] += d.dx0;
+                                  x[b] += d.dx1;
+                              }
+                          });
+    }
+}
+
+std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance)
+{
+    checkCompliance("stretch", compliance);
+    std::vector<float> rest = restLengthsOf(model, model.edges);
+    return std::make_unique<DistanceEffect>(model, model.edges, std::move(rest), compliance, "stretch", "edges");
+}
+
+std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance)
+{
+    checkCompliance("shear", compliance);
+    const int rows = model.gridRows, cols = model.gridColumns;
+    if (rows < 2 || cols < 2 || std::size_t(rows) * std::size_t(cols) != model.vertexCount())
+        throw ValueError("shear: needs a grid model (gridRows, gridColumns >= 2 with rows * columns = " +
+                         std::to_string(model.vertexCount()) + " vertices), got " + std::to_string(rows) + " x " +
+                         std::to_string(cols));
+    auto key = [](std::uint32_t a, std::uint32_t b) {
+        if (a > b) std::swap(a, b);
+        return (std::uint64_t(a) << 32) | b;
+    };
+    std::unordered_set<std::uint64_t> edges;
+    edges.reserve(model.edges.size() * 2);
+    for (const Edge& e : model.edges) edges.insert(key(e[0], e[1]));
+
+    std::vector<Edge> pairs;
+    pairs.reserve(std::size_t(rows - 1) * std::size_t(cols - 1));
+    for (int r = 0; r + 1 < rows; ++r)
+        for (int c = 0; c + 1 < cols; ++c) {
+            const std::uint32_t v00 = std::uint32_t(r * cols + c), v01 = v00 + 1;
+            const std::uint32_t v10 = v00 + std::uint32_t(cols), v11 = v10 + 1;
+            // Both diagonals of the quad, minus the one the triangulation already made an edge.
+            for (const Edge& d : {Edge{v00, v11}, Edge{v01, v10}})
+                if (!edges.count(key(d[0], d[1]))) pairs.push_back({std::min(d[0], d[1]), std::max(d[0], d[1])});
+        }
+    std::vector<float> rest = restLengthsOf(model, pairs);
+    return std::make_unique<DistanceEffect>(model, std::move(pairs), std::move(rest), compliance, "shear",
+                                            "diagonals");
+}
+
+} // namespace sdfcloth

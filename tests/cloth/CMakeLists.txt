@@ -1,0 +1,2 @@
+sdfcloth_add_test(test_constraints test_constraints.cpp)
+sdfcloth_add_test(test_coloring test_coloring.cpp)
