@@ -101,8 +101,7 @@ openvdb::FloatGrid::Ptr cachedBake(const std::string& meshPath, int resolution, 
     s.sign = signMethodFromString(sign);
     const auto t0 = std::chrono::steady_clock::now();
     std::fprintf(stderr, "bench-cache: baking %s at %d (sign %s)...\n", meshPath.c_str(), resolution, sign.c_str());
-    BakeResult r = bakeMesh(loadMesh(meshPath), s, meshPath);
-    stampSourceFile(*r.grid, meshPath);
+    BakeResult r = bakeMeshFile(meshPath, s); // records the mesh's content hash for the cache check
     std::fprintf(stderr, "bench-cache: baked in %.1f s, %.1f MB -> %s\n",
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                  double(r.grid->memUsage()) / 1e6, file.c_str());

@@ -202,6 +202,18 @@ TEST(Bake, AsymmetricBandsSetBackgroundAndInteriorTiles)
         const VdbSdf sdf(r.grid);
         EXPECT_FLOAT_EQ(sdf.wsValue({0, 0, 0}), -5.f * h); // the interior tile value
         EXPECT_FLOAT_EQ(sdf.wsValue({3, 0, 0}), 2.f * h);
+        // Just outside the 2-voxel exterior band but inside the 5-voxel width the unsigned
+        // pass computed, the space must read "outside": no leaf voxel there may keep a sign
+        // guessed by flood fill from the interior side of the same leaf.
+        std::mt19937 rng(8);
+        std::normal_distribution<float> g;
+        std::size_t wrong = 0;
+        for (int n = 0; n < 5000; ++n) {
+            const Vec3f d = normalizedOrZero(Vec3f{g(rng), g(rng), g(rng)});
+            wrong += sdf.wsValue(d * (0.5f + 3.5f * h)) <= 0.f;   // 3.5 voxels outside
+            wrong += sdf.wsValue(d * (0.5f - 6.5f * h)) >= 0.f;   // 6.5 voxels inside
+        }
+        EXPECT_EQ(wrong, 0u) << toString(sign);
     }
 }
 

@@ -28,7 +28,7 @@ double signAgreement(const TriMesh& mesh, const openvdb::FloatGrid::Ptr& grid, s
     for (auto& p : pts) p = {ux(rng), uy(rng), uz(rng)};
     std::vector<char> exactInside(n);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) exactInside[i] = exactWindingNumber(mesh, pts[i]) > 0.5;
+        for (std::size_t i = r.begin(); i != r.end(); ++i) exactInside[i] = std::fabs(exactWindingNumber(mesh, pts[i])) > 0.5;
     });
     const VdbSdf sdf(grid);
     std::vector<float> phi(n);

@@ -364,14 +364,14 @@ TEST(FastWindingNumberShared, Suzanne)
 
 namespace {
 /// isInside() (cheap pass, then full accuracy near 0.5) must answer exactly like
-/// operator() > 0.5, including near holes and open edges where the cheap pass defers.
+/// |operator()| > 0.5, including near holes and open edges where the cheap pass defers.
 void expectIsInsideMatchesFullEvaluation(const TriMesh& mesh, const char* name)
 {
     const FastWindingNumber fwn(mesh);
     const auto pts = randomPointsInBox(mesh.bounds(), 0.1, 20000, 99);
     std::size_t disagree = 0, inside = 0;
     for (const Vec3f& p : pts) {
-        const bool full = fwn(p) > 0.5f;
+        const bool full = std::fabs(fwn(p)) > 0.5f;
         disagree += fwn.isInside(p) != full;
         inside += full;
     }

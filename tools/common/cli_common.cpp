@@ -22,6 +22,9 @@ void installInterruptHandler()
 {
     struct sigaction sa = {};
     sa.sa_handler = onSigint;
+    // The first Ctrl-C asks the work to stop at its next check; a second one (e.g. during a
+    // mesh import that has no check) gets the default action and ends the process.
+    sa.sa_flags = SA_RESETHAND | SA_RESTART;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
 }

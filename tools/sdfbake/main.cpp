@@ -13,6 +13,7 @@
 #include <sdfcloth/io/mesh_io.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/util/errors.h>
+#include <sdfcloth/util/hash.h>
 #include <sdfcloth/version.h>
 
 #include <CLI/CLI.hpp>
@@ -105,16 +106,25 @@ int bake(const Options& o)
         throw ValueError(output + ": output would overwrite the input");
     }
 
+    // Fail on a missing output folder now, not after a long bake.
+    const fs::path outDir = fs::path(output).has_parent_path() ? fs::path(output).parent_path() : fs::path(".");
+    if (!fs::is_directory(outDir)) throw IoError(output + ": output folder '" + outDir.string() + "' does not exist");
+
+    const auto stopIfInterrupted = [](const char* when) {
+        if (cli::interrupted()) throw InterruptedError(std::string("interrupted ") + when);
+    };
     cli::ProgressBar bar("sdfbake", !o.quiet);
     s.progress = bar.callback();
     const auto t0 = std::chrono::steady_clock::now();
+    const std::string hash = fileContentHash(o.input); // of the bytes that are then loaded
     const TriMesh mesh = loadMesh(o.input);
     const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stopIfInterrupted("after loading the mesh");
     BakeResult r = bakeMesh(mesh, s, o.input);
-    stampSourceFile(*r.grid, o.input);
-    if (cli::interrupted()) throw InterruptedError("bake interrupted");
+    stampSourceFile(*r.grid, o.input, hash);
     BakeAccuracy acc;
     if (!o.noAccuracy) acc = measureBakeAccuracy(mesh, r.grid);
+    stopIfInterrupted("before writing");
     writeVdb(output, openvdb::GridCPtrVec{r.grid});
     bar.finish();
     if (o.quiet) return cli::kExitOk;
@@ -156,12 +166,19 @@ int main(int argc, char** argv)
     app.set_version_flag("--version", std::string("sdfbake ") + SDFCLOTH_VERSION_STRING);
     app.add_option("mesh", o.input, "Mesh file: OBJ, STL, PLY, OFF, glTF/GLB, ...");
     app.add_option("-o,--output", o.output, "Output .vdb (default: the mesh's path with .vdb)");
-    auto* vs = app.add_option("--voxel-size", o.voxelSize, "Voxel edge length in world units");
-    auto* res = app.add_option("--resolution", o.resolution, "Voxels along the longest bbox axis (default 256)");
+    auto* vs = app.add_option("--voxel-size", o.voxelSize, "Voxel edge length in world units")
+                   ->check(CLI::PositiveNumber);
+    auto* res = app.add_option("--resolution", o.resolution, "Voxels along the longest bbox axis (default 256)")
+                    ->check(CLI::PositiveNumber);
     vs->excludes(res);
-    auto* band = app.add_option("--band", o.band, "Narrow-band half-width in voxels, both sides (default 3)");
-    app.add_option("--exterior-band", o.exteriorBand, "Exterior half-width in voxels")->excludes(band);
-    app.add_option("--interior-band", o.interiorBand, "Interior half-width in voxels")->excludes(band);
+    auto* band = app.add_option("--band", o.band, "Narrow-band half-width in voxels, both sides (default 3)")
+                     ->check(CLI::PositiveNumber);
+    app.add_option("--exterior-band", o.exteriorBand, "Exterior half-width in voxels")
+        ->excludes(band)
+        ->check(CLI::PositiveNumber);
+    app.add_option("--interior-band", o.interiorBand, "Interior half-width in voxels")
+        ->excludes(band)
+        ->check(CLI::PositiveNumber);
     app.add_option("--sign", o.sign, "Sign method: auto (flood if watertight, else winding), flood, winding")
         ->check(CLI::IsMember({"auto", "flood", "winding"}));
     app.add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);

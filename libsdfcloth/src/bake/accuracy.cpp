@@ -26,7 +26,8 @@ BakeAccuracy measureBakeAccuracy(const TriMesh& mesh, openvdb::FloatGrid::ConstP
 {
     if (!grid) throw ValueError("measureBakeAccuracy: null grid");
     BakeAccuracy acc;
-    const VdbSdf sdf(grid);
+    // The OpenVDB read path: no second (NanoVDB) copy of a possibly large grid just to check it.
+    const VdbSdf sdf(grid, {SdfInterpolation::Trilinear, VdbReadPath::OpenVdb});
     const double h = sdf.voxelSize();
     std::mt19937_64 rng(s.seed);
 
@@ -66,7 +67,7 @@ BakeAccuracy measureBakeAccuracy(const TriMesh& mesh, openvdb::FloatGrid::ConstP
 
     // ---- band samples: a random active voxel, a random point in it ---------------------------
     std::vector<openvdb::Coord> active;
-    active.reserve(std::size_t(grid->activeVoxelCount()));
+    active.reserve(std::size_t(grid->tree().activeLeafVoxelCount()));
     for (auto it = grid->cbeginValueOn(); it; ++it) {
         if (it.isVoxelValue()) active.push_back(it.getCoord());
     }
@@ -95,7 +96,7 @@ BakeAccuracy measureBakeAccuracy(const TriMesh& mesh, openvdb::FloatGrid::ConstP
 
     sumSq = 0.0;
     for (std::size_t i = 0; i < candidates && acc.bandSamples < s.bandSamples; ++i) {
-        const bool inside = wn[i] > 0.5f;
+        const bool inside = std::fabs(wn[i]) > 0.5f;
         const double limit = (inside ? inBand : exBand) - h;
         if (!(double(exact[i]) <= limit)) continue;
         const double e = std::fabs(std::fabs(double(gridPhi[i])) - double(exact[i])) / h;

@@ -42,7 +42,7 @@ public:
     /// Work from here on maps to [base, base + span] of the whole bake.
     void stage(const char* name, float base, float span)
     {
-        mStage = name, mBase = base, mSpan = span;
+        mStage = name, mBase = base, mSpan = span, mFraction = 0.f;
         report(0.f, /*force=*/true);
     }
     /// fraction in [0,1] of the current stage. Returns true when the bake must stop.
@@ -56,7 +56,12 @@ public:
         if (!mCallback(mStage, mBase + mSpan * std::fmin(std::fmax(fraction, 0.f), 1.f))) mStop = true;
         return mStop.load();
     }
-    bool wasInterrupted(int percent = -1) override { return report(percent >= 0 ? percent / 100.f : 0.f); }
+    bool wasInterrupted(int percent = -1) override
+    {
+        // OpenVDB mostly calls without a percentage: keep the last one (no backwards jumps).
+        if (percent >= 0) mFraction = percent / 100.f;
+        return report(mFraction);
+    }
     bool stopped() const { return mStop.load(); }
     void throwIfStopped() const
     {
@@ -68,6 +73,7 @@ private:
     std::thread::id mOwner;
     const char* mStage = "validate";
     float mBase = 0.f, mSpan = 0.f;
+    float mFraction = 0.f; // of the current stage, last reported by OpenVDB (owner thread only)
     Clock::time_point mLast{};
     std::atomic<bool> mStop{false};
 };
@@ -91,9 +97,10 @@ void requireBand(float v, const char* what)
     }
 }
 
-/// Signs the unsigned band with winding numbers, trims it to the two band widths, and signs
-/// the inactive space (flood fill, then every inactive tile checked against the winding number
-/// at its centre: flood fill alone can leak through holes).
+/// Signs the unsigned band with winding numbers (every voxel of every band leaf, active or
+/// not), trims it to the two band widths, and signs the inactive space above the leaves (flood
+/// fill of internal nodes, then every tile checked against the winding number at its centre:
+/// flood fill alone can leak through holes).
 void signWithWindingNumbers(openvdb::FloatGrid& grid, const TriMesh& mesh, const BakeSettings& s, double h,
                             BakeInterrupter& interrupter)
 {
@@ -111,15 +118,22 @@ void signWithWindingNumbers(openvdb::FloatGrid& grid, const TriMesh& mesh, const
         if (interrupter.stopped()) return;
         for (std::size_t n = r.begin(); n != r.end(); ++n) {
             FloatTree::LeafNodeType& leaf = leaves.leaf(n);
-            for (auto it = leaf.beginValueOn(); it; ++it) {
-                const Vec3d w = xf.indexToWorld(it.getCoord());
-                const float unsignedDist = *it;
+            // Every voxel of a band leaf gets its sign here, inactive ones included: OpenVDB's
+            // leaf-level flood fill would guess theirs from scan order, which is wrong next to
+            // holes and, with asymmetric bands, next to the trimmed side of the surface.
+            for (Index pos = 0; pos < FloatTree::LeafNodeType::SIZE; ++pos) {
+                const Vec3d w = xf.indexToWorld(leaf.offsetToGlobalCoord(pos));
                 const bool inside = fwn.isInside(Vec3f(float(w.x()), float(w.y()), float(w.z())));
+                if (!leaf.isValueOn(pos)) {
+                    leaf.setValueOnly(pos, inside ? -inBg : exBg);
+                    continue;
+                }
+                const float unsignedDist = leaf.getValue(pos);
                 if (inside) {
-                    if (unsignedDist >= inBg) leaf.setValueOff(it.pos(), -inBg);
-                    else it.setValue(-unsignedDist);
+                    if (unsignedDist >= inBg) leaf.setValueOff(pos, -inBg);
+                    else leaf.setValueOnly(pos, -unsignedDist);
                 } else if (unsignedDist >= exBg) {
-                    leaf.setValueOff(it.pos(), exBg);
+                    leaf.setValueOff(pos, exBg);
                 }
             }
         }
@@ -127,11 +141,13 @@ void signWithWindingNumbers(openvdb::FloatGrid& grid, const TriMesh& mesh, const
     });
     interrupter.throwIfStopped();
 
-    tools::signedFloodFillWithValues(grid.tree(), exBg, -inBg);
+    // Internal nodes only (minLevel 1): leaves were signed voxel by voxel above.
+    tools::signedFloodFillWithValues(grid.tree(), exBg, -inBg, /*threaded=*/true, /*grainSize=*/1, /*minLevel=*/1);
     // Tiles (8^3 voxels and up) far from the surface: flood fill guesses their sign from the
     // nearest band voxels in scan order, which is wrong behind a hole. Ask the winding number.
-    for (auto it = grid.tree().beginValueOff(); it; ++it) {
-        if (it.getLevel() == 0) continue;
+    FloatTree::ValueOffIter it = grid.tree().beginValueOff();
+    it.setMaxDepth(FloatTree::ValueOffIter::LEAF_DEPTH - 1); // tiles, not leaf voxels
+    for (; it; ++it) {
         const CoordBBox b = it.getBoundingBox();
         const Vec3d c = xf.indexToWorld(0.5 * (b.min().asVec3d() + b.max().asVec3d()));
         it.setValue(fwn.isInside(Vec3f(float(c.x()), float(c.y()), float(c.z()))) ? -inBg : exBg);
@@ -210,9 +226,23 @@ BakeResult bakeMesh(const TriMesh& mesh, const BakeSettings& s, const std::strin
     result.voxelSize = h;
 
     // Budget: the band holds about area / h^2 voxels per layer; refuse before allocating.
-    const Vec3f ext = mesh.bounds().extent();
+    const BBox3f bounds = mesh.bounds();
+    const Vec3f ext = bounds.extent();
     const double longestVoxels = std::fmax(ext.x, std::fmax(ext.y, ext.z)) / h;
-    const double estimate = surfaceArea(mesh) / (h * h) * double(s.exteriorBandVoxels + s.interiorBandVoxels);
+    // Index coordinates must stay well inside int32 (OpenVDB's Coord), wherever the mesh sits.
+    const double farthest = std::fmax(std::fmax(std::fabs(bounds.min.x), std::fabs(bounds.max.x)),
+                                      std::fmax(std::fmax(std::fabs(bounds.min.y), std::fabs(bounds.max.y)),
+                                                std::fmax(std::fabs(bounds.min.z), std::fabs(bounds.max.z))));
+    if (farthest / h + double(std::fmax(s.exteriorBandVoxels, s.interiorBandVoxels)) > double(1 << 30)) {
+        throw ValueError("voxel size " + std::to_string(h) + ": the mesh lies " + std::to_string(farthest) +
+                         " from the origin, beyond OpenVDB's index range at this voxel size");
+    }
+    // The winding path first builds an unsigned band of the wider width on both sides.
+    const bool windingPath = s.sign == SignMethod::WindingNumber ||
+                             (s.sign == SignMethod::Auto && !result.meshReport.isWatertight());
+    const double bandVoxels = windingPath ? 2.0 * std::fmax(s.exteriorBandVoxels, s.interiorBandVoxels)
+                                          : double(s.exteriorBandVoxels + s.interiorBandVoxels);
+    const double estimate = surfaceArea(mesh) / (h * h) * bandVoxels;
     result.stats.estimatedActiveVoxels = std::uint64_t(std::fmin(estimate, 1.8e19));
     if (longestVoxels > double(1 << 28)) {
         throw ValueError("voxel size " + std::to_string(h) + " gives " + std::to_string(longestVoxels) +
@@ -294,16 +324,17 @@ BakeResult bakeMesh(const TriMesh& mesh, const BakeSettings& s, const std::strin
 
 BakeResult bakeMeshFile(const std::string& path, const BakeSettings& settings)
 {
+    const std::string hash = fileContentHash(path); // of the bytes that are then loaded
     const TriMesh mesh = loadMesh(path);
     BakeResult r = bakeMesh(mesh, settings, path);
-    stampSourceFile(*r.grid, path);
+    stampSourceFile(*r.grid, path, hash);
     return r;
 }
 
-void stampSourceFile(openvdb::GridBase& grid, const std::string& path)
+void stampSourceFile(openvdb::GridBase& grid, const std::string& path, const std::string& contentHash)
 {
     grid.insertMeta("sdfcloth:source_file", openvdb::StringMetadata(path));
-    grid.insertMeta("sdfcloth:source_hash", openvdb::StringMetadata(fileContentHash(path)));
+    grid.insertMeta("sdfcloth:source_hash", openvdb::StringMetadata(contentHash));
 }
 
 } // namespace sdfcloth

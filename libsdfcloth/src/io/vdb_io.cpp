@@ -17,18 +17,31 @@ void initializeOpenVdb()
     std::call_once(once, [] { openvdb::initialize(); });
 }
 
+namespace {
+/// Exposes Archive's stream writer so the .vdb goes through a stream we own: io::File::write
+/// never checks its ofstream, so a full disk would otherwise "succeed" with a truncated file.
+/// The seekable layout (grid offsets) is the one io::File writes.
+struct SeekableArchiveWriter : openvdb::io::Archive {
+    using Archive::write;
+};
+} // namespace
+
 void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& fileMetadata)
 {
     initializeOpenVdb();
     writeFileAtomically(path, [&](const std::string& temp) {
         try {
-            openvdb::io::File file(temp);
-            file.write(grids, fileMetadata);
-            file.close();
+            std::ofstream os(temp, std::ios::binary | std::ios::trunc);
+            if (!os) throw IoError(path + ": cannot create '" + temp + "': " + std::strerror(errno));
+            os.exceptions(std::ios::failbit | std::ios::badbit);
+            SeekableArchiveWriter().write(os, grids, /*seekable=*/true, fileMetadata);
+            os.close();
+        } catch (const Error&) {
+            throw;
         } catch (const openvdb::Exception& e) {
             throw IoError(path + ": cannot write VDB file: " + e.what());
-        } catch (const std::ios_base::failure& e) {
-            throw IoError(path + ": cannot write VDB file: " + e.what());
+        } catch (const std::ios_base::failure&) {
+            throw IoError(path + ": cannot write VDB file: " + std::strerror(errno) + " (disk full?)");
         }
     });
 }
@@ -60,6 +73,8 @@ openvdb::GridPtrVec readVdb(const std::string& path)
         return grids;
     } catch (const Error&) {
         throw;
+    } catch (const openvdb::KeyError& e) {
+        throw FormatError(path + ": holds a grid type this build of OpenVDB does not know: " + e.what());
     } catch (const openvdb::IoError& e) {
         throw FormatError(path + ": cannot read VDB file (truncated or corrupt?): " + e.what());
     } catch (const std::exception& e) {

@@ -303,9 +303,9 @@ bool FastWindingNumber::isInside(const Vec3f& p) const
     if (mImpl->beta > kCheapBeta) {
         const double s = kCheapBeta / mImpl->beta;
         const double w = mImpl->eval(q, s * s);
-        if (std::fabs(w - 0.5) > kMargin) return w > 0.5;
+        if (std::fabs(std::fabs(w) - 0.5) > kMargin) return std::fabs(w) > 0.5;
     }
-    return mImpl->eval(q) > 0.5;
+    return std::fabs(mImpl->eval(q)) > 0.5;
 }
 
 void FastWindingNumber::evaluate(const Vec3f* points, float* out, std::size_t n) const

@@ -24,12 +24,17 @@ std::string tempPathFor(const std::string& path)
     return (dir / ("." + target.filename().string() + suffix)).string();
 }
 
-void fsyncPath(const std::string& path)
+/// Flushes a file (or folder) to disk; throws IoError naming `what` when that fails, since
+/// a rename over the old file is only safe once the new bytes are durable.
+void fsyncPath(const std::string& path, const std::string& what)
 {
     const int fd = ::open(path.c_str(), O_RDONLY);
-    if (fd >= 0) {
-        ::fsync(fd);
-        ::close(fd);
+    if (fd < 0) throw IoError(what + ": cannot open '" + path + "' to flush it: " + std::strerror(errno));
+    const int rc = ::fsync(fd);
+    const int err = errno;
+    ::close(fd);
+    if (rc != 0 && err != EINVAL) { // EINVAL: the file system cannot fsync (e.g. some FUSE)
+        throw IoError(what + ": cannot flush '" + path + "' to disk: " + std::strerror(err));
     }
 }
 
@@ -51,9 +56,15 @@ void writeFileAtomically(const std::string& path,
         if (!fs::exists(temp, ec)) {
             throw IoError(path + ": nothing was written");
         }
-        fsyncPath(temp);
+        fsyncPath(temp, path);
         if (std::rename(temp.c_str(), path.c_str()) != 0) {
             throw IoError(path + ": cannot rename temp file into place: " + std::strerror(errno));
+        }
+        // The rename itself is durable once the folder is flushed; a failure here leaves the
+        // complete new file in place, so it is not worth failing the write for.
+        try {
+            fsyncPath(dir.string(), path);
+        } catch (const IoError&) {
         }
     } catch (...) {
         fs::remove(temp, ec);

@@ -27,7 +27,7 @@ struct BakeAccuracy {
     double surfaceMaxVoxels = 0, surfaceRmsVoxels = 0;
     double bandMaxVoxels = 0, bandRmsVoxels = 0;
     std::size_t surfaceSamples = 0, bandSamples = 0;
-    std::size_t bandSignErrors = 0; ///< band points whose phi sign disagrees with w > 0.5
+    std::size_t bandSignErrors = 0; ///< band points whose phi sign disagrees with |w| > 0.5
 };
 
 /// Deterministic for a given seed (independent of thread count).

@@ -20,7 +20,7 @@ enum class SignMethod {
     /// propagated by flood fill. Fast and exact for closed meshes; wrong (leaks) for open ones.
     FloodFill,
     /// Generalized winding number (Barill et al. 2018 fast approximation) at every active voxel
-    /// on top of OpenVDB's unsigned distance: inside where w > 0.5. Correct for holes, open
+    /// on top of OpenVDB's unsigned distance: inside where |w| > 0.5. Correct for holes, open
     /// surfaces, self-intersections and flipped patches; costs one winding query per voxel.
     WindingNumber,
 };
@@ -76,9 +76,9 @@ BakeResult bakeMesh(const TriMesh& mesh, const BakeSettings& settings, const std
 /// Loads `path` (loadMesh), bakes it, and records the file name and its content hash.
 BakeResult bakeMeshFile(const std::string& path, const BakeSettings& settings);
 
-/// Records `path` and the hash of its current content (sdfcloth:source_file,
-/// sdfcloth:source_hash) in the grid's metadata. Throws IoError when it cannot be read.
-void stampSourceFile(openvdb::GridBase& grid, const std::string& path);
+/// Records `path` and its content hash (sdfcloth:source_file, sdfcloth:source_hash; from
+/// fileContentHash(), taken before the file was loaded) in the grid's metadata.
+void stampSourceFile(openvdb::GridBase& grid, const std::string& path, const std::string& contentHash);
 
 /// The voxel size bakeMesh() would use (checks the settings; throws ValueError).
 double resolveVoxelSize(const TriMesh& mesh, const BakeSettings& settings);

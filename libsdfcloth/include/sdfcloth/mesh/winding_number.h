@@ -46,9 +46,10 @@ public:
 
     /// Approximate winding number at world point p.
     float operator()(const Vec3f& p) const;
-    /// operator()(p) > 0.5, decided about 2.4x faster on average: a cheap pass (beta 1.25)
-    /// settles every point whose value is farther than 0.3 from 0.5 (all but those near holes
-    /// and open edges); only the rest are evaluated at the full beta.
+    /// |operator()(p)| > 0.5 (|w|, so an inside-out mesh, w ~ -1 inside, is still solid),
+    /// decided about 2.4x faster on average: a cheap pass (beta 1.25) settles every point whose
+    /// |w| is farther than 0.3 from 0.5 (all but those near holes and open edges); only the
+    /// rest are evaluated at the full beta.
     bool isInside(const Vec3f& p) const;
     /// Winding number at each of the n points (parallel over points).
     void evaluate(const Vec3f* points, float* out, std::size_t n) const;
