@@ -14,7 +14,7 @@ namespace {
 class VertexColliderEffect final : public Effect {
 public:
     VertexColliderEffect(std::size_t n, SdfPtr sdf, ColliderSettings s)
-        : mSdf(std::move(sdf)), mS(std::move(s)), mLocal(n), mPhi(n), mGrad(n), mDepth(n, 0.f), mNormal(n)
+        : mSdf(std::move(sdf)), mS(std::move(s)), mLocal(n), mPhi(n), mGrad(n)
     {
     }
     std::string name() const override { return "collider"; }
@@ -25,52 +25,40 @@ public:
                       mS.thickness, mS.friction, mS.motion ? ", keyframed motion" : "");
         return buf + std::string(" [") + mSdf->describe() + "]";
     }
-    unsigned phases() const override { return Constraints | Velocities; }
+    unsigned phases() const override { return Constraints; }
 
     void project(const ClothModel& m, ClothState& s, const SubstepContext& ctx) override
     {
         const std::size_t n = s.x.size();
-        const RigidTransform xf = mS.motion ? mS.motion->at(ctx.time) : RigidTransform{};
-        const auto range = tbb::blocked_range<std::size_t>(0, n, 2048);
-        tbb::parallel_for(range, [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) mLocal[i] = xf.applyInverse(s.x[i]);
-        });
-        mSdf->wsSample(mLocal.data(), n, mPhi.data(), mGrad.data());
-        const float thickness = mS.thickness;
-        tbb::parallel_for(range, [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                mDepth[i] = 0.f;
-                if (m.invMass[i] == 0.f || !(mPhi[i] < thickness)) continue;
-                const float g = length(mGrad[i]);
-                if (!(g > 1e-6f)) continue; // saturated: no direction to push along
-                const Vec3f nw = xf.rotate(mGrad[i] / g);
-                const float d = thickness - mPhi[i];
-                s.x[i] += nw * d;
-                mDepth[i] = d;
-                mNormal[i] = nw;
-            }
-        });
-    }
-
-    void solveVelocities(const ClothModel&, ClothState& s, const SubstepContext& ctx) override
-    {
-        if (!(mS.friction > 0.f)) return;
         const bool moving = mS.motion.has_value();
         const RigidTransform now = moving ? mS.motion->at(ctx.time) : RigidTransform{};
         const RigidTransform before = moving ? mS.motion->at(ctx.time - ctx.h) : RigidTransform{};
-        const float invH = 1.f / ctx.h;
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.x.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+        const auto range = tbb::blocked_range<std::size_t>(0, n, 2048);
+        tbb::parallel_for(range, [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) mLocal[i] = now.applyInverse(s.x[i]);
+        });
+        mSdf->wsSample(mLocal.data(), n, mPhi.data(), mGrad.data());
+        const float thickness = mS.thickness, mu = mS.friction;
+        tbb::parallel_for(range, [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                if (mDepth[i] == 0.f) continue;
-                // The collider's velocity at the contact: where its surface point was h ago.
-                const Vec3f vc = moving ? (s.x[i] - before.apply(now.applyInverse(s.x[i]))) * invH : Vec3f{};
-                const Vec3f rel = s.v[i] - vc;
-                const Vec3f nrm = mNormal[i];
-                const Vec3f vt = rel - nrm * dot(rel, nrm);
-                const float vtLen = length(vt);
-                if (!(vtLen > 0.f)) continue;
-                const float limit = mS.friction * mDepth[i] * invH; // Coulomb: |dv_t| <= mu |dv_n|
-                s.v[i] -= vtLen <= limit ? vt : vt * (limit / vtLen);
+                if (m.invMass[i] == 0.f || !(mPhi[i] < thickness)) continue;
+                const float g = length(mGrad[i]);
+                if (!(g > 1e-6f)) continue; // saturated: no direction to push along
+                const Vec3f nw = now.rotate(mGrad[i] / g);
+                const float d = thickness - mPhi[i];
+                s.x[i] += nw * d;
+                if (!(mu > 0.f)) continue;
+                // Coulomb friction at the position level (Macklin et al. 2014): the tangential
+                // motion over this substep relative to the collider's surface is removed when
+                // it is within mu * push depth (static), else shortened by that much (kinetic).
+                // Velocity-level friction alone would let a resting vertex creep by g h^2 sin
+                // per substep.
+                const Vec3f surfaceMove = moving ? s.x[i] - before.apply(now.applyInverse(s.x[i])) : Vec3f{};
+                const Vec3f rel = s.x[i] - s.xPrev[i] - surfaceMove;
+                const Vec3f t = rel - nw * dot(rel, nw);
+                const float tl = length(t);
+                const float limit = mu * d;
+                if (tl > 0.f) s.x[i] -= tl <= limit ? t : t * (limit / tl);
             }
         });
     }
@@ -81,8 +69,6 @@ private:
     std::vector<Vec3f> mLocal;
     std::vector<float> mPhi;
     std::vector<Vec3f> mGrad;
-    std::vector<float> mDepth;  ///< push depth this substep, 0: no contact
-    std::vector<Vec3f> mNormal; ///< world contact normal where mDepth > 0
 };
 
 } // namespace

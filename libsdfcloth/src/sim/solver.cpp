@@ -46,9 +46,16 @@ void Solver::step(ClothState& s, float dt)
             }
         });
         for (Effect* e : mConstraints) e->project(mModel, s, ctx);
+        // v = (x - xPrev) / h, written as v += (x - xPredicted) / h for free vertices: the
+        // same in exact arithmetic, but a vertex no constraint moved keeps its velocity to the
+        // bit instead of losing ulp(x) / h to round-off every substep (at h = 1 ms and x ~ 1 m
+        // that is 1e-4 m/s per substep). Placed (w = 0) vertices take their placement's speed.
         const float invH = 1.f / h;
         tbb::parallel_for(all, [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) s.v[i] = (s.x[i] - s.xPrev[i]) * invH;
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                if (invMass[i] > 0.f) s.v[i] += (s.x[i] - (s.xPrev[i] + s.v[i] * h)) * invH;
+                else s.v[i] = (s.x[i] - s.xPrev[i]) * invH;
+            }
         });
         for (Effect* e : mVelocities) e->solveVelocities(mModel, s, ctx);
     }

@@ -24,8 +24,9 @@ struct ColliderSettings {
 };
 
 /// Vertex contacts: every free vertex below phi = thickness is projected out along the
-/// normalised gradient (queried in the collider's frame, rotated to world), then its velocity
-/// relative to the collider loses tangential speed up to friction * (push depth / h).
+/// normalised gradient (queried in the collider's frame, rotated to world), and its tangential
+/// motion over the substep relative to the collider is removed up to friction * push depth
+/// (position-level Coulomb friction).
 /// Vertices where |grad phi| ~ 0 (beyond a grid's narrow band) are left alone. Buffers for all
 /// vertices are allocated here, once.
 std::unique_ptr<Effect> makeVertexColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& settings);
