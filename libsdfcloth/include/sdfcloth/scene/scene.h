@@ -12,6 +12,7 @@
 #pragma once
 
 #include <sdfcloth/cloth/model.h>
+#include <sdfcloth/sim/bending.h>
 #include <sdfcloth/util/vec.h>
 
 #include <cstdint>
@@ -44,10 +45,7 @@ struct ClothDesc {
     std::size_t knownVertexCount() const;
 };
 
-enum class BendingModel {
-    Dihedral,  ///< angle between adjacent triangles (Mueller et al. 2007)
-    Isometric, ///< quadratic isometric bending (Bergou et al. 2006)
-};
+// BendingModel (Dihedral, Isometric) is the solver's own enum, from sim/bending.h.
 /// "dihedral", "isometric".
 const char* toString(BendingModel m);
 
