@@ -1,5 +1,5 @@
-# Finds what libsdfcloth needs. Kept in one file so that sdfclothConfig.cmake can
-# reuse the same lookups for installed-package consumers (see cmake/sdfclothConfig.cmake.in).
+# Finds libsdfcloth's public dependencies for the build (cmake/sdfclothConfig.cmake.in makes
+# the same lookups, with find_dependency, for consumers of the installed package).
 
 # Debian ships FindOpenVDB.cmake in its multiarch cmake/OpenVDB folder.
 foreach(_dir /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB

@@ -62,6 +62,12 @@ install(DIRECTORY include/sdfcloth DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/sdfcloth/version.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sdfcloth)
 install(EXPORT sdfclothTargets NAMESPACE sdfcloth:: DESTINATION ${SDFCLOTH_CMAKE_DIR})
+get_target_property(_sdfcloth_type sdfcloth TYPE)
+if(_sdfcloth_type STREQUAL "STATIC_LIBRARY")
+  set(SDFCLOTH_STATIC_LIBRARY ON)
+else()
+  set(SDFCLOTH_STATIC_LIBRARY OFF)
+endif()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sdfclothConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfig.cmake INSTALL_DESTINATION ${SDFCLOTH_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfigVersion.cmake
@@ -69,5 +75,4 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfigVersi
 install(FILES
   ${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/sdfclothConfigVersion.cmake
-  ${PROJECT_SOURCE_DIR}/cmake/SdfclothDependencies.cmake
   DESTINATION ${SDFCLOTH_CMAKE_DIR})
