@@ -11,6 +11,7 @@ add_library(sdfcloth
   src/io/mesh_io.cpp
   src/io/mesh_precheck.cpp
   src/io/vdb_io.cpp
+  src/io/frame_writer.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
   src/bake/bake.cpp
@@ -22,6 +23,7 @@ add_library(sdfcloth
   src/cloth/model.cpp
   src/sim/solver.cpp
   src/sim/keyframes.cpp
+  src/sim/metrics.cpp
   src/sim/gravity.cpp
   src/sim/damping.cpp
   src/sim/pins.cpp

@@ -1,0 +1,69 @@
+#include <sdfcloth/sim/metrics.h>
+
+#include <sdfcloth/util/atomic_file.h>
+#include <sdfcloth/util/errors.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace sdfcloth {
+
+FrameMetrics measureFrame(const ClothModel& model, const ClothState& state, Vec3f gravity)
+{
+    const std::size_t n = model.vertexCount();
+    if (state.x.size() != n || state.v.size() != n || model.mass.size() != n) {
+        throw ValueError("measureFrame: state has " + std::to_string(state.x.size()) + " positions and " +
+                         std::to_string(state.v.size()) + " velocities, the model " + std::to_string(n) +
+                         " vertices (" + std::to_string(model.mass.size()) + " masses)");
+    }
+    FrameMetrics m;
+    m.time = state.time;
+    const double gx = gravity.x, gy = gravity.y, gz = gravity.z;
+    double maxSpeedSq = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3f& x = state.x[i];
+        const Vec3f& v = state.v[i];
+        if (!isFinite(x) || !isFinite(v)) {
+            if (m.nonFinite++ == 0) m.firstBadVertex = std::uint32_t(i);
+            continue;
+        }
+        const double mass = model.mass[i];
+        const double vv = double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z;
+        m.kineticEnergy += 0.5 * mass * vv;
+        m.potentialEnergy -= mass * (gx * x.x + gy * x.y + gz * x.z);
+        if (vv > maxSpeedSq) maxSpeedSq = vv;
+    }
+    m.maxSpeed = float(std::sqrt(maxSpeedSq));
+    return m;
+}
+
+MetricsCsvWriter::MetricsCsvWriter(std::string path, int checkpointEvery)
+    : mPath(std::move(path)), mEvery(checkpointEvery), mText(std::string(header()) + "\n")
+{
+}
+
+const char* MetricsCsvWriter::header()
+{
+    return "frame,time_s,step_seconds,kinetic_energy_j,potential_energy_j,max_speed_m_per_s,non_finite,"
+           "first_bad_vertex";
+}
+
+void MetricsCsvWriter::add(const FrameMetrics& m)
+{
+    char row[320];
+    char bad[16] = "";
+    if (m.firstBadVertex != kNoBadVertex) std::snprintf(bad, sizeof bad, "%u", unsigned(m.firstBadVertex));
+    std::snprintf(row, sizeof row, "%d,%.10g,%.6g,%.12g,%.12g,%.9g,%zu,%s\n", m.frame, m.time, m.stepSeconds,
+                  m.kineticEnergy, m.potentialEnergy, double(m.maxSpeed), m.nonFinite, bad);
+    mText += row;
+    ++mRows;
+    if (mEvery > 0 && ++mSinceFlush >= std::size_t(mEvery)) flush();
+}
+
+void MetricsCsvWriter::flush()
+{
+    writeFileAtomically(mPath, mText);
+    mSinceFlush = 0;
+}
+
+} // namespace sdfcloth
