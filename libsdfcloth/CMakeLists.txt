@@ -28,6 +28,8 @@ add_library(sdfcloth
   src/sim/damping.cpp
   src/sim/pins.cpp
   src/sim/collider.cpp
+  src/sim/wind.cpp
+  src/sim/build.cpp
 )
 add_library(sdfcloth::sdfcloth ALIAS sdfcloth)
 

@@ -1,0 +1,225 @@
+#include <sdfcloth/sim/build.h>
+
+#include <sdfcloth/io/mesh_io.h>
+#include <sdfcloth/io/vdb_io.h>
+#include <sdfcloth/sdf/analytic.h>
+#include <sdfcloth/sdf/vdb_sdf.h>
+#include <sdfcloth/sim/bending.h>
+#include <sdfcloth/sim/collider.h>
+#include <sdfcloth/sim/damping.h>
+#include <sdfcloth/sim/gravity.h>
+#include <sdfcloth/sim/keyframes.h>
+#include <sdfcloth/sim/pins.h>
+#include <sdfcloth/sim/stretch.h>
+#include <sdfcloth/sim/wind.h>
+#include <sdfcloth/util/errors.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sdfcloth {
+namespace {
+
+std::string where(const SceneDesc& scene, const std::string& keyPath)
+{
+    return (scene.sourceName.empty() ? std::string("scene") : scene.sourceName) + ": " + keyPath + ": ";
+}
+
+/// Runs f(); an Error it throws is rethrown as the same type with "<scene>: <keyPath>: " first.
+template <class F>
+auto withKeyPath(const SceneDesc& scene, const std::string& keyPath, F&& f) -> decltype(f())
+{
+    try {
+        return f();
+    } catch (const ValueError& e) {
+        throw ValueError(where(scene, keyPath) + e.what());
+    } catch (const FormatError& e) {
+        throw FormatError(where(scene, keyPath) + e.what());
+    } catch (const IoError& e) {
+        throw IoError(where(scene, keyPath) + e.what());
+    }
+}
+
+ClothModel buildModel(const SceneDesc& scene)
+{
+    const ClothDesc& c = scene.cloth;
+    const float density = scene.material.densityKgPerM2;
+    if (c.rectangle && c.mesh) throw ValueError(where(scene, "cloth") + "both rectangle and mesh given");
+    if (c.rectangle) {
+        return withKeyPath(scene, "cloth.rectangle", [&] { return makeRectangleModel(*c.rectangle, density); });
+    }
+    if (!c.mesh) throw ValueError(where(scene, "cloth") + "neither rectangle nor mesh given");
+    const MeshClothDesc& m = *c.mesh;
+    TriMesh mesh = withKeyPath(scene, "cloth.mesh.path", [&] { return loadMesh(m.path); });
+    for (Vec3f& p : mesh.positions) p = p * m.scale + m.translate;
+    return withKeyPath(scene, "cloth.mesh.path", [&] { return makeClothModel(std::move(mesh), density); });
+}
+
+void checkVertices(const SceneDesc& scene, const std::string& key, const std::vector<std::uint32_t>& vertices,
+                   std::size_t vertexCount)
+{
+    if (vertices.empty()) throw ValueError(where(scene, key + ".vertices") + "no vertices");
+    for (std::size_t j = 0; j < vertices.size(); ++j) {
+        if (vertices[j] >= vertexCount) {
+            throw ValueError(where(scene, key + ".vertices[" + std::to_string(j) + "]") + "vertex " +
+                             std::to_string(vertices[j]) + " out of range: the cloth has " +
+                             std::to_string(vertexCount) + " vertices");
+        }
+    }
+}
+
+RigidTrack makeTrack(const std::vector<MotionKey>& keys, bool withRotation)
+{
+    std::vector<RigidKey> out;
+    out.reserve(keys.size());
+    for (const MotionKey& k : keys) {
+        RigidKey r;
+        r.time = k.timeS;
+        r.translate = k.translateM;
+        if (withRotation) r.rotateDegrees = k.rotateDeg;
+        out.push_back(r);
+    }
+    return RigidTrack(std::move(out));
+}
+
+std::string fileName(const std::string& path)
+{
+    const std::size_t s = path.find_last_of("/\\");
+    return s == std::string::npos ? path : path.substr(s + 1);
+}
+
+struct ShapeBuilder {
+    const SceneDesc& scene;
+    std::string key; // effects.colliders[i].sdf
+    std::string* label;
+
+    SdfPtr operator()(const VdbColliderDesc& d) const
+    {
+        *label = fileName(d.path);
+        openvdb::FloatGrid::Ptr grid = withKeyPath(scene, key + ".vdb", [&] { return readFloatGrid(d.path); });
+        if (grid->getGridClass() != openvdb::GRID_LEVEL_SET) {
+            throw ValueError(where(scene, key + ".vdb") + d.path + ": grid \"" + grid->getName() +
+                             "\" is not a level set (grid class \"" +
+                             openvdb::GridBase::gridClassToString(grid->getGridClass()) +
+                             "\"); bake one with sdfbake");
+        }
+        return withKeyPath(scene, key + ".vdb", [&] {
+            return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid)));
+        });
+    }
+    SdfPtr operator()(const PlaneColliderDesc& d) const
+    {
+        *label = "plane";
+        return withKeyPath(scene, key + ".plane",
+                           [&] { return SdfPtr(std::make_shared<PlaneSdf>(d.normal, d.offsetM)); });
+    }
+    SdfPtr operator()(const SphereColliderDesc& d) const
+    {
+        *label = "sphere";
+        return withKeyPath(scene, key + ".sphere",
+                           [&] { return SdfPtr(std::make_shared<SphereSdf>(d.centerM, d.radiusM)); });
+    }
+    SdfPtr operator()(const BoxColliderDesc& d) const
+    {
+        *label = "box";
+        return withKeyPath(scene, key + ".box", [&] {
+            return SdfPtr(std::make_shared<BoxSdf>(d.centerM, d.halfExtentsM, d.roundingM));
+        });
+    }
+    SdfPtr operator()(const CapsuleColliderDesc& d) const
+    {
+        *label = "capsule";
+        return withKeyPath(scene, key + ".capsule",
+                           [&] { return SdfPtr(std::make_shared<CapsuleSdf>(d.aM, d.bM, d.radiusM)); });
+    }
+    SdfPtr operator()(const TorusColliderDesc& d) const
+    {
+        *label = "torus";
+        return withKeyPath(scene, key + ".torus", [&] {
+            return SdfPtr(std::make_shared<TorusSdf>(d.centerM, d.majorRadiusM, d.minorRadiusM));
+        });
+    }
+};
+
+} // namespace
+
+Simulation buildSimulation(const SceneDesc& scene)
+{
+    if (!(scene.frameRateHz > 0.0)) throw ValueError(where(scene, "frame_rate") + "must be > 0");
+    if (scene.substeps < 1) throw ValueError(where(scene, "substeps") + "must be >= 1");
+
+    ClothModel model = buildModel(scene);
+    const EffectsDesc& fx = scene.effects;
+    const std::size_t nv = model.vertexCount();
+
+    // Vertex selections are checked against the cloth actually built (a mesh cloth's vertex
+    // count is only known now) before anything else is constructed.
+    for (std::size_t i = 0; i < fx.pins.size(); ++i)
+        checkVertices(scene, "effects.pins[" + std::to_string(i) + "]", fx.pins[i].vertices, nv);
+    for (std::size_t i = 0; i < fx.kinematicPins.size(); ++i)
+        checkVertices(scene, "effects.kinematic_pins[" + std::to_string(i) + "]", fx.kinematicPins[i].vertices, nv);
+
+    std::vector<std::unique_ptr<Effect>> effects;
+    if (fx.gravity) {
+        effects.push_back(withKeyPath(scene, "effects.gravity",
+                                      [&] { return makeGravityEffect(fx.gravity->accelerationMPerS2); }));
+    }
+    if (fx.wind) {
+        const WindDesc& w = *fx.wind;
+        effects.push_back(withKeyPath(scene, "effects.wind", [&] {
+            return makeWindEffect(model, w.velocityMPerS, w.drag, w.lift, w.airDensityKgPerM3);
+        }));
+    }
+    if (fx.stretch) {
+        effects.push_back(withKeyPath(scene, "effects.stretch", [&] {
+            return std::unique_ptr<Effect>(makeStretchEffect(model, fx.stretch->compliance));
+        }));
+    }
+    if (fx.shear) {
+        effects.push_back(withKeyPath(scene, "effects.shear", [&] {
+            return std::unique_ptr<Effect>(makeShearEffect(model, fx.shear->compliance));
+        }));
+    }
+    if (fx.bending) {
+        effects.push_back(withKeyPath(scene, "effects.bending", [&] {
+            return std::unique_ptr<Effect>(makeBendingEffect(model, fx.bending->compliance, fx.bending->model));
+        }));
+    }
+    // Pins set invMass = 0 in the model, so they come before the Solver takes it.
+    for (std::size_t i = 0; i < fx.pins.size(); ++i) {
+        effects.push_back(withKeyPath(scene, "effects.pins[" + std::to_string(i) + "]",
+                                      [&] { return makePinEffect(model, fx.pins[i].vertices); }));
+    }
+    for (std::size_t i = 0; i < fx.kinematicPins.size(); ++i) {
+        const KinematicPinDesc& k = fx.kinematicPins[i];
+        const std::string key = "effects.kinematic_pins[" + std::to_string(i) + "]";
+        RigidTrack track = withKeyPath(scene, key + ".keys", [&] { return makeTrack(k.keys, false); });
+        effects.push_back(withKeyPath(scene, key, [&] { return makePinEffect(model, k.vertices, track); }));
+    }
+    for (std::size_t i = 0; i < fx.colliders.size(); ++i) {
+        const ColliderDesc& c = fx.colliders[i];
+        const std::string key = "effects.colliders[" + std::to_string(i) + "]";
+        std::string label;
+        SdfPtr sdf = std::visit(ShapeBuilder{scene, key + ".sdf", &label}, c.shape);
+        ColliderSettings cs;
+        cs.thickness = c.thicknessM;
+        cs.friction = c.friction;
+        cs.label = label;
+        if (!c.motion.empty())
+            cs.motion = withKeyPath(scene, key + ".motion.keys", [&] { return makeTrack(c.motion, true); });
+        effects.push_back(withKeyPath(scene, key, [&] { return makeVertexColliderEffect(model, sdf, cs); }));
+    }
+    if (fx.damping) {
+        effects.push_back(withKeyPath(scene, "effects.damping",
+                                      [&] { return makeDampingEffect(fx.damping->coefficientPerS); }));
+    }
+
+    Simulation sim;
+    sim.solver = std::make_unique<Solver>(std::move(model), std::move(effects), SolverSettings{scene.substeps});
+    sim.state = makeRestState(sim.solver->model());
+    sim.frameDt = float(scene.frameDtS());
+    return sim;
+}
+
+} // namespace sdfcloth

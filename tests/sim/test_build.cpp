@@ -1,0 +1,485 @@
+// buildSimulation: every shipped scene builds exactly the effects it names, in the documented
+// order; errors name the scene's key path; and the built simulations behave physically (a drape
+// comes to rest on a sphere without sinking in, pins hold to the bit, an undamped swing does not
+// gain energy, the result does not depend on the thread count).
+#include <sdfcloth/bake/bake.h>
+#include <sdfcloth/io/vdb_io.h>
+#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sdf/analytic.h>
+#include <sdfcloth/sim/build.h>
+#include <sdfcloth/util/errors.h>
+
+#include "util/test_paths.h"
+
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace sdfcloth;
+
+namespace {
+
+std::string scenePath(const std::string& name) { return test::sourceDir() + "/data/scenes/" + name; }
+
+std::string readText(const std::string& path)
+{
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+void writeText(const std::string& path, const std::string& text)
+{
+    std::ofstream out(path);
+    out << text;
+    ASSERT_TRUE(out.good()) << path;
+}
+
+std::vector<std::string> effectNames(const Simulation& sim)
+{
+    std::vector<std::string> names;
+    for (const auto& e : sim.solver->effects()) names.push_back(e->name());
+    return names;
+}
+
+/// The names buildSimulation must produce for `scene`, in the documented order.
+std::vector<std::string> expectedNames(const SceneDesc& scene)
+{
+    const EffectsDesc& e = scene.effects;
+    std::vector<std::string> n;
+    if (e.gravity) n.push_back("gravity");
+    if (e.wind) n.push_back("wind");
+    if (e.stretch) n.push_back("stretch");
+    if (e.shear) n.push_back("shear");
+    if (e.bending) n.push_back("bending");
+    for (std::size_t i = 0; i < e.pins.size(); ++i) n.push_back("pins");
+    for (std::size_t i = 0; i < e.kinematicPins.size(); ++i) n.push_back("kinematic_pins");
+    for (std::size_t i = 0; i < e.colliders.size(); ++i) n.push_back("collider");
+    if (e.damping) n.push_back("damping");
+    return n;
+}
+
+float maxSpeed(const ClothState& s)
+{
+    float m = 0.f;
+    for (const Vec3f& v : s.v) m = std::max(m, length(v));
+    return m;
+}
+
+bool allFinite(const ClothState& s)
+{
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+        if (!isFinite(s.x[i]) || !isFinite(s.v[i])) return false;
+    return true;
+}
+
+/// Replaces the first occurrence of `from` in `text` (which must be there).
+std::string replaced(std::string text, const std::string& from, const std::string& to)
+{
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    return text;
+}
+
+} // namespace
+
+// ---- the effect list ---------------------------------------------------------------------
+
+TEST(BuildSimulation, EveryShippedSceneBuildsExactlyTheEffectsItNames)
+{
+    struct Case {
+        const char* file;
+        std::vector<std::string> names;
+    };
+    const std::vector<Case> cases = {
+        {"drag-plane.json", {"gravity", "stretch", "shear", "bending", "kinematic_pins", "collider"}},
+        {"drape-box.json", {"gravity", "stretch", "shear", "bending", "collider", "collider"}},
+        {"drape-sphere.json", {"gravity", "stretch", "shear", "bending", "collider", "collider", "damping"}},
+        {"flag-wind.json", {"gravity", "wind", "stretch", "shear", "bending", "pins"}},
+        {"hang.json", {"gravity", "stretch", "shear", "bending", "pins", "damping"}},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.file);
+        const SceneDesc scene = loadScene(scenePath(c.file));
+        const Simulation sim = buildSimulation(scene);
+        ASSERT_TRUE(sim.solver);
+        EXPECT_EQ(effectNames(sim), c.names);
+        EXPECT_EQ(effectNames(sim), expectedNames(scene));
+        EXPECT_EQ(sim.solver->settings().substeps, scene.substeps);
+        EXPECT_EQ(sim.frameDt, float(scene.frameDtS()));
+        const std::size_t n = scene.cloth.knownVertexCount();
+        EXPECT_EQ(sim.solver->model().vertexCount(), n);
+        EXPECT_EQ(sim.state.x.size(), n);
+        EXPECT_EQ(sim.state.v.size(), n);
+        EXPECT_EQ(sim.state.xPrev.size(), n);
+        EXPECT_EQ(sim.state.x, sim.solver->model().rest.positions);
+        EXPECT_EQ(sim.state.time, 0.0);
+    }
+}
+
+TEST(BuildSimulation, BakedBoxSceneBuildsFromAFreshBake)
+{
+    // drape-box-vdb.json needs box.vdb beside it: bake the shipped box into a scratch folder and
+    // point a copy of the scene there.
+    const std::string dir = test::scratchDir("BuildSimulation.BakedBox");
+    BakeSettings bs;
+    bs.voxelSize = 0.02;
+    const BakeResult baked = bakeMeshFile(test::sourceDir() + "/data/meshes/box.obj", bs);
+    ASSERT_TRUE(baked.grid);
+    writeVdb(dir + "/box.vdb", {baked.grid});
+    const std::string json = readText(scenePath("drape-box-vdb.json"));
+    ASSERT_NE(json.find("\"box.vdb\""), std::string::npos);
+    writeText(dir + "/drape-box-vdb.json", json);
+    const SceneDesc scene = loadScene(dir + "/drape-box-vdb.json");
+    Simulation sim = buildSimulation(scene);
+    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "shear", "bending", "collider",
+                                                          "collider"}));
+    EXPECT_NE(sim.solver->explain().find("box.vdb"), std::string::npos) << sim.solver->explain();
+    for (int f = 0; f < 5; ++f) sim.solver->step(sim.state, sim.frameDt);
+    EXPECT_TRUE(allFinite(sim.state));
+}
+
+TEST(BuildSimulation, OnlyTheNamedEffectsAreBuilt)
+{
+    const SceneDesc scene = parseScene(R"({
+        "cloth": { "rectangle": { "columns": 5, "rows": 4 } },
+        "effects": { "stretch": {}, "gravity": {} }
+    })", "", "gs.json");
+    const Simulation sim = buildSimulation(scene);
+    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch"}));
+    EXPECT_EQ(sim.solver->model().vertexCount(), 20u);
+    EXPECT_EQ(sim.solver->settings().substeps, 5);
+    EXPECT_EQ(sim.frameDt, 0.01f);
+
+    const SceneDesc none = parseScene(R"({ "cloth": { "rectangle": {} } })", "", "none.json");
+    EXPECT_TRUE(buildSimulation(none).solver->effects().empty());
+}
+
+TEST(BuildSimulation, EffectsComeInTheDocumentedOrderWhateverTheFileOrder)
+{
+    const SceneDesc scene = parseScene(R"({
+        "frame_rate": 50, "substeps": 3,
+        "cloth": { "rectangle": { "columns": 6, "rows": 6 } },
+        "effects": {
+          "damping": { "coefficient": 0.5 },
+          "colliders": [ { "sdf": { "plane": {} } }, { "sdf": { "sphere": { "radius": 0.2 } },
+                           "motion": { "keys": [ { "time": 0 }, { "time": 1, "rotate_deg": [0, 90, 0] } ] } } ],
+          "kinematic_pins": [ { "vertices": [35, 34], "keys": [ { "time": 0 }, { "time": 1, "translate": [1, 0, 0] } ] } ],
+          "pins": [ { "vertices": [7] }, { "grid_column": 0 } ],
+          "bending": { "model": "isometric" },
+          "shear": {},
+          "stretch": {},
+          "wind": { "velocity": [1, 0, 0] },
+          "gravity": { "acceleration": [0, -1, 0] }
+        }
+    })", "", "all.json");
+    const Simulation sim = buildSimulation(scene);
+    EXPECT_EQ(effectNames(sim),
+              (std::vector<std::string>{"gravity", "wind", "stretch", "shear", "bending", "pins", "pins",
+                                        "kinematic_pins", "collider", "collider", "damping"}));
+    EXPECT_EQ(sim.solver->settings().substeps, 3);
+    EXPECT_EQ(sim.frameDt, float(1.0 / 50.0));
+    // Pins and kinematic pins took the vertices' inverse mass; no other vertex lost it.
+    const ClothModel& m = sim.solver->model();
+    std::vector<bool> held(m.vertexCount(), false);
+    held[7] = held[34] = held[35] = true;
+    for (int r = 0; r < 6; ++r) held[r * 6] = true;
+    for (std::size_t i = 0; i < m.vertexCount(); ++i) EXPECT_EQ(m.invMass[i] == 0.f, held[i]) << i;
+    // The effect parameters reach the effects.
+    const std::string explain = sim.solver->explain();
+    EXPECT_NE(explain.find("acceleration (0, -1, 0)"), std::string::npos) << explain;
+    EXPECT_NE(explain.find("wind: velocity (1, 0, 0) m/s, drag 1, lift 0, air density 1.2 kg/m^3"),
+              std::string::npos)
+        << explain;
+    EXPECT_NE(explain.find("coefficient 0.5 1/s"), std::string::npos) << explain;
+    EXPECT_NE(explain.find("isometric"), std::string::npos) << explain;
+}
+
+// ---- errors ------------------------------------------------------------------------------
+
+TEST(BuildSimulation, RefusesAGridThatIsNotALevelSet)
+{
+    const std::string dir = test::scratchDir("BuildSimulation.FogVolume");
+    initializeOpenVdb();
+    openvdb::FloatGrid::Ptr fog = openvdb::FloatGrid::create(0.f);
+    fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+    fog->setName("density");
+    fog->tree().setValue(openvdb::Coord(0, 0, 0), 1.f);
+    const std::string path = dir + "/fog.vdb";
+    writeVdb(path, {fog});
+    const SceneDesc scene = parseScene(R"({
+        "cloth": { "rectangle": { "columns": 3, "rows": 3 } },
+        "effects": { "colliders": [ { "sdf": { "plane": {} } }, { "sdf": { "vdb": "fog.vdb" } } ] }
+    })", dir, "fog-scene.json");
+    try {
+        buildSimulation(scene);
+        FAIL() << "a fog volume was accepted as a collider";
+    } catch (const ValueError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("fog-scene.json"), std::string::npos) << what;
+        EXPECT_NE(what.find("effects.colliders[1].sdf.vdb"), std::string::npos) << what;
+        EXPECT_NE(what.find("fog.vdb"), std::string::npos) << what;
+        EXPECT_NE(what.find("level set"), std::string::npos) << what;
+    }
+}
+
+TEST(BuildSimulation, MeshClothIsTransformedAndItsPinsAreChecked)
+{
+    const std::string meshPath = test::sourceDir() + "/data/meshes/uv-sphere.obj";
+    const std::string base = std::string(R"({ "cloth": { "mesh": { "path": ")") + meshPath +
+                             R"(", "transform": { "translate": [0, 2, 0], "scale": 0.5 } } },)";
+    const SceneDesc ok = parseScene(base + R"( "effects": { "gravity": {}, "stretch": {}, "bending": {},
+        "pins": [ { "vertices": [0, 1985] } ] } })", "", "mesh.json");
+    const Simulation sim = buildSimulation(ok);
+    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "bending", "pins"}));
+    const ClothModel& m = sim.solver->model();
+    ASSERT_EQ(m.vertexCount(), 1986u);
+    EXPECT_EQ(m.gridRows, 0);
+    // Scale 0.5 then translate: a sphere of radius 0.25 about (0, 2, 0).
+    for (const Vec3f& p : sim.state.x) EXPECT_NEAR(length(p - Vec3f{0.f, 2.f, 0.f}), 0.25f, 1e-5f);
+    EXPECT_EQ(m.invMass[0], 0.f);
+    EXPECT_EQ(m.invMass[1985], 0.f);
+    EXPECT_GT(m.invMass[1], 0.f);
+
+    const SceneDesc bad = parseScene(base + R"( "effects": { "pins": [ { "vertices": [3] },
+        { "vertices": [0, 1986] } ] } })", "", "mesh.json");
+    try {
+        buildSimulation(bad);
+        FAIL() << "vertex 1986 of a 1986-vertex mesh was accepted";
+    } catch (const ValueError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("mesh.json: effects.pins[1].vertices[1]"), std::string::npos) << what;
+        EXPECT_NE(what.find("1986"), std::string::npos) << what;
+    }
+    const SceneDesc badKin = parseScene(base + R"( "effects": { "kinematic_pins": [ { "vertices": [7000],
+        "keys": [ { "time": 0 } ] } ] } })", "", "mesh.json");
+    try {
+        buildSimulation(badKin);
+        FAIL() << "vertex 7000 was accepted";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("effects.kinematic_pins[0].vertices[0]"), std::string::npos) << e.what();
+    }
+}
+
+// ---- physics -----------------------------------------------------------------------------
+
+namespace {
+
+struct DrapeResult {
+    float worstPhi = INFINITY;  ///< min over the run and all vertices of the sphere's phi, m
+    float finalPhi = INFINITY;  ///< the same at the end
+    float lowest = INFINITY;    ///< min vertex y at the end (the floor plane is y = 0), m
+    float maxSpeed = 0.f;       ///< at the end, m/s
+    float contactSpeed = 0.f;   ///< max speed of the vertices touching the sphere at the end
+    double peakKinetic = 0.0, finalKinetic = 0.0; ///< J
+};
+
+DrapeResult runDrape(const SceneDesc& scene, double seconds)
+{
+    const SphereColliderDesc& sphere = std::get<SphereColliderDesc>(scene.effects.colliders.at(0).shape);
+    const float thickness = scene.effects.colliders[0].thicknessM;
+    const SphereSdf sdf(sphere.centerM, sphere.radiusM);
+    Simulation sim = buildSimulation(scene);
+    const std::vector<float>& mass = sim.solver->model().mass;
+    const int frames = int(std::lround(seconds * scene.frameRateHz));
+    DrapeResult r;
+    for (int f = 0; f < frames; ++f) {
+        sim.solver->step(sim.state, sim.frameDt);
+        double ke = 0.0;
+        for (std::size_t i = 0; i < sim.state.x.size(); ++i) {
+            r.worstPhi = std::min(r.worstPhi, sdf.wsValue(sim.state.x[i]));
+            ke += 0.5 * mass[i] * lengthSq(sim.state.v[i]);
+        }
+        r.peakKinetic = std::max(r.peakKinetic, ke);
+        r.finalKinetic = ke;
+    }
+    EXPECT_TRUE(allFinite(sim.state));
+    for (std::size_t i = 0; i < sim.state.x.size(); ++i) {
+        const float phi = sdf.wsValue(sim.state.x[i]);
+        r.finalPhi = std::min(r.finalPhi, phi);
+        r.lowest = std::min(r.lowest, sim.state.x[i].y);
+        if (phi < 2.f * thickness) r.contactSpeed = std::max(r.contactSpeed, length(sim.state.v[i]));
+    }
+    r.maxSpeed = maxSpeed(sim.state);
+    return r;
+}
+
+} // namespace
+
+TEST(BuildSimulation, DrapeOnASphereComesToRestWithoutSinkingIn)
+{
+    const std::string json = readText(scenePath("drape-sphere.json"));
+    const SceneDesc shipped = parseScene(json, "", "drape-sphere.json");
+    // The shipped scene damps at 0.1 1/s, so its free-hanging corners still sway after 2 s; the
+    // same scene at 3 1/s settles within the test's time.
+    const SceneDesc damped = parseScene(replaced(json, R"("coefficient": 0.1)", R"("coefficient": 3.0)"), "",
+                                        "drape-sphere-damped.json");
+    ASSERT_EQ(damped.effects.damping->coefficientPerS, 3.f);
+    const float radius = std::get<SphereColliderDesc>(shipped.effects.colliders.at(0).shape).radiusM;
+    const float thickness = shipped.effects.colliders[0].thicknessM;
+    const float tol = 0.01f * radius;
+
+    const DrapeResult a = runDrape(shipped, 2.0), b = runDrape(damped, 3.0);
+    for (const auto& [name, r] : {std::pair<const char*, const DrapeResult&>("shipped, 2 s", a),
+                                  std::pair<const char*, const DrapeResult&>("damping 3 1/s, 3 s", b)}) {
+        SCOPED_TRACE(name);
+        std::printf("drape-sphere (%s): max speed %.3g m/s (touching the sphere %.3g m/s), kinetic energy "
+                    "%.3g J (peak %.3g J), min phi %.5g m at the end, %.5g m over the run (thickness %.3g m, "
+                    "R %.3g m), lowest y %.3g m\n",
+                    name, r.maxSpeed, r.contactSpeed, r.finalKinetic, r.peakKinetic, r.finalPhi, r.worstPhi,
+                    thickness, radius, r.lowest);
+        // The cloth lies on the sphere: some vertex touches it ...
+        EXPECT_LT(r.finalPhi, 2.f * thickness);
+        // ... none sinks in by more than 1% of the radius beyond the contact distance, ever ...
+        EXPECT_GE(r.worstPhi, thickness - tol);
+        EXPECT_GE(r.worstPhi, -tol);
+        // ... nor through the floor plane.
+        EXPECT_GE(r.lowest, -tol);
+        // Most of the fall's kinetic energy is gone.
+        EXPECT_LT(r.finalKinetic, 0.01 * r.peakKinetic);
+    }
+    // The damped drape has come to rest.
+    EXPECT_LT(b.maxSpeed, 0.03f);
+    EXPECT_LT(b.contactSpeed, 0.01f);
+}
+
+TEST(BuildSimulation, HangingClothKeepsItsPinsToTheBit)
+{
+    const SceneDesc scene = loadScene(scenePath("hang.json"));
+    Simulation sim = buildSimulation(scene);
+    const std::vector<std::uint32_t> pins = scene.effects.pins.at(0).vertices;
+    ASSERT_EQ(pins, (std::vector<std::uint32_t>{420, 440}));
+    std::vector<Vec3f> start;
+    for (std::uint32_t v : pins) start.push_back(sim.state.x[v]);
+    const Vec3f middle0 = sim.state.x[430]; // the middle of the top edge, between the pins
+    for (int f = 0; f < 100; ++f) {
+        sim.solver->step(sim.state, sim.frameDt);
+        for (std::size_t k = 0; k < pins.size(); ++k)
+            ASSERT_EQ(std::memcmp(&sim.state.x[pins[k]], &start[k], sizeof(Vec3f)), 0) << "frame " << f;
+    }
+    ASSERT_TRUE(allFinite(sim.state));
+    // The cloth already hangs at full length from its corners, so (nearly inextensible) it can
+    // only sag a little: gravity pulled the top edge down between the pins, and nothing moved far.
+    float highest = -INFINITY, moved = 0.f;
+    for (std::size_t i = 0; i < sim.state.x.size(); ++i) {
+        highest = std::max(highest, sim.state.x[i].y);
+        moved = std::max(moved, length(sim.state.x[i] - sim.solver->model().rest.positions[i]));
+    }
+    std::printf("hang after 1 s: top-edge middle sagged %.4f m, largest displacement %.4f m\n",
+                middle0.y - sim.state.x[430].y, moved);
+    EXPECT_LT(sim.state.x[430].y, middle0.y - 1e-3f);
+    EXPECT_LT(moved, 0.1f);
+    EXPECT_LE(highest, start[0].y + 1e-3f);
+}
+
+namespace {
+
+/// Kinetic + gravitational potential energy, the potential measured from `datumY`.
+double energy(const ClothModel& m, const ClothState& s, double g, double datumY)
+{
+    double e = 0.0;
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+        if (!(m.invMass[i] > 0.f)) continue;
+        e += 0.5 * m.mass[i] * lengthSq(s.v[i]) + m.mass[i] * g * (s.x[i].y - datumY);
+    }
+    return e;
+}
+
+} // namespace
+
+TEST(BuildSimulation, UndampedSwingingClothDoesNotGainEnergy)
+{
+    // A horizontal 1 m cloth held along one edge swings down like a pendulum with no damping:
+    // XPBD stretch and bending only ever dissipate, so the energy (measured from the lowest
+    // level the cloth can reach, 1 m below the held edge) must not grow.
+    const SceneDesc scene = parseScene(R"({
+        "cloth": { "rectangle": { "columns": 21, "rows": 21, "center": [0, 2, 0] } },
+        "effects": { "gravity": {}, "stretch": {}, "shear": {}, "bending": {}, "pins": [ { "grid_row": 0 } ] }
+    })", "", "swing.json");
+    Simulation sim = buildSimulation(scene);
+    const ClothModel& m = sim.solver->model();
+    const double g = 9.81, datum = 2.0 - 1.0;
+    const double e0 = energy(m, sim.state, g, datum);
+    double eMax = e0, eMin = e0;
+    for (int step = 0; step < 1000; ++step) {
+        sim.solver->step(sim.state, sim.frameDt);
+        const double e = energy(m, sim.state, g, datum);
+        eMax = std::max(eMax, e);
+        eMin = std::min(eMin, e);
+    }
+    ASSERT_TRUE(allFinite(sim.state));
+    const double eEnd = energy(m, sim.state, g, datum);
+    std::printf("undamped swing over 1000 steps: E0 %.6g J, max %.6g J (%+.3f%%), min %.6g J, end %.6g J\n", e0,
+                eMax, 100.0 * (eMax - e0) / e0, eMin, eEnd);
+    EXPECT_GT(e0, 0.0);
+    EXPECT_LE(eMax, 1.01 * e0);
+    // It did swing: at some point most of the potential energy had turned into motion or been lost.
+    EXPECT_LT(eMin, 0.9 * e0);
+}
+
+namespace {
+
+std::vector<Vec3f> dragPlaneAt(int threads, int frames)
+{
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    tbb::task_arena arena(threads);
+    std::vector<Vec3f> x;
+    arena.execute([&] {
+        Simulation sim = buildSimulation(loadScene(scenePath("drag-plane.json")));
+        for (int f = 0; f < frames; ++f) sim.solver->step(sim.state, sim.frameDt);
+        x = sim.state.x;
+    });
+    return x;
+}
+
+} // namespace
+
+TEST(BuildSimulation, DragPlaneIsBitwiseIdenticalAtAnyThreadCount)
+{
+    const std::vector<Vec3f> one = dragPlaneAt(1, 50);
+    ASSERT_EQ(one.size(), 21u * 21u);
+    // The dragged row moved 0.5 m/s x 0.5 s.
+    EXPECT_NEAR(one[10].x - (-0.5f + 0.5f), 0.25f, 1e-4f);
+    for (const int threads : {2, 8}) {
+        const std::vector<Vec3f> other = dragPlaneAt(threads, 50);
+        ASSERT_EQ(other.size(), one.size());
+        EXPECT_EQ(std::memcmp(one.data(), other.data(), one.size() * sizeof(Vec3f)), 0) << threads << " threads";
+    }
+}
+
+TEST(BuildSimulation, FlagInTheWindStaysFiniteAndIsBlownDownwind)
+{
+    // flag-wind.json against the same scene without wind: the wind (8 m/s along +x, 1 m/s
+    // across) holds the flag out and pushes it along +z.
+    const std::string json = readText(scenePath("flag-wind.json"));
+    const SceneDesc withWind = parseScene(json, test::sourceDir() + "/data/scenes", "flag-wind.json");
+    std::string noWindJson = replaced(json, R"("wind": { "velocity": [8, 0, 1], "drag": 1.0, "lift": 0.3, "air_density": 1.2 },)", "");
+    const SceneDesc calm = parseScene(noWindJson, test::sourceDir() + "/data/scenes", "calm.json");
+    ASSERT_FALSE(calm.effects.wind);
+    auto run = [](const SceneDesc& s) {
+        Simulation sim = buildSimulation(s);
+        for (int f = 0; f < 100; ++f) sim.solver->step(sim.state, sim.frameDt);
+        EXPECT_TRUE(allFinite(sim.state));
+        double mx = 0, mz = 0;
+        for (const Vec3f& p : sim.state.x) {
+            mx += p.x;
+            mz += p.z;
+        }
+        return std::pair<double, double>(mx / sim.state.x.size(), mz / sim.state.x.size());
+    };
+    const auto w = run(withWind), c = run(calm);
+    std::printf("flag after 1 s: mean x %.3f m, mean z %.3f m with wind; %.3f m, %.3f m without\n", w.first,
+                w.second, c.first, c.second);
+    EXPECT_GT(w.second, c.second + 0.01);
+}
