@@ -7,3 +7,4 @@ target_include_directories(sdfcloth_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 
 add_subdirectory(sdfbake)
 add_subdirectory(sdfmeshgen)
+add_subdirectory(sdfcloth)
