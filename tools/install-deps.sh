@@ -7,6 +7,7 @@ PACKAGES=(
   libopenvdb-dev libnanovdb-dev libtbb-dev libboost-iostreams-dev libeigen3-dev
   libassimp-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
+  python3 python3-numpy python3-matplotlib
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -2,3 +2,16 @@ sdfcloth_add_test(test_sdfbake_cli test_sdfbake_cli.cpp)
 target_compile_definitions(test_sdfbake_cli PRIVATE SDFBAKE_EXE="$<TARGET_FILE:sdfbake>")
 add_dependencies(test_sdfbake_cli sdfbake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/sdfcloth_cli.cmake)
+
+# The picture README's quick start draws: a short run, then tools/plot/render_run.py with
+# Debian's python3 (matplotlib from python3-matplotlib).
+find_program(SDFCLOTH_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SDFCLOTH_DEBIAN_PYTHON)
+  add_test(NAME tools.render_run_picture
+    COMMAND bash -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/render-run' && \
+'$<TARGET_FILE:sdfcloth_cli>' simulate '${PROJECT_SOURCE_DIR}/data/scenes/hang.json' -o '${CMAKE_CURRENT_BINARY_DIR}/render-run' --frames 6 --quiet && \
+'${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' '${CMAKE_CURRENT_BINARY_DIR}/render-run' && \
+test -s '${CMAKE_CURRENT_BINARY_DIR}/render-run/run.png' && \
+! '${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' '${CMAKE_CURRENT_BINARY_DIR}/no-such-run'")
+  set_tests_properties(tools.render_run_picture PROPERTIES LABELS unit TIMEOUT 120)
+endif()
