@@ -16,7 +16,7 @@ target_compile_definitions(sdfcloth_benchcommon PUBLIC
   SDFCLOTH_BENCH_CACHE="${SDFCLOTH_BENCH_CACHE}")
 target_compile_options(sdfcloth_benchcommon PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 
-foreach(b bench_sdf_query bench_bake)
+foreach(b bench_sdf_query bench_bake bench_solver)
   add_executable(${b} ${b}.cpp)
   target_link_libraries(${b} PRIVATE sdfcloth_benchcommon sdfcloth::sdfcloth benchmark::benchmark)
 endforeach()
@@ -27,6 +27,8 @@ if(SDFCLOTH_BUILD_TESTS)
                    --benchmark_min_time=0.01)
   add_test(NAME bench_bake.smoke
            COMMAND bench_bake --benchmark_filter=^Bake/icosphere/r32/ --benchmark_min_time=0.01)
-  set_tests_properties(bench_sdf_query.smoke bench_bake.smoke PROPERTIES
+  add_test(NAME bench_solver.smoke
+           COMMAND bench_solver --benchmark_min_time=0.01)
+  set_tests_properties(bench_sdf_query.smoke bench_bake.smoke bench_solver.smoke PROPERTIES
     LABELS bench-smoke ENVIRONMENT "SDFCLOTH_BENCH_SMOKE=1" TIMEOUT 60)
 endif()
