@@ -84,15 +84,15 @@ TEST(SdfclothCli, ShortRunWritesFramesAndMetrics)
     const auto r = runCommand({kExe, "simulate", scene("drape-sphere.json"), "-o", out, "--frames", "5"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err; // not a terminal: no progress bar
-    // drape-sphere.json has output.every = 2: the rest frame, then frames 2 and 4.
+    // drape-sphere.json has output.every = 2: the rest frame, frames 2 and 4, and the last (5).
     EXPECT_EQ(filesIn(out), (std::set<std::string>{"frame.0000.obj", "frame.0002.obj", "frame.0004.obj",
-                                                   "metrics.csv"}));
+                                                   "frame.0005.obj", "metrics.csv"}));
     // metrics.csv: the header and one row per simulated frame, frame 0 included.
     const std::vector<std::string> csv = lines(readAll(out + "/metrics.csv"));
     ASSERT_EQ(csv.size(), 7u) << readAll(out + "/metrics.csv");
     EXPECT_EQ(csv[0].rfind("frame,time_s,step_seconds,kinetic_energy_j,potential_energy_j,max_speed_m_per_s", 0), 0u);
     for (int k = 0; k <= 5; ++k) EXPECT_EQ(csv[k + 1].rfind(std::to_string(k) + ",", 0), 0u) << csv[k + 1];
-    for (const char* needle : {"frames", "5 simulated", "3 written", "ms/frame", "wall", out.c_str()}) {
+    for (const char* needle : {"frames", "5 simulated", "4 written", "ms/frame", "wall", out.c_str()}) {
         EXPECT_NE(r.out.find(needle), std::string::npos) << needle << "\n" << r.out;
     }
     // The frames are meshes: 41 x 41 vertices, the rest frame at y = 1, later ones falling.

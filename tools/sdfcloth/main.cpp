@@ -5,7 +5,7 @@
 //   sdfcloth simulate scene.json --explain               the solver's effect list, no run
 //
 // simulate writes out/frame.0000.<fmt> (the rest state), then every output.every-th frame
-// (frame.0002, frame.0004, ... for every = 2), each atomically, and out/metrics.csv (one row per
+// (frame.0002, frame.0004, ... for every = 2) and the last frame, each atomically, and out/metrics.csv (one row per
 // simulated frame, frame 0 included; rewritten every few frames so a crash leaves a complete
 // file). out/ is created when missing; its parent must exist. --frames overrides the scene's
 // "frames", --format its output.format. A progress bar with an ETA goes to stderr on a terminal.
@@ -154,7 +154,8 @@ int simulate(const SimulateOptions& o)
                              std::to_string(m.firstBadVertex) +
                              " is not finite (NaN or inf); stopping before writing it");
         }
-        if (k % every == 0) writeFrameFile(k);
+        // Every n-th frame, and always the last: a run's final state is what users look at.
+        if (k % every == 0 || k == frames) writeFrameFile(k);
 
         const double elapsed = secondsSince(tSim);
         char stage[96];
