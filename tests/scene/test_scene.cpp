@@ -148,9 +148,12 @@ TEST(SceneShipped, DrapeSphereAndBoxColliders)
 
 TEST(SceneShipped, VdbSceneNamesTheMissingBake)
 {
-    if (fs::exists(scenePath("box.vdb"))) GTEST_SKIP() << "data/scenes/box.vdb was baked here";
+    // A copy in a folder of its own: the quick start bakes data/scenes/box.vdb beside the
+    // original, and this must hold whatever that folder holds.
+    const fs::path dir = test::scratchDir("SceneShipped.VdbSceneNamesTheMissingBake");
+    fs::copy_file(scenePath("drape-box-vdb.json"), dir / "drape-box-vdb.json");
     try {
-        loadScene(scenePath("drape-box-vdb.json"));
+        loadScene((dir / "drape-box-vdb.json").string());
         FAIL() << "expected IoError";
     } catch (const IoError& e) {
         const std::string msg = e.what();
