@@ -3,11 +3,13 @@
 #include <sdfcloth/util/errors.h>
 
 #include <openvdb/Exceptions.h>
+#include <tbb/global_control.h>
 
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <unistd.h>
 
 namespace sdfcloth::cli {
@@ -106,6 +108,16 @@ int runGuarded(const char* program, const std::function<int()>& body)
         std::cerr << program << ": error: " << e.what() << "\n";
         return kExitBadInput;
     }
+}
+
+int runTool(const char* program, int threads, const std::function<int()>& body)
+{
+    std::unique_ptr<tbb::global_control> limit;
+    if (threads > 0) {
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+    }
+    installInterruptHandler();
+    return runGuarded(program, body);
 }
 
 } // namespace sdfcloth::cli

@@ -50,4 +50,8 @@ std::string humanBytes(double bytes);
 /// "<program>: error: <message>" to stderr and returns the exit code.
 int runGuarded(const char* program, const std::function<int()>& body);
 
+/// What a long-running tool's main does once its arguments are parsed: limit TBB to `threads`
+/// workers (0: all cores), install the SIGINT handler, then runGuarded(program, body).
+int runTool(const char* program, int threads, const std::function<int()>& body);
+
 } // namespace sdfcloth::cli

@@ -18,7 +18,6 @@
 
 #include <CLI/CLI.hpp>
 #include <openvdb/openvdb.h>
-#include <tbb/global_control.h>
 
 #include <chrono>
 #include <cstdio>
@@ -194,10 +193,5 @@ int main(int argc, char** argv)
         const int code = app.exit(e);
         return code == 0 ? cli::kExitOk : cli::kExitUsage;
     }
-    std::unique_ptr<tbb::global_control> threads;
-    if (o.threads > 0) {
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
-    }
-    cli::installInterruptHandler();
-    return cli::runGuarded("sdfbake", [&] { return o.info.empty() ? bake(o) : printInfo(o.info); });
+    return cli::runTool("sdfbake", o.threads, [&] { return o.info.empty() ? bake(o) : printInfo(o.info); });
 }

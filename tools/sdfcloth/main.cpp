@@ -24,7 +24,6 @@
 #include <sdfcloth/version.h>
 
 #include <CLI/CLI.hpp>
-#include <tbb/global_control.h>
 
 #include <chrono>
 #include <cstdio>
@@ -215,10 +214,5 @@ int main(int argc, char** argv)
         const int code = app.exit(e);
         return code == 0 ? cli::kExitOk : cli::kExitUsage;
     }
-    std::unique_ptr<tbb::global_control> threads;
-    if (o.threads > 0) {
-        threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
-    }
-    cli::installInterruptHandler();
-    return cli::runGuarded("sdfcloth", [&] { return simulate(o); });
+    return cli::runTool("sdfcloth", o.threads, [&] { return simulate(o); });
 }
