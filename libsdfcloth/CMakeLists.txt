@@ -14,6 +14,7 @@ add_library(sdfcloth
   src/io/frame_writer.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
+  src/contact/closest_point.cpp
   src/bake/bake.cpp
   src/bake/accuracy.cpp
   src/cloth/constraints.cpp
@@ -27,6 +28,8 @@ add_library(sdfcloth
   src/sim/gravity.cpp
   src/sim/damping.cpp
   src/sim/pins.cpp
+  src/contact/contact.cpp
+  src/contact/response.cpp
   src/sim/collider.cpp
   src/sim/wind.cpp
   src/sim/build.cpp

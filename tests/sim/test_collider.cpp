@@ -1,4 +1,5 @@
-// Vertex contacts against SDF colliders: resting penetration, friction, moving colliders.
+// Colliders: vertex contacts (resting penetration, friction, moving colliders), contacts inside
+// edges and faces, and the three contact responses.
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sim/collider.h>
@@ -8,13 +9,16 @@
 
 #include <gtest/gtest.h>
 
+#include <sdfcloth/sim/stretch.h>
+
+#include <algorithm>
 #include <cmath>
 
 using namespace sdfcloth;
 
 namespace {
 
-Solver dropOn(SdfPtr sdf, const ColliderSettings& cs, float y = 1.2f, int n = 21)
+Solver dropOn(SdfPtr sdf, const ColliderSettings& cs, float y = 1.2f, int n = 21, bool vertexOnly = true)
 {
     RectangleSettings r;
     r.columns = r.rows = n;
@@ -23,8 +27,26 @@ Solver dropOn(SdfPtr sdf, const ColliderSettings& cs, float y = 1.2f, int n = 21
     ClothModel model = makeRectangleModel(r, 0.2f);
     std::vector<std::unique_ptr<Effect>> effects;
     effects.push_back(makeGravityEffect());
-    effects.push_back(makeVertexColliderEffect(model, std::move(sdf), cs));
+    effects.push_back(vertexOnly ? makeVertexColliderEffect(model, std::move(sdf), cs)
+                                 : makeColliderEffect(model, std::move(sdf), cs));
     return Solver(std::move(model), std::move(effects));
+}
+
+/// Max over the cloth's triangles of the true-surface penetration max(0, -phi), sampled on a
+/// dense barycentric grid (not just at vertices).
+float densePenetration(const Sdf& sdf, const ClothModel& m, const ClothState& s, int samples = 12)
+{
+    float worst = 0.f;
+    for (const Tri& t : m.rest.triangles) {
+        for (int i = 0; i <= samples; ++i) {
+            for (int j = 0; i + j <= samples; ++j) {
+                const float a = float(i) / samples, b = float(j) / samples;
+                const Vec3f p = s.x[t[0]] * (1.f - a - b) + s.x[t[1]] * a + s.x[t[2]] * b;
+                worst = std::max(worst, -sdf.wsValue(p));
+            }
+        }
+    }
+    return worst;
 }
 
 } // namespace
@@ -35,7 +57,7 @@ TEST(VertexCollider, VerticesComeToRestOnASphereWithinThickness)
     const auto sphere = std::make_shared<SphereSdf>(Vec3f{0, 0, 0}, radius);
     ColliderSettings cs;
     cs.thickness = 0.01f;
-    cs.friction = 0.5f;
+    cs.staticFriction = cs.dynamicFriction = 0.5f;
     Solver solver = dropOn(sphere, cs);
     ClothState s = makeRestState(solver.model());
     float maxPen = 0.f;
@@ -60,7 +82,7 @@ TEST(VertexCollider, FrictionHoldsOnASlopeOrLetsGo)
     for (const float mu : {0.6f, 0.1f}) {
         ColliderSettings cs;
         cs.thickness = 0.f;
-        cs.friction = mu;
+        cs.staticFriction = cs.dynamicFriction = mu;
         Solver solver = dropOn(slope, cs, 0.02f, 3);
         ClothState s = makeRestState(solver.model());
         // Start on the slope surface.
@@ -78,7 +100,7 @@ TEST(VertexCollider, AMovingColliderPushesAndDragsTheCloth)
     const auto floor = std::make_shared<PlaneSdf>(Vec3f{0, 1, 0}, 0.f);
     ColliderSettings cs;
     cs.thickness = 0.f;
-    cs.friction = 1.f;
+    cs.staticFriction = cs.dynamicFriction = 1.f;
     cs.motion = RigidTrack({RigidKey{0.0, {0, 0, 0}, {}}, RigidKey{1.0, {0.3f, 1, 0}, {}}});
     Solver solver = dropOn(floor, cs, 0.f, 3);
     ClothState s = makeRestState(solver.model());
@@ -95,4 +117,108 @@ TEST(VertexCollider, RejectsBadSettings)
     bad.thickness = -1.f;
     EXPECT_THROW(makeVertexColliderEffect(m, s, bad), ValueError);
     EXPECT_THROW(makeVertexColliderEffect(m, nullptr, ColliderSettings{}), ValueError);
+}
+
+TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
+{
+    // eq. 5 through the effect: one triangle, its centre resting in a sphere's top, the corners
+    // far above it. Only the face contact acts, so the point's velocity after the response is
+    // exactly v_t - C/h n.
+    TriMesh tri;
+    tri.positions = {{-1.f, 0.f, -1.f}, {1.f, 0.f, -1.f}, {0.f, 0.f, 1.f}};
+    tri.triangles = {{0, 2, 1}};
+    const ClothModel model = makeClothModel(tri, 0.1f);
+    const Vec3f centroid{0.f, 0.f, -1.f / 3.f};
+    const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.29f, 0.f}, 0.3f); // 1 cm deep
+    ColliderSettings cs;
+    cs.thickness = 0.002f;
+    cs.staticFriction = cs.dynamicFriction = 0.f;
+    cs.response = ContactResponse::Split;
+    auto effect = makeColliderEffect(model, sphere, cs);
+    ASSERT_EQ(effect->phases(), unsigned(Effect::Velocities));
+    ClothState s = makeRestState(model);
+    const Vec3f v0{0.3f, -0.4f, 0.1f};
+    std::fill(s.v.begin(), s.v.end(), v0);
+    const float h = 0.002f;
+    effect->solveVelocities(model, s, SubstepContext{h, h, 0});
+    const ColliderStats st = effect->stats();
+    ASSERT_EQ(st.detect.faceContacts, 1u);
+    ASSERT_EQ(st.detect.vertexContacts, 0u);
+    // The contact point: interior of the face, right above the sphere's centre.
+    const float C = (sphere->wsValue(centroid) - cs.thickness);
+    const Vec3f n{0.f, 1.f, 0.f};
+    const Vec3f expected = (v0 - n * dot(v0, n)) - n * (C / h);
+    const Vec3f vp = (s.v[0] + s.v[1] + s.v[2]) * (1.f / 3.f);
+    EXPECT_NEAR(length(vp - expected), 0.f, 1e-3f) << vp.x << " " << vp.y << " " << vp.z;
+    // A separating point is untouched.
+    std::fill(s.v.begin(), s.v.end(), Vec3f{0.f, 10.f, 0.f});
+    effect->solveVelocities(model, s, SubstepContext{h, 2 * h, 1});
+    for (const Vec3f& v : s.v) EXPECT_EQ(v, (Vec3f{0.f, 10.f, 0.f}));
+}
+
+TEST(Collider, ACoarseClothOnARodHoldsOnlyWithEdgeAndFaceContacts)
+{
+    // 5 x 5 vertices over 1 m: 0.25 m cells. A 1 cm rod lies between two vertex rows, so vertex
+    // contacts never see it and the cloth falls through; edge and face contacts catch it.
+    const auto rod = std::make_shared<CapsuleSdf>(Vec3f{-2.f, 0.f, 0.125f}, Vec3f{2.f, 0.f, 0.125f}, 0.01f);
+    float penetration[2], highest[2];
+    for (int fullSet = 0; fullSet < 2; ++fullSet) {
+        ColliderSettings cs;
+        cs.thickness = 0.005f;
+        cs.contacts = fullSet ? ContactSet::VertexEdgeFace : ContactSet::Vertex;
+        cs.response = ContactResponse::Pbd;
+        RectangleSettings r;
+        r.columns = r.rows = 5;
+        r.center = {0.f, 0.05f, 0.f};
+        ClothModel model = makeRectangleModel(r, 0.1f);
+        std::vector<std::unique_ptr<Effect>> effects;
+        effects.push_back(makeGravityEffect());
+        effects.push_back(makeStretchEffect(model, 0.f));
+        effects.push_back(makeColliderEffect(model, rod, cs));
+        Solver solver(std::move(model), std::move(effects));
+        ClothState s = makeRestState(solver.model());
+        float worst = 0.f;
+        for (int i = 0; i < 30; ++i) {
+            solver.step(s, 0.01f);
+            worst = std::max(worst, densePenetration(*rod, solver.model(), s));
+        }
+        penetration[fullSet] = worst;
+        highest[fullSet] = -INFINITY;
+        for (const Vec3f& x : s.x) highest[fullSet] = std::max(highest[fullSet], x.y);
+    }
+    // Free fall for 0.3 s takes the cloth 0.44 m down; caught, it hangs over the rod's top.
+    EXPECT_LT(highest[0], -0.2f) << "with vertex contacts only the cloth falls past the rod";
+    EXPECT_GT(highest[1], 0.f) << "vertex+edge+face contacts must catch the cloth on the rod";
+    EXPECT_LE(penetration[1], 0.002f) << "and keep the rod's surface out of every triangle";
+}
+
+TEST(Collider, OnAPlaneSplitLeavesNoNormalMotionAndVelocityJitters)
+{
+    // A cloth at rest on an exact plane: the split response keeps it there to round-off; the
+    // "velocity" response (the paper's previous method) keeps the incoming normal velocity.
+    const auto floor = std::make_shared<PlaneSdf>(Vec3f{0, 1, 0}, 0.f);
+    double rms[2];
+    for (int split = 0; split < 2; ++split) {
+        ColliderSettings cs;
+        cs.thickness = 0.005f;
+        cs.response = split ? ContactResponse::Split : ContactResponse::Velocity;
+        Solver solver = dropOn(floor, cs, 0.005f, 11, false);
+        ClothState s = makeRestState(solver.model());
+        for (int i = 0; i < 50; ++i) solver.step(s, 0.01f);
+        double sum = 0.0;
+        int count = 0;
+        for (int i = 0; i < 100; ++i) {
+            const ClothState before = s;
+            solver.step(s, 0.01f);
+            for (std::size_t v = 0; v < s.x.size(); ++v) {
+                const double dy = double(s.x[v].y) - before.x[v].y;
+                sum += dy * dy;
+                ++count;
+            }
+        }
+        rms[split] = std::sqrt(sum / count);
+    }
+    EXPECT_GT(rms[0], 1e-6) << "the velocity response should jitter on a plane";
+    EXPECT_LT(rms[1], 1e-7) << "split must leave no normal motion on an exact plane";
+    EXPECT_LT(rms[1] * 100.0, rms[0]);
 }

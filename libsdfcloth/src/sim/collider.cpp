@@ -4,6 +4,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -11,74 +12,265 @@
 namespace sdfcloth {
 namespace {
 
-class VertexColliderEffect final : public Effect {
+void checkSettings(const ColliderSettings& s)
+{
+    const auto nonNegative = [](float v) { return v >= 0.f && std::isfinite(v); };
+    if (!nonNegative(s.thickness)) throw ValueError("collider: thickness must be >= 0 m");
+    if (!nonNegative(s.staticFriction)) throw ValueError("collider: static friction must be >= 0");
+    if (!nonNegative(s.dynamicFriction)) throw ValueError("collider: dynamic friction must be >= 0");
+    if (!nonNegative(s.margin)) throw ValueError("collider: margin must be >= 0 m");
+}
+
+ContactDetectSettings detectSettings(const ColliderSettings& s)
+{
+    ContactDetectSettings d;
+    d.set = s.contacts;
+    d.search = s.search;
+    d.culling = s.culling;
+    d.thickness = s.thickness;
+    // Position projection only acts below the shell: speculative candidates would be wasted.
+    d.margin = s.response == ContactResponse::Pbd ? 0.f : s.margin;
+    d.maxContacts = s.maxContacts;
+    return d;
+}
+
+/// Collider: detect contacts in the collider's frame, turn each into a change of the
+/// contact point (position for "pbd", velocity otherwise), spread it to the element's
+/// vertices with eq. 4's scales, and average what each vertex receives from all its contacts
+/// (Jacobi with constraint averaging: the vertices, edges and faces around one contact region
+/// all ask for about the same change, and summing them would push several times too far).
+/// Every array is sized once here; a step allocates nothing.
+class Collider final : public ColliderEffect {
 public:
-    VertexColliderEffect(std::size_t n, SdfPtr sdf, ColliderSettings s)
-        : mSdf(std::move(sdf)), mS(std::move(s)), mLocal(n), mPhi(n), mGrad(n)
+    Collider(const ClothModel& model, SdfPtr sdf, ColliderSettings s)
+        : mSdf(std::move(sdf)), mS(std::move(s)), mDetector(model, detectSettings(mS)),
+          mLocal(model.vertexCount()), mCount(model.vertexCount() + 1), mCursor(model.vertexCount())
     {
+        const std::size_t nv = model.vertexCount();
+        std::size_t cap = nv;
+        if (mS.contacts != ContactSet::Vertex) cap += model.edges.size();
+        if (mS.contacts == ContactSet::VertexEdgeFace) cap += model.rest.triangles.size();
+        if (mS.maxContacts) cap = std::min(cap, mS.maxContacts);
+        ContactBuffer& b = mBuffer;
+        b.kind.reserve(cap);
+        b.vertices.reserve(cap);
+        b.weights.reserve(cap);
+        b.point.reserve(cap);
+        b.normal.reserve(cap);
+        b.phi.reserve(cap);
+        mChange.resize(cap * 3);
+        mEntry.resize(cap * 3);
+        if (mS.response != ContactResponse::Pbd) mV0.resize(nv);
     }
+
     std::string name() const override { return "collider"; }
     std::string describe() const override
     {
-        char buf[128];
-        std::snprintf(buf, sizeof buf, "collider '%s': vertex contacts, thickness %g m, friction %g%s", mS.label.c_str(),
-                      mS.thickness, mS.friction, mS.motion ? ", keyframed motion" : "");
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "collider '%s': %s contacts (%s, %d iterations%s), %s response, thickness %g m, friction "
+                      "static %g / dynamic %g%s%s",
+                      mS.label.c_str(), toString(mS.contacts), toString(mS.search.optimizer), mS.search.iterations,
+                      mS.culling ? ", culling" : "", toString(mS.response), mS.thickness, mS.staticFriction,
+                      mS.dynamicFriction, mS.margin > 0.f ? (", margin " + std::to_string(mS.margin) + " m").c_str() : "",
+                      mS.motion ? ", keyframed motion" : "");
         return buf + std::string(" [") + mSdf->describe() + "]";
     }
-    unsigned phases() const override { return Constraints; }
+    unsigned phases() const override { return mS.response == ContactResponse::Pbd ? Constraints : Velocities; }
 
-    void project(const ClothModel& m, ClothState& s, const SubstepContext& ctx) override
+    const Sdf& sdf() const override { return *mSdf; }
+    const ColliderSettings& settings() const override { return mS; }
+    RigidTransform transformAt(double t) const override { return mS.motion ? mS.motion->at(t) : RigidTransform{}; }
+    ColliderStats stats() const override { return mStats; }
+
+    void project(const ClothModel& m, ClothState& s, const SubstepContext& ctx) override { respond(m, s, ctx, true); }
+    void solveVelocities(const ClothModel& m, ClothState& s, const SubstepContext& ctx) override
     {
-        const std::size_t n = s.x.size();
+        respond(m, s, ctx, false);
+    }
+
+private:
+    void respond(const ClothModel& m, ClothState& s, const SubstepContext& ctx, bool positions)
+    {
+        const std::size_t nv = s.x.size();
         const bool moving = mS.motion.has_value();
-        const RigidTransform now = moving ? mS.motion->at(ctx.time) : RigidTransform{};
-        const RigidTransform before = moving ? mS.motion->at(ctx.time - ctx.h) : RigidTransform{};
-        const auto range = tbb::blocked_range<std::size_t>(0, n, 2048);
-        tbb::parallel_for(range, [&](const tbb::blocked_range<std::size_t>& r) {
+        const RigidTransform now = transformAt(ctx.time);
+        const RigidTransform before = moving ? transformAt(ctx.time - ctx.h) : RigidTransform{};
+        const auto all = tbb::blocked_range<std::size_t>(0, nv, 2048);
+        tbb::parallel_for(all, [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) mLocal[i] = now.applyInverse(s.x[i]);
         });
-        mSdf->wsSample(mLocal.data(), n, mPhi.data(), mGrad.data());
-        const float thickness = mS.thickness, mu = mS.friction;
-        tbb::parallel_for(range, [&](const tbb::blocked_range<std::size_t>& r) {
+        mDetector.detect(m, *mSdf, mLocal.data(), mBuffer);
+        const ContactBuffer& b = mBuffer;
+        const std::size_t nc = b.size();
+        recordStats();
+        if (nc == 0) return;
+
+        // Gauss-Seidel over the kinds, Jacobi within one: vertex contacts act first, then
+        // edge contacts see the state the vertices left, then faces. So an edge or face
+        // contact only adds what its vertices did not already do (on a plane: nothing), and
+        // the changes that are averaged at a vertex come from like contacts.
+        if (!positions) std::copy(s.v.begin(), s.v.end(), mV0.begin());
+        std::size_t begin = 0;
+        while (begin < nc) {
+            std::size_t end = begin;
+            while (end < nc && b.kind[end] == b.kind[begin]) ++end;
+            respondRange(m, s, ctx, positions, begin, end, now, before);
+            begin = end;
+        }
+    }
+
+    /// One Jacobi pass over contacts [begin, end) of the buffer.
+    void respondRange(const ClothModel& m, ClothState& s, const SubstepContext& ctx, bool positions,
+                      std::size_t begin, std::size_t end, const RigidTransform& now, const RigidTransform& before)
+    {
+        const ContactBuffer& b = mBuffer;
+        const std::size_t nv = s.x.size();
+        const bool moving = mS.motion.has_value();
+        const float h = ctx.h, thickness = mS.thickness;
+        const Friction friction{mS.staticFriction, mS.dynamicFriction};
+        const ContactResponse response = mS.response;
+        const float* invMass = m.invMass.data();
+        // 1. Per contact: the change of its point, spread to its vertices (mChange[3c + k]).
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t c = r.begin(); c != r.end(); ++c) {
+                const int count = b.vertexCount(c);
+                const auto& vi = b.vertices[c];
+                const auto& w = b.weights[c];
+                Vec3f* out = &mChange[3 * c];
+                out[0] = out[1] = out[2] = Vec3f{};
+                float im[3] = {0.f, 0.f, 0.f}, scale[3];
+                for (int k = 0; k < count; ++k) im[k] = invMass[vi[k]];
+                if (!contactScales(w.data(), im, count, scale)) continue;
+                const Vec3f n = now.rotate(b.normal[c]);
+                float C = b.phi[c] - thickness;
+                Vec3f d; // change of the contact point
+                if (response == ContactResponse::Pbd) {
+                    // Earlier passes may have moved the point: phi linearised along n (eq. 2).
+                    C += dot(b.normal[c], now.applyInverse(pointValue(s.x, vi, w.data(), count)) - b.point[c]);
+                    if (!(C < 0.f)) continue;
+                    d = pbdPointCorrection(C, n) +
+                        positionFriction(s, vi, w.data(), count, n, -C, now, before, moving, friction);
+                } else if (response == ContactResponse::Velocity) {
+                    // What earlier passes added to the point's velocity moves it by h times that.
+                    const Vec3f vp = pointValue(s.v, vi, w.data(), count);
+                    C += h * dot(n, vp - pointValue(mV0, vi, w.data(), count));
+                    if (!(C < 0.f)) continue;
+                    d = velocityPointChange(C, n, h);
+                    const Vec3f vs = moving ? surfaceVelocity(now.apply(b.point[c]), now, before, h) : Vec3f{};
+                    const Vec3f rel = vp - vs;
+                    d += frictionChange(rel - n * dot(rel, n), -C / h, friction);
+                } else {
+                    const Vec3f vp = pointValue(s.v, vi, w.data(), count);
+                    const Vec3f vs = moving ? surfaceVelocity(now.apply(b.point[c]), now, before, h) : Vec3f{};
+                    bool applied = false;
+                    d = splitPointChange(vp, n, C, h, vs, friction, &applied);
+                    if (!applied) continue;
+                }
+                for (int k = 0; k < count; ++k) out[k] = d * scale[k];
+            }
+        });
+        // 2. Vertex -> (contact, slot) lists in contact order (a counting sort; serial, so the
+        //    order and therefore the sums below are the same at any thread count).
+        std::fill(mCount.begin(), mCount.end(), 0u);
+        for (std::size_t c = begin; c < end; ++c)
+            for (int k = 0, count = b.vertexCount(c); k < count; ++k)
+                if (mChange[3 * c + k] != Vec3f{}) ++mCount[b.vertices[c][k] + 1];
+        for (std::size_t i = 0; i < nv; ++i) mCount[i + 1] += mCount[i];
+        if (mCount[nv] == 0) return;
+        std::copy(mCount.begin(), mCount.end() - 1, mCursor.begin());
+        for (std::size_t c = begin; c < end; ++c)
+            for (int k = 0, count = b.vertexCount(c); k < count; ++k)
+                if (mChange[3 * c + k] != Vec3f{}) mEntry[mCursor[b.vertices[c][k]]++] = std::uint32_t(3 * c + k);
+        // 3. Each vertex takes the mean of the changes it received.
+        std::vector<Vec3f>& target = positions ? s.x : s.v;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                if (m.invMass[i] == 0.f || !(mPhi[i] < thickness)) continue;
-                const float g = length(mGrad[i]);
-                if (!(g > 1e-6f)) continue; // saturated: no direction to push along
-                const Vec3f nw = now.rotate(mGrad[i] / g);
-                const float d = thickness - mPhi[i];
-                s.x[i] += nw * d;
-                if (!(mu > 0.f)) continue;
-                // Coulomb friction at the position level (Macklin et al. 2014): the tangential
-                // motion over this substep relative to the collider's surface is removed when
-                // it is within mu * push depth (static), else shortened by that much (kinetic).
-                // Velocity-level friction alone would let a resting vertex creep by g h^2 sin
-                // per substep.
-                const Vec3f surfaceMove = moving ? s.x[i] - before.apply(now.applyInverse(s.x[i])) : Vec3f{};
-                const Vec3f rel = s.x[i] - s.xPrev[i] - surfaceMove;
-                const Vec3f t = rel - nw * dot(rel, nw);
-                const float tl = length(t);
-                const float limit = mu * d;
-                if (tl > 0.f) s.x[i] -= tl <= limit ? t : t * (limit / tl);
+                const std::uint32_t lo = mCount[i], hi = mCount[i + 1];
+                if (lo == hi) continue;
+                Vec3f sum = mChange[mEntry[lo]];
+                for (std::uint32_t j = lo + 1; j < hi; ++j) sum += mChange[mEntry[j]];
+                target[i] += hi - lo == 1 ? sum : sum / float(hi - lo);
             }
         });
     }
 
-private:
+    static Vec3f pointValue(const std::vector<Vec3f>& a, const std::array<std::uint32_t, 3>& vi, const float* w,
+                            int count)
+    {
+        Vec3f p = a[vi[0]] * w[0];
+        for (int k = 1; k < count; ++k) p += a[vi[k]] * w[k];
+        return p;
+    }
+
+    static Vec3f surfaceVelocity(const Vec3f& pWorld, const RigidTransform& now, const RigidTransform& before, float h)
+    {
+        return (pWorld - before.apply(now.applyInverse(pWorld))) / h;
+    }
+
+    /// Position-level Coulomb friction (Macklin et al. 2014) for "pbd": the contact point's
+    /// tangential motion over this substep relative to the collider's surface is removed when
+    /// within mu_s * push depth (static), else shortened by mu_d * depth (dynamic). Velocity-level
+    /// friction alone would let a resting contact creep by g h^2 sin(slope) per substep.
+    static Vec3f positionFriction(const ClothState& s, const std::array<std::uint32_t, 3>& vi, const float* w,
+                                  int count, const Vec3f& n, float depth, const RigidTransform& now,
+                                  const RigidTransform& before, bool moving, const Friction& f)
+    {
+        if (!(f.staticCoefficient > 0.f) && !(f.dynamicCoefficient > 0.f)) return {};
+        // The normal push does not change the tangential motion, so x before the push will do.
+        const Vec3f p = pointValue(s.x, vi, w, count);
+        const Vec3f surfaceMove = moving ? p - before.apply(now.applyInverse(p)) : Vec3f{};
+        const Vec3f rel = p - pointValue(s.xPrev, vi, w, count) - surfaceMove;
+        return frictionChange(rel - n * dot(rel, n), depth, f);
+    }
+
+    void recordStats()
+    {
+        const ContactBuffer& b = mBuffer;
+        ColliderStats& st = mStats;
+        st.detect = b.stats;
+        st.overflow = b.overflow;
+        st.overflowTotal += b.overflow;
+        ++st.detections;
+        float maxPen = 0.f;
+        double sum = 0.0;
+        for (std::size_t c = 0; c < b.size(); ++c) {
+            const float pen = std::max(0.f, mS.thickness - b.phi[c]);
+            maxPen = std::max(maxPen, pen);
+            sum += pen;
+        }
+        st.maxPenetration = maxPen;
+        st.meanPenetration = b.size() ? float(sum / double(b.size())) : 0.f;
+    }
+
     SdfPtr mSdf;
     ColliderSettings mS;
-    std::vector<Vec3f> mLocal;
-    std::vector<float> mPhi;
-    std::vector<Vec3f> mGrad;
+    ContactDetector mDetector;
+    ContactBuffer mBuffer;
+    ColliderStats mStats;
+    std::vector<Vec3f> mLocal;            // (V) positions in the collider's frame
+    std::vector<std::uint32_t> mCount;    // (V + 1) CSR offsets of each vertex's entries
+    std::vector<std::uint32_t> mCursor;   // (V) fill positions
+    std::vector<Vec3f> mChange;           // (3 * capacity) per contact slot
+    std::vector<std::uint32_t> mEntry;    // (3 * capacity) contact slots grouped by vertex
+    std::vector<Vec3f> mV0;               // (V) velocities before this response ("velocity", "split")
 };
 
 } // namespace
 
-std::unique_ptr<Effect> makeVertexColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& s)
+std::unique_ptr<ColliderEffect> makeColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& s)
 {
     if (!sdf) throw ValueError("collider: null sdf");
-    if (!(s.thickness >= 0.f) || !std::isfinite(s.thickness)) throw ValueError("collider: thickness must be >= 0 m");
-    if (!(s.friction >= 0.f) || !std::isfinite(s.friction)) throw ValueError("collider: friction must be >= 0");
-    return std::make_unique<VertexColliderEffect>(model.vertexCount(), std::move(sdf), s);
+    checkSettings(s);
+    return std::make_unique<Collider>(model, std::move(sdf), s);
+}
+
+std::unique_ptr<ColliderEffect> makeVertexColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& s)
+{
+    ColliderSettings v = s;
+    v.contacts = ContactSet::Vertex;
+    v.response = ContactResponse::Pbd;
+    return makeColliderEffect(model, std::move(sdf), v);
 }
 
 } // namespace sdfcloth

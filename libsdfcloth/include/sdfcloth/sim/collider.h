@@ -1,11 +1,16 @@
 // A collider: any Sdf (baked grid or analytic shape), optionally moving along a keyframed rigid
-// path, with vertex contacts (contacts inside edges and faces arrive with issue 4).
+// path, with contacts at vertices and inside edges and faces (contact/contact.h) and one of
+// three contact responses (contact/response.h, method.md sections 2-3).
 #pragma once
 
+#include <sdfcloth/contact/closest_point.h>
+#include <sdfcloth/contact/contact.h>
+#include <sdfcloth/contact/response.h>
 #include <sdfcloth/sdf/sdf.h>
 #include <sdfcloth/sim/effect.h>
 #include <sdfcloth/sim/keyframes.h>
 
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,20 +20,62 @@ namespace sdfcloth {
 struct ColliderSettings {
     /// Distance the cloth keeps from the surface, m (>= 0): contact when phi < thickness.
     float thickness = 0.005f;
-    /// Coulomb friction coefficient (>= 0) against the collider's own velocity.
-    float friction = 0.3f;
+    /// Coulomb coefficients (>= 0) against the collider's own velocity. Static friction holds a
+    /// contact whose tangential speed change is within staticFriction * normal change; beyond
+    /// that, dynamicFriction removes dynamicFriction * normal change of tangential speed.
+    float staticFriction = 0.3f;
+    float dynamicFriction = 0.3f;
+    /// Which elements make contacts, and how the closest point inside edges and faces is found.
+    ContactSet contacts = ContactSet::VertexEdgeFace;
+    ClosestPointSettings search;
+    /// Skip edges and faces whose bounding sphere cannot reach the thickness shell.
+    bool culling = true;
+    /// Speculative distance, m (>= 0): elements within thickness + margin are contact
+    /// candidates. Only the velocity responses use candidates above the shell (a point about to
+    /// cross it this substep is slowed to land on it).
+    float margin = 0.f;
+    /// Contacts kept per detection (0: no limit, the buffer holds every element). When more are
+    /// found, the first maxContacts in the deterministic order are kept and the rest counted in
+    /// ContactStats::overflow.
+    std::size_t maxContacts = 0;
+    ContactResponse response = ContactResponse::Split;
     /// Collider frame -> world over time; none: the collider is fixed in world space.
     std::optional<RigidTrack> motion;
     /// Shown by describe() ("sphere", a file name).
     std::string label = "collider";
 };
 
-/// Vertex contacts: every free vertex below phi = thickness is projected out along the
-/// normalised gradient (queried in the collider's frame, rotated to world), and its tangential
-/// motion over the substep relative to the collider is removed up to friction * push depth
-/// (position-level Coulomb friction).
-/// Vertices where |grad phi| ~ 0 (beyond a grid's narrow band) are left alone. Buffers for all
-/// vertices are allocated here, once.
-std::unique_ptr<Effect> makeVertexColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& settings);
+/// What a collider saw in its most recent detection (the last substep of the last step).
+struct ColliderStats {
+    ContactDetectStats detect;   ///< counts per contact kind, searched and culled elements
+    std::size_t overflow = 0;    ///< contacts dropped because maxContacts was reached
+    float maxPenetration = 0.f;  ///< m, max over contacts of max(0, thickness - phi)
+    float meanPenetration = 0.f; ///< m, mean of the same over the contacts
+    /// Totals since the start of the run.
+    std::size_t overflowTotal = 0;
+    std::size_t detections = 0;
+};
+
+/// The collider effect. Joins the Constraints phase (response "pbd": positions are projected
+/// with eq. 4 and position-level friction) or the Velocities phase ("velocity", "split": the
+/// response is a velocity change; positions are never projected).
+class ColliderEffect : public Effect {
+public:
+    /// The collider's shape, in its own frame.
+    virtual const Sdf& sdf() const = 0;
+    virtual const ColliderSettings& settings() const = 0;
+    /// Collider frame -> world at time t (identity when the collider does not move).
+    virtual RigidTransform transformAt(double t) const = 0;
+    virtual ColliderStats stats() const = 0;
+};
+
+/// Builds a collider for `model` (buffers sized once here). Throws ValueError for a null sdf
+/// or an out-of-range setting.
+std::unique_ptr<ColliderEffect> makeColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& settings);
+
+/// The collider of issue 3: vertex contacts and the "pbd" response (position projection along
+/// the normalised gradient, position-level friction). Same as makeColliderEffect with
+/// contacts = Vertex, response = Pbd.
+std::unique_ptr<ColliderEffect> makeVertexColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& settings);
 
 } // namespace sdfcloth

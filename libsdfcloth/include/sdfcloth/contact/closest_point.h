@@ -1,0 +1,82 @@
+// The point of smallest phi on a cloth triangle or edge (Macklin et al. 2020, "Local
+// Optimization for Robust Signed Distance Field Collision"; method.md section 1), and the
+// bounding sphere that culls elements far from the solid.
+//
+// Stateless functions: positions and an Sdf in, a point and its barycentric weights out. All
+// positions are in the Sdf's own frame (for a moving collider the caller transforms the
+// element into the collider's frame first).
+#pragma once
+
+#include <sdfcloth/sdf/sdf.h>
+#include <sdfcloth/util/vec.h>
+
+namespace sdfcloth {
+
+enum class ContactOptimizer {
+    /// Projected gradient descent over the element (eq. 1): p <- Proj(p - alpha * L * n),
+    /// n = grad phi / |grad phi|, L the element's longest edge; the step is halved whenever it
+    /// does not lower phi, so phi never rises from one iterate to the next.
+    ProjectedGradient,
+    /// Frank-Wolfe: move towards the corner that minimises the linearised phi
+    /// (grad phi . x_i), with a halving line search on the step towards it.
+    FrankWolfe,
+};
+
+/// "pgd", "frank-wolfe".
+const char* toString(ContactOptimizer o);
+
+struct ClosestPointSettings {
+    ContactOptimizer optimizer = ContactOptimizer::ProjectedGradient;
+    /// Iterations at most (>= 0; 0 returns the best starting point). Paper default 20.
+    int iterations = 20;
+    /// alpha of eq. 1, dimensionless: the first trial step is alpha times the element's longest
+    /// edge (> 0; the paper's alpha = 1 with a normalised gradient).
+    float stepSize = 1.f;
+    /// Stop when the largest change of a barycentric weight in an iteration is below this
+    /// (>= 0; dimensionless).
+    float tolerance = 1e-4f;
+};
+
+/// Result of a search. Weights are barycentric: w[i] >= 0, sum 1 (for an edge w[2] = 0).
+struct ClosestPoint {
+    float w[3] = {1.f, 0.f, 0.f};
+    Vec3f point{};       ///< sum w_i x_i, in the Sdf's frame
+    float phi = 0.f;     ///< phi(point), m
+    Vec3f gradient{};    ///< grad phi(point) as the Sdf returns it (not normalised)
+    int iterations = 0;  ///< iterations run (<= settings.iterations)
+};
+
+/// Smallest phi over triangle (x0, x1, x2). Starts from the best of the centroid and the three
+/// corners, then runs settings.optimizer. Deterministic: the same inputs give the same bits.
+/// A degenerate (zero-area) triangle is searched as its longest edge.
+ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
+                                    const ClosestPointSettings& settings = {});
+
+/// Smallest phi over segment (x0, x1) (the 1-D case of eq. 1); starts from the best of the
+/// midpoint and the two ends. w[2] is 0.
+ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1,
+                                const ClosestPointSettings& settings = {});
+
+/// Euclidean projection of p onto triangle (x0, x1, x2): its barycentric weights (w >= 0, sum 1).
+void projectOntoTriangle(const Vec3f& p, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2, float w[3]);
+
+/// A sphere that contains the whole element: centre at the centroid, radius the largest
+/// centroid-to-corner distance. (A sphere at the centroid with the circumradius does not
+/// contain an obtuse triangle, and would cull contacts near its far corner.)
+struct BoundingSphere {
+    Vec3f center{};
+    float radius = 0.f; ///< m
+};
+BoundingSphere boundingSphere(const Vec3f& x0, const Vec3f& x1, const Vec3f& x2);
+BoundingSphere boundingSphere(const Vec3f& x0, const Vec3f& x1);
+
+/// Culling test (method.md section 1): an element cannot touch the thickness shell when
+/// phi(center) > radius + thickness, because |grad phi| <= 1 means phi changes by at most
+/// `radius` over the sphere. `phiAtCenter` is phi(sphere.center). Grids whose phi is clamped
+/// at the band edge still cull correctly: a clamped phi underestimates the true distance.
+inline bool canCull(float phiAtCenter, const BoundingSphere& sphere, float thickness)
+{
+    return phiAtCenter > sphere.radius + thickness;
+}
+
+} // namespace sdfcloth

@@ -1,0 +1,93 @@
+// Contact detection: which cloth vertices, edges and faces touch a collider's thickness shell,
+// and where (method.md section 1). The result is a ContactBuffer in a fixed order, the same at
+// any thread count.
+#pragma once
+
+#include <sdfcloth/cloth/model.h>
+#include <sdfcloth/contact/closest_point.h>
+#include <sdfcloth/sdf/sdf.h>
+#include <sdfcloth/util/vec.h>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace sdfcloth {
+
+/// The elements that make contacts. Each set contains the one before it.
+enum class ContactSet { Vertex, VertexEdge, VertexEdgeFace };
+/// "vertex", "vertex+edge", "vertex+edge+face".
+const char* toString(ContactSet s);
+
+enum class ContactKind : std::uint8_t { Vertex = 0, Edge = 1, Face = 2 };
+
+struct ContactDetectSettings {
+    ContactSet set = ContactSet::VertexEdgeFace;
+    ClosestPointSettings search;
+    bool culling = true;
+    /// m, >= 0: a contact is an element point with phi < thickness + margin.
+    float thickness = 0.005f;
+    float margin = 0.f;
+    /// An edge or face contact is kept only where its closest point lies strictly inside the
+    /// element (every weight > this, dimensionless); at a corner or on a side, the vertex or
+    /// edge contact of that corner or side already acts, and keeping both would push twice.
+    float interiorWeight = 1e-3f;
+    /// Contacts kept (0: no limit). Beyond it, the rest (in buffer order) are dropped and
+    /// counted in ContactBuffer::overflow.
+    std::size_t maxContacts = 0;
+};
+
+/// Counts from one detection.
+struct ContactDetectStats {
+    std::size_t vertexContacts = 0, edgeContacts = 0, faceContacts = 0; ///< kept contacts
+    std::size_t edgesSearched = 0, edgesCulled = 0; ///< edges whose closest point was searched / skipped
+    std::size_t facesSearched = 0, facesCulled = 0;
+    std::size_t contacts() const { return vertexContacts + edgeContacts + faceContacts; }
+};
+
+/// Contacts of one detection, structure of arrays, each of size(). Order: vertex contacts by
+/// vertex index, then edge contacts by edge index (ClothModel::edges), then face contacts by
+/// triangle index. Everything is in the Sdf's frame.
+struct ContactBuffer {
+    std::vector<ContactKind> kind;
+    std::vector<std::array<std::uint32_t, 3>> vertices; ///< the element's vertices (unused: 0)
+    std::vector<std::array<float, 3>> weights;          ///< barycentric weights (unused: 0)
+    std::vector<Vec3f> point;   ///< contact point sum w_i x_i
+    std::vector<Vec3f> normal;  ///< unit grad phi at the point
+    std::vector<float> phi;     ///< phi at the point, m
+    std::size_t overflow = 0;   ///< contacts found but dropped (maxContacts)
+    ContactDetectStats stats;
+
+    std::size_t size() const { return kind.size(); }
+    int vertexCount(std::size_t c) const { return int(kind[c]) + 1; }
+    void clear();
+};
+
+/// Finds contacts; owns the per-element scratch arrays, allocated once for a model (only those
+/// the contact set needs: a vertex-only detector allocates nothing per edge or face).
+class ContactDetector {
+public:
+    /// Throws ValueError for a negative thickness or margin, or bad search settings.
+    ContactDetector(const ClothModel& model, const ContactDetectSettings& settings);
+
+    /// Detects contacts of the cloth at positions x ((V, 3), in the Sdf's frame) into `out`.
+    /// Elements whose vertices all have invMass 0 (pinned, kinematic) make no contacts.
+    /// Parallel (TBB), and the same bits in `out` at any thread count.
+    void detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out);
+
+    const ContactDetectSettings& settings() const { return mSettings; }
+
+private:
+    ContactDetectSettings mSettings;
+    // Per element: found a contact? And its data, before compaction into the buffer.
+    std::vector<float> mVertexPhi;
+    std::vector<Vec3f> mVertexGrad;
+    std::vector<Vec3f> mCenters;      // bounding-sphere centres: edges, then triangles
+    std::vector<float> mRadii;
+    std::vector<float> mCenterPhi;
+    std::vector<ClosestPoint> mElementHit;
+    std::vector<std::uint8_t> mElementState; // see contact.cpp
+};
+
+} // namespace sdfcloth

@@ -1,0 +1,169 @@
+#include <sdfcloth/contact/contact.h>
+#include <sdfcloth/util/errors.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+namespace sdfcloth {
+namespace {
+
+// mElementState values.
+enum : std::uint8_t { kSkipped = 0, kCulled = 1, kSearched = 2, kContact = 3 };
+
+bool usable(const Vec3f& grad) { return lengthSq(grad) > 1e-12f; }
+
+} // namespace
+
+const char* toString(ContactSet s)
+{
+    switch (s) {
+    case ContactSet::Vertex: return "vertex";
+    case ContactSet::VertexEdge: return "vertex+edge";
+    case ContactSet::VertexEdgeFace: return "vertex+edge+face";
+    }
+    return "?";
+}
+
+void ContactBuffer::clear()
+{
+    kind.clear();
+    vertices.clear();
+    weights.clear();
+    point.clear();
+    normal.clear();
+    phi.clear();
+    overflow = 0;
+    stats = {};
+}
+
+ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSettings& s) : mSettings(s)
+{
+    if (!(s.thickness >= 0.f) || !std::isfinite(s.thickness)) throw ValueError("contacts: thickness must be >= 0 m");
+    if (!(s.margin >= 0.f) || !std::isfinite(s.margin)) throw ValueError("contacts: margin must be >= 0 m");
+    if (s.search.iterations < 0) throw ValueError("contacts: search iterations must be >= 0");
+    if (!(s.search.stepSize > 0.f) || !std::isfinite(s.search.stepSize))
+        throw ValueError("contacts: search step size must be > 0");
+    if (!(s.search.tolerance >= 0.f) || !std::isfinite(s.search.tolerance))
+        throw ValueError("contacts: search tolerance must be >= 0");
+    if (!(s.interiorWeight >= 0.f && s.interiorWeight < 1.f / 3.f))
+        throw ValueError("contacts: interior weight must be in [0, 1/3)");
+    const std::size_t nv = model.vertexCount();
+    mVertexPhi.resize(nv);
+    mVertexGrad.resize(nv);
+    const std::size_t ne = s.set != ContactSet::Vertex ? model.edges.size() : 0;
+    const std::size_t nt = s.set == ContactSet::VertexEdgeFace ? model.rest.triangles.size() : 0;
+    const std::size_t nel = ne + nt;
+    if (nel) {
+        mCenters.resize(nel);
+        mRadii.resize(nel);
+        if (s.culling) mCenterPhi.resize(nel);
+        mElementHit.resize(nel);
+        mElementState.resize(nel);
+    }
+}
+
+void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out)
+{
+    const ContactDetectSettings& s = mSettings;
+    const std::size_t nv = model.vertexCount();
+    const std::size_t ne = s.set != ContactSet::Vertex ? model.edges.size() : 0;
+    const std::size_t nt = s.set == ContactSet::VertexEdgeFace ? model.rest.triangles.size() : 0;
+    const std::size_t nel = ne + nt;
+    const float limit = s.thickness + s.margin;
+    const float* invMass = model.invMass.data();
+    const auto& edges = model.edges;
+    const auto& tris = model.rest.triangles;
+
+    out.clear();
+    sdf.wsSample(x, nv, mVertexPhi.data(), mVertexGrad.data());
+
+    if (nel) {
+        // Bounding spheres; an element none of whose vertices can move makes no contact.
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t e = r.begin(); e != r.end(); ++e) {
+                BoundingSphere b;
+                bool movable;
+                if (e < ne) {
+                    const Edge& ed = edges[e];
+                    b = boundingSphere(x[ed[0]], x[ed[1]]);
+                    movable = invMass[ed[0]] > 0.f || invMass[ed[1]] > 0.f;
+                } else {
+                    const Tri& t = tris[e - ne];
+                    b = boundingSphere(x[t[0]], x[t[1]], x[t[2]]);
+                    movable = invMass[t[0]] > 0.f || invMass[t[1]] > 0.f || invMass[t[2]] > 0.f;
+                }
+                mCenters[e] = b.center;
+                mRadii[e] = b.radius;
+                mElementState[e] = movable ? kSearched : kSkipped;
+            }
+        });
+        if (s.culling) sdf.wsSample(mCenters.data(), nel, mCenterPhi.data(), nullptr);
+        const float interior = s.interiorWeight;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t e = r.begin(); e != r.end(); ++e) {
+                if (mElementState[e] == kSkipped) continue;
+                if (s.culling && canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, limit)) {
+                    mElementState[e] = kCulled;
+                    continue;
+                }
+                ClosestPoint& hit = mElementHit[e];
+                bool inside;
+                if (e < ne) {
+                    const Edge& ed = edges[e];
+                    hit = closestPointOnEdge(sdf, x[ed[0]], x[ed[1]], s.search);
+                    inside = hit.w[0] > interior && hit.w[1] > interior;
+                } else {
+                    const Tri& t = tris[e - ne];
+                    hit = closestPointOnTriangle(sdf, x[t[0]], x[t[1]], x[t[2]], s.search);
+                    inside = hit.w[0] > interior && hit.w[1] > interior && hit.w[2] > interior;
+                }
+                mElementState[e] = (inside && hit.phi < limit && usable(hit.gradient)) ? kContact : kSearched;
+            }
+        });
+    }
+
+    // Compaction, serial and in a fixed order: vertices, edges, faces.
+    const std::size_t cap = s.maxContacts ? s.maxContacts : std::size_t(-1);
+    ContactDetectStats& st = out.stats;
+    const auto push = [&](ContactKind k, std::array<std::uint32_t, 3> v, std::array<float, 3> w, const Vec3f& p,
+                          const Vec3f& grad, float phi) {
+        if (out.kind.size() >= cap) {
+            ++out.overflow;
+            return;
+        }
+        out.kind.push_back(k);
+        out.vertices.push_back(v);
+        out.weights.push_back(w);
+        out.point.push_back(p);
+        out.normal.push_back(grad / length(grad));
+        out.phi.push_back(phi);
+        if (k == ContactKind::Vertex) ++st.vertexContacts;
+        else if (k == ContactKind::Edge) ++st.edgeContacts;
+        else ++st.faceContacts;
+    };
+    for (std::size_t i = 0; i < nv; ++i) {
+        if (invMass[i] > 0.f && mVertexPhi[i] < limit && usable(mVertexGrad[i])) {
+            push(ContactKind::Vertex, {std::uint32_t(i), 0u, 0u}, {1.f, 0.f, 0.f}, x[i], mVertexGrad[i], mVertexPhi[i]);
+        }
+    }
+    for (std::size_t e = 0; e < nel; ++e) {
+        const std::uint8_t state = mElementState[e];
+        const bool isEdge = e < ne;
+        if (state == kCulled) ++(isEdge ? st.edgesCulled : st.facesCulled);
+        else if (state != kSkipped) ++(isEdge ? st.edgesSearched : st.facesSearched);
+        if (state != kContact) continue;
+        const ClosestPoint& hit = mElementHit[e];
+        if (isEdge) {
+            const Edge& ed = edges[e];
+            push(ContactKind::Edge, {ed[0], ed[1], 0u}, {hit.w[0], hit.w[1], 0.f}, hit.point, hit.gradient, hit.phi);
+        } else {
+            const Tri& t = tris[e - ne];
+            push(ContactKind::Face, {t[0], t[1], t[2]}, {hit.w[0], hit.w[1], hit.w[2]}, hit.point, hit.gradient,
+                 hit.phi);
+        }
+    }
+}
+
+} // namespace sdfcloth

@@ -1,0 +1,52 @@
+#include <sdfcloth/contact/response.h>
+
+namespace sdfcloth {
+
+const char* toString(ContactResponse r)
+{
+    switch (r) {
+    case ContactResponse::Pbd: return "pbd";
+    case ContactResponse::Velocity: return "velocity";
+    case ContactResponse::Split: return "split";
+    }
+    return "?";
+}
+
+bool contactScales(const float* w, const float* invMass, int count, float* s)
+{
+    float denom = 0.f;
+    for (int i = 0; i < count; ++i) denom += w[i] * w[i] * invMass[i];
+    if (!(denom > 0.f)) {
+        for (int i = 0; i < count; ++i) s[i] = 0.f;
+        return false;
+    }
+    for (int i = 0; i < count; ++i) s[i] = w[i] * invMass[i] / denom;
+    return true;
+}
+
+Vec3f frictionChange(const Vec3f& vtRel, float dvNormal, const Friction& f)
+{
+    const float speed = length(vtRel);
+    if (!(speed > 0.f)) return {};
+    if (speed <= f.staticCoefficient * dvNormal) return -vtRel; // sticks
+    const float cut = f.dynamicCoefficient * dvNormal;
+    return vtRel * -(cut < speed ? cut / speed : 1.f);
+}
+
+Vec3f splitPointChange(const Vec3f& v, const Vec3f& n, float C, float h, const Vec3f& vSurface,
+                       const Friction& friction, bool* applied)
+{
+    const Vec3f rel = v - vSurface;
+    const float vn = dot(rel, n);
+    const float target = -C / h; // normal speed (relative) that ends the substep on the shell
+    if (!(vn < target)) {
+        if (applied) *applied = false;
+        return {};
+    }
+    if (applied) *applied = true;
+    const float dvn = target - vn; // > 0
+    const Vec3f vt = rel - n * vn;
+    return n * dvn + frictionChange(vt, dvn, friction);
+}
+
+} // namespace sdfcloth

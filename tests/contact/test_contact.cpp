@@ -1,0 +1,166 @@
+// Contact detection: which elements touch, in what order, culling, overflow, determinism.
+#include <sdfcloth/cloth/model.h>
+#include <sdfcloth/contact/contact.h>
+#include <sdfcloth/sdf/analytic.h>
+#include <sdfcloth/util/errors.h>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cstring>
+
+using namespace sdfcloth;
+
+namespace {
+
+/// A coarse n x n cloth of side `size` at height y over the XZ plane.
+ClothModel coarseCloth(int n, float size, float y)
+{
+    RectangleSettings r;
+    r.columns = r.rows = n;
+    r.width = r.height = size;
+    r.center = {0.f, y, 0.f};
+    return makeRectangleModel(r, 0.1f);
+}
+
+ContactBuffer detect(const ClothModel& m, const Sdf& sdf, ContactDetectSettings s)
+{
+    ContactDetector d(m, s);
+    ContactBuffer b;
+    d.detect(m, sdf, m.rest.positions.data(), b);
+    return b;
+}
+
+bool sameBits(const ContactBuffer& a, const ContactBuffer& b)
+{
+    if (a.size() != b.size() || a.overflow != b.overflow) return false;
+    const auto eq = [](const auto& x, const auto& y) {
+        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+    };
+    return eq(a.kind, b.kind) && eq(a.vertices, b.vertices) && eq(a.weights, b.weights) && eq(a.point, b.point) &&
+           eq(a.normal, b.normal) && eq(a.phi, b.phi);
+}
+
+} // namespace
+
+TEST(ContactDetector, AFacePokedBetweenItsVerticesIsFoundOnlyWithFaceContacts)
+{
+    // 3 x 3 vertices, 1 m cells; a sphere of radius 0.3 pokes 0.05 m through the middle of the
+    // first quad, far from every vertex and edge.
+    const ClothModel m = coarseCloth(3, 2.f, 0.f);
+    const Tri& t = m.rest.triangles[0];
+    const Vec3f c = (m.rest.positions[t[0]] + m.rest.positions[t[1]] + m.rest.positions[t[2]]) * (1.f / 3.f);
+    const SphereSdf sphere(c - Vec3f{0.f, 0.25f, 0.f}, 0.3f);
+    ContactDetectSettings s;
+    s.thickness = 0.01f;
+    s.set = ContactSet::Vertex;
+    EXPECT_EQ(detect(m, sphere, s).size(), 0u);
+    s.set = ContactSet::VertexEdge;
+    EXPECT_EQ(detect(m, sphere, s).size(), 0u);
+    s.set = ContactSet::VertexEdgeFace;
+    const ContactBuffer b = detect(m, sphere, s);
+    ASSERT_EQ(b.size(), 1u);
+    EXPECT_EQ(b.kind[0], ContactKind::Face);
+    EXPECT_EQ(b.vertices[0], (std::array<std::uint32_t, 3>{t[0], t[1], t[2]}));
+    EXPECT_NEAR(b.phi[0], -0.05f, 1e-3f);
+    EXPECT_NEAR(b.normal[0].y, 1.f, 1e-3f);
+    EXPECT_NEAR(length(b.point[0] - c), 0.f, 2e-3f);
+    EXPECT_EQ(b.stats.faceContacts, 1u);
+    EXPECT_GT(b.stats.facesCulled, 0u); // the other triangles are far from the sphere
+    EXPECT_EQ(b.stats.facesCulled + b.stats.facesSearched, m.rest.triangles.size());
+}
+
+TEST(ContactDetector, OrderIsVerticesThenEdgesThenFacesAndCornersAreNotCountedTwice)
+{
+    // A cloth lying on a plane: every vertex is a contact. Edges and faces have their minimum
+    // everywhere (a flat plane): they report interior points only, never at a corner.
+    const ClothModel m = coarseCloth(5, 1.f, 0.002f);
+    const PlaneSdf plane({0.f, 1.f, 0.f}, 0.f);
+    ContactDetectSettings s;
+    s.thickness = 0.005f;
+    const ContactBuffer b = detect(m, plane, s);
+    ASSERT_GE(b.size(), m.vertexCount());
+    for (std::size_t c = 0; c + 1 < b.size(); ++c) {
+        ASSERT_LE(int(b.kind[c]), int(b.kind[c + 1]));
+        if (b.kind[c] == b.kind[c + 1] && b.kind[c] == ContactKind::Vertex) ASSERT_LT(b.vertices[c][0], b.vertices[c + 1][0]);
+    }
+    EXPECT_EQ(b.stats.vertexContacts, m.vertexCount());
+    for (std::size_t c = 0; c < b.size(); ++c) {
+        for (int k = 0; k < b.vertexCount(c); ++k) EXPECT_GT(b.weights[c][k], s.interiorWeight);
+        EXPECT_NEAR(b.phi[c], 0.002f, 1e-6f);
+    }
+}
+
+TEST(ContactDetector, CullingChangesNothingButTheWork)
+{
+    // Over a bumpy solid (a torus and a box corner), culling must keep every contact.
+    const ClothModel m = coarseCloth(21, 2.f, 0.05f);
+    const TorusSdf torus({0.f, 0.f, 0.f}, 0.5f, 0.06f);
+    const BoxSdf box({0.6f, -0.2f, 0.6f}, {0.3f, 0.26f, 0.3f});
+    for (const Sdf* sdf : {static_cast<const Sdf*>(&torus), static_cast<const Sdf*>(&box)}) {
+        ContactDetectSettings s;
+        s.thickness = 0.02f;
+        s.culling = false;
+        const ContactBuffer all = detect(m, *sdf, s);
+        s.culling = true;
+        const ContactBuffer culled = detect(m, *sdf, s);
+        EXPECT_GT(all.size(), 0u) << sdf->describe();
+        EXPECT_TRUE(sameBits(all, culled)) << sdf->describe();
+        EXPECT_GT(culled.stats.facesCulled + culled.stats.edgesCulled, 0u);
+        EXPECT_EQ(all.stats.facesCulled + all.stats.edgesCulled, 0u);
+    }
+}
+
+TEST(ContactDetector, OverflowKeepsTheFirstContactsAndCountsTheRest)
+{
+    const ClothModel m = coarseCloth(5, 1.f, 0.f);
+    const PlaneSdf plane({0.f, 1.f, 0.f}, 0.f);
+    ContactDetectSettings s;
+    s.set = ContactSet::Vertex;
+    s.maxContacts = 7;
+    const ContactBuffer b = detect(m, plane, s);
+    ASSERT_EQ(b.size(), 7u);
+    EXPECT_EQ(b.overflow, m.vertexCount() - 7);
+    for (std::uint32_t c = 0; c < 7; ++c) EXPECT_EQ(b.vertices[c][0], c);
+}
+
+TEST(ContactDetector, ElementsThatCannotMoveMakeNoContacts)
+{
+    ClothModel m = coarseCloth(3, 1.f, 0.f);
+    std::fill(m.invMass.begin(), m.invMass.end(), 0.f);
+    const PlaneSdf plane({0.f, 1.f, 0.f}, 0.1f);
+    EXPECT_EQ(detect(m, plane, ContactDetectSettings{}).size(), 0u);
+}
+
+TEST(ContactDetector, SameBitsAtOneAndFourThreads)
+{
+    const ClothModel m = coarseCloth(41, 2.f, 0.1f);
+    const SphereSdf sphere({0.1f, -0.35f, 0.05f}, 0.5f);
+    ContactDetectSettings s;
+    s.thickness = 0.01f;
+    ContactBuffer one, four;
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+        one = detect(m, sphere, s);
+    }
+    {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 4);
+        four = detect(m, sphere, s);
+    }
+    EXPECT_GT(one.size(), 0u);
+    EXPECT_TRUE(sameBits(one, four));
+}
+
+TEST(ContactDetector, RejectsBadSettings)
+{
+    const ClothModel m = coarseCloth(3, 1.f, 0.f);
+    ContactDetectSettings s;
+    s.thickness = -1.f;
+    EXPECT_THROW(ContactDetector(m, s), ValueError);
+    s = {};
+    s.margin = NAN;
+    EXPECT_THROW(ContactDetector(m, s), ValueError);
+    s = {};
+    s.search.iterations = -1;
+    EXPECT_THROW(ContactDetector(m, s), ValueError);
+}
