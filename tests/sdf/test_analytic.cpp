@@ -101,6 +101,29 @@ TEST(AnalyticSdf, CapsuleAndTorus)
     checkGradients(torus, 2.f);
 }
 
+TEST(AnalyticSdf, ConeIsExactAtTheTipTheSideAndTheBase)
+{
+    // Base radius 1 at y = 0, apex at y = 1: the slant makes 45 degrees.
+    const ConeSdf cone({0, 0, 0}, {0, 1, 0}, 1.f);
+    EXPECT_NEAR(cone.wsValue({0, 2, 0}), 1.f, 1e-6f);            // above the tip
+    EXPECT_NEAR(cone.wsValue({0, -0.5f, 0}), 0.5f, 1e-6f);       // below the base
+    EXPECT_NEAR(cone.wsValue({0, 0.25f, 0}), -0.25f, 1e-6f);     // inside, nearest the base
+    EXPECT_NEAR(cone.wsValue({1, 1, 0}), std::sqrt(0.5f), 1e-6f); // off the slant's middle
+    EXPECT_NEAR(cone.wsValue({0, 0.9f, 0}), -0.1f / std::sqrt(2.f), 1e-6f); // inside, under the tip
+    Vec3f g;
+    cone.wsValueAndGradient({0.5f + 0.3f, 0.5f + 0.3f, 0}, &g); // off the slant, along its normal
+    EXPECT_NEAR(g.x, std::sqrt(0.5f), 1e-5f);
+    EXPECT_NEAR(g.y, std::sqrt(0.5f), 1e-5f);
+    cone.wsValueAndGradient({0, 0.5f, 0}, &g); // on the axis
+    EXPECT_NEAR(length(g), 1.f, 1e-5f);
+    checkGradients(cone, 2.f);
+    // A tilted cone is the same shape moved.
+    const ConeSdf tilted({1, 1, 1}, {1, 1, 2}, 1.f);
+    EXPECT_NEAR(tilted.wsValue({1, 1, 3}), 1.f, 1e-6f);
+    EXPECT_NEAR(tilted.wsValue({1, 1.5f, 1.1f}), -0.1f, 1e-6f);
+    EXPECT_THROW(ConeSdf({0, 0, 0}, {0, 0, 0}, 1.f), ValueError);
+}
+
 TEST(AnalyticSdf, BatchedEqualsSingle)
 {
     const std::vector<std::unique_ptr<Sdf>> shapes = [] {
@@ -108,6 +131,7 @@ TEST(AnalyticSdf, BatchedEqualsSingle)
         v.push_back(std::make_unique<SphereSdf>(Vec3f{0, 0, 0}, 1.f));
         v.push_back(std::make_unique<BoxSdf>(Vec3f{0, 0, 0}, Vec3f{1, 1, 1}, 0.1f));
         v.push_back(std::make_unique<TorusSdf>(Vec3f{0, 0, 0}, 1.f, 0.3f));
+        v.push_back(std::make_unique<ConeSdf>(Vec3f{0, -1, 0}, Vec3f{0.2f, 1, 0}, 0.8f));
         return v;
     }();
     const auto pts = randomPoints(10000, 2.f, 3);

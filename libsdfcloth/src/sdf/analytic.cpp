@@ -215,4 +215,85 @@ std::string TorusSdf::describe() const
     return "torus center " + fmt(mCenter) + buf;
 }
 
+// ---- cone -------------------------------------------------------------------------------
+ConeSdf::ConeSdf(const Vec3f& baseCenter, const Vec3f& apex, float baseRadius)
+    : mBase(baseCenter), mApex(apex), mRadius(baseRadius)
+{
+    requireFinite(baseCenter, "cone base center");
+    requireFinite(apex, "cone apex");
+    requirePositive(baseRadius, "cone base radius");
+    mHeight = length(apex - baseCenter);
+    requirePositive(mHeight, "cone height (apex - base center)");
+    mAxis = (apex - baseCenter) / mHeight;
+}
+float ConeSdf::wsValueAndGradient(const Vec3f& p, Vec3f* grad) const
+{
+    // In the half-plane through the axis: r >= 0 from the axis, y along it from the base.
+    // The cross-section is the triangle (0,0), (R,0), (0,H); its boundary (the axis side
+    // excluded, it is interior to the solid of revolution) is the base segment and the slant.
+    const Vec3f d = p - mBase;
+    const float y = dot(d, mAxis);
+    const Vec3f radialVec = d - mAxis * y;
+    const float r = length(radialVec);
+    Vec3f radial;
+    if (r > 0.f) {
+        radial = radialVec / r;
+    } else {
+        const Vec3f ax = std::fabs(mAxis.x) <= std::fabs(mAxis.y) && std::fabs(mAxis.x) <= std::fabs(mAxis.z)
+                             ? Vec3f{1, 0, 0}
+                             : (std::fabs(mAxis.y) <= std::fabs(mAxis.z) ? Vec3f{0, 1, 0} : Vec3f{0, 0, 1});
+        radial = normalizedOrZero(cross(mAxis, ax));
+    }
+    const float R = mRadius, H = mHeight;
+    // Nearest point on the base segment (0..R, 0).
+    const float br = std::clamp(r, 0.f, R);
+    float cr = br, cy = 0.f;
+    float dist2 = (r - br) * (r - br) + y * y;
+    // Nearest point on the slant (R, 0) -> (0, H).
+    const float er = -R, ey = H;
+    const float t = std::clamp(((r - R) * er + y * ey) / (er * er + ey * ey), 0.f, 1.f);
+    const float sr = R + er * t, sy = ey * t;
+    const float slant2 = (r - sr) * (r - sr) + (y - sy) * (y - sy);
+    if (slant2 < dist2) {
+        dist2 = slant2;
+        cr = sr;
+        cy = sy;
+    }
+    const bool inside = y > 0.f && y < H && r < R * (1.f - y / H);
+    const float dist = std::sqrt(dist2);
+    float gr = r - cr, gy = y - cy;
+    if (dist > 0.f) {
+        gr /= dist;
+        gy /= dist;
+        if (inside) { // phi = -dist: the gradient points from p towards the nearest point
+            gr = -gr;
+            gy = -gy;
+        }
+    } else { // on the surface: the outward normal of the nearer feature
+        const float sl = std::sqrt(R * R + H * H);
+        if (cy == 0.f && cr < R) gr = 0.f, gy = -1.f;
+        else gr = H / sl, gy = R / sl;
+    }
+    *grad = radial * gr + mAxis * gy;
+    return inside ? -dist : dist;
+}
+BBox3f ConeSdf::wsBounds() const
+{
+    BBox3f b;
+    // The base disk's box (per axis: R * sqrt(1 - a_i^2)) and the apex.
+    const Vec3f e{mRadius * std::sqrt(std::max(0.f, 1.f - mAxis.x * mAxis.x)),
+                  mRadius * std::sqrt(std::max(0.f, 1.f - mAxis.y * mAxis.y)),
+                  mRadius * std::sqrt(std::max(0.f, 1.f - mAxis.z * mAxis.z))};
+    b.expand(mBase - e);
+    b.expand(mBase + e);
+    b.expand(mApex);
+    return b;
+}
+std::string ConeSdf::describe() const
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, ", base radius %g", mRadius);
+    return "cone base " + fmt(mBase) + " apex " + fmt(mApex) + buf;
+}
+
 } // namespace sdfcloth

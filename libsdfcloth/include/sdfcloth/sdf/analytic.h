@@ -82,4 +82,20 @@ private:
     float mMajor, mMinor;
 };
 
+/// Solid right circular cone: a disk of radius `baseRadius` at `baseCenter`, narrowing to a
+/// point at `apex`. The distance is exact everywhere (to the base disk or the slanted side,
+/// whichever is nearer), so the tip is as sharp as the shape: a test for contacts at points.
+/// On the axis, where the radial direction is undefined, a fixed perpendicular stands in.
+class ConeSdf final : public Sdf {
+public:
+    ConeSdf(const Vec3f& baseCenter, const Vec3f& apex, float baseRadius);
+    float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const override;
+    BBox3f wsBounds() const override;
+    std::string describe() const override;
+
+private:
+    Vec3f mBase, mApex, mAxis; // mAxis: unit, base -> apex
+    float mHeight, mRadius;
+};
+
 } // namespace sdfcloth
