@@ -33,6 +33,7 @@ add_library(sdfcloth
   src/sim/collider.cpp
   src/sim/wind.cpp
   src/sim/build.cpp
+  src/sim/jitter.cpp
 )
 add_library(sdfcloth::sdfcloth ALIAS sdfcloth)
 

@@ -1,0 +1,215 @@
+#include <sdfcloth/sim/jitter.h>
+
+#include <sdfcloth/util/atomic_file.h>
+#include <sdfcloth/util/errors.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace sdfcloth {
+
+namespace {
+
+// A state time counts as "at or after the start" within this tolerance, s (frame times are sums
+// of frame steps, 0.5 may arrive as 0.49999999999).
+constexpr double kTimeTolerance = 1e-9;
+
+void appendNumber(std::string& out, double v)
+{
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    out += buf;
+}
+
+} // namespace
+
+std::string JitterSummary::describe() const
+{
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "jitter: %zu steps from %.3g s, %.0f contact vertices (phi < %.3g m): normal motion RMS %.3e m, "
+                  "peak %.3e m; phi 2nd difference RMS %.3e m; tangential motion %.3e m/step; max penetration %.3e m",
+                  steps, startTimeS, meanContactVertices, contactThresholdM, rmsNormalMotionM, peakNormalMotionM,
+                  rmsPhiSecondDiffM, meanTangentialMotionM, double(maxPenetrationM));
+    return buf;
+}
+
+JitterMeter::JitterMeter(std::size_t vertexCount, const ColliderEffect& collider, const JitterSettings& settings)
+    : mCollider(collider), mSettings(settings), mVertexCount(vertexCount)
+{
+    const float thickness = collider.settings().thickness;
+    const float distance = settings.contactDistanceM ? *settings.contactDistanceM : thickness;
+    if (!std::isfinite(distance) || distance < 0.f) {
+        throw ValueError("jitter: contact distance must be finite and >= 0 (got " + std::to_string(distance) + ")");
+    }
+    if (!std::isfinite(settings.startTimeS) || settings.startTimeS < 0.0) {
+        throw ValueError("jitter: start time must be finite and >= 0 (got " + std::to_string(settings.startTimeS) + ")");
+    }
+    if (settings.traceVertex && *settings.traceVertex >= vertexCount) {
+        throw ValueError("jitter: trace vertex " + std::to_string(*settings.traceVertex) + " is out of range (the cloth has " +
+                         std::to_string(vertexCount) + " vertices)");
+    }
+    mThreshold = thickness + distance;
+    mLocal.assign(vertexCount, Vec3f{});
+    mNormal.assign(vertexCount, Vec3f{});
+    mPhi.assign(vertexCount, 0.f);
+    mPhiPrev.assign(vertexCount, 0.f);
+    mContact.assign(vertexCount, 0);
+    mContactPrev.assign(vertexCount, 0);
+    mScratchLocal.resize(vertexCount);
+    mScratchGrad.resize(vertexCount);
+    mScratchPhi.resize(vertexCount);
+    mSummary.startTimeS = settings.startTimeS;
+    mSummary.contactThresholdM = mThreshold;
+}
+
+const JitterStep& JitterMeter::observe(const ClothState& state, int frame)
+{
+    const std::size_t n = mVertexCount;
+    if (state.x.size() != n) {
+        throw ValueError("jitter: the state has " + std::to_string(state.x.size()) + " vertices, the meter " +
+                         std::to_string(n));
+    }
+    const RigidTransform T = mCollider.transformAt(state.time);
+    for (std::size_t i = 0; i < n; ++i) mScratchLocal[i] = T.applyInverse(state.x[i]);
+    mCollider.sdf().wsSample(mScratchLocal.data(), n, mScratchPhi.data(), mScratchGrad.data());
+
+    JitterStep s;
+    s.frame = frame;
+    s.timeS = state.time;
+    s.inWindow = mObserved >= 1 && state.time >= mSettings.startTimeS - kTimeTolerance;
+
+    double sumSq = 0.0, sumTangential = 0.0, peak = 0.0, sumSecondSq = 0.0;
+    float maxPen = 0.f;
+    for (std::size_t i = 0; i < n; ++i) {
+        const float phi = mScratchPhi[i];
+        const Vec3f g = mScratchGrad[i];
+        const float gl = length(g);
+        const Vec3f normal = (std::isfinite(gl) && gl > 1e-12f) ? g / gl : Vec3f{};
+        const bool finite = std::isfinite(phi) && std::isfinite(mScratchLocal[i].x) &&
+                            std::isfinite(mScratchLocal[i].y) && std::isfinite(mScratchLocal[i].z);
+        const bool contact = finite && phi < mThreshold;
+        if (finite && phi < 0.f) maxPen = std::max(maxPen, -phi);
+        if (contact) ++s.contactVertices;
+
+        if (mObserved >= 1 && contact && mContact[i]) {
+            // The contact normal over the step: the mean of the normals at both ends (the
+            // midpoint's to second order), so sliding over a curved surface reads as tangential.
+            Vec3f nm = normal + mNormal[i];
+            float nl = length(nm);
+            if (!(nl > 1e-12f)) {
+                nm = lengthSq(normal) > 0.f ? normal : mNormal[i];
+                nl = length(nm);
+            }
+            if (nl > 1e-12f) {
+                const double nx = double(nm.x) / nl, ny = double(nm.y) / nl, nz = double(nm.z) / nl;
+                const double dx = double(mScratchLocal[i].x) - double(mLocal[i].x);
+                const double dy = double(mScratchLocal[i].y) - double(mLocal[i].y);
+                const double dz = double(mScratchLocal[i].z) - double(mLocal[i].z);
+                const double dn = dx * nx + dy * ny + dz * nz;
+                const double tx = dx - dn * nx, ty = dy - dn * ny, tz = dz - dn * nz;
+                sumSq += dn * dn;
+                peak = std::max(peak, std::fabs(dn));
+                sumTangential += std::sqrt(tx * tx + ty * ty + tz * tz);
+                ++s.motionSamples;
+            }
+        }
+        if (mObserved >= 2 && contact && mContact[i] && mContactPrev[i]) {
+            const double d2 = double(phi) - 2.0 * double(mPhi[i]) + double(mPhiPrev[i]);
+            sumSecondSq += d2 * d2;
+            ++s.secondDiffSamples;
+        }
+    }
+    if (s.motionSamples) {
+        s.rmsNormalMotionM = std::sqrt(sumSq / double(s.motionSamples));
+        s.peakNormalMotionM = peak;
+        s.meanTangentialMotionM = sumTangential / double(s.motionSamples);
+    }
+    if (s.secondDiffSamples) s.rmsPhiSecondDiffM = std::sqrt(sumSecondSq / double(s.secondDiffSamples));
+    s.maxPenetrationM = maxPen;
+    if (mSettings.traceVertex) {
+        const std::uint32_t v = *mSettings.traceVertex;
+        s.hasTrace = true;
+        s.tracePhiM = mScratchPhi[v];
+        s.tracePositionM = state.x[v];
+        s.traceInContact = std::isfinite(mScratchPhi[v]) && mScratchPhi[v] < mThreshold;
+    }
+
+    if (s.inWindow) {
+        JitterSummary& w = mSummary;
+        ++w.steps;
+        mSumContacts += double(s.contactVertices);
+        mSumSq += sumSq;
+        mSumTangential += sumTangential;
+        mSumSecondSq += sumSecondSq;
+        w.motionSamples += s.motionSamples;
+        w.secondDiffSamples += s.secondDiffSamples;
+        w.peakNormalMotionM = std::max(w.peakNormalMotionM, s.peakNormalMotionM);
+        w.maxPenetrationM = std::max(w.maxPenetrationM, s.maxPenetrationM);
+        w.meanContactVertices = mSumContacts / double(w.steps);
+        if (w.motionSamples) {
+            w.rmsNormalMotionM = std::sqrt(mSumSq / double(w.motionSamples));
+            w.meanTangentialMotionM = mSumTangential / double(w.motionSamples);
+        }
+        if (w.secondDiffSamples) w.rmsPhiSecondDiffM = std::sqrt(mSumSecondSq / double(w.secondDiffSamples));
+    }
+
+    // Shift the history: this observation becomes "previous".
+    mPhiPrev.swap(mPhi);
+    mContactPrev.swap(mContact);
+    for (std::size_t i = 0; i < n; ++i) {
+        const float phi = mScratchPhi[i];
+        const Vec3f g = mScratchGrad[i];
+        const float gl = length(g);
+        mLocal[i] = mScratchLocal[i];
+        mNormal[i] = (std::isfinite(gl) && gl > 1e-12f) ? g / gl : Vec3f{};
+        mPhi[i] = phi;
+        mContact[i] = std::isfinite(phi) && phi < mThreshold && std::isfinite(mScratchLocal[i].x) &&
+                      std::isfinite(mScratchLocal[i].y) && std::isfinite(mScratchLocal[i].z);
+    }
+    ++mObserved;
+    mSteps.push_back(s);
+    return mSteps.back();
+}
+
+const char* JitterMeter::csvHeader()
+{
+    return "frame,time_s,contact_vertices,rms_normal_motion_m,peak_normal_motion_m,rms_phi_second_diff_m,"
+           "mean_tangential_motion_m,trace_phi_m,trace_x,trace_y,trace_z,max_penetration_m\n";
+}
+
+std::string JitterMeter::csv() const
+{
+    std::string out = csvHeader();
+    out.reserve(out.size() + mSteps.size() * 120);
+    for (const JitterStep& s : mSteps) {
+        out += std::to_string(s.frame);
+        out += ',';
+        appendNumber(out, s.timeS);
+        out += ',';
+        out += std::to_string(s.contactVertices);
+        out += ',';
+        if (s.motionSamples) appendNumber(out, s.rmsNormalMotionM);
+        out += ',';
+        if (s.motionSamples) appendNumber(out, s.peakNormalMotionM);
+        out += ',';
+        if (s.secondDiffSamples) appendNumber(out, s.rmsPhiSecondDiffM);
+        out += ',';
+        if (s.motionSamples) appendNumber(out, s.meanTangentialMotionM);
+        out += ',';
+        if (s.hasTrace) appendNumber(out, s.tracePhiM);
+        for (int k = 0; k < 3; ++k) {
+            out += ',';
+            if (s.hasTrace) appendNumber(out, s.tracePositionM[k]);
+        }
+        out += ',';
+        appendNumber(out, s.maxPenetrationM);
+        out += '\n';
+    }
+    return out;
+}
+
+void JitterMeter::writeCsv(const std::string& path) const { writeFileAtomically(path, csv()); }
+
+} // namespace sdfcloth
