@@ -77,7 +77,8 @@ TEST(SceneShipped, DragPlaneIsThePapersScene)
     EXPECT_EQ(plane->normal, Vec3f(0, 1, 0));
     EXPECT_EQ(plane->offsetM, 0.f);
     EXPECT_FLOAT_EQ(s.effects.colliders[0].thicknessM, 0.005f); // from material
-    EXPECT_FLOAT_EQ(s.effects.colliders[0].friction, 0.5f);     // from material
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].staticFriction, 0.5f);  // from material
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].dynamicFriction, 0.5f); // from material
     EXPECT_TRUE(s.effects.pins.empty());
     EXPECT_FALSE(s.effects.wind);
     EXPECT_EQ(s.effects.gravity->accelerationMPerS2, Vec3f(0.f, -9.81f, 0.f));
@@ -231,9 +232,95 @@ TEST(SceneParse, EffectValuesDefaultToTheMaterialAndOverrideIt)
     EXPECT_EQ(s.effects.bending->model, BendingModel::Dihedral);
     EXPECT_FLOAT_EQ(s.effects.damping->coefficientPerS, 0.25f);
     EXPECT_FLOAT_EQ(s.effects.colliders[0].thicknessM, 0.01f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[0].friction, 0.7f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].staticFriction, 0.7f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].dynamicFriction, 0.7f);
     EXPECT_FLOAT_EQ(s.effects.colliders[1].thicknessM, 0.02f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[1].friction, 0.f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[1].staticFriction, 0.f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[1].dynamicFriction, 0.f);
+}
+
+TEST(SceneParse, ColliderContactDefaultsAreTheLibrarys)
+{
+    // A collider naming nothing but its shape: the documented defaults, which are those of
+    // ColliderSettings (thickness and friction come from the material instead).
+    const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"colliders": [{"sdf": {"plane": {}}}]}})");
+    ASSERT_EQ(s.effects.colliders.size(), 1u);
+    const ColliderDesc& c = s.effects.colliders[0];
+    EXPECT_EQ(c.contacts, ContactSet::VertexEdgeFace);
+    EXPECT_EQ(c.response, ContactResponse::Split);
+    EXPECT_EQ(c.search.optimizer, ContactOptimizer::ProjectedGradient);
+    EXPECT_EQ(c.search.iterations, 20);
+    EXPECT_FLOAT_EQ(c.search.stepSize, 1.f);
+    EXPECT_FLOAT_EQ(c.search.tolerance, 1e-4f);
+    EXPECT_TRUE(c.search.culling);
+    EXPECT_EQ(c.marginM, 0.f);
+    EXPECT_EQ(c.maxContacts, 0u);
+    EXPECT_FLOAT_EQ(c.staticFriction, MaterialDesc().friction);
+    EXPECT_FLOAT_EQ(c.dynamicFriction, MaterialDesc().friction);
+    EXPECT_FLOAT_EQ(c.thicknessM, MaterialDesc().thicknessM);
+
+    const ClosestPointSettings search;
+    EXPECT_EQ(c.search.optimizer, search.optimizer);
+    EXPECT_EQ(c.search.iterations, search.iterations);
+    EXPECT_EQ(c.search.stepSize, search.stepSize);
+    EXPECT_EQ(c.search.tolerance, search.tolerance);
+    const ContactDetectSettings detect;
+    EXPECT_EQ(c.contacts, detect.set);
+    EXPECT_EQ(c.search.culling, detect.culling);
+    EXPECT_EQ(c.marginM, detect.margin);
+    EXPECT_EQ(c.maxContacts, detect.maxContacts);
+    // An empty search object is the same as none.
+    const SceneDesc e = parse(R"({"cloth": {"rectangle": {}}, "effects": {"colliders": [{"sdf": {"plane": {}}, "search": {}}]}})");
+    EXPECT_EQ(e.effects.colliders[0].search.iterations, 20);
+    EXPECT_TRUE(e.effects.colliders[0].search.culling);
+}
+
+TEST(SceneParse, ColliderContactKeys)
+{
+    const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "material": {"friction": 0.2},
+      "effects": {"colliders": [
+        {"sdf": {"plane": {}}, "contacts": "vertex", "response": "pbd", "friction": 0.6, "dynamic_friction": 0.4,
+         "margin": 0.002, "max_contacts": 1000,
+         "search": {"optimizer": "frank-wolfe", "iterations": 0, "step_size": 0.5, "tolerance": 0, "culling": false}},
+        {"sdf": {"plane": {}}, "contacts": "vertex+edge", "response": "velocity", "static_friction": 0.1},
+        {"sdf": {"plane": {}}, "contacts": "vertex+edge+face", "response": "split", "dynamic_friction": 0.9,
+         "friction": 0.5, "search": {"iterations": 10000}}]}})");
+    const auto& c = s.effects.colliders;
+    ASSERT_EQ(c.size(), 3u);
+    EXPECT_EQ(c[0].contacts, ContactSet::Vertex);
+    EXPECT_EQ(c[0].response, ContactResponse::Pbd);
+    EXPECT_FLOAT_EQ(c[0].staticFriction, 0.6f); // "friction"
+    EXPECT_FLOAT_EQ(c[0].dynamicFriction, 0.4f); // overridden
+    EXPECT_FLOAT_EQ(c[0].marginM, 0.002f);
+    EXPECT_EQ(c[0].maxContacts, 1000u);
+    EXPECT_EQ(c[0].search.optimizer, ContactOptimizer::FrankWolfe);
+    EXPECT_EQ(c[0].search.iterations, 0);
+    EXPECT_FLOAT_EQ(c[0].search.stepSize, 0.5f);
+    EXPECT_EQ(c[0].search.tolerance, 0.f);
+    EXPECT_FALSE(c[0].search.culling);
+
+    EXPECT_EQ(c[1].contacts, ContactSet::VertexEdge);
+    EXPECT_EQ(c[1].response, ContactResponse::Velocity);
+    EXPECT_FLOAT_EQ(c[1].staticFriction, 0.1f);
+    EXPECT_FLOAT_EQ(c[1].dynamicFriction, 0.2f); // material.friction
+    EXPECT_EQ(c[1].search.iterations, 20);
+
+    // The specific key wins over "friction" whatever the order in the file, and dynamic may
+    // exceed static.
+    EXPECT_EQ(c[2].contacts, ContactSet::VertexEdgeFace);
+    EXPECT_EQ(c[2].response, ContactResponse::Split);
+    EXPECT_FLOAT_EQ(c[2].staticFriction, 0.5f);
+    EXPECT_FLOAT_EQ(c[2].dynamicFriction, 0.9f);
+    EXPECT_EQ(c[2].search.iterations, 10000);
+    EXPECT_EQ(c[2].search.optimizer, ContactOptimizer::ProjectedGradient);
+
+    const std::string d = describeScene(s);
+    EXPECT_NE(d.find("friction static 0.6 / dynamic 0.4, contacts vertex, response pbd, margin 0.002 m, max contacts 1000"),
+              std::string::npos) << d;
+    EXPECT_NE(d.find("contacts vertex+edge, response velocity, search pgd (20 iterations, step 1, tolerance 0.0001, "
+                     "culling on), margin 0 m, max contacts unlimited"),
+              std::string::npos) << d;
+    EXPECT_NE(d.find("contacts vertex+edge+face, response split, search pgd (10000 iterations"), std::string::npos) << d;
 }
 
 TEST(SceneParse, EveryColliderShapeAndMotion)
@@ -417,6 +504,45 @@ const std::vector<BadCase> kBadCases = {
     {"DuplicateKey", "{" + kRect + R"(, "frames": 1, "frames": 2})", Kind::Format, "frames: duplicate key"},
     {"DuplicateNestedKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "friction": 0, "friction": 1}]})"),
      Kind::Format, "effects.colliders[1].friction: duplicate key"},
+    {"BadContactSet", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "contacts": "face"}]})"), Kind::Value,
+     "effects.colliders[0].contacts: unknown value \"face\" (expected one of \"vertex\", \"vertex+edge\", \"vertex+edge+face\")"},
+    {"ContactSetNotAString", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "contacts": ["vertex"]}]})"), Kind::Format,
+     "effects.colliders[0].contacts: must be a string, got an array"},
+    {"BadResponse", withEffects(R"({"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "response": "soft"}]})"), Kind::Value,
+     "effects.colliders[1].response: unknown value \"soft\" (expected one of \"pbd\", \"velocity\", \"split\")"},
+    {"ResponseCase", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "response": "PBD"}]})"), Kind::Value,
+     "effects.colliders[0].response: unknown value \"PBD\""},
+    {"SearchNotAnObject", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": "pgd"}]})"), Kind::Format,
+     "effects.colliders[0].search: must be an object, got a string"},
+    {"SearchUnknownKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iters": 3}}]})"), Kind::Format,
+     "effects.colliders[0].search.iters: unknown key (allowed here: optimizer, iterations, step_size, tolerance, culling)"},
+    {"BadOptimizer", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"optimizer": "newton"}}]})"), Kind::Value,
+     "effects.colliders[0].search.optimizer: unknown value \"newton\" (expected one of \"pgd\", \"frank-wolfe\")"},
+    {"NegativeIterations", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iterations": -1}}]})"), Kind::Value,
+     "effects.colliders[0].search.iterations: must be in [0, 10000], got -1"},
+    {"FractionalIterations", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iterations": 2.5}}]})"), Kind::Format,
+     "effects.colliders[0].search.iterations: must be an integer, got the number 2.5"},
+    {"ZeroStepSize", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"step_size": 0}}]})"), Kind::Value,
+     "effects.colliders[0].search.step_size: must be > 0, got 0"},
+    {"NegativeTolerance", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"tolerance": -1e-3}}]})"), Kind::Value,
+     "effects.colliders[0].search.tolerance: must be >= 0, got -0.001"},
+    {"CullingNotABool", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"culling": 1}}]})"), Kind::Format,
+     "effects.colliders[0].search.culling: must be a boolean (true or false), got an integer"},
+    {"NegativeMargin", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "margin": -0.001}]})"), Kind::Value,
+     "effects.colliders[0].margin: must be >= 0, got -0.001"},
+    {"NegativeMaxContacts", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "max_contacts": -5}]})"), Kind::Value,
+     "effects.colliders[0].max_contacts: must be in [0, 1000000000], got -5"},
+    {"FractionalMaxContacts", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "max_contacts": 10.5}]})"), Kind::Format,
+     "effects.colliders[0].max_contacts: must be an integer, got the number 10.5"},
+    {"NegativeStaticFriction", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "static_friction": -0.1}]})"), Kind::Value,
+     "effects.colliders[0].static_friction: must be >= 0, got -0.1"},
+    {"NegativeDynamicFriction", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "friction": 0.3, "dynamic_friction": -1}]})"),
+     Kind::Value, "effects.colliders[0].dynamic_friction: must be >= 0, got -1"},
+    {"DynamicFrictionString", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "dynamic_friction": "0.3"}]})"), Kind::Format,
+     "effects.colliders[0].dynamic_friction: must be a number, got a string"},
+    {"UnknownColliderKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "respones": "split"}]})"), Kind::Format,
+     "effects.colliders[0].respones: unknown key (allowed here: sdf, thickness, friction, static_friction, dynamic_friction, "
+     "contacts, response, search, margin, max_contacts, motion)"},
     {"TooDeepNesting", "{" + kRect + R"(, "description": )" + std::string(100, '[') + std::string(100, ']') + "}", Kind::Format,
      "description" + [] { std::string s; for (int i = 0; i < 63; ++i) s += "[0]"; return s; }() + ": nested deeper than 64 levels"},
 };

@@ -39,6 +39,8 @@ constexpr int kMaxFrames = 10'000'000;
 constexpr int kMaxSubsteps = 10'000;
 constexpr double kMaxFrameRate = 1e6;
 constexpr std::size_t kMaxKeys = 1'000'000;
+constexpr int kMaxSearchIterations = 10'000;
+constexpr long long kMaxContactsLimit = 1'000'000'000;
 
 std::string child(const std::string& path, const std::string& key)
 {
@@ -163,6 +165,11 @@ public:
     {
         if (!v.is_string()) formatError(path, std::string("must be a string, got ") + typeName(v));
         return v.get<std::string>();
+    }
+    bool boolean(const Json& v, const std::string& path) const
+    {
+        if (!v.is_boolean()) formatError(path, std::string("must be a boolean (true or false), got ") + typeName(v));
+        return v.get<bool>();
     }
     template <typename E>
     E enumValue(const Json& v, const std::string& path, std::initializer_list<std::pair<const char*, E>> names) const
@@ -401,6 +408,23 @@ public:
         return d;
     }
 
+    ColliderSearchDesc colliderSearch(const Json& v, const std::string& path) const
+    {
+        checkKeys(v, path, {"optimizer", "iterations", "step_size", "tolerance", "culling"});
+        ColliderSearchDesc d;
+        opt(v, path, "optimizer", [&](const Json& x, const std::string& p) {
+            d.optimizer = enumValue<ContactOptimizer>(x, p, {{"pgd", ContactOptimizer::ProjectedGradient},
+                                                             {"frank-wolfe", ContactOptimizer::FrankWolfe}});
+        });
+        opt(v, path, "iterations", [&](const Json& x, const std::string& p) {
+            d.iterations = int(integer(x, p, 0, kMaxSearchIterations));
+        });
+        opt(v, path, "step_size", [&](const Json& x, const std::string& p) { d.stepSize = positive(x, p); });
+        opt(v, path, "tolerance", [&](const Json& x, const std::string& p) { d.tolerance = nonNegative(x, p); });
+        opt(v, path, "culling", [&](const Json& x, const std::string& p) { d.culling = boolean(x, p); });
+        return d;
+    }
+
     EffectsDesc effects(const Json& v, const std::string& path, const ClothDesc& cloth, const MaterialDesc& mat) const
     {
         checkKeys(v, path, {"gravity", "damping", "wind", "stretch", "shear", "bending", "pins", "kinematic_pins", "colliders"});
@@ -481,10 +505,34 @@ public:
             requireArray(x, p);
             for (std::size_t i = 0; i < x.size(); ++i) {
                 const std::string q = child(p, i);
-                checkKeys(x[i], q, {"sdf", "thickness", "friction", "motion"});
-                ColliderDesc c{colliderShape(require(x[i], q, "sdf"), child(q, "sdf")), mat.thicknessM, mat.friction, {}};
+                checkKeys(x[i], q, {"sdf", "thickness", "friction", "static_friction", "dynamic_friction", "contacts",
+                                    "response", "search", "margin", "max_contacts", "motion"});
+                ColliderDesc c;
+                c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
+                c.thicknessM = mat.thicknessM;
+                c.staticFriction = c.dynamicFriction = mat.friction;
                 opt(x[i], q, "thickness", [&](const Json& y, const std::string& r) { c.thicknessM = positive(y, r); });
-                opt(x[i], q, "friction", [&](const Json& y, const std::string& r) { c.friction = nonNegative(y, r); });
+                // "friction" sets both coefficients; the specific keys override it (read after it).
+                opt(x[i], q, "friction", [&](const Json& y, const std::string& r) {
+                    c.staticFriction = c.dynamicFriction = nonNegative(y, r);
+                });
+                opt(x[i], q, "static_friction", [&](const Json& y, const std::string& r) { c.staticFriction = nonNegative(y, r); });
+                opt(x[i], q, "dynamic_friction", [&](const Json& y, const std::string& r) { c.dynamicFriction = nonNegative(y, r); });
+                opt(x[i], q, "contacts", [&](const Json& y, const std::string& r) {
+                    c.contacts = enumValue<ContactSet>(y, r, {{"vertex", ContactSet::Vertex},
+                                                              {"vertex+edge", ContactSet::VertexEdge},
+                                                              {"vertex+edge+face", ContactSet::VertexEdgeFace}});
+                });
+                opt(x[i], q, "response", [&](const Json& y, const std::string& r) {
+                    c.response = enumValue<ContactResponse>(y, r, {{"pbd", ContactResponse::Pbd},
+                                                                   {"velocity", ContactResponse::Velocity},
+                                                                   {"split", ContactResponse::Split}});
+                });
+                opt(x[i], q, "search", [&](const Json& y, const std::string& r) { c.search = colliderSearch(y, r); });
+                opt(x[i], q, "margin", [&](const Json& y, const std::string& r) { c.marginM = nonNegative(y, r); });
+                opt(x[i], q, "max_contacts", [&](const Json& y, const std::string& r) {
+                    c.maxContacts = std::size_t(integer(y, r, 0, kMaxContactsLimit));
+                });
                 opt(x[i], q, "motion", [&](const Json& y, const std::string& r) {
                     checkKeys(y, r, {"keys"});
                     c.motion = keys(require(y, r, "keys"), child(r, "keys"), true);
@@ -708,7 +756,17 @@ std::string describeScene(const SceneDesc& s)
                 else o << "torus center " << v3(d.centerM) << " m, radii " << fmt(d.majorRadiusM) << " / " << fmt(d.minorRadiusM) << " m";
             },
             c.shape);
-        o << ", thickness " << fmt(c.thicknessM) << " m, friction " << fmt(c.friction);
+        o << ", thickness " << fmt(c.thicknessM) << " m, friction ";
+        if (c.staticFriction == c.dynamicFriction) o << fmt(c.staticFriction);
+        else o << "static " << fmt(c.staticFriction) << " / dynamic " << fmt(c.dynamicFriction);
+        o << ", contacts " << toString(c.contacts) << ", response " << toString(c.response);
+        if (c.contacts != ContactSet::Vertex)
+            o << ", search " << toString(c.search.optimizer) << " (" << c.search.iterations << " iterations, step "
+              << fmt(c.search.stepSize) << ", tolerance " << fmt(c.search.tolerance) << ", culling "
+              << (c.search.culling ? "on" : "off") << ")";
+        o << ", margin " << fmt(c.marginM) << " m, max contacts ";
+        if (c.maxContacts) o << c.maxContacts;
+        else o << "unlimited";
         if (!c.motion.empty()) o << ", moving: " << keysText(c.motion, true);
         o << "\n";
     }

@@ -144,6 +144,24 @@ struct ShapeBuilder {
 
 } // namespace
 
+ColliderSettings colliderSettings(const ColliderDesc& c)
+{
+    ColliderSettings cs;
+    cs.thickness = c.thicknessM;
+    cs.staticFriction = c.staticFriction;
+    cs.dynamicFriction = c.dynamicFriction;
+    cs.contacts = c.contacts;
+    cs.search.optimizer = c.search.optimizer;
+    cs.search.iterations = c.search.iterations;
+    cs.search.stepSize = c.search.stepSize;
+    cs.search.tolerance = c.search.tolerance;
+    cs.culling = c.search.culling;
+    cs.margin = c.marginM;
+    cs.maxContacts = c.maxContacts;
+    cs.response = c.response;
+    return cs;
+}
+
 Simulation buildSimulation(const SceneDesc& scene)
 {
     if (!(scene.frameRateHz > 0.0)) throw ValueError(where(scene, "frame_rate") + "must be > 0");
@@ -161,6 +179,7 @@ Simulation buildSimulation(const SceneDesc& scene)
         checkVertices(scene, "effects.kinematic_pins[" + std::to_string(i) + "]", fx.kinematicPins[i].vertices, nv);
 
     std::vector<std::unique_ptr<Effect>> effects;
+    std::vector<const ColliderEffect*> colliders;
     if (fx.gravity) {
         effects.push_back(withKeyPath(scene, "effects.gravity",
                                       [&] { return makeGravityEffect(fx.gravity->accelerationMPerS2); }));
@@ -202,13 +221,14 @@ Simulation buildSimulation(const SceneDesc& scene)
         const std::string key = "effects.colliders[" + std::to_string(i) + "]";
         std::string label;
         SdfPtr sdf = std::visit(ShapeBuilder{scene, key + ".sdf", &label}, c.shape);
-        ColliderSettings cs;
-        cs.thickness = c.thicknessM;
-        cs.friction = c.friction;
+        ColliderSettings cs = colliderSettings(c);
         cs.label = label;
         if (!c.motion.empty())
             cs.motion = withKeyPath(scene, key + ".motion.keys", [&] { return makeTrack(c.motion, true); });
-        effects.push_back(withKeyPath(scene, key, [&] { return makeVertexColliderEffect(model, sdf, cs); }));
+        std::unique_ptr<ColliderEffect> collider =
+            withKeyPath(scene, key, [&] { return makeColliderEffect(model, sdf, cs); });
+        colliders.push_back(collider.get());
+        effects.push_back(std::move(collider));
     }
     if (fx.damping) {
         effects.push_back(withKeyPath(scene, "effects.damping",
@@ -219,6 +239,7 @@ Simulation buildSimulation(const SceneDesc& scene)
     sim.solver = std::make_unique<Solver>(std::move(model), std::move(effects), SolverSettings{scene.substeps});
     sim.state = makeRestState(sim.solver->model());
     sim.frameDt = float(scene.frameDtS());
+    sim.colliders = std::move(colliders);
     return sim;
 }
 

@@ -12,9 +12,13 @@
 #pragma once
 
 #include <sdfcloth/cloth/model.h>
+#include <sdfcloth/contact/closest_point.h>
+#include <sdfcloth/contact/contact.h>
+#include <sdfcloth/contact/response.h>
 #include <sdfcloth/sim/bending.h>
 #include <sdfcloth/util/vec.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -58,7 +62,8 @@ struct MaterialDesc {
     BendingModel bending = BendingModel::Dihedral;
     float dampingPerS = 0.f;         ///< 1/s, >= 0: default of effects.damping.coefficient
     float thicknessM = 0.005f;       ///< m, > 0: default contact distance of colliders
-    float friction = 0.3f;           ///< Coulomb coefficient, >= 0: default of colliders
+    float friction = 0.3f;           ///< Coulomb coefficient, >= 0: default of colliders' static
+                                     ///< and dynamic friction
 };
 
 struct GravityDesc {
@@ -135,10 +140,28 @@ struct TorusColliderDesc {
 using ColliderShape = std::variant<VdbColliderDesc, PlaneColliderDesc, SphereColliderDesc,
                                    BoxColliderDesc, CapsuleColliderDesc, TorusColliderDesc>;
 
+/// How a collider finds the closest point inside edges and faces (key "search").
+/// Defaults are those of ClosestPointSettings and ColliderSettings::culling.
+struct ColliderSearchDesc {
+    ContactOptimizer optimizer = ContactOptimizer::ProjectedGradient; ///< "pgd", "frank-wolfe"
+    int iterations = 20;     ///< >= 0 (0: the best starting point)
+    float stepSize = 1.f;    ///< > 0, dimensionless (times the element's longest edge)
+    float tolerance = 1e-4f; ///< >= 0, dimensionless (largest barycentric weight change)
+    bool culling = true;     ///< skip elements whose bounding sphere cannot reach the shell
+};
+
 struct ColliderDesc {
     ColliderShape shape;
     float thicknessM = 0.f; ///< > 0 (from material.thickness unless given)
-    float friction = 0.f;   ///< >= 0 (from material.friction unless given)
+    /// Coulomb coefficients, each >= 0: "static_friction" / "dynamic_friction", else
+    /// "friction" (both), else material.friction. dynamicFriction > staticFriction is allowed.
+    float staticFriction = 0.f;
+    float dynamicFriction = 0.f;
+    ContactSet contacts = ContactSet::VertexEdgeFace; ///< "vertex", "vertex+edge", "vertex+edge+face"
+    ContactResponse response = ContactResponse::Split; ///< "pbd", "velocity", "split"
+    ColliderSearchDesc search;
+    float marginM = 0.f;         ///< m, >= 0: speculative distance beyond the thickness
+    std::size_t maxContacts = 0; ///< contacts kept per detection; 0: no limit
     /// Rigid motion of the collider (empty: static).
     std::vector<MotionKey> motion;
 };

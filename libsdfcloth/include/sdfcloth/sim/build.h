@@ -4,9 +4,11 @@
 
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/solver.h>
 
 #include <memory>
+#include <vector>
 
 namespace sdfcloth {
 
@@ -15,12 +17,22 @@ struct Simulation {
     std::unique_ptr<Solver> solver;
     ClothState state;
     float frameDt = 0.01f; ///< s, one frame step (scene.frameDtS())
+    /// The solver's colliders, one per effects.colliders[i], in scene order. Non-owning: the
+    /// solver owns them, so they live as long as `solver` (moving a Simulation keeps them valid).
+    /// For tools and metrics: sdf(), transformAt(t), settings(), stats().
+    std::vector<const ColliderEffect*> colliders;
 };
+
+/// The ColliderSettings a scene collider maps to (everything but label and motion, which
+/// buildSimulation adds from the shape and the key frames).
+ColliderSettings colliderSettings(const ColliderDesc& collider);
 
 /// Builds the cloth (rectangle or mesh file), then the effects in a fixed order: gravity,
 /// wind, stretch, shear, bending, pins, kinematic pins, colliders (each in file order),
-/// damping. Throws the library's typed errors (a .vdb that is not a level set, vertex indices
-/// out of range for a mesh cloth, ...), messages naming the scene's key path where they can.
+/// damping. Each collider gets colliderSettings(desc), its label (the shape's name or the .vdb
+/// file name) and its motion, and is listed in Simulation::colliders. Throws the library's
+/// typed errors (a .vdb that is not a level set, vertex indices out of range for a mesh cloth,
+/// ...), messages naming the scene's key path where they can.
 Simulation buildSimulation(const SceneDesc& scene);
 
 } // namespace sdfcloth
