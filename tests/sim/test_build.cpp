@@ -7,6 +7,8 @@
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sim/build.h>
+#include <sdfcloth/sim/collider.h>
+#include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>
 
 #include "util/test_paths.h"
@@ -204,6 +206,230 @@ TEST(BuildSimulation, EffectsComeInTheDocumentedOrderWhateverTheFileOrder)
         << explain;
     EXPECT_NE(explain.find("coefficient 0.5 1/s"), std::string::npos) << explain;
     EXPECT_NE(explain.find("isometric"), std::string::npos) << explain;
+}
+
+// ---- colliders: settings and Simulation::colliders ---------------------------------------
+
+TEST(BuildSimulation, CollidersAreListedInSceneOrderWithTheirSettings)
+{
+    const SceneDesc scene = parseScene(R"({
+        "cloth": { "rectangle": { "columns": 6, "rows": 6 } },
+        "material": { "thickness": 0.004, "friction": 0.25 },
+        "effects": {
+          "gravity": {},
+          "colliders": [
+            { "sdf": { "plane": {} } },
+            { "sdf": { "sphere": { "center": [0, 0.5, 0], "radius": 0.2 } }, "thickness": 0.01, "contacts": "vertex",
+              "response": "pbd", "friction": 0.6, "dynamic_friction": 0.4, "margin": 0.003, "max_contacts": 77,
+              "search": { "optimizer": "frank-wolfe", "iterations": 7, "step_size": 0.5, "tolerance": 0.01, "culling": false },
+              "motion": { "keys": [ { "time": 0 }, { "time": 1, "translate": [2, 0, 0] } ] } },
+            { "sdf": { "box": { "half_extents": [0.1, 0.1, 0.1] } }, "contacts": "vertex+edge", "response": "velocity",
+              "static_friction": 0.1 }
+          ],
+          "damping": {}
+        }
+    })", "", "colliders.json");
+    const Simulation sim = buildSimulation(scene);
+    ASSERT_EQ(sim.colliders.size(), 3u);
+    // The same objects as the solver's "collider" effects, in the same order.
+    std::vector<const Effect*> fromSolver;
+    for (const auto& e : sim.solver->effects())
+        if (e->name() == "collider") fromSolver.push_back(e.get());
+    ASSERT_EQ(fromSolver.size(), 3u);
+    for (std::size_t i = 0; i < 3; ++i) {
+        ASSERT_NE(sim.colliders[i], nullptr);
+        EXPECT_EQ(static_cast<const Effect*>(sim.colliders[i]), fromSolver[i]) << i;
+    }
+
+    // Defaults: those of ColliderSettings, thickness and friction from the material.
+    const ColliderSettings defaults;
+    const ColliderSettings& a = sim.colliders[0]->settings();
+    EXPECT_EQ(a.label, "plane");
+    EXPECT_FLOAT_EQ(a.thickness, 0.004f);
+    EXPECT_FLOAT_EQ(a.staticFriction, 0.25f);
+    EXPECT_FLOAT_EQ(a.dynamicFriction, 0.25f);
+    EXPECT_EQ(a.contacts, defaults.contacts);
+    EXPECT_EQ(a.contacts, ContactSet::VertexEdgeFace);
+    EXPECT_EQ(a.response, defaults.response);
+    EXPECT_EQ(a.response, ContactResponse::Split);
+    EXPECT_EQ(a.search.optimizer, defaults.search.optimizer);
+    EXPECT_EQ(a.search.iterations, defaults.search.iterations);
+    EXPECT_EQ(a.search.stepSize, defaults.search.stepSize);
+    EXPECT_EQ(a.search.tolerance, defaults.search.tolerance);
+    EXPECT_EQ(a.culling, defaults.culling);
+    EXPECT_EQ(a.margin, defaults.margin);
+    EXPECT_EQ(a.maxContacts, defaults.maxContacts);
+    EXPECT_FALSE(a.motion.has_value());
+
+    // Every key reaches the effect.
+    const ColliderSettings& b = sim.colliders[1]->settings();
+    EXPECT_EQ(b.label, "sphere");
+    EXPECT_FLOAT_EQ(b.thickness, 0.01f);
+    EXPECT_FLOAT_EQ(b.staticFriction, 0.6f);
+    EXPECT_FLOAT_EQ(b.dynamicFriction, 0.4f);
+    EXPECT_EQ(b.contacts, ContactSet::Vertex);
+    EXPECT_EQ(b.response, ContactResponse::Pbd);
+    EXPECT_EQ(b.search.optimizer, ContactOptimizer::FrankWolfe);
+    EXPECT_EQ(b.search.iterations, 7);
+    EXPECT_FLOAT_EQ(b.search.stepSize, 0.5f);
+    EXPECT_FLOAT_EQ(b.search.tolerance, 0.01f);
+    EXPECT_FALSE(b.culling);
+    EXPECT_FLOAT_EQ(b.margin, 0.003f);
+    EXPECT_EQ(b.maxContacts, 77u);
+    ASSERT_TRUE(b.motion.has_value());
+    // The sphere's own frame and its motion: the centre is inside by the radius, and at t = 0.5
+    // the collider has moved 1 m along +x.
+    EXPECT_NEAR(sim.colliders[1]->sdf().wsValue({0.f, 0.5f, 0.f}), -0.2f, 1e-5f);
+    const RigidTransform half = sim.colliders[1]->transformAt(0.5);
+    EXPECT_NEAR(half.apply({0.f, 0.f, 0.f}).x, 1.f, 1e-5f);
+    EXPECT_NEAR(sim.colliders[0]->transformAt(0.5).apply({1.f, 2.f, 3.f}).z, 3.f, 0.f);
+
+    const ColliderSettings& c = sim.colliders[2]->settings();
+    EXPECT_EQ(c.label, "box");
+    EXPECT_EQ(c.contacts, ContactSet::VertexEdge);
+    EXPECT_EQ(c.response, ContactResponse::Velocity);
+    EXPECT_FLOAT_EQ(c.staticFriction, 0.1f);
+    EXPECT_FLOAT_EQ(c.dynamicFriction, 0.25f);
+
+    // colliderSettings() is the mapping buildSimulation uses.
+    const ColliderSettings mapped = colliderSettings(scene.effects.colliders[1]);
+    EXPECT_EQ(mapped.search.iterations, 7);
+    EXPECT_EQ(mapped.maxContacts, 77u);
+    EXPECT_FALSE(mapped.motion.has_value()); // buildSimulation adds motion and label
+
+    // Nothing collides before the first step.
+    for (const ColliderEffect* e : sim.colliders) EXPECT_EQ(e->stats().detections, 0u);
+}
+
+TEST(BuildSimulation, SimulationCollidersSurviveAMoveAndAreEmptyWithoutColliders)
+{
+    Simulation a = buildSimulation(loadScene(scenePath("drape-sphere.json")));
+    ASSERT_EQ(a.colliders.size(), 2u);
+    const ColliderEffect* first = a.colliders[0];
+    Simulation b = std::move(a);
+    ASSERT_EQ(b.colliders.size(), 2u);
+    EXPECT_EQ(b.colliders[0], first);
+    EXPECT_EQ(b.colliders[0]->settings().label, "sphere");
+    EXPECT_EQ(b.colliders[1]->settings().label, "plane");
+    b.solver->step(b.state, b.frameDt);
+    EXPECT_GE(b.colliders[0]->stats().detections, 1u);
+
+    EXPECT_TRUE(buildSimulation(loadScene(scenePath("hang.json"))).colliders.empty());
+    EXPECT_TRUE(buildSimulation(loadScene(scenePath("flag-wind.json"))).colliders.empty());
+}
+
+namespace {
+
+/// An 11 x 11 cloth lying on the plane y = 0 at its contact distance (thickness 5 mm), under
+/// gravity. (Starting inside the shell would launch it: every response pushes a point out at
+/// depth / h.)
+std::string restingOnAPlane(const std::string& colliderExtra)
+{
+    return R"({ "frames": 10,
+        "cloth": { "rectangle": { "columns": 11, "rows": 11, "center": [0, 0.005, 0] } },
+        "material": { "thickness": 0.005 },
+        "effects": { "gravity": {}, "stretch": {}, "bending": {},
+                     "colliders": [ { "sdf": { "plane": {} })" + colliderExtra + R"( } ] } })";
+}
+
+/// The contact metrics after each of `frames` frames.
+std::vector<FrameMetrics> contactMetricsPerFrame(const SceneDesc& scene, int frames)
+{
+    Simulation sim = buildSimulation(scene);
+    std::vector<FrameMetrics> out;
+    for (int f = 0; f < frames; ++f) {
+        sim.solver->step(sim.state, sim.frameDt);
+        FrameMetrics m = measureFrame(sim.solver->model(), sim.state, {0.f, -9.81f, 0.f});
+        addContactMetrics(m, sim.colliders);
+        out.push_back(m);
+    }
+    EXPECT_TRUE(allFinite(sim.state));
+    return out;
+}
+
+} // namespace
+
+TEST(BuildSimulation, ContactMetricsOfAClothRestingOnAPlane)
+{
+    const std::size_t elements = 121u + (2u * 110u + 100u) + 200u; // vertices, edges (with diagonals), faces
+    for (const char* extra : {"", R"(, "contacts": "vertex", "response": "pbd")", R"(, "response": "pbd")",
+                              R"(, "response": "velocity")", R"(, "contacts": "vertex+edge", "search": { "culling": false })"}) {
+        SCOPED_TRACE(extra);
+        const SceneDesc scene = parseScene(restingOnAPlane(extra), "", "rest.json");
+        const ColliderDesc& desc = scene.effects.colliders[0];
+        const std::vector<FrameMetrics> frames = contactMetricsPerFrame(scene, 10);
+        std::size_t most = 0;
+        for (const FrameMetrics& m : frames) {
+            most = std::max(most, m.contacts);
+            EXPECT_EQ(m.contacts, m.vertexContacts + m.edgeContacts + m.faceContacts);
+            EXPECT_LE(m.contacts, elements);
+            EXPECT_GE(m.maxPenetration, m.meanPenetration);
+            EXPECT_GE(m.meanPenetration, 0.f);
+            EXPECT_LE(m.maxPenetration, 0.005f + 1e-3f); // not deeper than the shell (and a little)
+            EXPECT_EQ(m.contactOverflow, 0u);
+            if (desc.contacts == ContactSet::Vertex) {
+                EXPECT_EQ(m.edgeContacts + m.faceContacts, 0u);
+                EXPECT_EQ(m.culled, 0u);
+            }
+            if (desc.contacts == ContactSet::VertexEdge) {
+                EXPECT_EQ(m.faceContacts, 0u);
+            }
+            if (!desc.search.culling) {
+                EXPECT_EQ(m.culled, 0u);
+            }
+        }
+        const FrameMetrics& m = frames.back();
+        std::printf("resting on a plane%s: last frame %zu contacts (%zu vertex, %zu edge, %zu face), %zu culled, "
+                    "penetration max %.3g m, mean %.3g m; at most %zu contacts in a frame\n",
+                    extra, m.contacts, m.vertexContacts, m.edgeContacts, m.faceContacts, m.culled,
+                    double(m.maxPenetration), double(m.meanPenetration), most);
+        // Resting: in contact at the end. The "velocity" response (the paper's baseline) bounces,
+        // so it only has to touch in some frame.
+        if (desc.response == ContactResponse::Velocity) {
+            EXPECT_GT(most, 0u);
+        } else {
+            EXPECT_GE(m.vertexContacts, 100u) << "most of the 121 vertices lie on the plane";
+        }
+    }
+
+    // A full buffer keeps max_contacts and counts the rest, run-long.
+    const SceneDesc capped = parseScene(restingOnAPlane(R"(, "max_contacts": 10)"), "", "capped.json");
+    const std::vector<FrameMetrics> c = contactMetricsPerFrame(capped, 3);
+    for (const FrameMetrics& m : c) EXPECT_LE(m.contacts, 10u);
+    EXPECT_EQ(c.back().contacts, 10u);
+    EXPECT_GT(c.back().contactOverflow, c.front().contactOverflow); // a running total
+
+    // No collider: every contact column is 0.
+    const SceneDesc none = parseScene(R"({ "cloth": { "rectangle": { "columns": 5, "rows": 5, "center": [0, 0, 0] } },
+        "effects": { "gravity": {} } })", "", "none.json");
+    const FrameMetrics n = contactMetricsPerFrame(none, 2).back();
+    EXPECT_EQ(n.contacts + n.vertexContacts + n.edgeContacts + n.faceContacts + n.culled + n.contactOverflow, 0u);
+    EXPECT_EQ(n.maxPenetration, 0.f);
+    EXPECT_EQ(n.meanPenetration, 0.f);
+}
+
+TEST(BuildSimulation, ContactMetricsSumOverColliders)
+{
+    // drape-sphere.json after the cloth has reached the sphere: the sums are the colliders' own.
+    Simulation sim = buildSimulation(loadScene(scenePath("drape-sphere.json")));
+    for (int f = 0; f < 40; ++f) sim.solver->step(sim.state, sim.frameDt);
+    FrameMetrics m;
+    addContactMetrics(m, sim.colliders);
+    std::size_t contacts = 0, culled = 0;
+    float maxPen = 0.f;
+    for (const ColliderEffect* c : sim.colliders) {
+        const ColliderStats s = c->stats();
+        contacts += s.detect.contacts();
+        culled += s.detect.edgesCulled + s.detect.facesCulled;
+        maxPen = std::max(maxPen, s.maxPenetration);
+    }
+    EXPECT_GT(m.contacts, 0u) << "the cloth lies on the sphere after 0.4 s";
+    EXPECT_EQ(m.contacts, contacts);
+    EXPECT_EQ(m.culled, culled);
+    EXPECT_EQ(m.maxPenetration, maxPen);
+    EXPECT_GE(m.maxPenetration, m.meanPenetration);
+    // The floor is far below and culls (nearly) every edge and face.
+    EXPECT_GT(sim.colliders[1]->stats().detect.edgesCulled + sim.colliders[1]->stats().detect.facesCulled, 0u);
 }
 
 // ---- errors ------------------------------------------------------------------------------

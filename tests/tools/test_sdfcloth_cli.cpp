@@ -1,10 +1,13 @@
-// `sdfcloth simulate` as a user runs it: --explain, frames and metrics.csv, determinism across
-// thread counts, bad scenes that create nothing, exit codes.
+// `sdfcloth simulate` as a user runs it: --explain, frames and metrics.csv (with its contact
+// columns), determinism across thread counts, bad scenes that create nothing, exit codes, the
+// contact-overflow warning; and sim/metrics.h itself.
 #include "util/run_command.h"
 #include "util/test_paths.h"
 
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/io/mesh_io.h>
+#include <sdfcloth/sdf/analytic.h>
+#include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>
 
@@ -13,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -54,6 +58,45 @@ void writeFile(const std::string& path, const std::string& content)
     std::ofstream(path, std::ios::binary) << content;
 }
 
+std::vector<std::string> splitCsv(const std::string& line)
+{
+    std::vector<std::string> out;
+    std::string cell;
+    std::istringstream in(line);
+    while (std::getline(in, cell, ',')) out.push_back(cell);
+    if (!line.empty() && line.back() == ',') out.push_back("");
+    return out;
+}
+
+/// metrics.csv as columns by name (every value as text).
+std::map<std::string, std::vector<std::string>> csvColumns(const std::string& text)
+{
+    const std::vector<std::string> l = lines(text);
+    std::map<std::string, std::vector<std::string>> cols;
+    if (l.empty()) return cols;
+    const std::vector<std::string> names = splitCsv(l[0]);
+    for (std::size_t r = 1; r < l.size(); ++r) {
+        const std::vector<std::string> cells = splitCsv(l[r]);
+        EXPECT_EQ(cells.size(), names.size()) << "row " << r << ": " << l[r];
+        for (std::size_t c = 0; c < names.size() && c < cells.size(); ++c) cols[names[c]].push_back(cells[c]);
+    }
+    return cols;
+}
+
+const char* const kMetricsHeader =
+    "frame,time_s,step_seconds,kinetic_energy_j,potential_energy_j,max_speed_m_per_s,non_finite,first_bad_vertex,"
+    "contacts,vertex_contacts,edge_contacts,face_contacts,culled,max_penetration_m,mean_penetration_m,"
+    "contact_overflow";
+
+/// An 11 x 11 cloth lying on the plane y = 0 at its 5 mm contact distance.
+std::string restingScene(const std::string& colliderExtra)
+{
+    return R"({ "frames": 8,
+        "cloth": { "rectangle": { "columns": 11, "rows": 11, "center": [0, 0.005, 0] } },
+        "effects": { "gravity": {}, "stretch": {}, "bending": {},
+                     "colliders": [ { "sdf": { "plane": {} })" + colliderExtra + R"( } ] } })";
+}
+
 } // namespace
 
 TEST(SdfclothCli, ExplainListsExactlyTheScenesEffects)
@@ -90,7 +133,8 @@ TEST(SdfclothCli, ShortRunWritesFramesAndMetrics)
     // metrics.csv: the header and one row per simulated frame, frame 0 included.
     const std::vector<std::string> csv = lines(readAll(out + "/metrics.csv"));
     ASSERT_EQ(csv.size(), 7u) << readAll(out + "/metrics.csv");
-    EXPECT_EQ(csv[0].rfind("frame,time_s,step_seconds,kinetic_energy_j,potential_energy_j,max_speed_m_per_s", 0), 0u);
+    EXPECT_EQ(csv[0], kMetricsHeader);
+    EXPECT_EQ(csv[0], MetricsCsvWriter::header());
     for (int k = 0; k <= 5; ++k) EXPECT_EQ(csv[k + 1].rfind(std::to_string(k) + ",", 0), 0u) << csv[k + 1];
     for (const char* needle : {"frames", "5 simulated", "4 written", "ms/frame", "wall", out.c_str()}) {
         EXPECT_NE(r.out.find(needle), std::string::npos) << needle << "\n" << r.out;
@@ -227,7 +271,74 @@ TEST(SdfclothCli, NonFiniteFrameStopsBeforeWritingIt)
     const std::vector<std::string> csv = lines(readAll(out + "/metrics.csv"));
     ASSERT_EQ(csv.size(), 3u);
     EXPECT_EQ(csv[2].rfind("1,", 0), 0u) << csv[2];
-    EXPECT_EQ(csv[2].substr(csv[2].size() - 2), ",0") << csv[2];
+    const auto cols = csvColumns(readAll(out + "/metrics.csv"));
+    ASSERT_EQ(cols.at("first_bad_vertex").size(), 2u);
+    EXPECT_EQ(cols.at("first_bad_vertex")[0], "");
+    EXPECT_EQ(cols.at("first_bad_vertex")[1], "0");
+    EXPECT_NE(cols.at("non_finite")[1], "0");
+    EXPECT_EQ(cols.at("contacts")[1], "0"); // no collider
+}
+
+TEST(SdfclothCli, MetricsCountContactsOfAClothOnAPlane)
+{
+    const std::string dir = test::scratchDir("cloth_cli_contacts");
+    writeFile(dir + "/rest.json", restingScene(""));
+    const auto r = runCommand({kExe, "simulate", dir + "/rest.json", "-o", dir + "/out"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err; // no overflow: no warning
+    EXPECT_NE(r.out.find("contacts  1 collider; last frame"), std::string::npos) << r.out;
+    const auto cols = csvColumns(readAll(dir + "/out/metrics.csv"));
+    ASSERT_EQ(cols.at("frame").size(), 9u); // frames 0..8
+    // Frame 0 is the rest state, before any detection.
+    EXPECT_EQ(cols.at("contacts")[0], "0");
+    for (std::size_t k = 1; k < 9; ++k) {
+        SCOPED_TRACE(k);
+        const long contacts = std::stol(cols.at("contacts")[k]);
+        EXPECT_GT(contacts, 0);
+        EXPECT_EQ(contacts, std::stol(cols.at("vertex_contacts")[k]) + std::stol(cols.at("edge_contacts")[k]) +
+                                std::stol(cols.at("face_contacts")[k]));
+        const double maxPen = std::stod(cols.at("max_penetration_m")[k]);
+        const double meanPen = std::stod(cols.at("mean_penetration_m")[k]);
+        EXPECT_GE(maxPen, meanPen);
+        EXPECT_GE(meanPen, 0.0);
+        EXPECT_LT(maxPen, 0.01);
+        EXPECT_EQ(cols.at("contact_overflow")[k], "0");
+        EXPECT_GE(std::stol(cols.at("culled")[k]), 0);
+    }
+
+    // hang.json has no collider: every contact column is 0 in every row.
+    const auto h = runCommand({kExe, "simulate", scene("hang.json"), "-o", dir + "/hang", "--frames", "3", "-q"});
+    ASSERT_EQ(h.exitCode, 0) << h.err;
+    const auto hc = csvColumns(readAll(dir + "/hang/metrics.csv"));
+    for (const char* name : {"contacts", "vertex_contacts", "edge_contacts", "face_contacts", "culled",
+                             "max_penetration_m", "mean_penetration_m", "contact_overflow"}) {
+        ASSERT_EQ(hc.at(name).size(), 4u) << name;
+        for (const std::string& v : hc.at(name)) EXPECT_EQ(v, "0") << name;
+    }
+}
+
+TEST(SdfclothCli, ContactOverflowWarnsOnceNamingTheCollider)
+{
+    const std::string dir = test::scratchDir("cloth_cli_overflow");
+    writeFile(dir + "/capped.json", restingScene(R"(, "max_contacts": 5)"));
+    for (const bool quiet : {false, true}) {
+        SCOPED_TRACE(quiet);
+        std::vector<std::string> argv = {kExe, "simulate", dir + "/capped.json", "-o", dir + "/out"};
+        if (quiet) argv.push_back("-q");
+        const auto r = runCommand(argv);
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        EXPECT_NE(r.err.find("sdfcloth: warning: "), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("effects.colliders[0] ('plane', max_contacts 5)"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("max_contacts"), std::string::npos) << r.err;
+        EXPECT_EQ(r.err.find("warning"), r.err.rfind("warning")) << "warned more than once: " << r.err;
+        const auto cols = csvColumns(readAll(dir + "/out/metrics.csv"));
+        EXPECT_LE(std::stol(cols.at("contacts").back()), 5);
+        EXPECT_GT(std::stol(cols.at("contact_overflow").back()), 0);
+        // The overflow column is a running total.
+        for (std::size_t k = 1; k < cols.at("contact_overflow").size(); ++k) {
+            EXPECT_GE(std::stol(cols.at("contact_overflow")[k]), std::stol(cols.at("contact_overflow")[k - 1]));
+        }
+    }
 }
 
 // ---- sim/metrics.h ----------------------------------------------------------------------
@@ -287,7 +398,7 @@ TEST(SimMetrics, CsvIsCompleteAtEveryCheckpoint)
     std::vector<std::string> l = lines(readAll(path));
     ASSERT_EQ(l.size(), 4u);
     EXPECT_EQ(l[0], MetricsCsvWriter::header());
-    EXPECT_EQ(l[3], "2,0.02,0,0,0,0,0,");
+    EXPECT_EQ(l[3], "2,0.02,0,0,0,0,0,,0,0,0,0,0,0,0,0");
     EXPECT_EQ(readAll(path).back(), '\n');
     m.frame = 5;
     m.nonFinite = 3;
@@ -297,8 +408,96 @@ TEST(SimMetrics, CsvIsCompleteAtEveryCheckpoint)
     csv.flush();
     l = lines(readAll(path));
     ASSERT_EQ(l.size(), 7u);
-    EXPECT_EQ(l[6].substr(l[6].size() - 5), ",3,17");
+    EXPECT_EQ(l[6], "5,0.04,0,0,0,0,3,17,0,0,0,0,0,0,0,0");
     EXPECT_EQ(csv.rows(), 6u);
     EXPECT_EQ(filesIn(dir).size(), 1u); // no temp files
     EXPECT_EQ(readAll(path), csv.text());
+}
+
+namespace {
+
+/// A collider whose stats() are whatever the test says (for addContactMetrics).
+class FakeCollider final : public ColliderEffect {
+public:
+    explicit FakeCollider(ColliderStats s) : mStats(s) {}
+    std::string name() const override { return "collider"; }
+    std::string describe() const override { return "fake"; }
+    unsigned phases() const override { return 0; }
+    const Sdf& sdf() const override { return mSdf; }
+    const ColliderSettings& settings() const override { return mSettings; }
+    RigidTransform transformAt(double) const override { return {}; }
+    ColliderStats stats() const override { return mStats; }
+
+private:
+    PlaneSdf mSdf{{0.f, 1.f, 0.f}, 0.f};
+    ColliderSettings mSettings;
+    ColliderStats mStats;
+};
+
+} // namespace
+
+TEST(SimMetrics, ContactColumnsSumOverColliders)
+{
+    ColliderStats a;
+    a.detect.vertexContacts = 3;
+    a.detect.edgeContacts = 1;
+    a.detect.faceContacts = 0;
+    a.detect.edgesCulled = 10;
+    a.detect.facesCulled = 20;
+    a.maxPenetration = 0.002f;
+    a.meanPenetration = 0.001f;
+    a.overflow = 2;
+    a.overflowTotal = 7;
+    ColliderStats b;
+    b.detect.faceContacts = 4;
+    b.detect.edgesCulled = 1;
+    b.maxPenetration = 0.004f;
+    b.meanPenetration = 0.003f;
+    b.overflowTotal = 1;
+    ColliderStats idle; // nothing touching: must not pull the mean down
+    idle.detect.facesCulled = 100;
+    const FakeCollider ca(a), cb(b), cIdle(idle);
+
+    FrameMetrics m;
+    m.frame = 4;
+    m.kineticEnergy = 1.5;
+    addContactMetrics(m, {&ca, &cIdle, &cb});
+    EXPECT_EQ(m.contacts, 8u);
+    EXPECT_EQ(m.vertexContacts, 3u);
+    EXPECT_EQ(m.edgeContacts, 1u);
+    EXPECT_EQ(m.faceContacts, 4u);
+    EXPECT_EQ(m.culled, 131u);
+    EXPECT_FLOAT_EQ(m.maxPenetration, 0.004f);
+    EXPECT_NEAR(m.meanPenetration, (4 * 0.001 + 4 * 0.003) / 8.0, 1e-9); // contact-weighted
+    EXPECT_EQ(m.contactOverflow, 8u);                                     // run totals
+    EXPECT_EQ(m.frame, 4);                                                // the rest untouched
+    EXPECT_EQ(m.kineticEnergy, 1.5);
+
+    // No colliders (or only idle ones): zeros, also over stale values.
+    addContactMetrics(m, {});
+    EXPECT_EQ(m.contacts + m.vertexContacts + m.edgeContacts + m.faceContacts + m.culled + m.contactOverflow, 0u);
+    EXPECT_EQ(m.maxPenetration, 0.f);
+    EXPECT_EQ(m.meanPenetration, 0.f);
+    addContactMetrics(m, {&cIdle});
+    EXPECT_EQ(m.contacts, 0u);
+    EXPECT_EQ(m.culled, 100u);
+    EXPECT_EQ(m.meanPenetration, 0.f);
+
+    // The row carries them, in the header's order.
+    addContactMetrics(m, {&ca, &cb});
+    const std::string dir = test::scratchDir("metrics_contacts");
+    MetricsCsvWriter csv(dir + "/metrics.csv", 0);
+    csv.add(m);
+    const std::vector<std::string> l = lines(csv.text());
+    ASSERT_EQ(l.size(), 2u);
+    EXPECT_EQ(l[0], kMetricsHeader);
+    const auto cols = csvColumns(csv.text());
+    EXPECT_EQ(cols.at("contacts")[0], "8");
+    EXPECT_EQ(cols.at("vertex_contacts")[0], "3");
+    EXPECT_EQ(cols.at("edge_contacts")[0], "1");
+    EXPECT_EQ(cols.at("face_contacts")[0], "4");
+    EXPECT_EQ(cols.at("culled")[0], "31");
+    EXPECT_NEAR(std::stod(cols.at("max_penetration_m")[0]), 0.004, 1e-9);
+    EXPECT_NEAR(std::stod(cols.at("mean_penetration_m")[0]), 0.002, 1e-9);
+    EXPECT_EQ(cols.at("contact_overflow")[0], "8");
 }

@@ -10,6 +10,9 @@
 // file). out/ is created when missing; its parent must exist. --frames overrides the scene's
 // "frames", --format its output.format. A progress bar with an ETA goes to stderr on a terminal.
 // A frame with a NaN or infinite vertex stops the run before that frame is written.
+// metrics.csv has each frame's contact counts and penetration depths (sim/metrics.h); when a
+// collider dropped contacts because its max_contacts was reached, the run ends with one warning
+// on stderr naming the collider(s).
 //
 // Exit codes: 0 ok, 1 bad input (unreadable or invalid scene, with the key path; a simulation
 // that went non-finite; an output that cannot be written), 2 bad usage, 130 interrupted (Ctrl-C;
@@ -31,6 +34,8 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace sdfcloth;
@@ -79,6 +84,25 @@ void checkOutputFolder(const std::string& out)
     }
 }
 
+/// One warning for every collider that dropped contacts (max_contacts reached) during the run.
+void warnContactOverflow(const Simulation& sim)
+{
+    std::string which;
+    for (std::size_t i = 0; i < sim.colliders.size(); ++i) {
+        const ColliderEffect* c = sim.colliders[i];
+        const std::size_t dropped = c ? c->stats().overflowTotal : 0;
+        if (dropped == 0) continue;
+        which += std::string(which.empty() ? "" : "; ") + "effects.colliders[" + std::to_string(i) + "] ('" +
+                 c->settings().label + "', max_contacts " + std::to_string(c->settings().maxContacts) + "): " +
+                 std::to_string(dropped) + " contact" + (dropped == 1 ? "" : "s") + " dropped";
+    }
+    if (which.empty()) return;
+    std::fprintf(stderr,
+                 "sdfcloth: warning: contact buffer full: %s over the run; the dropped contacts had no response. "
+                 "Raise max_contacts in the scene (0: no limit).\n",
+                 which.c_str());
+}
+
 int simulate(const SimulateOptions& o)
 {
     const auto tStart = std::chrono::steady_clock::now();
@@ -121,6 +145,7 @@ int simulate(const SimulateOptions& o)
     };
 
     FrameMetrics m0 = measureFrame(model, sim.state, gravity);
+    addContactMetrics(m0, sim.colliders); // no detection yet: zeros
     m0.frame = 0;
     if (m0.nonFinite) {
         csv.add(m0);
@@ -135,6 +160,7 @@ int simulate(const SimulateOptions& o)
     const int digits = int(std::to_string(frames).size());
     double stepTotal = 0.0;
     int simulated = 0;
+    FrameMetrics last = m0;
     for (int k = 1; k <= frames; ++k) {
         const auto t0 = std::chrono::steady_clock::now();
         sim.solver->step(sim.state, sim.frameDt);
@@ -143,9 +169,11 @@ int simulate(const SimulateOptions& o)
         simulated = k;
 
         FrameMetrics m = measureFrame(model, sim.state, gravity);
+        addContactMetrics(m, sim.colliders);
         m.frame = k;
         m.stepSeconds = stepSeconds;
         csv.add(m);
+        last = m;
         if (m.nonFinite) {
             bar.finish();
             csv.flush();
@@ -164,6 +192,7 @@ int simulate(const SimulateOptions& o)
         if (!progress(stage, float(k) / float(frames))) {
             bar.finish();
             csv.flush();
+            warnContactOverflow(sim);
             std::fprintf(stderr,
                          "sdfcloth: interrupted at frame %d/%d; %d frame file%s and metrics.csv up to frame %d "
                          "are in %s\n",
@@ -173,6 +202,7 @@ int simulate(const SimulateOptions& o)
     }
     csv.flush();
     bar.finish();
+    warnContactOverflow(sim);
     if (o.quiet) return cli::kExitOk;
 
     const double wall = secondsSince(tStart);
@@ -182,6 +212,12 @@ int simulate(const SimulateOptions& o)
     std::printf("  frames    %d simulated (%.4g s at %g Hz, %d substeps), %d written as %s (every %d) + metrics.csv\n",
                 simulated, simulated * double(sim.frameDt), scene.frameRateHz, scene.substeps, written,
                 toString(format), every);
+    if (!sim.colliders.empty()) {
+        std::printf("  contacts  %zu collider%s; last frame %zu contacts (%zu vertex, %zu edge, %zu face), max "
+                    "penetration %.3g m, mean %.3g m\n",
+                    sim.colliders.size(), sim.colliders.size() == 1 ? "" : "s", last.contacts, last.vertexContacts, last.edgeContacts, last.faceContacts,
+                    double(last.maxPenetration), double(last.meanPenetration));
+    }
     std::printf("  time      wall %.2f s, stepping %.2f s, %.2f ms/frame\n", wall, stepTotal,
                 simulated ? 1e3 * stepTotal / simulated : 0.0);
     std::printf("  output    %s\n", o.output.c_str());

@@ -1,8 +1,10 @@
 #include <sdfcloth/sim/metrics.h>
 
+#include <sdfcloth/sim/collider.h>
 #include <sdfcloth/util/atomic_file.h>
 #include <sdfcloth/util/errors.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -37,6 +39,27 @@ FrameMetrics measureFrame(const ClothModel& model, const ClothState& state, Vec3
     return m;
 }
 
+void addContactMetrics(FrameMetrics& m, const std::vector<const ColliderEffect*>& colliders)
+{
+    m.contacts = m.vertexContacts = m.edgeContacts = m.faceContacts = m.culled = m.contactOverflow = 0;
+    m.maxPenetration = m.meanPenetration = 0.f;
+    double penetrationSum = 0.0; // sum over colliders of mean * contacts, in collider order
+    for (const ColliderEffect* c : colliders) {
+        if (!c) continue;
+        const ColliderStats s = c->stats();
+        const std::size_t n = s.detect.contacts();
+        m.contacts += n;
+        m.vertexContacts += s.detect.vertexContacts;
+        m.edgeContacts += s.detect.edgeContacts;
+        m.faceContacts += s.detect.faceContacts;
+        m.culled += s.detect.edgesCulled + s.detect.facesCulled;
+        m.contactOverflow += s.overflowTotal;
+        m.maxPenetration = std::max(m.maxPenetration, s.maxPenetration);
+        penetrationSum += double(s.meanPenetration) * double(n);
+    }
+    if (m.contacts > 0) m.meanPenetration = float(penetrationSum / double(m.contacts));
+}
+
 MetricsCsvWriter::MetricsCsvWriter(std::string path, int checkpointEvery)
     : mPath(std::move(path)), mEvery(checkpointEvery), mText(std::string(header()) + "\n")
 {
@@ -45,16 +68,19 @@ MetricsCsvWriter::MetricsCsvWriter(std::string path, int checkpointEvery)
 const char* MetricsCsvWriter::header()
 {
     return "frame,time_s,step_seconds,kinetic_energy_j,potential_energy_j,max_speed_m_per_s,non_finite,"
-           "first_bad_vertex";
+           "first_bad_vertex,contacts,vertex_contacts,edge_contacts,face_contacts,culled,max_penetration_m,"
+           "mean_penetration_m,contact_overflow";
 }
 
 void MetricsCsvWriter::add(const FrameMetrics& m)
 {
-    char row[320];
+    char row[640];
     char bad[16] = "";
     if (m.firstBadVertex != kNoBadVertex) std::snprintf(bad, sizeof bad, "%u", unsigned(m.firstBadVertex));
-    std::snprintf(row, sizeof row, "%d,%.10g,%.6g,%.12g,%.12g,%.9g,%zu,%s\n", m.frame, m.time, m.stepSeconds,
-                  m.kineticEnergy, m.potentialEnergy, double(m.maxSpeed), m.nonFinite, bad);
+    std::snprintf(row, sizeof row, "%d,%.10g,%.6g,%.12g,%.12g,%.9g,%zu,%s,%zu,%zu,%zu,%zu,%zu,%.9g,%.9g,%zu\n", m.frame,
+                  m.time, m.stepSeconds, m.kineticEnergy, m.potentialEnergy, double(m.maxSpeed), m.nonFinite, bad,
+                  m.contacts, m.vertexContacts, m.edgeContacts, m.faceContacts, m.culled, double(m.maxPenetration),
+                  double(m.meanPenetration), m.contactOverflow);
     mText += row;
     ++mRows;
     if (mEvery > 0 && ++mSinceFlush >= std::size_t(mEvery)) flush();
