@@ -61,8 +61,9 @@ ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1
 void projectOntoTriangle(const Vec3f& p, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2, float w[3]);
 
 /// A sphere that contains the whole element: centre at the centroid, radius the largest
-/// centroid-to-corner distance. (A sphere at the centroid with the circumradius does not
-/// contain an obtuse triangle, and would cull contacts near its far corner.)
+/// centroid-to-corner distance. (A sphere at the centroid with the circumradius need not
+/// contain the triangle: a right or mildly obtuse one pokes out at a corner, and contacts near
+/// that corner would be culled.)
 struct BoundingSphere {
     Vec3f center{};
     float radius = 0.f; ///< m
