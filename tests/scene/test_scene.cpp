@@ -346,6 +346,41 @@ TEST(SceneParse, EveryColliderShapeAndMotion)
     EXPECT_TRUE(c[1].motion.empty());
 }
 
+TEST(SceneParse, MetricsJitterBlock)
+{
+    const std::string kRectangle = R"("cloth": {"rectangle": {}})"; // 21 x 21
+    const std::string colliders = R"("effects": {"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"sphere": {"radius": 1}}}]})";
+    EXPECT_FALSE(parse("{" + kRectangle + ", " + colliders + "}").metrics.jitter) << "absent: not measured";
+    const SceneDesc a = parse("{" + kRectangle + ", " + colliders + R"(, "metrics": {"jitter": {"vertex": 7}}})");
+    ASSERT_TRUE(a.metrics.jitter);
+    EXPECT_EQ(a.metrics.jitter->collider, 0u);
+    EXPECT_EQ(a.metrics.jitter->vertex, 7u);
+    EXPECT_EQ(a.metrics.jitter->startS, 0.0);
+    EXPECT_FALSE(a.metrics.jitter->contactDistanceM);
+    const SceneDesc b = parse("{" + kRectangle + ", " + colliders +
+                              R"(, "metrics": {"jitter": {"collider": 1, "vertex": {"grid_row": 2, "grid_column": 3},
+                                  "start": 0.25, "contact_distance": 0.002}}})");
+    ASSERT_TRUE(b.metrics.jitter);
+    EXPECT_EQ(b.metrics.jitter->collider, 1u);
+    EXPECT_EQ(b.metrics.jitter->vertex, 2u * 21u + 3u);
+    EXPECT_EQ(b.metrics.jitter->startS, 0.25);
+    EXPECT_FLOAT_EQ(b.metrics.jitter->contactDistanceM.value_or(-1.f), 0.002f);
+    EXPECT_NE(describeScene(b).find("metrics: jitter against collider 1, traced vertex 45"), std::string::npos)
+        << describeScene(b);
+}
+
+TEST(SceneShipped, PaperScenesMeasureJitter)
+{
+    for (const char* name : {"drag-plane.json", "drape-sphere.json", "drape-box.json"}) {
+        const SceneDesc s = loadScene(scenePath(name));
+        ASSERT_TRUE(s.metrics.jitter) << name;
+        EXPECT_EQ(s.metrics.jitter->collider, 0u) << name;
+        const auto& r = *s.cloth.rectangle;
+        EXPECT_EQ(s.metrics.jitter->vertex, std::uint32_t((r.rows / 2) * r.columns + r.columns / 2)) << name << ": the middle";
+        EXPECT_GT(s.metrics.jitter->startS, 0.0) << name << ": the window starts after the cloth settles";
+    }
+}
+
 TEST(SceneParse, MeshClothResolvesAgainstTheBaseDir)
 {
     const SceneDesc s = parse(R"({"cloth": {"mesh": {"path": "box.obj", "transform": {"translate": [0, 1, 0], "scale": 2}}},
@@ -543,6 +578,28 @@ const std::vector<BadCase> kBadCases = {
     {"UnknownColliderKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "respones": "split"}]})"), Kind::Format,
      "effects.colliders[0].respones: unknown key (allowed here: sdf, thickness, friction, static_friction, dynamic_friction, "
      "contacts, response, search, margin, max_contacts, motion)"},
+    {"JitterWithoutCollider", "{" + kRect + R"(, "metrics": {"jitter": {"vertex": 0}}})", Kind::Value,
+     "metrics.jitter: needs a collider to measure against (effects.colliders is empty)"},
+    {"JitterColliderOutOfRange", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"collider": 1, "vertex": 0}}})",
+     Kind::Value, "metrics.jitter.collider: must be in [0, 0], got 1"},
+    {"JitterVertexMissing", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {}}})",
+     Kind::Format, "metrics.jitter.vertex: missing required key"},
+    {"JitterVertexOutOfRange", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"vertex": 441}}})",
+     Kind::Value, "metrics.jitter.vertex: vertex 441 out of range: the cloth has 441 vertices"},
+    {"JitterVertexNotANumber", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"vertex": "mid"}}})",
+     Kind::Format, "metrics.jitter.vertex: must be a vertex index or {\"grid_row\": r, \"grid_column\": c}, got a string"},
+    {"JitterGridRowOutOfRange", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"vertex": {"grid_row": 21, "grid_column": 0}}}})",
+     Kind::Value, "metrics.jitter.vertex.grid_row: must be in [0, 20], got 21"},
+    {"JitterGridColumnMissing", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"vertex": {"grid_row": 2}}}})",
+     Kind::Format, "metrics.jitter.vertex.grid_column: missing required key"},
+    {"JitterNegativeStart", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"vertex": 0, "start": -1}}})",
+     Kind::Value, "metrics.jitter.start: must be >= 0 s, got -1"},
+    {"JitterNegativeContactDistance", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"vertex": 0, "contact_distance": -0.001}}})",
+     Kind::Value, "metrics.jitter.contact_distance: must be >= 0, got -0.001"},
+    {"JitterUnknownKey", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"vertex": 0, "from": 1}}})",
+     Kind::Format, "metrics.jitter.from: unknown key (allowed here: collider, vertex, start, contact_distance)"},
+    {"UnknownMetricsKey", "{" + kRect + R"(, "metrics": {"energy": {}}})", Kind::Format,
+     "metrics.energy: unknown key (allowed here: jitter)"},
     {"TooDeepNesting", "{" + kRect + R"(, "description": )" + std::string(100, '[') + std::string(100, ']') + "}", Kind::Format,
      "description" + [] { std::string s; for (int i = 0; i < 63; ++i) s += "[0]"; return s; }() + ": nested deeper than 64 levels"},
 };

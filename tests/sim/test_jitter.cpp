@@ -226,6 +226,26 @@ TEST(JitterMeter, BadSettingsThrow)
     EXPECT_THROW(meter.observe(wrong, 0), ValueError);
 }
 
+TEST(JitterMeter, FromTheScenesMetricsBlock)
+{
+    SceneDesc scene = loadScene(test::sourceDir() + "/data/scenes/drag-plane.json");
+    Simulation sim = buildSimulation(scene);
+    EXPECT_TRUE(makeJitterMeter(scene, sim));
+    scene.metrics.jitter->collider = 3;
+    try {
+        makeJitterMeter(scene, sim);
+        FAIL() << "collider 3 accepted";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("metrics.jitter.collider: collider 3 does not exist"), std::string::npos)
+            << e.what();
+    }
+    scene.metrics.jitter->collider = 0;
+    scene.metrics.jitter->vertex = 441;
+    EXPECT_THROW(makeJitterMeter(scene, sim), ValueError);
+    scene.metrics.jitter.reset();
+    EXPECT_FALSE(makeJitterMeter(scene, sim)) << "no block: no meter";
+}
+
 namespace {
 
 struct DragRun {
@@ -243,10 +263,12 @@ DragRun runDrag(ContactResponse response, int frames)
     scene.frames = frames;
     Simulation sim = buildSimulation(scene);
     EXPECT_EQ(sim.colliders.size(), 1u);
-    JitterSettings js;
-    js.startTimeS = 0.5;
-    js.traceVertex = 10 * 21 + 10;
-    JitterMeter meter(sim.state.x.size(), *sim.colliders.at(0), js);
+    const std::unique_ptr<JitterMeter> jitter = makeJitterMeter(scene, sim);
+    EXPECT_TRUE(jitter) << "drag-plane.json has a metrics.jitter block";
+    if (!jitter) return {};
+    JitterMeter& meter = *jitter;
+    EXPECT_EQ(meter.settings().startTimeS, 0.5);
+    EXPECT_EQ(meter.settings().traceVertex.value_or(0), 10u * 21u + 10u);
     meter.observe(sim.state, 0);
     DragRun run;
     const auto t0 = std::chrono::steady_clock::now();

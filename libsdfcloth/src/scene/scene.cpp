@@ -554,10 +554,52 @@ public:
         return o;
     }
 
+    MetricsDesc metrics(const Json& v, const std::string& path, const SceneDesc& s) const
+    {
+        checkKeys(v, path, {"jitter"});
+        MetricsDesc m;
+        opt(v, path, "jitter", [&](const Json& x, const std::string& p) {
+            checkKeys(x, p, {"collider", "vertex", "start", "contact_distance"});
+            const std::size_t colliders = s.effects.colliders.size();
+            if (colliders == 0) valueError(p, "needs a collider to measure against (effects.colliders is empty)");
+            JitterMetricDesc j;
+            opt(x, p, "collider", [&](const Json& y, const std::string& q) {
+                j.collider = std::size_t(integer(y, q, 0, (long long)colliders - 1));
+            });
+            const std::string vp = child(p, "vertex");
+            const Json& vertex = require(x, p, "vertex");
+            if (vertex.is_object()) {
+                checkKeys(vertex, vp, {"grid_row", "grid_column"});
+                if (!s.cloth.rectangle) valueError(vp, "grid_row/grid_column need a rectangle cloth (give an index for a mesh)");
+                const int rows = s.cloth.rectangle->rows, cols = s.cloth.rectangle->columns;
+                const int r = int(integer(require(vertex, vp, "grid_row"), child(vp, "grid_row"), 0, rows - 1));
+                const int c = int(integer(require(vertex, vp, "grid_column"), child(vp, "grid_column"), 0, cols - 1));
+                j.vertex = std::uint32_t(r * cols + c);
+            } else if (vertex.is_number_integer()) {
+                const std::size_t n = s.cloth.knownVertexCount();
+                if (n && vertex.get<long long>() >= (long long)n)
+                    valueError(vp, "vertex " + std::to_string(vertex.get<long long>()) + " out of range: the cloth has " +
+                                       std::to_string(n) + " vertices");
+                j.vertex = std::uint32_t(integer(vertex, vp, 0, n ? (long long)n - 1 : (long long)UINT32_MAX));
+            } else {
+                formatError(vp, std::string("must be a vertex index or {\"grid_row\": r, \"grid_column\": c}, got ") +
+                                    typeName(vertex));
+            }
+            opt(x, p, "start", [&](const Json& y, const std::string& q) {
+                j.startS = number(y, q);
+                if (j.startS < 0.0) valueError(q, "must be >= 0 s, got " + fmt(j.startS));
+            });
+            opt(x, p, "contact_distance", [&](const Json& y, const std::string& q) { j.contactDistanceM = nonNegative(y, q); });
+            m.jitter = j;
+        });
+        return m;
+    }
+
     SceneDesc scene(const Json& root) const
     {
         if (!root.is_object()) formatError("", std::string("a scene must be a JSON object, got ") + typeName(root));
-        checkKeys(root, "", {"version", "description", "frame_rate", "frames", "substeps", "cloth", "material", "effects", "output"});
+        checkKeys(root, "", {"version", "description", "frame_rate", "frames", "substeps", "cloth", "material", "effects", "output",
+                            "metrics"});
         SceneDesc s;
         s.sourceName = mSource;
         s.baseDir = mBase;
@@ -579,6 +621,7 @@ public:
         opt(root, "", "material", [&](const Json& x, const std::string& p) { s.material = material(x, p); });
         opt(root, "", "effects", [&](const Json& x, const std::string& p) { s.effects = effects(x, p, s.cloth, s.material); });
         opt(root, "", "output", [&](const Json& x, const std::string& p) { s.output = output(x, p); });
+        opt(root, "", "metrics", [&](const Json& x, const std::string& p) { s.metrics = metrics(x, p, s); });
         return s;
     }
 
@@ -771,6 +814,13 @@ std::string describeScene(const SceneDesc& s)
         o << "\n";
     }
     o << "output: " << toString(s.output.format) << " every " << s.output.every << " frame(s)\n";
+    if (s.metrics.jitter) {
+        const auto& j = *s.metrics.jitter;
+        o << "metrics: jitter against collider " << j.collider << ", traced vertex " << j.vertex << ", measured from "
+          << fmt(j.startS) << " s, contact distance ";
+        if (j.contactDistanceM) o << fmt(*j.contactDistanceM) << " m\n";
+        else o << "= thickness\n";
+    }
     return o.str();
 }
 

@@ -1,5 +1,7 @@
 #include <sdfcloth/sim/jitter.h>
 
+#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sim/build.h>
 #include <sdfcloth/util/atomic_file.h>
 #include <sdfcloth/util/errors.h>
 
@@ -12,8 +14,8 @@ namespace sdfcloth {
 namespace {
 
 // A state time counts as "at or after the start" within this tolerance, s (frame times are sums
-// of frame steps, 0.5 may arrive as 0.49999999999).
-constexpr double kTimeTolerance = 1e-9;
+// of float frame steps: frame 50 at 100 Hz arrives as 0.49999999 s).
+constexpr double kTimeTolerance = 1e-6;
 
 void appendNumber(std::string& out, double v)
 {
@@ -211,5 +213,26 @@ std::string JitterMeter::csv() const
 }
 
 void JitterMeter::writeCsv(const std::string& path) const { writeFileAtomically(path, csv()); }
+
+std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simulation& sim)
+{
+    if (!scene.metrics.jitter) return nullptr;
+    const JitterMetricDesc& j = *scene.metrics.jitter;
+    const std::string where = scene.sourceName + ": metrics.jitter.";
+    if (j.collider >= sim.colliders.size() || !sim.colliders[j.collider]) {
+        throw ValueError(where + "collider: collider " + std::to_string(j.collider) + " does not exist (the scene has " +
+                         std::to_string(sim.colliders.size()) + ")");
+    }
+    const std::size_t n = sim.state.x.size();
+    if (j.vertex >= n) {
+        throw ValueError(where + "vertex: vertex " + std::to_string(j.vertex) + " out of range: the cloth has " +
+                         std::to_string(n) + " vertices");
+    }
+    JitterSettings js;
+    js.startTimeS = j.startS;
+    js.contactDistanceM = j.contactDistanceM;
+    js.traceVertex = j.vertex;
+    return std::make_unique<JitterMeter>(n, *sim.colliders[j.collider], js);
+}
 
 } // namespace sdfcloth

@@ -188,6 +188,20 @@ struct OutputDesc {
     int every = 1; ///< write every n-th frame, >= 1
 };
 
+/// metrics.jitter: the paper's jitter measure (sim/jitter.h) against one collider.
+struct JitterMetricDesc {
+    std::size_t collider = 0;  ///< index into effects.colliders (default 0)
+    std::uint32_t vertex = 0;  ///< traced vertex (an index, or {grid_row, grid_column} resolved)
+    double startS = 0.0;       ///< s, >= 0: the summary window starts at this time
+    std::optional<float> contactDistanceM; ///< m, >= 0: in contact when phi < thickness + this;
+                                           ///< unset: the collider's thickness
+};
+
+/// Measurements the scene asks for beyond metrics.csv. Absent means not measured.
+struct MetricsDesc {
+    std::optional<JitterMetricDesc> jitter;
+};
+
 struct SceneDesc {
     std::string sourceName;  ///< the name errors use (the path given to loadScene)
     std::string baseDir;     ///< where relative paths were resolved
@@ -199,6 +213,7 @@ struct SceneDesc {
     MaterialDesc material;
     EffectsDesc effects;
     OutputDesc output;
+    MetricsDesc metrics;
 
     double frameDtS() const { return 1.0 / frameRateHz; }
     double substepDtS() const { return 1.0 / (frameRateHz * substeps); }

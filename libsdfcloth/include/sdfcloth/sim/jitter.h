@@ -26,11 +26,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace sdfcloth {
+
+struct SceneDesc;
+struct Simulation;
 
 struct JitterSettings {
     /// A vertex is in contact when phi < thickness + contactDistance, m (>= 0, finite). Unset:
@@ -125,5 +129,11 @@ private:
     // Window accumulators.
     double mSumSq = 0.0, mSumTangential = 0.0, mSumSecondSq = 0.0, mSumContacts = 0.0;
 };
+
+/// The meter a scene's metrics.jitter block asks for, on `sim` built from that scene (the
+/// collider sim.colliders[collider], the traced vertex, the window start and contact distance);
+/// nullptr when the scene has no such block. Throws ValueError, naming the key path, for a
+/// collider or vertex the simulation does not have.
+std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simulation& sim);
 
 } // namespace sdfcloth
