@@ -15,3 +15,6 @@ test -s '${CMAKE_CURRENT_BINARY_DIR}/render-run/run.png' && \
 ! '${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' '${CMAKE_CURRENT_BINARY_DIR}/no-such-run'")
   set_tests_properties(tools.render_run_picture PROPERTIES LABELS unit TIMEOUT 120)
 endif()
+sdfcloth_add_test(test_sdfcloth_compare test_sdfcloth_compare.cpp)
+target_compile_definitions(test_sdfcloth_compare PRIVATE SDFCLOTH_EXE="$<TARGET_FILE:sdfcloth_cli>")
+add_dependencies(test_sdfcloth_compare sdfcloth_cli)

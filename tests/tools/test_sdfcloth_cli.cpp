@@ -129,7 +129,7 @@ TEST(SdfclothCli, ShortRunWritesFramesAndMetrics)
     EXPECT_TRUE(r.err.empty()) << r.err; // not a terminal: no progress bar
     // drape-sphere.json has output.every = 2: the rest frame, frames 2 and 4, and the last (5).
     EXPECT_EQ(filesIn(out), (std::set<std::string>{"frame.0000.obj", "frame.0002.obj", "frame.0004.obj",
-                                                   "frame.0005.obj", "metrics.csv"}));
+                                                   "frame.0005.obj", "jitter.csv", "metrics.csv"}));
     // metrics.csv: the header and one row per simulated frame, frame 0 included.
     const std::vector<std::string> csv = lines(readAll(out + "/metrics.csv"));
     ASSERT_EQ(csv.size(), 7u) << readAll(out + "/metrics.csv");
@@ -169,7 +169,7 @@ TEST(SdfclothCli, FramesAreIdenticalForAnyThreadCount)
         outs.push_back(out);
     }
     const std::set<std::string> names = filesIn(outs[0]);
-    EXPECT_EQ(names.size(), 5u); // frames 0, 2, 4, 6 + metrics.csv
+    EXPECT_EQ(names.size(), 6u); // frames 0, 2, 4, 6 + metrics.csv + jitter.csv (its metrics.jitter block)
     for (const std::string& name : names) {
         if (name == "metrics.csv") continue; // has wall-clock times
         const std::string ref = readAll(outs[0] + "/" + name);

@@ -3,6 +3,7 @@
 //   sdfcloth simulate scene.json -o out/                 frames + metrics.csv into out/
 //   sdfcloth simulate scene.json -o out/ --frames 50 --format ply --threads 4
 //   sdfcloth simulate scene.json --explain               the solver's effect list, no run
+//   sdfcloth compare scene.json -o out/                  once per contact response (compare.h)
 //
 // simulate writes out/frame.0000.<fmt> (the rest state), then every output.every-th frame
 // (frame.0002, frame.0004, ... for every = 2) and the last frame, each atomically, and out/metrics.csv (one row per
@@ -12,16 +13,19 @@
 // A frame with a NaN or infinite vertex stops the run before that frame is written.
 // metrics.csv has each frame's contact counts and penetration depths (sim/metrics.h); when a
 // collider dropped contacts because its max_contacts was reached, the run ends with one warning
-// on stderr naming the collider(s).
+// on stderr naming the collider(s). A scene with a metrics.jitter block also gets out/jitter.csv
+// (sim/jitter.h, written like metrics.csv) and a one-line jitter summary over its window.
 //
 // Exit codes: 0 ok, 1 bad input (unreadable or invalid scene, with the key path; a simulation
 // that went non-finite; an output that cannot be written), 2 bad usage, 130 interrupted (Ctrl-C;
 // the frames written so far and metrics.csv up to the last frame stay).
 #include "cli_common.h"
+#include "compare.h"
 
 #include <sdfcloth/io/frame_writer.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sim/build.h>
+#include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>
 #include <sdfcloth/version.h>
@@ -103,6 +107,9 @@ void warnContactOverflow(const Simulation& sim)
                  which.c_str());
 }
 
+int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::steady_clock::time_point tStart,
+             cli::RunReport* report);
+
 int simulate(const SimulateOptions& o)
 {
     const auto tStart = std::chrono::steady_clock::now();
@@ -112,7 +119,14 @@ int simulate(const SimulateOptions& o)
     if (o.frames > 0) scene.frames = o.frames;
     if (o.format == "obj") scene.output.format = OutputFormat::Obj;
     else if (o.format == "ply") scene.output.format = OutputFormat::Ply;
+    return runScene(o, scene, tStart, nullptr);
+}
 
+/// Builds and runs `scene` into o.output (o.scene names it in messages; o.frames and o.format
+/// are already applied). Fills *report when given.
+int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::steady_clock::time_point tStart,
+             cli::RunReport* report)
+{
     Simulation sim = buildSimulation(scene);
     if (!sim.solver) throw ValueError(o.scene + ": the scene built no solver");
     if (o.explain) {
@@ -135,6 +149,13 @@ int simulate(const SimulateOptions& o)
     }
 
     MetricsCsvWriter csv((fs::path(o.output) / "metrics.csv").string(), 20);
+    // metrics.jitter: jitter.csv beside metrics.csv, rewritten at the same checkpoints.
+    const std::unique_ptr<JitterMeter> jitter = makeJitterMeter(scene, sim);
+    const std::string jitterPath = (fs::path(o.output) / "jitter.csv").string();
+    const auto flushCsv = [&] {
+        csv.flush();
+        if (jitter) jitter->writeCsv(jitterPath);
+    };
     cli::ProgressBar bar("sdfcloth", !o.quiet);
     const ProgressCallback progress = bar.callback();
 
@@ -147,9 +168,10 @@ int simulate(const SimulateOptions& o)
     FrameMetrics m0 = measureFrame(model, sim.state, gravity);
     addContactMetrics(m0, sim.colliders); // no detection yet: zeros
     m0.frame = 0;
+    if (jitter) jitter->observe(sim.state, 0);
     if (m0.nonFinite) {
         csv.add(m0);
-        csv.flush();
+        flushCsv();
         throw ValueError(o.scene + ": frame 0: vertex " + std::to_string(m0.firstBadVertex) +
                          " is not finite (NaN or inf); stopping before writing it");
     }
@@ -174,9 +196,13 @@ int simulate(const SimulateOptions& o)
         m.stepSeconds = stepSeconds;
         csv.add(m);
         last = m;
+        if (jitter) {
+            jitter->observe(sim.state, k);
+            if (k % 20 == 0) jitter->writeCsv(jitterPath);
+        }
         if (m.nonFinite) {
             bar.finish();
-            csv.flush();
+            flushCsv();
             throw ValueError(o.scene + ": frame " + std::to_string(k) + ": vertex " +
                              std::to_string(m.firstBadVertex) +
                              " is not finite (NaN or inf); stopping before writing it");
@@ -191,7 +217,7 @@ int simulate(const SimulateOptions& o)
                       formatDuration(elapsed / k * (frames - k)).c_str());
         if (!progress(stage, float(k) / float(frames))) {
             bar.finish();
-            csv.flush();
+            flushCsv();
             warnContactOverflow(sim);
             std::fprintf(stderr,
                          "sdfcloth: interrupted at frame %d/%d; %d frame file%s and metrics.csv up to frame %d "
@@ -200,9 +226,14 @@ int simulate(const SimulateOptions& o)
             return cli::kExitInterrupted;
         }
     }
-    csv.flush();
+    flushCsv();
     bar.finish();
     warnContactOverflow(sim);
+    if (report) {
+        report->simulated = simulated;
+        report->stepSeconds = stepTotal;
+        if (jitter) report->jitter = jitter->summary();
+    }
     if (o.quiet) return cli::kExitOk;
 
     const double wall = secondsSince(tStart);
@@ -218,6 +249,7 @@ int simulate(const SimulateOptions& o)
                     sim.colliders.size(), sim.colliders.size() == 1 ? "" : "s", last.contacts, last.vertexContacts, last.edgeContacts, last.faceContacts,
                     double(last.maxPenetration), double(last.meanPenetration));
     }
+    if (jitter) std::printf("  %s\n", cli::jitterLine(jitter->summary()).c_str());
     std::printf("  time      wall %.2f s, stepping %.2f s, %.2f ms/frame\n", wall, stepTotal,
                 simulated ? 1e3 * stepTotal / simulated : 0.0);
     std::printf("  output    %s\n", o.output.c_str());
@@ -243,12 +275,41 @@ int main(int argc, char** argv)
     sim->add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
     sim->add_flag("-q,--quiet", o.quiet, "No progress bar, no summary");
     sim->add_flag("--explain", o.explain, "Print the solver's effect list with parameters, then exit");
+
+    cli::CompareOptions co;
+    CLI::App* cmp = app.add_subcommand("compare", "Run a scene once per contact response and compare their jitter");
+    cmp->add_option("scene", co.scene, "Scene file with a metrics.jitter block (docs/scene-format.md)")->required();
+    cmp->add_option("-o,--output", co.output, "Output folder: <response>/ runs, compare.csv/.md/.png")->required();
+    cmp->add_option("--responses", co.responses, "Comma-separated contact responses (default: pbd,velocity,split)")
+        ->check([](const std::string& v) {
+            try {
+                cli::parseResponses(v);
+            } catch (const std::exception& e) {
+                return std::string(e.what());
+            }
+            return std::string();
+        });
+    cmp->add_option("--frames", co.frames, "Frames to simulate (default: the scene's \"frames\")")
+        ->check(CLI::PositiveNumber);
+    cmp->add_option("--threads", co.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    cmp->add_flag("-q,--quiet", co.quiet, "No progress, no table (the files are still written)");
     try {
         app.parse(argc, argv);
-        if (!o.explain && o.output.empty()) throw CLI::RequiredError("-o,--output (or --explain)");
+        if (sim->parsed() && !o.explain && o.output.empty()) throw CLI::RequiredError("-o,--output (or --explain)");
     } catch (const CLI::ParseError& e) {
         const int code = app.exit(e);
         return code == 0 ? cli::kExitOk : cli::kExitUsage;
+    }
+    if (cmp->parsed()) {
+        for (int i = 0; i < argc; ++i) co.commandLine += std::string(i ? " " : "") + (i ? argv[i] : "sdfcloth");
+        const auto run = [&](const SceneDesc& scene, const std::string& out, cli::RunReport* report) {
+            SimulateOptions ro;
+            ro.scene = co.scene;
+            ro.output = out;
+            ro.quiet = true;
+            return runScene(ro, scene, std::chrono::steady_clock::now(), report);
+        };
+        return cli::runTool("sdfcloth", co.threads, [&] { return cli::compare(co, run, checkOutputFolder); });
     }
     return cli::runTool("sdfcloth", o.threads, [&] { return simulate(o); });
 }
