@@ -195,6 +195,11 @@ int compare(const CompareOptions& o, const RunSceneFn& run, const std::function<
         ratios += line;
     }
     const JitterSummary& first = rows.front().jitter;
+    if (first.steps == 0) {
+        std::fprintf(stderr, "sdfcloth compare: warning: the window is empty (metrics.jitter.start %g s is after the "
+                             "last frame at %g s): every measure is 0\n",
+                     jd.startS, scene.durationS());
+    }
     std::snprintf(line, sizeof line,
                   "window: %zu steps from %.3g s; contact: phi < %.3g m at collider %zu; traced vertex %u\n",
                   first.steps, jd.startS, first.contactThresholdM, jd.collider, unsigned(jd.vertex));
