@@ -121,39 +121,63 @@ TEST(VertexCollider, RejectsBadSettings)
 
 TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
 {
-    // eq. 5 through the effect: one triangle, its centre resting in a sphere's top, the corners
-    // far above it. Only the face contact acts, so the point's velocity after the response is
-    // exactly v_t - C/h n.
+    // eq. 5 through the effect: one triangle over a sphere's top, the sphere right under its
+    // centroid, the corners far above it. Only the face contact acts.
     TriMesh tri;
     tri.positions = {{-1.f, 0.f, -1.f}, {1.f, 0.f, -1.f}, {0.f, 0.f, 1.f}};
     tri.triangles = {{0, 2, 1}};
     const ClothModel model = makeClothModel(tri, 0.1f);
     const Vec3f centroid{0.f, 0.f, -1.f / 3.f};
-    const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.29f, 0.f}, 0.3f); // 1 cm deep
+    const float h = 0.002f;
+    const Vec3f n{0.f, 1.f, 0.f};
+    const auto pointOf = [](const std::vector<Vec3f>& a) { return (a[0] + a[1] + a[2]) * (1.f / 3.f); };
     ColliderSettings cs;
     cs.thickness = 0.002f;
     cs.staticFriction = cs.dynamicFriction = 0.f;
     cs.response = ContactResponse::Split;
-    auto effect = makeColliderEffect(model, sphere, cs);
-    ASSERT_EQ(effect->phases(), unsigned(Effect::Velocities));
-    ClothState s = makeRestState(model);
-    const Vec3f v0{0.3f, -0.4f, 0.1f};
-    std::fill(s.v.begin(), s.v.end(), v0);
-    const float h = 0.002f;
-    effect->solveVelocities(model, s, SubstepContext{h, h, 0});
-    const ColliderStats st = effect->stats();
-    ASSERT_EQ(st.detect.faceContacts, 1u);
-    ASSERT_EQ(st.detect.vertexContacts, 0u);
-    // The contact point: interior of the face, right above the sphere's centre.
-    const float C = (sphere->wsValue(centroid) - cs.thickness);
-    const Vec3f n{0.f, 1.f, 0.f};
-    const Vec3f expected = (v0 - n * dot(v0, n)) - n * (C / h);
-    const Vec3f vp = (s.v[0] + s.v[1] + s.v[2]) * (1.f / 3.f);
-    EXPECT_NEAR(length(vp - expected), 0.f, 1e-3f) << vp.x << " " << vp.y << " " << vp.z;
-    // A separating point is untouched.
-    std::fill(s.v.begin(), s.v.end(), Vec3f{0.f, 10.f, 0.f});
-    effect->solveVelocities(model, s, SubstepContext{h, 2 * h, 1});
-    for (const Vec3f& v : s.v) EXPECT_EQ(v, (Vec3f{0.f, 10.f, 0.f}));
+    cs.margin = 0.02f;
+    cs.elementSlack = 0.f; // the face contact holds the full thickness
+    const auto substep = [&](ColliderEffect& e, ClothState& s) {
+        const SubstepContext ctx{h, h, 0};
+        e.project(model, s, ctx);
+        e.solveVelocities(model, s, ctx);
+    };
+    {
+        // Approaching from 1 cm above the shell at 10 m/s: no projection (C > 0), and the
+        // point's velocity becomes exactly v_t - C/h n, which lands it on the shell.
+        const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.3f + cs.thickness + 0.01f, 0.f}, 0.3f);
+        auto effect = makeColliderEffect(model, sphere, cs);
+        ASSERT_EQ(effect->phases(), unsigned(Effect::Constraints | Effect::Velocities));
+        ClothState s = makeRestState(model);
+        const Vec3f v0{0.3f, -10.f, 0.1f};
+        std::fill(s.v.begin(), s.v.end(), v0);
+        substep(*effect, s);
+        ASSERT_EQ(effect->stats().detect.faceContacts, 1u);
+        ASSERT_EQ(effect->stats().detect.vertexContacts, 0u);
+        const float C = sphere->wsValue(centroid) - cs.thickness;
+        EXPECT_NEAR(C, 0.01f, 1e-6f);
+        const Vec3f expected = (v0 - n * dot(v0, n)) - n * (C / h);
+        const Vec3f vp = pointOf(s.v);
+        EXPECT_NEAR(length(vp - expected), 0.f, 1e-4f) << vp.x << " " << vp.y << " " << vp.z;
+        EXPECT_EQ(pointOf(s.x), pointOf(makeRestState(model).x)) << "a point above the shell is not projected";
+    }
+    {
+        // 1 cm below the shell, moving in: projected onto the shell, its normal velocity
+        // replaced by -C/h = 0 there (C after the projection), the tangential part kept.
+        const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.3f + cs.thickness - 0.01f, 0.f}, 0.3f);
+        auto effect = makeColliderEffect(model, sphere, cs);
+        ClothState s = makeRestState(model);
+        const Vec3f v0{0.3f, -0.4f, 0.1f};
+        std::fill(s.v.begin(), s.v.end(), v0);
+        substep(*effect, s);
+        EXPECT_NEAR(sphere->wsValue(pointOf(s.x)), cs.thickness, 1e-5f);
+        const Vec3f vp = pointOf(s.v);
+        EXPECT_NEAR(length(vp - (v0 - n * dot(v0, n))), 0.f, 1e-5f) << vp.x << " " << vp.y << " " << vp.z;
+        // A separating point keeps its velocity.
+        std::fill(s.v.begin(), s.v.end(), Vec3f{0.f, 10.f, 0.f});
+        substep(*effect, s);
+        for (const Vec3f& v : s.v) EXPECT_EQ(v, (Vec3f{0.f, 10.f, 0.f}));
+    }
 }
 
 TEST(Collider, ACoarseClothOnARodHoldsOnlyWithEdgeAndFaceContacts)

@@ -14,6 +14,10 @@ enum : std::uint8_t { kSkipped = 0, kCulled = 1, kSearched = 2, kContact = 3 };
 
 bool usable(const Vec3f& grad) { return lengthSq(grad) > 1e-12f; }
 
+/// An element point counts as below its corners' linear interpolation of phi only by more than
+/// this times the element's radius (float round-off on a plane is ~1e-7 of it).
+constexpr float kLinearTolerance = 1e-5f;
+
 } // namespace
 
 const char* toString(ContactSet s)
@@ -47,6 +51,7 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
         throw ValueError("contacts: search step size must be > 0");
     if (!(s.search.tolerance >= 0.f) || !std::isfinite(s.search.tolerance))
         throw ValueError("contacts: search tolerance must be >= 0");
+    if (!(s.elementSlack >= 0.f && s.elementSlack < 1.f)) throw ValueError("contacts: element slack must be in [0, 1)");
     if (!(s.interiorWeight >= 0.f && s.interiorWeight < 1.f / 3.f))
         throw ValueError("contacts: interior weight must be in [0, 1/3)");
     const std::size_t nv = model.vertexCount();
@@ -72,6 +77,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
     const std::size_t nt = s.set == ContactSet::VertexEdgeFace ? model.rest.triangles.size() : 0;
     const std::size_t nel = ne + nt;
     const float limit = s.thickness + s.margin;
+    const float elementLimit = s.thickness * (1.f - s.elementSlack) + s.margin;
     const float* invMass = model.invMass.data();
     const auto& edges = model.edges;
     const auto& tris = model.rest.triangles;
@@ -104,22 +110,30 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 64), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
                 if (mElementState[e] == kSkipped) continue;
-                if (s.culling && canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, limit)) {
+                if (s.culling && canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit)) {
                     mElementState[e] = kCulled;
                     continue;
                 }
                 ClosestPoint& hit = mElementHit[e];
                 bool inside;
+                float interpolated; // phi interpolated from the corners at the found point
                 if (e < ne) {
                     const Edge& ed = edges[e];
                     hit = closestPointOnEdge(sdf, x[ed[0]], x[ed[1]], s.search);
                     inside = hit.w[0] > interior && hit.w[1] > interior;
+                    interpolated = hit.w[0] * mVertexPhi[ed[0]] + hit.w[1] * mVertexPhi[ed[1]];
                 } else {
                     const Tri& t = tris[e - ne];
                     hit = closestPointOnTriangle(sdf, x[t[0]], x[t[1]], x[t[2]], s.search);
                     inside = hit.w[0] > interior && hit.w[1] > interior && hit.w[2] > interior;
+                    interpolated = hit.w[0] * mVertexPhi[t[0]] + hit.w[1] * mVertexPhi[t[1]] +
+                                   hit.w[2] * mVertexPhi[t[2]];
                 }
-                mElementState[e] = (inside && hit.phi < limit && usable(hit.gradient)) ? kContact : kSearched;
+                // Where phi is linear over the element (a plane, a flat face) the corners' own
+                // contacts already hold it: an element contact only adds something where the
+                // solid reaches in between them (phi dips below the corners' interpolation).
+                const bool dips = hit.phi < interpolated - kLinearTolerance * mRadii[e];
+                mElementState[e] = (inside && dips && hit.phi < elementLimit && usable(hit.gradient)) ? kContact : kSearched;
             }
         });
     }

@@ -34,19 +34,24 @@ Vec3f frictionChange(const Vec3f& vtRel, float dvNormal, const Friction& f)
 }
 
 Vec3f splitPointChange(const Vec3f& v, const Vec3f& n, float C, float h, const Vec3f& vSurface,
-                       const Friction& friction, bool* applied)
+                       const Friction& friction, bool* applied, Vec3f* landing, bool projected)
 {
     const Vec3f rel = v - vSurface;
     const float vn = dot(rel, n);
     const float target = -C / h; // normal speed (relative) that ends the substep on the shell
-    if (!(vn < target)) {
+    const float lift = target > 0.f ? target : 0.f;
+    if (landing) *landing = n * lift;
+    if (!(vn < target) && !(projected && vn != target)) {
         if (applied) *applied = false;
+        if (landing) *landing = Vec3f{};
         return {};
     }
     if (applied) *applied = true;
-    const float dvn = target - vn; // > 0
+    const float dvn = target - vn; // > 0 unless projected
     const Vec3f vt = rel - n * vn;
-    return n * dvn + frictionChange(vt, dvn, friction);
+    // The normal impulse that friction scales with: stopping the approach, not the lift.
+    const float real = dvn - lift > 0.f ? dvn - lift : 0.f;
+    return n * dvn + frictionChange(vt, real, friction);
 }
 
 } // namespace sdfcloth

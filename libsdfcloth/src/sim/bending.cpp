@@ -28,6 +28,12 @@ BendingEffect::BendingEffect(const ClothModel& model, float compliance, BendingM
         if (kind == BendingModel::Dihedral) mRestAngles.push_back(dihedralAngle(x));
         else mQ.push_back(isometricBendingQ(x));
     }
+    mColoredHinges.reserve(mHinges.size());
+    for (const std::uint32_t k : mColoring.order) {
+        mColoredHinges.push_back(mHinges[k]);
+        if (kind == BendingModel::Dihedral) mColoredRestAngles.push_back(mRestAngles[k]);
+        else mColoredQ.push_back(mQ[k]);
+    }
 }
 
 std::string BendingEffect::describe() const
@@ -54,13 +60,12 @@ void BendingEffect::project(const ClothModel& model, ClothState& state, const Su
         tbb::parallel_for(tbb::blocked_range<std::size_t>(mColoring.offsets[c], mColoring.offsets[c + 1], 128),
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                                  const std::uint32_t k = mColoring.order[i];
-                                  const auto& hg = mHinges[k];
+                                  const auto& hg = mColoredHinges[i];
                                   const std::array<Vec3f, 4> xs{x[hg[0]], x[hg[1]], x[hg[2]], x[hg[3]]};
                                   const std::array<float, 4> ws{w[hg[0]], w[hg[1]], w[hg[2]], w[hg[3]]};
                                   const Correction4 d =
-                                      dihedral ? dihedralBendingCorrection(xs, ws, mRestAngles[k], alpha, h)
-                                               : isometricBendingCorrection(xs, ws, mQ[k], alpha, h);
+                                      dihedral ? dihedralBendingCorrection(xs, ws, mColoredRestAngles[i], alpha, h)
+                                               : isometricBendingCorrection(xs, ws, mColoredQ[i], alpha, h);
                                   for (int j = 0; j < 4; ++j) x[hg[j]] += d.dx[j];
                               }
                           });

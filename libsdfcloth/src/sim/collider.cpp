@@ -19,6 +19,7 @@ void checkSettings(const ColliderSettings& s)
     if (!nonNegative(s.staticFriction)) throw ValueError("collider: static friction must be >= 0");
     if (!nonNegative(s.dynamicFriction)) throw ValueError("collider: dynamic friction must be >= 0");
     if (!nonNegative(s.margin)) throw ValueError("collider: margin must be >= 0 m");
+    if (!(s.elementSlack >= 0.f && s.elementSlack < 1.f)) throw ValueError("collider: element slack must be in [0, 1)");
 }
 
 ContactDetectSettings detectSettings(const ColliderSettings& s)
@@ -28,6 +29,7 @@ ContactDetectSettings detectSettings(const ColliderSettings& s)
     d.search = s.search;
     d.culling = s.culling;
     d.thickness = s.thickness;
+    d.elementSlack = s.elementSlack;
     // Position projection only acts below the shell: speculative candidates would be wasted.
     d.margin = s.response == ContactResponse::Pbd ? 0.f : s.margin;
     d.maxContacts = s.maxContacts;
@@ -35,7 +37,8 @@ ContactDetectSettings detectSettings(const ColliderSettings& s)
 }
 
 /// Collider: detect contacts in the collider's frame, turn each into a change of the
-/// contact point (position for "pbd", velocity otherwise), spread it to the element's
+/// contact point (a position change for "pbd" and the first half of "split", a velocity change
+/// for "velocity" and the second half of "split"), spread it to the element's
 /// vertices with eq. 4's scales, and average what each vertex receives from all its contacts
 /// (Jacobi with constraint averaging: the vertices, edges and faces around one contact region
 /// all ask for about the same change, and summing them would push several times too far).
@@ -60,7 +63,8 @@ public:
         b.phi.reserve(cap);
         mChange.resize(cap * 3);
         mEntry.resize(cap * 3);
-        if (mS.response != ContactResponse::Pbd) mV0.resize(nv);
+        if (mS.response == ContactResponse::Velocity) mV0.resize(nv);
+        if (mS.response == ContactResponse::Split) mLandingSlot.resize(cap * 3);
     }
 
     std::string name() const override { return "collider"; }
@@ -72,11 +76,19 @@ public:
                       "static %g / dynamic %g%s%s",
                       mS.label.c_str(), toString(mS.contacts), toString(mS.search.optimizer), mS.search.iterations,
                       mS.culling ? ", culling" : "", toString(mS.response), mS.thickness, mS.staticFriction,
-                      mS.dynamicFriction, mS.margin > 0.f ? (", margin " + std::to_string(mS.margin) + " m").c_str() : "",
+                      mS.dynamicFriction, marginText().c_str(),
                       mS.motion ? ", keyframed motion" : "");
         return buf + std::string(" [") + mSdf->describe() + "]";
     }
-    unsigned phases() const override { return mS.response == ContactResponse::Pbd ? Constraints : Velocities; }
+    unsigned phases() const override
+    {
+        switch (mS.response) {
+        case ContactResponse::Pbd: return Constraints;
+        case ContactResponse::Velocity: return Velocities;
+        case ContactResponse::Split: break;
+        }
+        return Constraints | Velocities;
+    }
 
     const Sdf& sdf() const override { return *mSdf; }
     const ColliderSettings& settings() const override { return mS; }
@@ -96,21 +108,24 @@ private:
         const bool moving = mS.motion.has_value();
         const RigidTransform now = transformAt(ctx.time);
         const RigidTransform before = moving ? transformAt(ctx.time - ctx.h) : RigidTransform{};
-        const auto all = tbb::blocked_range<std::size_t>(0, nv, 2048);
-        tbb::parallel_for(all, [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) mLocal[i] = now.applyInverse(s.x[i]);
-        });
-        mDetector.detect(m, *mSdf, mLocal.data(), mBuffer);
+        // "split" detects once per substep, before projecting positions; its velocity pass
+        // reuses those contacts (phi linearised at the projected positions).
+        if (positions || mS.response == ContactResponse::Velocity) {
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+                for (std::size_t i = r.begin(); i != r.end(); ++i) mLocal[i] = now.applyInverse(s.x[i]);
+            });
+            mDetector.detect(m, *mSdf, mLocal.data(), mBuffer);
+            recordStats();
+        }
         const ContactBuffer& b = mBuffer;
         const std::size_t nc = b.size();
-        recordStats();
         if (nc == 0) return;
 
         // Gauss-Seidel over the kinds, Jacobi within one: vertex contacts act first, then
         // edge contacts see the state the vertices left, then faces. So an edge or face
         // contact only adds what its vertices did not already do (on a plane: nothing), and
         // the changes that are averaged at a vertex come from like contacts.
-        if (!positions) std::copy(s.v.begin(), s.v.end(), mV0.begin());
+        if (mS.response == ContactResponse::Velocity) std::copy(s.v.begin(), s.v.end(), mV0.begin());
         std::size_t begin = 0;
         while (begin < nc) {
             std::size_t end = begin;
@@ -128,6 +143,7 @@ private:
         const std::size_t nv = s.x.size();
         const bool moving = mS.motion.has_value();
         const float h = ctx.h, thickness = mS.thickness;
+        const float elementThickness = thickness * (1.f - mS.elementSlack);
         const Friction friction{mS.staticFriction, mS.dynamicFriction};
         const ContactResponse response = mS.response;
         const float* invMass = m.invMass.data();
@@ -139,13 +155,16 @@ private:
                 const auto& w = b.weights[c];
                 Vec3f* out = &mChange[3 * c];
                 out[0] = out[1] = out[2] = Vec3f{};
+                Vec3f landing;
                 float im[3] = {0.f, 0.f, 0.f}, scale[3];
                 for (int k = 0; k < count; ++k) im[k] = invMass[vi[k]];
                 if (!contactScales(w.data(), im, count, scale)) continue;
                 const Vec3f n = now.rotate(b.normal[c]);
-                float C = b.phi[c] - thickness;
+                // Edge and face contacts keep a shell thinner by the slack (see ColliderSettings).
+                float C = b.phi[c] - (b.kind[c] == ContactKind::Vertex ? thickness : elementThickness);
+                const float detectedC = C;
                 Vec3f d; // change of the contact point
-                if (response == ContactResponse::Pbd) {
+                if (positions) { // "pbd", and the projection half of "split"
                     // Earlier passes may have moved the point: phi linearised along n (eq. 2).
                     C += dot(b.normal[c], now.applyInverse(pointValue(s.x, vi, w.data(), count)) - b.point[c]);
                     if (!(C < 0.f)) continue;
@@ -161,11 +180,19 @@ private:
                     const Vec3f rel = vp - vs;
                     d += frictionChange(rel - n * dot(rel, n), -C / h, friction);
                 } else {
+                    // eq. 5 at the projected positions: C is what the projection (and the
+                    // constraints after it) left, phi linearised from the detection.
+                    C += dot(b.normal[c], now.applyInverse(pointValue(s.x, vi, w.data(), count)) - b.point[c]);
                     const Vec3f vp = pointValue(s.v, vi, w.data(), count);
                     const Vec3f vs = moving ? surfaceVelocity(now.apply(b.point[c]), now, before, h) : Vec3f{};
                     bool applied = false;
-                    d = splitPointChange(vp, n, C, h, vs, friction, &applied);
+                    // Projected this substep and still on or in the shell: the normal velocity
+                    // there is the projection's. A contact that other contacts' projections
+                    // lifted clear of the shell (C > 0) is free to fall back onto it.
+                    const bool projected = detectedC < 0.f && C <= 0.f;
+                    d = splitPointChange(vp, n, C, h, vs, friction, &applied, &landing, projected);
                     if (!applied) continue;
+                    for (int k = 0; k < count; ++k) mLandingSlot[3 * c + k] = landing * scale[k];
                 }
                 for (int k = 0; k < count; ++k) out[k] = d * scale[k];
             }
@@ -184,6 +211,7 @@ private:
                 if (mChange[3 * c + k] != Vec3f{}) mEntry[mCursor[b.vertices[c][k]]++] = std::uint32_t(3 * c + k);
         // 3. Each vertex takes the mean of the changes it received.
         std::vector<Vec3f>& target = positions ? s.x : s.v;
+        const bool split = !positions && response == ContactResponse::Split;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 const std::uint32_t lo = mCount[i], hi = mCount[i + 1];
@@ -191,8 +219,28 @@ private:
                 Vec3f sum = mChange[mEntry[lo]];
                 for (std::uint32_t j = lo + 1; j < hi; ++j) sum += mChange[mEntry[j]];
                 target[i] += hi - lo == 1 ? sum : sum / float(hi - lo);
+                if (split) {
+                    // The landing part of eq. 5 (max(0, -C/h) n) only carries a point that
+                    // is still below the shell onto it over the next position update; kept
+                    // as velocity it would launch the point off the surface once there. It
+                    // is applied as the position change it stands for, now: the same
+                    // trajectory, and the state's velocity stays the cloth's real motion.
+                    Vec3f lift = mLandingSlot[mEntry[lo]];
+                    for (std::uint32_t j = lo + 1; j < hi; ++j) lift += mLandingSlot[mEntry[j]];
+                    if (hi - lo > 1) lift = lift / float(hi - lo);
+                    s.v[i] -= lift;
+                    s.x[i] += lift * h;
+                }
             }
         });
+    }
+
+    std::string marginText() const
+    {
+        if (!(mS.margin > 0.f)) return "";
+        char buf[48];
+        std::snprintf(buf, sizeof buf, ", margin %g m", mS.margin);
+        return buf;
     }
 
     static Vec3f pointValue(const std::vector<Vec3f>& a, const std::array<std::uint32_t, 3>& vi, const float* w,
@@ -253,7 +301,8 @@ private:
     std::vector<std::uint32_t> mCursor;   // (V) fill positions
     std::vector<Vec3f> mChange;           // (3 * capacity) per contact slot
     std::vector<std::uint32_t> mEntry;    // (3 * capacity) contact slots grouped by vertex
-    std::vector<Vec3f> mV0;               // (V) velocities before this response ("velocity", "split")
+    std::vector<Vec3f> mV0;               // (V) velocities before this response ("velocity")
+    std::vector<Vec3f> mLandingSlot;      // (3 * capacity) landing part of each slot's change ("split")
 };
 
 } // namespace

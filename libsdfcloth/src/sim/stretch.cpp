@@ -55,6 +55,12 @@ DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs,
     }
     // Also range-checks the indices.
     mColoring = colorConstraints(mPairs.empty() ? nullptr : mPairs.front().data(), mPairs.size(), 2, mVertexCount);
+    mColoredPairs.reserve(mPairs.size());
+    mColoredRest.reserve(mPairs.size());
+    for (const std::uint32_t k : mColoring.order) {
+        mColoredPairs.push_back(mPairs[k]);
+        mColoredRest.push_back(mRest[k]);
+    }
 }
 
 std::string DistanceEffect::describe() const
@@ -80,9 +86,9 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
         tbb::parallel_for(tbb::blocked_range<std::size_t>(mColoring.offsets[c], mColoring.offsets[c + 1], 256),
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                                  const std::uint32_t k = mColoring.order[i];
-                                  const std::uint32_t a = mPairs[k][0], b = mPairs[k][1];
-                                  const Correction2 d = distanceCorrection(x[a], x[b], w[a], w[b], mRest[k], alpha, h);
+                                  const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+                                  const Correction2 d =
+                                      distanceCorrection(x[a], x[b], w[a], w[b], mColoredRest[i], alpha, h);
                                   x[a] += d.dx0;
                                   x[b] += d.dx1;
                               }

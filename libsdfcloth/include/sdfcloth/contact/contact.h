@@ -29,9 +29,14 @@ struct ContactDetectSettings {
     /// m, >= 0: a contact is an element point with phi < thickness + margin.
     float thickness = 0.005f;
     float margin = 0.f;
+    /// Edges and faces make contacts below thickness * (1 - elementSlack) + margin
+    /// (dimensionless, [0, 1); see ColliderSettings::elementSlack).
+    float elementSlack = 0.f;
     /// An edge or face contact is kept only where its closest point lies strictly inside the
     /// element (every weight > this, dimensionless); at a corner or on a side, the vertex or
     /// edge contact of that corner or side already acts, and keeping both would push twice.
+    /// It is also kept only where phi there is below the corners' phi interpolated linearly
+    /// (the solid reaches in between the corners); on a flat solid the corners hold it.
     float interiorWeight = 1e-3f;
     /// Contacts kept (0: no limit). Beyond it, the rest (in buffer order) are dropped and
     /// counted in ContactBuffer::overflow.

@@ -15,6 +15,7 @@ enum class ContactResponse {
     Velocity,
     /// The paper's method (eq. 5): the normal part of the contact point's velocity becomes
     /// -C / h where it would otherwise end the substep below the shell; tangential part kept.
+    /// The collider applies it after a PBD projection of the same contacts (sim/collider.h).
     Split,
 };
 /// "pbd", "velocity", "split".
@@ -44,10 +45,19 @@ struct Friction {
 /// Where v.n < -C / h (the point would end the substep below the shell), returns the change
 /// that makes the normal part exactly -C / h (relative to the surface), with the tangential
 /// velocity relative to the surface removed up to mu_s * |dv_n| (static: all of it) or
-/// reduced by mu_d * |dv_n| (dynamic). Elsewhere (separating, or landing above the shell)
-/// returns zero and sets *applied = false.
+/// reduced by mu_d * |dv_n| (dynamic), dv_n counting only the real normal change (not the
+/// landing part below). Elsewhere (separating, or landing above the shell) returns zero and
+/// sets *applied = false.
+/// *landing (optional) receives the part of the change that only carries a point below the
+/// shell back onto it, max(0, -C / h) n: a velocity for one position update, not motion of the
+/// cloth. Kept, it would launch the point off the surface after it lands (a bounce of
+/// restitution one for every penetration); the collider applies it as a position change.
+/// projected: the point was just projected onto the shell (the collider's "split" does that
+/// first); then its normal velocity is what the projection left, an artifact that carries it
+/// off the surface again (the jitter), and it is replaced whatever its sign.
 Vec3f splitPointChange(const Vec3f& v, const Vec3f& n, float C, float h, const Vec3f& vSurface,
-                       const Friction& friction, bool* applied = nullptr);
+                       const Friction& friction, bool* applied = nullptr, Vec3f* landing = nullptr,
+                       bool projected = false);
 
 /// Velocity-level Coulomb friction for a normal velocity change of magnitude dvNormal >= 0:
 /// the change of the relative tangential velocity vtRel (perpendicular to the normal).

@@ -51,6 +51,10 @@ private:
     std::vector<std::array<std::uint32_t, 4>> mHinges;
     std::vector<float> mRestAngles;          // Dihedral
     std::vector<std::array<float, 10>> mQ;   // Isometric
+    // The same, in colour order (mColoring.order), so a colour's sweep streams through memory.
+    std::vector<std::array<std::uint32_t, 4>> mColoredHinges;
+    std::vector<float> mColoredRestAngles;
+    std::vector<std::array<float, 10>> mColoredQ;
     Coloring mColoring;
 };
 

@@ -28,6 +28,15 @@ struct ColliderSettings {
     /// Which elements make contacts, and how the closest point inside edges and faces is found.
     ContactSet contacts = ContactSet::VertexEdgeFace;
     ClosestPointSettings search;
+    /// Edge and face contacts hold the cloth at thickness * (1 - elementSlack) instead of at
+    /// thickness (dimensionless, in [0, 1)). Over a smooth solid a flat triangle dips into the
+    /// shell between its vertices by its sagitta (L^2 / 8R: 0.26 mm for 2.5 cm cells on a
+    /// 0.3 m sphere); contacts there would lift the vertices off their own contacts every
+    /// substep and fight them (measured: 20x the resting motion of vertex contacts alone).
+    /// With the slack they engage only where the solid reaches in between the vertices by more
+    /// than that (a rod, a box edge, a cone tip), and the true surface stays thickness *
+    /// (1 - elementSlack) away.
+    float elementSlack = 0.1f;
     /// Skip edges and faces whose bounding sphere cannot reach the thickness shell.
     bool culling = true;
     /// Speculative distance, m (>= 0): elements within thickness + margin are contact
@@ -36,7 +45,7 @@ struct ColliderSettings {
     float margin = 0.f;
     /// Contacts kept per detection (0: no limit, the buffer holds every element). When more are
     /// found, the first maxContacts in the deterministic order are kept and the rest counted in
-    /// ContactStats::overflow.
+    /// ColliderStats::overflow.
     std::size_t maxContacts = 0;
     ContactResponse response = ContactResponse::Split;
     /// Collider frame -> world over time; none: the collider is fixed in world space.
@@ -56,9 +65,20 @@ struct ColliderStats {
     std::size_t detections = 0;
 };
 
-/// The collider effect. Joins the Constraints phase (response "pbd": positions are projected
-/// with eq. 4 and position-level friction) or the Velocities phase ("velocity", "split": the
-/// response is a velocity change; positions are never projected).
+/// The collider effect. By response:
+///  - "pbd": Constraints phase. Positions projected with eq. 4, position-level friction.
+///  - "velocity": Velocities phase only. Eq. 4's correction added to the velocities, positions
+///    never projected (the paper's baseline).
+///  - "split": both. Positions projected as for "pbd" (so stiff cloth cannot pull a contact
+///    into the solid), then, after the solver's velocity update, eq. 5 on the same contacts:
+///    the normal velocity the projection left at each contact point, which is what makes PBD
+///    contacts jitter, is replaced by -C/h (C linearised at the projected positions), with
+///    Coulomb friction at the velocity level. Where a point is still below the shell (C < 0)
+///    the landing part of that velocity, -C/h n, is applied as the position change it stands
+///    for (-C n) instead of being stored in the velocity: the point ends the next substep at
+///    the same place, and the state's velocity remains the cloth's motion (a stored landing
+///    velocity would also launch the point off the surface after it lands). Detection runs
+///    once per substep.
 class ColliderEffect : public Effect {
 public:
     /// The collider's shape, in its own frame.

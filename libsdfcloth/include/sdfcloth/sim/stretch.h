@@ -44,6 +44,11 @@ private:
     std::string mName, mWhat;
     std::size_t mVertexCount;
     Coloring mColoring;
+    // The pairs and rest lengths again, in colour order (mColoring.order): a colour's sweep
+    // then streams through memory instead of gathering from all of it, which on a 1M-vertex
+    // cloth (3M pairs, 36 MB) is what decides the speed.
+    std::vector<Edge> mColoredPairs;
+    std::vector<float> mColoredRest;
 };
 
 /// Stretch: one distance constraint per model edge (model.edges), rest lengths from
