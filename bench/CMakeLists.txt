@@ -16,7 +16,7 @@ target_compile_definitions(sdfcloth_benchcommon PUBLIC
   SDFCLOTH_BENCH_CACHE="${SDFCLOTH_BENCH_CACHE}")
 target_compile_options(sdfcloth_benchcommon PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 
-foreach(b bench_sdf_query bench_bake bench_solver)
+foreach(b bench_sdf_query bench_bake bench_solver bench_contact)
   add_executable(${b} ${b}.cpp)
   target_link_libraries(${b} PRIVATE sdfcloth_benchcommon sdfcloth::sdfcloth benchmark::benchmark)
 endforeach()
@@ -29,6 +29,8 @@ if(SDFCLOTH_BUILD_TESTS)
            COMMAND bench_bake --benchmark_filter=^Bake/icosphere/r32/ --benchmark_min_time=0.01)
   add_test(NAME bench_solver.smoke
            COMMAND bench_solver --benchmark_min_time=0.01)
-  set_tests_properties(bench_sdf_query.smoke bench_bake.smoke bench_solver.smoke PROPERTIES
+  add_test(NAME bench_contact.smoke
+           COMMAND bench_contact --benchmark_filter=/t1/|/i20/|/brute/ --benchmark_min_time=0.01)
+  set_tests_properties(bench_sdf_query.smoke bench_bake.smoke bench_solver.smoke bench_contact.smoke PROPERTIES
     LABELS bench-smoke ENVIRONMENT "SDFCLOTH_BENCH_SMOKE=1" TIMEOUT 60)
 endif()
