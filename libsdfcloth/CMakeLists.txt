@@ -34,6 +34,7 @@ add_library(sdfcloth
   src/sim/wind.cpp
   src/sim/build.cpp
   src/sim/jitter.cpp
+  src/sim/penetration.cpp
 )
 add_library(sdfcloth::sdfcloth ALIAS sdfcloth)
 

@@ -6,6 +6,8 @@
 #include <sdfcloth/bake/bake.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sim/build.h>
+#include <sdfcloth/sim/collider.h>
 #include <sdfcloth/util/errors.h>
 
 #include <gtest/gtest.h>
@@ -346,6 +348,63 @@ TEST(SceneParse, EveryColliderShapeAndMotion)
     EXPECT_TRUE(c[1].motion.empty());
 }
 
+TEST(SceneParse, ConeColliderAndElementSlack)
+{
+    const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"colliders": [
+      {"sdf": {"cone": {"base": [0, -0.5, 0], "apex": [0.1, 0, -0.2], "base_radius": 0.15}}, "element_slack": 0.25},
+      {"sdf": {"plane": {}}, "element_slack": 0},
+      {"sdf": {"plane": {}}, "contacts": "vertex"}]}})");
+    const auto& c = s.effects.colliders;
+    ASSERT_EQ(c.size(), 3u);
+    const auto* cone = std::get_if<ConeColliderDesc>(&c[0].shape);
+    ASSERT_NE(cone, nullptr);
+    EXPECT_EQ(cone->baseM, Vec3f(0, -0.5f, 0));
+    EXPECT_EQ(cone->apexM, Vec3f(0.1f, 0, -0.2f));
+    EXPECT_FLOAT_EQ(cone->baseRadiusM, 0.15f);
+    EXPECT_FLOAT_EQ(c[0].elementSlack, 0.25f);
+    EXPECT_EQ(c[1].elementSlack, 0.f);
+    // The default is the library's.
+    EXPECT_EQ(c[2].elementSlack, ColliderSettings().elementSlack);
+    EXPECT_FLOAT_EQ(c[2].elementSlack, 0.1f);
+    // The builder's mapping carries it, and the cone is a ConeSdf.
+    EXPECT_FLOAT_EQ(colliderSettings(c[0]).elementSlack, 0.25f);
+    EXPECT_EQ(colliderSettings(c[1]).elementSlack, 0.f);
+    const Simulation sim = buildSimulation(s);
+    ASSERT_EQ(sim.colliders.size(), 3u);
+    EXPECT_EQ(sim.colliders[0]->settings().label, "cone");
+    EXPECT_EQ(sim.colliders[0]->settings().elementSlack, 0.25f);
+    EXPECT_EQ(sim.colliders[0]->sdf().describe().rfind("cone", 0), 0u) << sim.colliders[0]->sdf().describe();
+    EXPECT_NEAR(sim.colliders[0]->sdf().wsValue({0.1f, 0.01f, -0.2f}), 0.01f, 1e-5f); // 1 cm above the apex
+
+    const std::string d = describeScene(s);
+    EXPECT_NE(d.find("collider: cone base [0, -0.5, 0] m, apex [0.1, 0, -0.2] m, base radius 0.15 m"), std::string::npos) << d;
+    EXPECT_NE(d.find("max contacts unlimited, element slack 0.25\n"), std::string::npos) << d;
+    EXPECT_NE(d.find("max contacts unlimited, element slack 0\n"), std::string::npos) << d;
+    // Vertex contacts have no element contacts to slacken: not printed.
+    EXPECT_NE(d.find("contacts vertex, response split, margin 0 m, max contacts unlimited\n"), std::string::npos) << d;
+}
+
+TEST(SceneShipped, HardScenesAreCoarseClothsOverThinAnalyticSolids)
+{
+    for (const char* name : {"hard-rod.json", "hard-box-edge.json", "hard-cone.json"}) {
+        SCOPED_TRACE(name);
+        const SceneDesc s = loadScene(scenePath(name));
+        ASSERT_TRUE(s.cloth.rectangle);
+        EXPECT_LE(s.cloth.rectangle->columns, 11);
+        EXPECT_LE(s.cloth.rectangle->rows, 11);
+        ASSERT_EQ(s.effects.colliders.size(), 2u); // the hard solid, then a floor
+        const ColliderDesc& c = s.effects.colliders[0];
+        EXPECT_EQ(c.contacts, ContactSet::VertexEdgeFace);
+        EXPECT_EQ(c.response, ContactResponse::Split);
+        EXPECT_FLOAT_EQ(c.elementSlack, 0.1f);
+        EXPECT_NE(s.description.find("Where vertex contacts fail"), std::string::npos);
+        EXPECT_TRUE(std::holds_alternative<PlaneColliderDesc>(s.effects.colliders[1].shape));
+    }
+    EXPECT_FLOAT_EQ(std::get<CapsuleColliderDesc>(loadScene(scenePath("hard-rod.json")).effects.colliders[0].shape).radiusM, 0.01f);
+    EXPECT_EQ(std::get<BoxColliderDesc>(loadScene(scenePath("hard-box-edge.json")).effects.colliders[0].shape).roundingM, 0.f);
+    EXPECT_TRUE(std::holds_alternative<ConeColliderDesc>(loadScene(scenePath("hard-cone.json")).effects.colliders[0].shape));
+}
+
 TEST(SceneParse, MetricsJitterBlock)
 {
     const std::string kRectangle = R"("cloth": {"rectangle": {}})"; // 21 x 21
@@ -460,7 +519,8 @@ const std::vector<BadCase> kBadCases = {
     {"UnknownTopLevelKey", "{" + kRect + R"(, "fps": 30})", Kind::Format, "fps: unknown key (allowed here: version, description"},
     {"UnknownNestedKey", R"({"cloth": {"rectangle": {"colums": 3}}})", Kind::Format, "cloth.rectangle.colums: unknown key"},
     {"UnknownEffect", withEffects(R"({"magnetism": {}})"), Kind::Format, "effects.magnetism: unknown key"},
-    {"UnknownShape", withEffects(R"({"colliders": [{"sdf": {"cone": {}}}]})"), Kind::Format, "effects.colliders[0].sdf.cone: unknown key"},
+    {"UnknownShape", withEffects(R"({"colliders": [{"sdf": {"pyramid": {}}}]})"), Kind::Format,
+     "effects.colliders[0].sdf.pyramid: unknown key (allowed here: vdb, plane, sphere, box, capsule, torus, cone)"},
     {"WrongTypeString", "{" + kRect + R"(, "frames": "100"})", Kind::Format, "frames: must be an integer, got a string"},
     {"WrongTypeBool", "{" + kRect + R"(, "material": {"friction": true}})", Kind::Format, "material.friction: must be a number, got a boolean"},
     {"WrongTypeNull", R"({"cloth": {"rectangle": {"width": null}}})", Kind::Format, "cloth.rectangle.width: must be a number, got null"},
@@ -577,7 +637,29 @@ const std::vector<BadCase> kBadCases = {
      "effects.colliders[0].dynamic_friction: must be a number, got a string"},
     {"UnknownColliderKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "respones": "split"}]})"), Kind::Format,
      "effects.colliders[0].respones: unknown key (allowed here: sdf, thickness, friction, static_friction, dynamic_friction, "
-     "contacts, response, search, margin, max_contacts, motion)"},
+     "contacts, response, search, margin, max_contacts, element_slack, motion)"},
+    {"ConeMissingBase", withEffects(R"({"colliders": [{"sdf": {"cone": {"apex": [0, 1, 0], "base_radius": 0.1}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.cone.base: missing required key"},
+    {"ConeMissingApex", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [0, 0, 0], "base_radius": 0.1}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.cone.apex: missing required key"},
+    {"ConeMissingRadius", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [0, 0, 0], "apex": [0, 1, 0]}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.cone.base_radius: missing required key"},
+    {"ConeZeroRadius", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [0, 0, 0], "apex": [0, 1, 0], "base_radius": 0}}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.cone.base_radius: must be > 0, got 0"},
+    {"ConeNegativeRadius", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [0, 0, 0], "apex": [0, 1, 0], "base_radius": -0.1}}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.cone.base_radius: must be > 0, got -0.1"},
+    {"ConeApexAtBase", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [1, 2, 3], "apex": [1, 2, 3], "base_radius": 0.1}}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.cone.apex: must differ from base"},
+    {"ConeBaseNotAVector", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [0, 0], "apex": [0, 1, 0], "base_radius": 0.1}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.cone.base: must be an array of 3 numbers [x, y, z], got an array of 2"},
+    {"ConeUnknownKey", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [0, 0, 0], "tip": [0, 1, 0], "base_radius": 0.1}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.cone.tip: unknown key (allowed here: base, apex, base_radius)"},
+    {"ElementSlackOne", withEffects(R"({"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "element_slack": 1}]})"),
+     Kind::Value, "effects.colliders[1].element_slack: must be in [0, 1), got 1"},
+    {"ElementSlackNegative", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "element_slack": -0.1}]})"), Kind::Value,
+     "effects.colliders[0].element_slack: must be in [0, 1), got -0.1"},
+    {"ElementSlackString", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "element_slack": "0.1"}]})"), Kind::Format,
+     "effects.colliders[0].element_slack: must be a number, got a string"},
     {"JitterWithoutCollider", "{" + kRect + R"(, "metrics": {"jitter": {"vertex": 0}}})", Kind::Value,
      "metrics.jitter: needs a collider to measure against (effects.colliders is empty)"},
     {"JitterColliderOutOfRange", "{" + kRect + R"(, "effects": {"colliders": [{"sdf": {"plane": {}}}]}, "metrics": {"jitter": {"collider": 1, "vertex": 0}}})",

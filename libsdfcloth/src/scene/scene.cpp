@@ -354,8 +354,8 @@ public:
     ColliderShape colliderShape(const Json& v, const std::string& path) const
     {
         requireObject(v, path);
-        checkKeys(v, path, {"vdb", "plane", "sphere", "box", "capsule", "torus"});
-        if (v.empty()) formatError(path, "must name one shape: vdb, plane, sphere, box, capsule or torus");
+        checkKeys(v, path, {"vdb", "plane", "sphere", "box", "capsule", "torus", "cone"});
+        if (v.empty()) formatError(path, "must name one shape: vdb, plane, sphere, box, capsule, torus or cone");
         if (v.size() > 1) valueError(path, "must name exactly one shape, got " + std::to_string(v.size()));
         const auto it = v.begin();
         const std::string kind = it.key();
@@ -397,6 +397,17 @@ public:
             d.aM = vec3(require(s, p, "a"), child(p, "a"));
             d.bM = vec3(require(s, p, "b"), child(p, "b"));
             d.radiusM = positive(require(s, p, "radius"), child(p, "radius"));
+            return d;
+        }
+        if (kind == "cone") {
+            checkKeys(s, p, {"base", "apex", "base_radius"});
+            ConeColliderDesc d;
+            d.baseM = vec3(require(s, p, "base"), child(p, "base"));
+            d.apexM = vec3(require(s, p, "apex"), child(p, "apex"));
+            d.baseRadiusM = positive(require(s, p, "base_radius"), child(p, "base_radius"));
+            const float h = length(d.apexM - d.baseM);
+            if (!(h > 0.f) || !std::isfinite(h))
+                valueError(child(p, "apex"), "must differ from base (the cone needs a non-zero, finite height)");
             return d;
         }
         // torus (checkKeys allowed nothing else)
@@ -506,7 +517,7 @@ public:
             for (std::size_t i = 0; i < x.size(); ++i) {
                 const std::string q = child(p, i);
                 checkKeys(x[i], q, {"sdf", "thickness", "friction", "static_friction", "dynamic_friction", "contacts",
-                                    "response", "search", "margin", "max_contacts", "motion"});
+                                    "response", "search", "margin", "max_contacts", "element_slack", "motion"});
                 ColliderDesc c;
                 c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
                 c.thicknessM = mat.thicknessM;
@@ -532,6 +543,11 @@ public:
                 opt(x[i], q, "margin", [&](const Json& y, const std::string& r) { c.marginM = nonNegative(y, r); });
                 opt(x[i], q, "max_contacts", [&](const Json& y, const std::string& r) {
                     c.maxContacts = std::size_t(integer(y, r, 0, kMaxContactsLimit));
+                });
+                opt(x[i], q, "element_slack", [&](const Json& y, const std::string& r) {
+                    c.elementSlack = floatValue(y, r);
+                    if (!(c.elementSlack >= 0.f && c.elementSlack < 1.f))
+                        valueError(r, "must be in [0, 1), got " + fmt(y.get<double>()));
                 });
                 opt(x[i], q, "motion", [&](const Json& y, const std::string& r) {
                     checkKeys(y, r, {"keys"});
@@ -796,6 +812,8 @@ std::string describeScene(const SceneDesc& s)
                     o << "box center " << v3(d.centerM) << " m, half extents " << v3(d.halfExtentsM) << " m, rounding " << fmt(d.roundingM) << " m";
                 else if constexpr (std::is_same_v<T, CapsuleColliderDesc>)
                     o << "capsule " << v3(d.aM) << " - " << v3(d.bM) << " m, radius " << fmt(d.radiusM) << " m";
+                else if constexpr (std::is_same_v<T, ConeColliderDesc>)
+                    o << "cone base " << v3(d.baseM) << " m, apex " << v3(d.apexM) << " m, base radius " << fmt(d.baseRadiusM) << " m";
                 else o << "torus center " << v3(d.centerM) << " m, radii " << fmt(d.majorRadiusM) << " / " << fmt(d.minorRadiusM) << " m";
             },
             c.shape);
@@ -810,6 +828,7 @@ std::string describeScene(const SceneDesc& s)
         o << ", margin " << fmt(c.marginM) << " m, max contacts ";
         if (c.maxContacts) o << c.maxContacts;
         else o << "unlimited";
+        if (c.contacts != ContactSet::Vertex) o << ", element slack " << fmt(c.elementSlack);
         if (!c.motion.empty()) o << ", moving: " << keysText(c.motion, true);
         o << "\n";
     }

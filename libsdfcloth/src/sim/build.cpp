@@ -133,6 +133,13 @@ struct ShapeBuilder {
         return withKeyPath(scene, key + ".capsule",
                            [&] { return SdfPtr(std::make_shared<CapsuleSdf>(d.aM, d.bM, d.radiusM)); });
     }
+    SdfPtr operator()(const ConeColliderDesc& d) const
+    {
+        *label = "cone";
+        return withKeyPath(scene, key + ".cone", [&] {
+            return SdfPtr(std::make_shared<ConeSdf>(d.baseM, d.apexM, d.baseRadiusM));
+        });
+    }
     SdfPtr operator()(const TorusColliderDesc& d) const
     {
         *label = "torus";
@@ -158,6 +165,7 @@ ColliderSettings colliderSettings(const ColliderDesc& c)
     cs.culling = c.search.culling;
     cs.margin = c.marginM;
     cs.maxContacts = c.maxContacts;
+    cs.elementSlack = c.elementSlack;
     cs.response = c.response;
     return cs;
 }

@@ -137,8 +137,15 @@ struct TorusColliderDesc {
     Vec3f centerM{0.f, 0.f, 0.f};
     float majorRadiusM = 0.f, minorRadiusM = 0.f; ///< each > 0
 };
+/// Solid right circular cone (ConeSdf): a disk of radius baseRadiusM at baseM narrowing to a
+/// point at apexM.
+struct ConeColliderDesc {
+    Vec3f baseM{0.f, 0.f, 0.f}, apexM{0.f, 0.f, 0.f}; ///< apex != base
+    float baseRadiusM = 0.f;                          ///< > 0
+};
 using ColliderShape = std::variant<VdbColliderDesc, PlaneColliderDesc, SphereColliderDesc,
-                                   BoxColliderDesc, CapsuleColliderDesc, TorusColliderDesc>;
+                                   BoxColliderDesc, CapsuleColliderDesc, TorusColliderDesc,
+                                   ConeColliderDesc>;
 
 /// How a collider finds the closest point inside edges and faces (key "search").
 /// Defaults are those of ClosestPointSettings and ColliderSettings::culling.
@@ -162,6 +169,9 @@ struct ColliderDesc {
     ColliderSearchDesc search;
     float marginM = 0.f;         ///< m, >= 0: speculative distance beyond the thickness
     std::size_t maxContacts = 0; ///< contacts kept per detection; 0: no limit
+    /// Dimensionless, in [0, 1): edge and face contacts hold the cloth at
+    /// thickness * (1 - elementSlack) ("element_slack"; ColliderSettings::elementSlack).
+    float elementSlack = 0.1f;
     /// Rigid motion of the collider (empty: static).
     std::vector<MotionKey> motion;
 };
