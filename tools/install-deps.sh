@@ -8,6 +8,7 @@ PACKAGES=(
   libassimp-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   python3 python3-numpy python3-matplotlib
+  python3-dev pybind11-dev python3-pytest python3-openvdb
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,108 @@
+"""A simulation run from Python writes bitwise the frames `sdfcloth simulate` writes."""
+import subprocess
+
+import numpy as np
+import pytest
+
+import sdfcloth
+
+FRAMES = 12
+
+
+def run_python(scene_path, out, frames, fmt=None):
+    scene = sdfcloth.Scene.from_file(scene_path)
+    scene.frames = frames
+    if fmt:
+        scene.output_format = fmt
+    sim = sdfcloth.Simulation(scene)
+    every = scene.output_every
+    out.mkdir()
+    sim.write_frame(sim.frame_file_name(str(out)))
+    while sim.frame < scene.frames:
+        sim.step()
+        if sim.frame % every == 0 or sim.frame == scene.frames:
+            sim.write_frame(sim.frame_file_name(str(out)))
+    return sim
+
+
+def without_step_seconds(csv_text):
+    rows = [line.split(",") for line in csv_text.strip().splitlines()]
+    return [r[:2] + r[3:] for r in rows]
+
+
+@pytest.mark.parametrize("scene_name,fmt", [("drape-sphere", None), ("drag-plane", "ply")])
+def test_frames_bitwise_equal_cli(source_dir, sdfcloth_cli, tmp_path, scene_name, fmt):
+    scene = source_dir / "data" / "scenes" / f"{scene_name}.json"
+    cli_out = tmp_path / "cli"
+    cmd = [str(sdfcloth_cli), "simulate", str(scene), "-o", str(cli_out), "--frames", str(FRAMES), "-q"]
+    if fmt:
+        cmd += ["--format", fmt]
+    subprocess.run(cmd, check=True)
+    py_out = tmp_path / "py"
+    sim = run_python(scene, py_out, FRAMES, fmt)
+
+    cli_frames = sorted(p.name for p in cli_out.glob("frame.*"))
+    py_frames = sorted(p.name for p in py_out.glob("frame.*"))
+    assert cli_frames == py_frames and len(cli_frames) >= 2
+    for name in cli_frames:
+        assert (cli_out / name).read_bytes() == (py_out / name).read_bytes(), name
+    # The metrics too, except the wall-clock column.
+    assert without_step_seconds((cli_out / "metrics.csv").read_text()) == without_step_seconds(sim.metrics_csv())
+
+
+def test_state_views_and_metrics(source_dir):
+    scene = sdfcloth.Scene.from_file(source_dir / "data" / "scenes" / "drape-sphere.json")
+    sim = sdfcloth.Simulation(scene, threads=1)
+    x = sim.positions
+    v = sim.velocities
+    n = sim.vertex_count
+    assert x.shape == (n, 3) and x.dtype == np.float32 and v.shape == (n, 3)
+    assert sim.triangles.shape[1] == 3 and sim.triangles.dtype == np.uint32
+    assert not x.flags.writeable
+    with pytest.raises(ValueError):
+        x[0, 0] = 1.0
+    before = x.copy()
+    sim.step()
+    assert sim.frame == 1 and sim.time == pytest.approx(0.01)
+    assert not np.array_equal(before, x)  # a view: it follows the state
+    assert np.array_equal(x, sim.positions)
+
+    calls = []
+    done = sim.run(10, callback=lambda s: calls.append(s.frame) or s.frame < 4)
+    assert done == 3 and calls == [2, 3, 4] and sim.frame == 4
+
+    m = sim.metrics
+    header = "frame,time_s,step_seconds,kinetic_energy_j,potential_energy_j,max_speed_m_per_s,non_finite," \
+             "first_bad_vertex,contacts,vertex_contacts,edge_contacts,face_contacts,culled,max_penetration_m," \
+             "mean_penetration_m,contact_overflow"
+    assert list(m.keys()) == header.split(",")
+    assert all(a.shape == (5,) for a in m.values())
+    assert list(m["frame"]) == [0, 1, 2, 3, 4]
+    assert m["kinetic_energy_j"][4] > m["kinetic_energy_j"][1] > 0
+    assert np.all(m["first_bad_vertex"] == -1)
+    j = sim.jitter
+    assert j is not None and j["frame"].shape == (5,) and j["trace_position_m"].shape == (5, 3)
+
+    sim.set_velocities(np.zeros((n, 3)))
+    assert np.all(sim.velocities == 0)
+    with pytest.raises(sdfcloth.ValueError):
+        sim.set_positions(np.zeros((n + 1, 3)))
+
+
+def test_threads_do_not_change_results(source_dir):
+    scene = sdfcloth.Scene.from_file(source_dir / "data" / "scenes" / "drag-plane.json")
+    a = sdfcloth.Simulation(scene, threads=1)
+    b = sdfcloth.Simulation(scene, threads=2)
+    a.run(5)
+    b.run(5)
+    assert np.array_equal(a.positions, b.positions)
+
+
+def test_non_finite_stops(source_dir):
+    scene = sdfcloth.Scene.from_file(source_dir / "data" / "scenes" / "hang.json")
+    sim = sdfcloth.Simulation(scene)
+    v = sim.velocities.copy()
+    v[3] = np.nan
+    sim.set_velocities(v)
+    with pytest.raises(sdfcloth.ValueError, match=r"frame 1: vertex \d+ is not finite"):
+        sim.step()
