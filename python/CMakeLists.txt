@@ -1,5 +1,6 @@
-# The Python module: package `sdfcloth` (python/sdfcloth/: __init__.py, type stubs) around the
-# pybind11 extension sdfcloth._core (python/src/, one unit per library module).
+# The Python module: package `sdfcloth` (python/package/sdfcloth/: __init__.py, type stubs; not
+# python/sdfcloth/, which would shadow the built package for scripts in python/) around the pybind11
+# extension sdfcloth._core (python/src/, one unit per library module).
 #
 # Build tree: ${CMAKE_BINARY_DIR}/python/sdfcloth/ holds the package, so
 #   PYTHONPATH=build/python /usr/bin/python3 -c "import sdfcloth"
@@ -30,7 +31,7 @@ set_target_properties(sdfcloth_python PROPERTIES
 # The pure-Python part of the package, copied beside the extension (again whenever it changes).
 set(_sdfcloth_py_files __init__.py __init__.pyi py.typed)
 foreach(_f ${_sdfcloth_py_files})
-  configure_file(sdfcloth/${_f} ${SDFCLOTH_PYTHON_PACKAGE_DIR}/${_f} COPYONLY)
+  configure_file(package/sdfcloth/${_f} ${SDFCLOTH_PYTHON_PACKAGE_DIR}/${_f} COPYONLY)
 endforeach()
 
 # Install: <prefix>/<the interpreter's site-packages relative to its own prefix>, e.g.
@@ -50,11 +51,10 @@ file(RELATIVE_PATH _py_to_lib "/p/${SDFCLOTH_PYTHON_INSTALL_DIR}/sdfcloth" "/p/$
 set_target_properties(sdfcloth_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_py_to_lib}")
 install(TARGETS sdfcloth_python LIBRARY DESTINATION ${SDFCLOTH_PYTHON_INSTALL_DIR}/sdfcloth)
 foreach(_f ${_sdfcloth_py_files})
-  install(FILES sdfcloth/${_f} DESTINATION ${SDFCLOTH_PYTHON_INSTALL_DIR}/sdfcloth)
+  install(FILES package/sdfcloth/${_f} DESTINATION ${SDFCLOTH_PYTHON_INSTALL_DIR}/sdfcloth)
 endforeach()
 
-# pytest, label "python", run by ctest (tools/test.sh), from the build tree (so python/sdfcloth/
-# in the sources, which lacks the extension, does not shadow the built package). The tests find the CLI and the build
+# pytest, label "python", run by ctest (tools/test.sh), from the build tree. The tests find the CLI and the build
 # through SDFCLOTH_BUILD_DIR, the data through SDFCLOTH_SOURCE_DIR.
 if(SDFCLOTH_BUILD_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy"

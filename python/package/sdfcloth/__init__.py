@@ -18,6 +18,7 @@ from ._core import (  # noqa: F401
     bake,
     Scene,
     Simulation,
+    _bench_cpp_sample,
 )
 
 # sdfcloth.ValueError and sdfcloth.InterruptedError shadow builtins' names: they are left out

@@ -1,0 +1,34 @@
+"""The examples and the benchmark script run headless and write what they say."""
+import os
+import subprocess
+import sys
+
+import pytest
+
+from conftest import SOURCE_DIR
+
+pytest.importorskip("matplotlib")
+EXAMPLES = SOURCE_DIR / "python" / "examples"
+
+
+def run(script, *args, cwd):
+    env = dict(os.environ)
+    subprocess.run([sys.executable, str(script), *map(str, args)], check=True, cwd=cwd, env=env,
+                   capture_output=True, text=True)
+
+
+def test_bake_slice(tmp_path):
+    out = tmp_path / "slice.png"
+    run(EXAMPLES / "bake_slice.py", "-o", out, "--resolution", 32, "--pixels", 80, cwd=tmp_path)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_drag_jitter(tmp_path):
+    out = tmp_path / "drag.png"
+    run(EXAMPLES / "drag_jitter.py", "-o", out, "--frames", 60, cwd=tmp_path)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bench_sample_runs(tmp_path):
+    run(SOURCE_DIR / "python" / "bench_sample.py", SOURCE_DIR / "data" / "meshes" / "box.obj", "--resolution", 32,
+        "--points", 20000, "--repeats", 1, cwd=tmp_path)
