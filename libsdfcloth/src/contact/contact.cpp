@@ -78,6 +78,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
     const std::size_t nel = ne + nt;
     const float limit = s.thickness + s.margin;
     const float elementLimit = s.thickness * (1.f - s.elementSlack) + s.margin;
+    const float gradientBound = sdf.gradientBound();
     const float* invMass = model.invMass.data();
     const auto& edges = model.edges;
     const auto& tris = model.rest.triangles;
@@ -110,7 +111,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 64), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
                 if (mElementState[e] == kSkipped) continue;
-                if (s.culling && canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit)) {
+                if (s.culling && canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound)) {
                     mElementState[e] = kCulled;
                     continue;
                 }

@@ -56,8 +56,11 @@ struct NanoSource {
 };
 
 struct OpenSource {
-    using Acc = openvdb::FloatGrid::ConstAccessor;
-    explicit OpenSource(const openvdb::FloatGrid& g) : acc(g.getConstAccessor()) {}
+    // Unregistered: a registered accessor inserts itself into the tree's registry (a heap
+    // allocation and a lock) on every construction, and one is built per single query. The
+    // tree is never modified while a VdbSdf reads it.
+    using Acc = openvdb::FloatGrid::ConstUnsafeAccessor;
+    explicit OpenSource(const openvdb::FloatGrid& g) : acc(g.getConstUnsafeAccessor()) {}
 
     const float* leafValues(int i, int j, int k, float* tileValue)
     {

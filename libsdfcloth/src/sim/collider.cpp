@@ -22,6 +22,12 @@ void checkSettings(const ColliderSettings& s)
     if (!(s.elementSlack >= 0.f && s.elementSlack < 1.f)) throw ValueError("collider: element slack must be in [0, 1)");
 }
 
+/// Element contacts whose free (movable) corners carry less of the contact point than this
+/// are skipped: eq. 4 would move those corners by up to 1 / weight.
+constexpr float kMinFreeWeight = 0.25f;
+/// A projected contact counts as on the shell when C <= this * thickness.
+constexpr float kOnShell = 1e-4f;
+
 ContactDetectSettings detectSettings(const ColliderSettings& s)
 {
     ContactDetectSettings d;
@@ -31,7 +37,9 @@ ContactDetectSettings detectSettings(const ColliderSettings& s)
     d.thickness = s.thickness;
     d.elementSlack = s.elementSlack;
     // Position projection only acts below the shell: speculative candidates would be wasted.
-    d.margin = s.response == ContactResponse::Pbd ? 0.f : s.margin;
+    // Only "split" uses candidates above the shell (the "velocity" response, like "pbd", acts
+    // below it only).
+    d.margin = s.response == ContactResponse::Split ? s.margin : 0.f;
     d.maxContacts = s.maxContacts;
     return d;
 }
@@ -64,7 +72,10 @@ public:
         mChange.resize(cap * 3);
         mEntry.resize(cap * 3);
         if (mS.response == ContactResponse::Velocity) mV0.resize(nv);
-        if (mS.response == ContactResponse::Split) mLandingSlot.resize(cap * 3);
+        if (mS.response == ContactResponse::Split) {
+            mLandingSlot.resize(cap * 3);
+            mProjected.resize(cap);
+        }
     }
 
     std::string name() const override { return "collider"; }
@@ -116,6 +127,7 @@ private:
             });
             mDetector.detect(m, *mSdf, mLocal.data(), mBuffer);
             recordStats();
+            if (!mProjected.empty()) std::fill(mProjected.begin(), mProjected.begin() + mBuffer.size(), std::uint8_t(0));
         }
         const ContactBuffer& b = mBuffer;
         const std::size_t nc = b.size();
@@ -146,6 +158,8 @@ private:
         const float elementThickness = thickness * (1.f - mS.elementSlack);
         const Friction friction{mS.staticFriction, mS.dynamicFriction};
         const ContactResponse response = mS.response;
+        const bool split = response == ContactResponse::Split;
+        const bool splitVelocity = split && !positions;
         const float* invMass = m.invMass.data();
         // 1. Per contact: the change of its point, spread to its vertices (mChange[3c + k]).
         tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 256), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -159,15 +173,21 @@ private:
                 float im[3] = {0.f, 0.f, 0.f}, scale[3];
                 for (int k = 0; k < count; ++k) im[k] = invMass[vi[k]];
                 if (!contactScales(w.data(), im, count, scale)) continue;
+                // Eq. 4 moves a free corner by 1 / (its weight) when the others are pinned: a
+                // contact next to a pinned corner would fling its free neighbour. Where the
+                // free corners carry little of the point, the pinned ones hold it instead.
+                float freeWeight = 0.f;
+                for (int k = 0; k < count; ++k) freeWeight += im[k] > 0.f ? w[k] : 0.f;
+                if (freeWeight < kMinFreeWeight) continue;
                 const Vec3f n = now.rotate(b.normal[c]);
                 // Edge and face contacts keep a shell thinner by the slack (see ColliderSettings).
                 float C = b.phi[c] - (b.kind[c] == ContactKind::Vertex ? thickness : elementThickness);
-                const float detectedC = C;
                 Vec3f d; // change of the contact point
                 if (positions) { // "pbd", and the projection half of "split"
                     // Earlier passes may have moved the point: phi linearised along n (eq. 2).
                     C += dot(b.normal[c], now.applyInverse(pointValue(s.x, vi, w.data(), count)) - b.point[c]);
                     if (!(C < 0.f)) continue;
+                    if (split) mProjected[c] = 1;
                     d = pbdPointCorrection(C, n) +
                         positionFriction(s, vi, w.data(), count, n, -C, now, before, moving, friction);
                 } else if (response == ContactResponse::Velocity) {
@@ -189,7 +209,9 @@ private:
                     // Projected this substep and still on or in the shell: the normal velocity
                     // there is the projection's. A contact that other contacts' projections
                     // lifted clear of the shell (C > 0) is free to fall back onto it.
-                    const bool projected = detectedC < 0.f && C <= 0.f;
+                    // "On the shell" up to the round-off the projection leaves (its sign is
+                    // a coin toss, and a point a hair above would keep the projection's jitter).
+                    const bool projected = mProjected[c] && C <= kOnShell * thickness;
                     d = splitPointChange(vp, n, C, h, vs, friction, &applied, &landing, projected);
                     if (!applied) continue;
                     for (int k = 0; k < count; ++k) mLandingSlot[3 * c + k] = landing * scale[k];
@@ -211,7 +233,6 @@ private:
                 if (mChange[3 * c + k] != Vec3f{}) mEntry[mCursor[b.vertices[c][k]]++] = std::uint32_t(3 * c + k);
         // 3. Each vertex takes the mean of the changes it received.
         std::vector<Vec3f>& target = positions ? s.x : s.v;
-        const bool split = !positions && response == ContactResponse::Split;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 const std::uint32_t lo = mCount[i], hi = mCount[i + 1];
@@ -219,7 +240,7 @@ private:
                 Vec3f sum = mChange[mEntry[lo]];
                 for (std::uint32_t j = lo + 1; j < hi; ++j) sum += mChange[mEntry[j]];
                 target[i] += hi - lo == 1 ? sum : sum / float(hi - lo);
-                if (split) {
+                if (splitVelocity) {
                     // The landing part of eq. 5 (max(0, -C/h) n) only carries a point that
                     // is still below the shell onto it over the next position update; kept
                     // as velocity it would launch the point off the surface once there. It
@@ -282,13 +303,19 @@ private:
         ++st.detections;
         float maxPen = 0.f;
         double sum = 0.0;
+        std::size_t below = 0;
+        const float elementThickness = mS.thickness * (1.f - mS.elementSlack);
         for (std::size_t c = 0; c < b.size(); ++c) {
-            const float pen = std::max(0.f, mS.thickness - b.phi[c]);
+            // Against the contact's own shell; candidates above it (margin) do not count.
+            const float shell = b.kind[c] == ContactKind::Vertex ? mS.thickness : elementThickness;
+            const float pen = shell - b.phi[c];
+            if (!(pen > 0.f)) continue;
             maxPen = std::max(maxPen, pen);
             sum += pen;
+            ++below;
         }
         st.maxPenetration = maxPen;
-        st.meanPenetration = b.size() ? float(sum / double(b.size())) : 0.f;
+        st.meanPenetration = below ? float(sum / double(below)) : 0.f;
     }
 
     SdfPtr mSdf;
@@ -303,6 +330,7 @@ private:
     std::vector<std::uint32_t> mEntry;    // (3 * capacity) contact slots grouped by vertex
     std::vector<Vec3f> mV0;               // (V) velocities before this response ("velocity")
     std::vector<Vec3f> mLandingSlot;      // (3 * capacity) landing part of each slot's change ("split")
+    std::vector<std::uint8_t> mProjected; // (capacity) contact projected this substep ("split")
 };
 
 } // namespace

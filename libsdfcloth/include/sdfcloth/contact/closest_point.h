@@ -72,12 +72,14 @@ BoundingSphere boundingSphere(const Vec3f& x0, const Vec3f& x1, const Vec3f& x2)
 BoundingSphere boundingSphere(const Vec3f& x0, const Vec3f& x1);
 
 /// Culling test (method.md section 1): an element cannot touch the thickness shell when
-/// phi(center) > radius + thickness, because |grad phi| <= 1 means phi changes by at most
-/// `radius` over the sphere. `phiAtCenter` is phi(sphere.center). Grids whose phi is clamped
-/// at the band edge still cull correctly: a clamped phi underestimates the true distance.
-inline bool canCull(float phiAtCenter, const BoundingSphere& sphere, float thickness)
+/// phi(center) > gradientBound * radius + thickness, because phi changes by at most
+/// gradientBound * radius over the sphere (Sdf::gradientBound(): 1 for exact distances,
+/// sqrt(3) for an interpolated grid). `phiAtCenter` is phi(sphere.center). A grid's phi clamped
+/// at the band edge still culls correctly: the clamped value is below the interpolant's own
+/// continuation, never above it.
+inline bool canCull(float phiAtCenter, const BoundingSphere& sphere, float thickness, float gradientBound = 1.f)
 {
-    return phiAtCenter > sphere.radius + thickness;
+    return phiAtCenter > gradientBound * sphere.radius + thickness;
 }
 
 } // namespace sdfcloth

@@ -14,8 +14,10 @@ enum class ContactResponse {
     /// v_j += dx_j / h; the incoming normal velocity is kept (the baseline that jitters).
     Velocity,
     /// The paper's method (eq. 5): the normal part of the contact point's velocity becomes
-    /// -C / h where it would otherwise end the substep below the shell; tangential part kept.
-    /// The collider applies it after a PBD projection of the same contacts (sim/collider.h).
+    /// -C / h where it would otherwise end the substep below the shell, and, for a point just
+    /// projected onto the shell, whatever its sign (the projection's own velocity is the
+    /// jitter); tangential part kept. The collider applies it after a PBD projection of the
+    /// same contacts (sim/collider.h).
     Split,
 };
 /// "pbd", "velocity", "split".

@@ -58,6 +58,9 @@ public:
     void wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const override;
     /// World box of the active voxels (the narrow band).
     BBox3f wsBounds() const override;
+    /// sqrt(3): per axis the interpolant's slope is at most one sample difference per voxel,
+    /// which |grad| = 1 distance samples bound by 1 (the B-spline too: its weights sum to 1).
+    float gradientBound() const override { return 1.7320508f; }
     std::string describe() const override;
 
     const openvdb::FloatGrid& grid() const;

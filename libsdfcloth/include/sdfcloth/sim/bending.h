@@ -30,7 +30,7 @@ public:
     BendingEffect(const ClothModel& model, float compliance, BendingModel kind);
 
     std::string name() const override { return "bending"; }
-    /// e.g. "bending: dihedral, 800 hinges, compliance 0.01 1/(N m), 9 colours".
+    /// e.g. "bending: dihedral, 800 hinges, compliance 0.01 rad^2/(N m), 9 colours".
     std::string describe() const override;
     unsigned phases() const override { return Constraints; }
     /// One sweep over the colours in order, each colour in parallel, writing into state.x.
