@@ -60,12 +60,17 @@ if(SDFCLOTH_BUILD_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy"
                   RESULT_VARIABLE _py_test_deps OUTPUT_QUIET ERROR_QUIET)
   if(_py_test_deps EQUAL 0)
-    add_test(NAME python-pytest
+    add_test(NAME python.pytest
              COMMAND ${Python3_EXECUTABLE} -m pytest ${CMAKE_CURRENT_SOURCE_DIR}/tests -q -p no:cacheprovider
              WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-    set_tests_properties(python-pytest PROPERTIES
+    set_tests_properties(python.pytest PROPERTIES
       LABELS python
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SDFCLOTH_BUILD_DIR=${CMAKE_BINARY_DIR};SDFCLOTH_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+    add_test(NAME python.install
+             COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_BINARY_DIR}/python-install-test
+                     -DPYTHON=${Python3_EXECUTABLE} -DINSTALL_DIR=${SDFCLOTH_PYTHON_INSTALL_DIR}
+                     -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_install_check.cmake)
+    set_tests_properties(python.install PROPERTIES LABELS "python;install")
   else()
     message(WARNING "sdfcloth: ${Python3_EXECUTABLE} lacks pytest or numpy "
                     "(apt-get install python3-pytest python3-numpy): Python tests not registered")
