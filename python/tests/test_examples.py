@@ -3,8 +3,11 @@ import os
 import subprocess
 import sys
 
+import pathlib
+
 import pytest
 
+import sdfcloth
 from conftest import SOURCE_DIR
 
 pytest.importorskip("matplotlib")
@@ -13,6 +16,9 @@ EXAMPLES = SOURCE_DIR / "python" / "examples"
 
 def run(script, *args, cwd):
     env = dict(os.environ)
+    # The package this test imported, by absolute path (PYTHONPATH may be relative to our cwd).
+    package_root = str(pathlib.Path(sdfcloth.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = os.pathsep.join([package_root] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     subprocess.run([sys.executable, str(script), *map(str, args)], check=True, cwd=cwd, env=env,
                    capture_output=True, text=True)
 
