@@ -8,8 +8,8 @@ import pathlib
 
 import pytest
 
-SOURCE_DIR = pathlib.Path(os.environ.get("SDFCLOTH_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
-BUILD_DIR = pathlib.Path(os.environ.get("SDFCLOTH_BUILD_DIR", SOURCE_DIR / "build"))
+SOURCE_DIR = pathlib.Path(os.environ.get("SDFCLOTH_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2])).resolve()
+BUILD_DIR = pathlib.Path(os.environ.get("SDFCLOTH_BUILD_DIR", SOURCE_DIR / "build")).resolve()
 SHARED_MESHES = SOURCE_DIR.parent / "shared" / "data" / "meshes"
 
 
