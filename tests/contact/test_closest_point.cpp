@@ -347,6 +347,40 @@ TEST(ClosestPointTriangle, ZeroGradientReturnsTheStart)
     }
 }
 
+/// A thin rod seen through a narrow band: the capsule's distance clamped at `band`, with a
+/// zero gradient where clamped (what a VdbSdf returns beyond its band).
+class NarrowBandRod final : public Sdf {
+public:
+    float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const override
+    {
+        const float d = rod.wsValueAndGradient(p, grad);
+        if (d < band) return d;
+        *grad = Vec3f{};
+        return band;
+    }
+    BBox3f wsBounds() const override { return rod.wsBounds(); }
+    std::string describe() const override { return "narrow-band rod"; }
+
+    CapsuleSdf rod{Vec3f{-2.f, 0.f, 0.06f}, Vec3f{2.f, 0.f, 0.06f}, 0.01f};
+    float band = 0.0075f;
+};
+
+TEST(ClosestPointTriangle, AThinSolidBetweenSaturatedCornersIsStillFound)
+{
+    // The rod (1 cm radius, band 7.5 mm) crosses the triangle's interior (20 cm edges); the
+    // corners and the centroid are all beyond the band, where the field is flat. The lattice
+    // restart (2.5 cm spacing here) must find the rod.
+    const NarrowBandRod rod;
+    for (ContactOptimizer o : kOptimizers) {
+        const ClosestPoint r = closestPointOnTriangle(rod, Vec3f{-0.1f, 0.f, 0.f}, Vec3f{0.1f, 0.f, 0.f},
+                                                      Vec3f{0.f, 0.f, 0.2f}, with(o));
+        EXPECT_LT(r.phi, -0.009f) << toString(o);
+        EXPECT_NEAR(r.point.z, 0.06f, 0.002f) << toString(o);
+        const ClosestPoint e = closestPointOnEdge(rod, Vec3f{0.02f, 0.f, -0.1f}, Vec3f{0.02f, 0.f, 0.1f}, with(o));
+        EXPECT_LT(e.phi, -0.009f) << toString(o);
+    }
+}
+
 // ---- iterations, start, determinism -------------------------------------------------------
 
 TEST(ClosestPointTriangle, IterationLimitAndBestStart)

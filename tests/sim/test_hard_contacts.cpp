@@ -141,9 +141,9 @@ std::string mm(float m)
 /// The baked variant's exterior band, voxels: 36 x 2.5 mm = 9 cm, half a cell's diagonal
 /// (17.7 cm), so that every edge and face whose search can reach the rod or the tip starts
 /// inside the band. With sdfbake's default of 3 voxels the field is flat (+background, zero
-/// gradient) at the corners and centroid where the closest-point search starts, and the search
-/// does not find a solid narrower than a cell (HardContacts.NarrowBandBakeMissesThinSolids
-/// prints the numbers).
+/// gradient) at the corners and centroid where the closest-point search starts; the search then
+/// restarts from a barycentric lattice (HardContacts.NarrowBandBakeStillCatchesThinSolids).
+/// The wide band keeps this test about the contacts, not about that restart.
 constexpr float kExteriorBandVoxels = 36.f;
 
 constexpr int kFrames = 150; // 1.5 s: the fall, the catch (or not) and the drape
@@ -207,11 +207,13 @@ TEST(HardContacts, ThinRod) { hardScene("hard-rod.json"); }
 TEST(HardContacts, SharpBoxEdge) { hardScene("hard-box-edge.json"); }
 TEST(HardContacts, ConeTip) { hardScene("hard-cone.json"); }
 
-TEST(HardContacts, NarrowBandBakeMissesThinSolids)
+TEST(HardContacts, NarrowBandBakeStillCatchesThinSolids)
 {
-    // The same bake with sdfbake's default exterior band (3 voxels): a report, not a claim. The
-    // closest-point search of an edge or face starts at its corners and centroid; where those are
-    // beyond the band the field there is flat and the search stays put.
+    // The same bake with sdfbake's default exterior band (3 voxels). The closest-point search
+    // of an edge or face starts at its corners and centroid; where all of those are beyond the
+    // band the field there is flat, and the search restarts from the lowest lattice point that
+    // sees a gradient (contact/closest_point.h). Without that restart 9.4 mm (rod) and 51.6 mm
+    // (cone) got through.
     for (const char* name : {"hard-rod.json", "hard-cone.json"}) {
         const SceneDesc base = loadHard(name);
         const SdfPtr exact = analyticSdf(base.effects.colliders[0].shape);
@@ -225,7 +227,8 @@ TEST(HardContacts, NarrowBandBakeMissesThinSolids)
         std::cout << name << " vdb (3-voxel band) vertex+edge+face: max " << mm(r.maxPen) << " mm, highest y " << r.highest
                   << " m\n";
         ::testing::Test::RecordProperty(std::string(name) + "_narrow_band_max_pen_mm", mm(r.maxPen));
-        EXPECT_TRUE(std::isfinite(r.maxPen));
+        const float thickness = base.effects.colliders[0].thicknessM;
+        EXPECT_LE(r.maxPen, thickness + 0.5f * voxel) << name;
     }
 }
 

@@ -262,10 +262,43 @@ void frankWolfe(const Sdf& sdf, const Element<N>& e, const ClosestPointSettings&
     }
 }
 
+/// Subdivisions per side of the lattice scanned when every start sees a flat field.
+constexpr int kFlatLattice = 8;
+
+/// When the centroid and the corners all lie where a grid is saturated (beyond its narrow
+/// band: phi clamped, gradient exactly zero), the search has no direction to go although a
+/// thin solid may cross the element between them (a rod under a coarse cloth). Then scan a
+/// barycentric lattice for the lowest point that sees a gradient, and start there.
+template <int N>
+void restartOffFlat(const Sdf& sdf, const Element<N>& e, Iterate<N>* it)
+{
+    if (lengthSq(it->grad) > 0.f) return;
+    Iterate<N> best = *it, trial;
+    bool found = false;
+    for (int i = 0; i <= kFlatLattice; ++i) {
+        for (int j = 0; j <= (N == 3 ? kFlatLattice - i : 0); ++j) {
+            if (N == 3) {
+                trial.w[0] = float(kFlatLattice - i - j) / kFlatLattice;
+                trial.w[1] = float(i) / kFlatLattice;
+                trial.w[N - 1] = float(j) / kFlatLattice;
+            } else {
+                trial.w[0] = float(kFlatLattice - i) / kFlatLattice;
+                trial.w[N - 1] = float(i) / kFlatLattice;
+            }
+            evaluate(sdf, e, &trial);
+            if (!(lengthSq(trial.grad) > 0.f)) continue;
+            if (!found || trial.phi < best.phi) best = trial;
+            found = true;
+        }
+    }
+    if (found) *it = best;
+}
+
 template <int N>
 ClosestPoint search(const Sdf& sdf, const Element<N>& e, const ClosestPointSettings& s)
 {
     Iterate<N> it = bestStart(sdf, e);
+    restartOffFlat(sdf, e, &it);
     ClosestPoint r;
     if (e.longest > 0.f && std::isfinite(e.longest)) {
         if (s.optimizer == ContactOptimizer::FrankWolfe)

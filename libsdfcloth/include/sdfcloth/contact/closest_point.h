@@ -47,13 +47,15 @@ struct ClosestPoint {
 };
 
 /// Smallest phi over triangle (x0, x1, x2). Starts from the best of the centroid and the three
-/// corners, then runs settings.optimizer. Deterministic: the same inputs give the same bits.
+/// corners (when all of them see a zero gradient, as beyond a grid's narrow band, from the
+/// lowest point of an 8-per-side barycentric lattice that sees one), then runs
+/// settings.optimizer. Deterministic: the same inputs give the same bits.
 /// A degenerate (zero-area) triangle is searched as its longest edge.
 ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
                                     const ClosestPointSettings& settings = {});
 
 /// Smallest phi over segment (x0, x1) (the 1-D case of eq. 1); starts from the best of the
-/// midpoint and the two ends. w[2] is 0.
+/// midpoint and the two ends (or of 9 points along it when those see no gradient). w[2] is 0.
 ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1,
                                 const ClosestPointSettings& settings = {});
 
