@@ -18,6 +18,9 @@ bool usable(const Vec3f& grad) { return lengthSq(grad) > 1e-12f; }
 /// this times the element's radius (float round-off on a plane is ~1e-7 of it).
 constexpr float kLinearTolerance = 1e-5f;
 
+/// Items (vertices, then edges, then faces) per compaction block.
+constexpr std::size_t kCompactBlock = 4096;
+
 } // namespace
 
 const char* toString(ContactSet s)
@@ -42,6 +45,16 @@ void ContactBuffer::clear()
     stats = {};
 }
 
+void ContactBuffer::reserve(std::size_t capacity)
+{
+    kind.reserve(capacity);
+    vertices.reserve(capacity);
+    weights.reserve(capacity);
+    point.reserve(capacity);
+    normal.reserve(capacity);
+    phi.reserve(capacity);
+}
+
 ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSettings& s) : mSettings(s)
 {
     if (!(s.thickness >= 0.f) || !std::isfinite(s.thickness)) throw ValueError("contacts: thickness must be >= 0 m");
@@ -60,6 +73,7 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
     const std::size_t ne = s.set != ContactSet::Vertex ? model.edges.size() : 0;
     const std::size_t nt = s.set == ContactSet::VertexEdgeFace ? model.rest.triangles.size() : 0;
     const std::size_t nel = ne + nt;
+    mBlockOffset.resize((nv + nel + kCompactBlock - 1) / kCompactBlock + 1);
     if (nel) {
         mCenters.resize(nel);
         mRadii.resize(nel);
@@ -139,45 +153,85 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         });
     }
 
-    // Compaction, serial and in a fixed order: vertices, edges, faces.
-    const std::size_t cap = s.maxContacts ? s.maxContacts : std::size_t(-1);
-    ContactDetectStats& st = out.stats;
-    const auto push = [&](ContactKind k, std::array<std::uint32_t, 3> v, std::array<float, 3> w, const Vec3f& p,
-                          const Vec3f& grad, float phi) {
-        if (out.kind.size() >= cap) {
-            ++out.overflow;
-            return;
-        }
-        out.kind.push_back(k);
-        out.vertices.push_back(v);
-        out.weights.push_back(w);
-        out.point.push_back(p);
-        out.normal.push_back(grad / length(grad));
-        out.phi.push_back(phi);
-        if (k == ContactKind::Vertex) ++st.vertexContacts;
-        else if (k == ContactKind::Edge) ++st.edgeContacts;
-        else ++st.faceContacts;
+    // Compaction in a fixed order (vertices, edges, faces), in parallel over fixed blocks of
+    // items: count each block's contacts, scan the counts (serial, one per block), then let
+    // each block write its contacts from its offset. The blocks do not depend on the thread
+    // count, so neither does the buffer.
+    const std::size_t items = nv + nel;
+    const std::size_t blocks = (items + kCompactBlock - 1) / kCompactBlock;
+    const auto isContact = [&](std::size_t i) {
+        if (i < nv) return invMass[i] > 0.f && mVertexPhi[i] < limit && usable(mVertexGrad[i]);
+        return mElementState[i - nv] == kContact;
     };
-    for (std::size_t i = 0; i < nv; ++i) {
-        if (invMass[i] > 0.f && mVertexPhi[i] < limit && usable(mVertexGrad[i])) {
-            push(ContactKind::Vertex, {std::uint32_t(i), 0u, 0u}, {1.f, 0.f, 0.f}, x[i], mVertexGrad[i], mVertexPhi[i]);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t b = r.begin(); b != r.end(); ++b) {
+            std::uint32_t n = 0;
+            for (std::size_t i = b * kCompactBlock, end = std::min(items, i + kCompactBlock); i < end; ++i)
+                n += isContact(i) ? 1u : 0u;
+            mBlockOffset[b] = n;
         }
+    });
+    std::size_t found = 0;
+    for (std::size_t b = 0; b < blocks; ++b) {
+        const std::size_t n = mBlockOffset[b];
+        mBlockOffset[b] = std::uint32_t(found);
+        found += n;
+    }
+    const std::size_t kept = s.maxContacts ? std::min(found, s.maxContacts) : found;
+    out.overflow = found - kept;
+    // Within the capacity reserved by the owner (ContactBuffer::reserve): no allocation.
+    out.kind.resize(kept);
+    out.vertices.resize(kept);
+    out.weights.resize(kept);
+    out.point.resize(kept);
+    out.normal.resize(kept);
+    out.phi.resize(kept);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t b = r.begin(); b != r.end(); ++b) {
+            std::size_t c = mBlockOffset[b];
+            for (std::size_t i = b * kCompactBlock, end = std::min(items, i + kCompactBlock); i < end && c < kept; ++i) {
+                if (!isContact(i)) continue;
+                if (i < nv) {
+                    out.kind[c] = ContactKind::Vertex;
+                    out.vertices[c] = {std::uint32_t(i), 0u, 0u};
+                    out.weights[c] = {1.f, 0.f, 0.f};
+                    out.point[c] = x[i];
+                    out.normal[c] = mVertexGrad[i] / length(mVertexGrad[i]);
+                    out.phi[c] = mVertexPhi[i];
+                } else {
+                    const std::size_t e = i - nv;
+                    const ClosestPoint& hit = mElementHit[e];
+                    if (e < ne) {
+                        const Edge& ed = edges[e];
+                        out.kind[c] = ContactKind::Edge;
+                        out.vertices[c] = {ed[0], ed[1], 0u};
+                        out.weights[c] = {hit.w[0], hit.w[1], 0.f};
+                    } else {
+                        const Tri& t = tris[e - ne];
+                        out.kind[c] = ContactKind::Face;
+                        out.vertices[c] = {t[0], t[1], t[2]};
+                        out.weights[c] = {hit.w[0], hit.w[1], hit.w[2]};
+                    }
+                    out.point[c] = hit.point;
+                    out.normal[c] = hit.gradient / length(hit.gradient);
+                    out.phi[c] = hit.phi;
+                }
+                ++c;
+            }
+        }
+    });
+    // Counts: kept contacts per kind (the buffer is ordered by kind), searched and culled.
+    ContactDetectStats& st = out.stats;
+    for (std::size_t c = 0; c < kept; ++c) {
+        if (out.kind[c] == ContactKind::Vertex) ++st.vertexContacts;
+        else if (out.kind[c] == ContactKind::Edge) ++st.edgeContacts;
+        else ++st.faceContacts;
     }
     for (std::size_t e = 0; e < nel; ++e) {
         const std::uint8_t state = mElementState[e];
         const bool isEdge = e < ne;
         if (state == kCulled) ++(isEdge ? st.edgesCulled : st.facesCulled);
         else if (state != kSkipped) ++(isEdge ? st.edgesSearched : st.facesSearched);
-        if (state != kContact) continue;
-        const ClosestPoint& hit = mElementHit[e];
-        if (isEdge) {
-            const Edge& ed = edges[e];
-            push(ContactKind::Edge, {ed[0], ed[1], 0u}, {hit.w[0], hit.w[1], 0.f}, hit.point, hit.gradient, hit.phi);
-        } else {
-            const Tri& t = tris[e - ne];
-            push(ContactKind::Face, {t[0], t[1], t[2]}, {hit.w[0], hit.w[1], hit.w[2]}, hit.point, hit.gradient,
-                 hit.phi);
-        }
     }
 }
 

@@ -1,6 +1,8 @@
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/util/errors.h>
 
+#include "util/bytes.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -62,13 +64,7 @@ public:
         if (mS.contacts != ContactSet::Vertex) cap += model.edges.size();
         if (mS.contacts == ContactSet::VertexEdgeFace) cap += model.rest.triangles.size();
         if (mS.maxContacts) cap = std::min(cap, mS.maxContacts);
-        ContactBuffer& b = mBuffer;
-        b.kind.reserve(cap);
-        b.vertices.reserve(cap);
-        b.weights.reserve(cap);
-        b.point.reserve(cap);
-        b.normal.reserve(cap);
-        b.phi.reserve(cap);
+        mBuffer.reserve(cap);
         mChange.resize(cap * 3);
         mEntry.resize(cap * 3);
         if (mS.response == ContactResponse::Velocity) mV0.resize(nv);
@@ -105,6 +101,24 @@ public:
     const ColliderSettings& settings() const override { return mS; }
     RigidTransform transformAt(double t) const override { return mS.motion ? mS.motion->at(t) : RigidTransform{}; }
     ColliderStats stats() const override { return mStats; }
+
+    // The only thing a collider keeps between steps is its stats: the run totals
+    // (overflowTotal feeds metrics.csv's contact_overflow) and the last detection's figures.
+    // The contact buffer and the detector's scratch are rebuilt every substep before use.
+    std::string saveState() const override
+    {
+        static_assert(std::is_trivially_copyable_v<ColliderStats>);
+        bytes::Writer w;
+        w.pod(mStats);
+        return w.take();
+    }
+    void restoreState(const std::string& state) override
+    {
+        bytes::Reader r(state, "collider '" + mS.label + "' state");
+        const ColliderStats st = r.pod<ColliderStats>();
+        r.finish();
+        mStats = st;
+    }
 
     void project(const ClothModel& m, ClothState& s, const SubstepContext& ctx) override { respond(m, s, ctx, true); }
     void solveVelocities(const ClothModel& m, ClothState& s, const SubstepContext& ctx) override

@@ -65,6 +65,9 @@ struct ContactBuffer {
     ContactDetectStats stats;
 
     std::size_t size() const { return kind.size(); }
+    /// Reserves room for `capacity` contacts, so that detections that find at most that many
+    /// allocate nothing.
+    void reserve(std::size_t capacity);
     int vertexCount(std::size_t c) const { return int(kind[c]) + 1; }
     void clear();
 };
@@ -93,6 +96,7 @@ private:
     std::vector<float> mCenterPhi;
     std::vector<ClosestPoint> mElementHit;
     std::vector<std::uint8_t> mElementState; // see contact.cpp
+    std::vector<std::uint32_t> mBlockOffset; // compaction: contacts before each block of items
 };
 
 } // namespace sdfcloth
