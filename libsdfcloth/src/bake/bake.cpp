@@ -337,4 +337,46 @@ void stampSourceFile(openvdb::GridBase& grid, const std::string& path, const std
     grid.insertMeta("sdfcloth:source_hash", openvdb::StringMetadata(contentHash));
 }
 
+openvdb::FloatGrid::Ptr sampleSdfLevelSet(const Sdf& sdf, const BBox3f& region, double voxel, double exteriorBandM,
+                                          double interiorBandM)
+{
+    if (!(voxel > 0.0) || !std::isfinite(voxel)) throw ValueError("sampleSdfLevelSet: voxel size must be > 0");
+    if (!(exteriorBandM > 0.0) || !(interiorBandM > 0.0)) throw ValueError("sampleSdfLevelSet: bands must be > 0");
+    for (int a = 0; a < 3; ++a) {
+        if (!(region.min[a] <= region.max[a]) || !std::isfinite(region.min[a]) || !std::isfinite(region.max[a]))
+            throw ValueError("sampleSdfLevelSet: the region must be a non-empty, finite box");
+    }
+    initializeOpenVdb();
+    const float bg = float(exteriorBandM), inner = float(interiorBandM);
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(bg);
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
+    grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    grid->setName("surface");
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = int(std::floor((region.min[a] - exteriorBandM) / voxel)) - 1;
+        hi[a] = int(std::ceil((region.max[a] + exteriorBandM) / voxel)) + 1;
+    }
+    constexpr int B = 8;
+    const double halfDiagonal = voxel * B * 0.8661; // of a block
+    auto acc = grid->getAccessor();
+    for (int bi = lo[0]; bi <= hi[0]; bi += B)
+        for (int bj = lo[1]; bj <= hi[1]; bj += B)
+            for (int bk = lo[2]; bk <= hi[2]; bk += B) {
+                const Vec3f c{float((bi + 0.5 * (B - 1)) * voxel), float((bj + 0.5 * (B - 1)) * voxel),
+                              float((bk + 0.5 * (B - 1)) * voxel)};
+                const float phiC = sdf.wsValue(c);
+                if (phiC > exteriorBandM + halfDiagonal || phiC < -(interiorBandM + halfDiagonal)) continue;
+                for (int i = bi; i < bi + B && i <= hi[0]; ++i)
+                    for (int j = bj; j < bj + B && j <= hi[1]; ++j)
+                        for (int k = bk; k < bk + B && k <= hi[2]; ++k) {
+                            const float phi =
+                                sdf.wsValue(Vec3f{float(i * voxel), float(j * voxel), float(k * voxel)});
+                            if (phi < bg && phi > -inner) acc.setValue(openvdb::Coord(i, j, k), phi);
+                        }
+            }
+    openvdb::tools::signedFloodFillWithValues(grid->tree(), bg, -inner);
+    return grid;
+}
+
 } // namespace sdfcloth

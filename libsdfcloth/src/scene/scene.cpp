@@ -30,6 +30,60 @@ std::size_t ClothDesc::knownVertexCount() const
 const char* toString(BendingModel m) { return m == BendingModel::Dihedral ? "dihedral" : "isometric"; }
 const char* toString(OutputFormat f) { return f == OutputFormat::Obj ? "obj" : "ply"; }
 
+const char* toString(QualityPreset q)
+{
+    switch (q) {
+    case QualityPreset::Draft: return "draft";
+    case QualityPreset::Production: return "production";
+    case QualityPreset::Hero: return "hero";
+    }
+    return "?";
+}
+
+QualityPreset qualityPresetFromString(const std::string& s)
+{
+    for (QualityPreset q : {QualityPreset::Draft, QualityPreset::Production, QualityPreset::Hero})
+        if (s == toString(q)) return q;
+    throw ValueError("unknown quality preset '" + s + "' (draft, production, hero)");
+}
+
+// The values come from the measured front (sdfcloth bench accuracy; README "What accuracy costs").
+QualitySettings qualitySettings(QualityPreset q)
+{
+    QualitySettings s;
+    switch (q) {
+    case QualityPreset::Draft: // face contacts and search iterations bought nothing measurable
+        s.substeps = 2;
+        s.contacts = ContactSet::VertexEdge;
+        s.iterations = 5;
+        break;
+    case QualityPreset::Production: // the scenes' own 5 substeps; 5 iterations find the same points as 20
+        s.substeps = 5;
+        s.iterations = 5;
+        break;
+    case QualityPreset::Hero: // substeps are what moves the solution towards the reference
+        s.substeps = 20;
+        s.iterations = 10;
+        break;
+    }
+    return s;
+}
+
+void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven)
+{
+    const QualitySettings qs = qualitySettings(q);
+    const bool o = overrideGiven;
+    scene.quality = q;
+    if (o || !scene.substepsGiven) scene.substeps = qs.substeps;
+    for (ColliderDesc& c : scene.effects.colliders) {
+        if (o || !c.given.contacts) c.contacts = qs.contacts;
+        if (o || !c.given.response) c.response = qs.response;
+        if (o || !c.given.optimizer) c.search.optimizer = qs.optimizer;
+        if (o || !c.given.iterations) c.search.iterations = qs.iterations;
+        if (o || !c.given.culling) c.search.culling = qs.culling;
+    }
+}
+
 namespace {
 
 // Upper bounds that catch typos and hostile input, not physics.
@@ -517,7 +571,8 @@ public:
             for (std::size_t i = 0; i < x.size(); ++i) {
                 const std::string q = child(p, i);
                 checkKeys(x[i], q, {"sdf", "thickness", "friction", "static_friction", "dynamic_friction", "contacts",
-                                    "response", "search", "margin", "max_contacts", "element_slack", "motion"});
+                                    "response", "search", "margin", "max_contacts", "element_slack", "motion",
+                                    "interpolation"});
                 ColliderDesc c;
                 c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
                 c.thicknessM = mat.thicknessM;
@@ -539,7 +594,22 @@ public:
                                                                    {"velocity", ContactResponse::Velocity},
                                                                    {"split", ContactResponse::Split}});
                 });
-                opt(x[i], q, "search", [&](const Json& y, const std::string& r) { c.search = colliderSearch(y, r); });
+                opt(x[i], q, "search", [&](const Json& y, const std::string& r) {
+                    c.search = colliderSearch(y, r);
+                    c.given.optimizer = y.contains("optimizer");
+                    c.given.iterations = y.contains("iterations");
+                    c.given.culling = y.contains("culling");
+                });
+                c.given.contacts = x[i].contains("contacts");
+                c.given.response = x[i].contains("response");
+                opt(x[i], q, "interpolation", [&](const Json& y, const std::string& r) {
+                    auto* vdb = std::get_if<VdbColliderDesc>(&c.shape);
+                    const SdfInterpolation m = enumValue<SdfInterpolation>(
+                        y, r, {{"trilinear", SdfInterpolation::Trilinear},
+                               {"triquadratic", SdfInterpolation::TriquadraticBSpline}});
+                    if (!vdb) valueError(r, "applies to vdb colliders only (analytic shapes are exact)");
+                    vdb->interpolation = m;
+                });
                 opt(x[i], q, "margin", [&](const Json& y, const std::string& r) { c.marginM = nonNegative(y, r); });
                 opt(x[i], q, "max_contacts", [&](const Json& y, const std::string& r) {
                     c.maxContacts = std::size_t(integer(y, r, 0, kMaxContactsLimit));
@@ -615,7 +685,7 @@ public:
     {
         if (!root.is_object()) formatError("", std::string("a scene must be a JSON object, got ") + typeName(root));
         checkKeys(root, "", {"version", "description", "frame_rate", "frames", "substeps", "cloth", "material", "effects", "output",
-                            "metrics"});
+                            "metrics", "quality"});
         SceneDesc s;
         s.sourceName = mSource;
         s.baseDir = mBase;
@@ -635,11 +705,17 @@ public:
         opt(root, "", "substeps", [&](const Json& x, const std::string& p) { s.substeps = int(integer(x, p, 1, kMaxSubsteps)); });
         s.cloth = cloth(require(root, "", "cloth"), "cloth");
         opt(root, "", "material", [&](const Json& x, const std::string& p) { s.material = material(x, p); });
+        s.substepsGiven = root.contains("substeps");
         opt(root, "", "effects", [&](const Json& x, const std::string& p) { s.effects = effects(x, p, s.cloth, s.material); });
         opt(root, "", "output", [&](const Json& x, const std::string& p) { s.output = output(x, p); });
         opt(root, "", "metrics", [&](const Json& x, const std::string& p) { s.metrics = metrics(x, p, s); });
         return s;
     }
+        opt(root, "", "quality", [&](const Json& x, const std::string& p) {
+            applyQualityPreset(s, enumValue<QualityPreset>(x, p, {{"draft", QualityPreset::Draft},
+                                                                  {"production", QualityPreset::Production},
+                                                                  {"hero", QualityPreset::Hero}}));
+        });
 
 private:
     std::string mSource, mBase;

@@ -105,7 +105,9 @@ struct ShapeBuilder {
                              "\"); bake one with sdfbake");
         }
         return withKeyPath(scene, key + ".vdb", [&] {
-            return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid)));
+            VdbSdfSettings vs;
+            vs.interpolation = d.interpolation;
+            return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid), vs));
         });
     }
     SdfPtr operator()(const PlaneColliderDesc& d) const
@@ -168,6 +170,15 @@ ColliderSettings colliderSettings(const ColliderDesc& c)
     cs.elementSlack = c.elementSlack;
     cs.response = c.response;
     return cs;
+}
+
+SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index)
+{
+    if (index >= scene.effects.colliders.size())
+        throw ValueError(where(scene, "effects.colliders") + "no collider " + std::to_string(index));
+    std::string label;
+    return std::visit(ShapeBuilder{scene, "effects.colliders[" + std::to_string(index) + "].sdf", &label},
+                      scene.effects.colliders[index].shape);
 }
 
 Simulation buildSimulation(const SceneDesc& scene)

@@ -3,6 +3,7 @@
 
 #include <sdfcloth/mesh/tri_mesh.h>
 #include <sdfcloth/mesh/validate.h>
+#include <sdfcloth/sdf/sdf.h>
 #include <sdfcloth/util/progress.h>
 
 #include <openvdb/openvdb.h>
@@ -82,5 +83,15 @@ void stampSourceFile(openvdb::GridBase& grid, const std::string& path, const std
 
 /// The voxel size bakeMesh() would use (checks the settings; throws ValueError).
 double resolveVoxelSize(const TriMesh& mesh, const BakeSettings& settings);
+
+/// Samples an Sdf (an analytic solid, anything with exact values) into a narrow-band level set
+/// over `region` (world box; the band is added around it): the value at every voxel centre
+/// (index * voxel) within exteriorBandM outside or interiorBandM inside the surface, then
+/// a signed flood fill (background exteriorBandM, interior tiles -interiorBandM). Named
+/// "surface", class GRID_LEVEL_SET. Whole 8^3 blocks whose centre is farther than the band
+/// plus half the block diagonal are skipped (exact for distance fields). Throws ValueError for
+/// voxel <= 0, bands <= 0 or an empty or unbounded region.
+openvdb::FloatGrid::Ptr sampleSdfLevelSet(const Sdf& sdf, const BBox3f& region, double voxel, double exteriorBandM,
+                                          double interiorBandM);
 
 } // namespace sdfcloth

@@ -15,6 +15,7 @@
 #include <sdfcloth/contact/closest_point.h>
 #include <sdfcloth/contact/contact.h>
 #include <sdfcloth/contact/response.h>
+#include <sdfcloth/sdf/sdf.h>
 #include <sdfcloth/sim/bending.h>
 #include <sdfcloth/util/vec.h>
 
@@ -115,6 +116,8 @@ struct KinematicPinDesc {
 
 struct VdbColliderDesc {
     std::string path; ///< a .vdb level set, resolved against the scene file's folder; exists
+    /// The collider's "interpolation" key ("trilinear", "triquadratic"; VdbSdfSettings).
+    SdfInterpolation interpolation = SdfInterpolation::Trilinear;
 };
 struct PlaneColliderDesc {
     Vec3f normal{0.f, 1.f, 0.f}; ///< non-zero (normalised by PlaneSdf)
@@ -157,8 +160,15 @@ struct ColliderSearchDesc {
     bool culling = true;     ///< skip elements whose bounding sphere cannot reach the shell
 };
 
+/// Which of a collider's quality knobs the scene file set itself (a quality preset changes only
+/// the others).
+struct ColliderKeysGiven {
+    bool contacts = false, response = false, optimizer = false, iterations = false, culling = false;
+};
+
 struct ColliderDesc {
     ColliderShape shape;
+    ColliderKeysGiven given; ///< filled by the parser; all false for a desc built in code
     float thicknessM = 0.f; ///< > 0 (from material.thickness unless given)
     /// Coulomb coefficients, each >= 0: "static_friction" / "dynamic_friction", else
     /// "friction" (both), else material.friction. dynamicFriction > staticFriction is allowed.
@@ -215,6 +225,27 @@ struct MetricsDesc {
 struct SceneDesc {
     std::string sourceName;  ///< the name errors use (the path given to loadScene)
     std::string baseDir;     ///< where relative paths were resolved
+/// Quality presets ("quality" key, `sdfcloth simulate --quality`): the solver and contact knobs
+/// set together, chosen from the measured accuracy-vs-time front (`sdfcloth bench accuracy`,
+/// README "What accuracy costs"). A preset never changes a knob the scene file sets itself.
+enum class QualityPreset { Draft, Production, Hero };
+/// "draft", "production", "hero".
+const char* toString(QualityPreset q);
+/// Parses the names toString() gives; throws ValueError naming the bad value.
+QualityPreset qualityPresetFromString(const std::string& s);
+
+/// What a preset sets: the scene's substeps and, on every collider, contacts, search optimizer,
+/// iterations and culling, and response.
+struct QualitySettings {
+    int substeps = 5;
+    ContactSet contacts = ContactSet::VertexEdgeFace;
+    ContactOptimizer optimizer = ContactOptimizer::ProjectedGradient;
+    int iterations = 20;
+    bool culling = true;
+    ContactResponse response = ContactResponse::Split;
+};
+QualitySettings qualitySettings(QualityPreset q);
+
     std::string description; ///< free text, "" when absent
     double frameRateHz = 100.0; ///< > 0; one frame step is 1 / frameRateHz seconds
     int frames = 100;           ///< >= 1
@@ -227,6 +258,9 @@ struct SceneDesc {
 
     double frameDtS() const { return 1.0 / frameRateHz; }
     double substepDtS() const { return 1.0 / (frameRateHz * substeps); }
+    /// The quality preset in force (the "quality" key, or applyQualityPreset), if any.
+    std::optional<QualityPreset> quality;
+    bool substepsGiven = false; ///< the file set "substeps" (filled by the parser)
     double durationS() const { return frames / frameRateHz; }
 };
 
@@ -243,5 +277,12 @@ SceneDesc parseScene(const std::string& jsonText, const std::string& baseDir,
 
 /// A few lines summarising the scene: cloth, material and each effect with its units.
 std::string describeScene(const SceneDesc& scene);
+
+/// Applies preset `q` to `scene` and sets scene.quality = q. By default (the scene's "quality"
+/// key) only the knobs of QualitySettings the file did not set itself (substepsGiven,
+/// ColliderDesc::given) take the preset's value; with overrideGiven (`simulate --quality`: the
+/// command line wins, as --frames does) every one of them does. Applying a second preset
+/// replaces the first.
+void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven = false);
 
 } // namespace sdfcloth

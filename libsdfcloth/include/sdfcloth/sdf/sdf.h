@@ -13,6 +13,19 @@
 
 namespace sdfcloth {
 
+/// How values between voxel centres are reconstructed.
+enum class SdfInterpolation {
+    /// Trilinear over the 2x2x2 voxels around the point; the gradient is the exact gradient of
+    /// that interpolant (continuous inside a cell, jumps across cell faces). OpenVDB's
+    /// BoxSampler value.
+    Trilinear,
+    /// Quadratic B-spline over the 3x3x3 voxels around the nearest voxel centre: C1 (value and
+    /// gradient continuous everywhere), reproduces linear fields exactly, smooths curvature
+    /// slightly (it approximates rather than interpolates). 27 reads instead of 8.
+    TriquadraticBSpline,
+};
+
+
 class Sdf {
 public:
     virtual ~Sdf() = default;

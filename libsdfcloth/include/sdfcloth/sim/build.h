@@ -27,6 +27,11 @@ struct Simulation {
 /// buildSimulation adds from the shape and the key frames).
 ColliderSettings colliderSettings(const ColliderDesc& collider);
 
+/// The Sdf of effects.colliders[index] as buildSimulation builds it (an analytic shape, or the
+/// .vdb file read and wrapped in a VdbSdf with the collider's interpolation), in the
+/// collider's own frame. Throws as buildSimulation does; ValueError for an index out of range.
+SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index);
+
 /// Builds the cloth (rectangle or mesh file), then the effects in a fixed order: gravity,
 /// wind, stretch, shear, bending, pins, kinematic pins, colliders (each in file order),
 /// damping. Each collider gets colliderSettings(desc), its label (the shape's name or the .vdb
