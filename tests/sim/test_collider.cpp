@@ -246,3 +246,38 @@ TEST(Collider, OnAPlaneSplitLeavesNoNormalMotionAndVelocityJitters)
     EXPECT_LT(rms[1], 1e-7) << "split must leave no normal motion on an exact plane";
     EXPECT_LT(rms[1] * 100.0, rms[0]);
 }
+
+TEST(Collider, AFastClothDoesNotTunnelThroughAThinPlate)
+{
+    // 30 m/s onto a 2 mm plate: 6 cm per 2 ms substep, far more than the plate and its
+    // thickness shells (12 mm). Without the sweep the cloth passes through in one substep.
+    const auto plate = std::make_shared<BoxSdf>(Vec3f{0.f, 0.f, 0.f}, Vec3f{2.f, 0.001f, 2.f});
+    for (const bool continuous : {false, true}) {
+        for (const ContactResponse response : {ContactResponse::Pbd, ContactResponse::Split}) {
+            ColliderSettings cs;
+            cs.thickness = 0.005f;
+            cs.continuous = continuous;
+            cs.response = response;
+            RectangleSettings r;
+            r.columns = r.rows = 11;
+            r.center = {0.f, 0.3f, 0.f};
+            ClothModel model = makeRectangleModel(r, 0.1f);
+            std::vector<std::unique_ptr<Effect>> effects;
+            effects.push_back(makeGravityEffect());
+            effects.push_back(makeStretchEffect(model, 0.f));
+            effects.push_back(makeColliderEffect(model, plate, cs));
+            Solver solver(std::move(model), std::move(effects));
+            ClothState s = makeRestState(solver.model());
+            for (Vec3f& v : s.v) v = {0.f, -30.f, 0.f};
+            for (int i = 0; i < 20; ++i) solver.step(s, 0.01f);
+            float lowest = INFINITY;
+            for (const Vec3f& x : s.x) lowest = std::min(lowest, x.y);
+            if (continuous) {
+                EXPECT_GT(lowest, 0.001f) << toString(response) << ": the cloth must stay on the plate";
+                EXPECT_GE(lowest, 0.001f + cs.thickness * 0.9f) << toString(response);
+            } else {
+                EXPECT_LT(lowest, -0.1f) << toString(response) << ": without the sweep it should tunnel";
+            }
+        }
+    }
+}

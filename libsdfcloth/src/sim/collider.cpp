@@ -27,6 +27,10 @@ void checkSettings(const ColliderSettings& s)
 /// Element contacts whose free (movable) corners carry less of the contact point than this
 /// are skipped: eq. 4 would move those corners by up to 1 / weight.
 constexpr float kMinFreeWeight = 0.25f;
+/// Conservative-advancement steps per swept vertex at most, and the distance to the shell
+/// (times thickness) at which a sweep counts as arrived.
+constexpr int kSweepSteps = 64;
+constexpr float kSweepTolerance = 0.05f;
 /// A projected contact counts as on the shell when C <= this * thickness.
 constexpr float kOnShell = 1e-4f;
 
@@ -139,6 +143,7 @@ private:
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
                 for (std::size_t i = r.begin(); i != r.end(); ++i) mLocal[i] = now.applyInverse(s.x[i]);
             });
+            if (positions && mS.continuous) sweepVertices(m, s, now, before);
             mDetector.detect(m, *mSdf, mLocal.data(), mBuffer);
             recordStats();
             if (!mProjected.empty()) std::fill(mProjected.begin(), mProjected.begin() + mBuffer.size(), std::uint8_t(0));
@@ -266,6 +271,61 @@ private:
                     s.v[i] -= lift;
                     s.x[i] += lift * h;
                 }
+            }
+        });
+    }
+
+    /// Continuous collision for fast vertices: a free vertex that moved more than the
+    /// thickness this substep, from outside the shell, is swept from where it was (in the
+    /// collider's frame at the substep's start) to where it is now by conservative advancement
+    /// (each step advances by (phi - thickness) / (gradientBound * |motion|) of the motion, which
+    /// cannot skip past phi = thickness); where it reaches the shell its motion along the normal
+    /// stops there and the rest of its motion along the surface is kept, for the discrete
+    /// contacts and friction to take over. A vertex at 30 m/s with 2 ms substeps moves 6 cm per
+    /// substep and would otherwise pass through any solid thinner than that.
+    void sweepVertices(const ClothModel& m, ClothState& s, const RigidTransform& now, const RigidTransform& before)
+    {
+        const float thickness = mS.thickness;
+        const float bound = mSdf->gradientBound();
+        const Friction friction{mS.staticFriction, mS.dynamicFriction};
+        const Sdf& sdf = *mSdf;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.x.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                if (m.invMass[i] == 0.f) continue;
+                const Vec3f a = before.applyInverse(s.xPrev[i]);
+                const Vec3f motion = mLocal[i] - a;
+                const float len = length(motion);
+                if (!(len > thickness)) continue; // the discrete contacts see this one
+                float phi = sdf.wsValue(a);
+                if (!(phi >= thickness)) continue; // started in contact: discrete as well
+                float t = 0.f;
+                bool hit = false;
+                for (int k = 0; k < kSweepSteps; ++k) {
+                    const float gap = phi - thickness;
+                    if (gap <= kSweepTolerance * thickness) {
+                        hit = true;
+                        break;
+                    }
+                    t += gap / (bound * len);
+                    if (t >= 1.f) break;
+                    phi = sdf.wsValue(a + motion * t);
+                }
+                if (!hit) continue;
+                // Stopped at the shell along the normal; the rest of the motion along the
+                // surface is kept (a grazing or sliding vertex must not stick).
+                const Vec3f p = a + motion * t;
+                Vec3f grad;
+                sdf.wsValueAndGradient(p, &grad);
+                const Vec3f n = normalizedOrZero(grad);
+                const Vec3f rest = motion * (1.f - t);
+                const float restNormal = dot(rest, n);
+                // The normal motion taken away is this contact's push depth: Coulomb friction
+                // on the tangential rest, as the discrete contact would have applied it (in the
+                // collider's frame, so relative to its surface).
+                const Vec3f tangential = rest - n * restNormal;
+                const float depth = restNormal < 0.f ? -restNormal : 0.f;
+                mLocal[i] = p + tangential + frictionChange(tangential, depth, friction);
+                s.x[i] = now.apply(mLocal[i]);
             }
         });
     }

@@ -37,6 +37,10 @@ struct ColliderSettings {
     /// than that (a rod, a box edge, a cone tip), and the true surface stays thickness *
     /// (1 - elementSlack) away.
     float elementSlack = 0.1f;
+    /// Continuous collision for fast vertices ("pbd" and "split"): a vertex that moved more than
+    /// the thickness in a substep is swept along its motion and stopped at the shell, so a fast
+    /// cloth cannot tunnel through a thin solid. Costs nothing for slower vertices.
+    bool continuous = true;
     /// Skip edges and faces whose bounding sphere cannot reach the thickness shell.
     bool culling = true;
     /// Speculative distance, m (>= 0): elements within thickness + margin are contact
