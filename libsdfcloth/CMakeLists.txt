@@ -12,6 +12,7 @@ add_library(sdfcloth
   src/io/mesh_precheck.cpp
   src/io/vdb_io.cpp
   src/io/frame_writer.cpp
+  src/io/checkpoint.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
   src/contact/closest_point.cpp

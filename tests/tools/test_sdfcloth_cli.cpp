@@ -128,8 +128,8 @@ TEST(SdfclothCli, ShortRunWritesFramesAndMetrics)
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err; // not a terminal: no progress bar
     // drape-sphere.json has output.every = 2: the rest frame, frames 2 and 4, and the last (5).
-    EXPECT_EQ(filesIn(out), (std::set<std::string>{"frame.0000.obj", "frame.0002.obj", "frame.0004.obj",
-                                                   "frame.0005.obj", "jitter.csv", "metrics.csv"}));
+    EXPECT_EQ(filesIn(out), (std::set<std::string>{"checkpoint.bin", "frame.0000.obj", "frame.0002.obj",
+                                                   "frame.0004.obj", "frame.0005.obj", "jitter.csv", "metrics.csv"}));
     // metrics.csv: the header and one row per simulated frame, frame 0 included.
     const std::vector<std::string> csv = lines(readAll(out + "/metrics.csv"));
     ASSERT_EQ(csv.size(), 7u) << readAll(out + "/metrics.csv");
@@ -169,9 +169,10 @@ TEST(SdfclothCli, FramesAreIdenticalForAnyThreadCount)
         outs.push_back(out);
     }
     const std::set<std::string> names = filesIn(outs[0]);
-    EXPECT_EQ(names.size(), 6u); // frames 0, 2, 4, 6 + metrics.csv + jitter.csv (its metrics.jitter block)
+    // frames 0, 2, 4, 6 + metrics.csv + jitter.csv (its metrics.jitter block) + checkpoint.bin
+    EXPECT_EQ(names.size(), 7u);
     for (const std::string& name : names) {
-        if (name == "metrics.csv") continue; // has wall-clock times
+        if (name == "metrics.csv" || name == "checkpoint.bin") continue; // have wall-clock times
         const std::string ref = readAll(outs[0] + "/" + name);
         for (std::size_t i = 1; i < outs.size(); ++i) {
             EXPECT_TRUE(readAll(outs[i] + "/" + name) == ref) << name << " differs in " << outs[i];
@@ -266,7 +267,7 @@ TEST(SdfclothCli, NonFiniteFrameStopsBeforeWritingIt)
     EXPECT_NE(r.err.find(path + ": frame 1: vertex 0 is not finite (NaN or inf); stopping before writing it"),
               std::string::npos)
         << r.err;
-    EXPECT_EQ(filesIn(out), (std::set<std::string>{"frame.0000.obj", "metrics.csv"}));
+    EXPECT_EQ(filesIn(out), (std::set<std::string>{"checkpoint.bin", "frame.0000.obj", "metrics.csv"}));
     // metrics.csv keeps the bad frame's row: how many vertices, and the first.
     const std::vector<std::string> csv = lines(readAll(out + "/metrics.csv"));
     ASSERT_EQ(csv.size(), 3u);

@@ -5,6 +5,8 @@
 #include <sdfcloth/util/atomic_file.h>
 #include <sdfcloth/util/errors.h>
 
+#include "util/bytes.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -233,6 +235,63 @@ std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simul
     js.contactDistanceM = j.contactDistanceM;
     js.traceVertex = j.vertex;
     return std::make_unique<JitterMeter>(n, *sim.colliders[j.collider], js);
+}
+
+std::string JitterMeter::saveState() const
+{
+    static_assert(std::is_trivially_copyable_v<JitterStep> && std::is_trivially_copyable_v<JitterSummary>);
+    bytes::Writer w;
+    w.pod(std::uint64_t(mVertexCount));
+    w.vec(mLocal);
+    w.vec(mNormal);
+    w.vec(mPhi);
+    w.vec(mPhiPrev);
+    w.vec(mContact);
+    w.vec(mContactPrev);
+    w.pod(std::int32_t(mObserved));
+    w.vec(mSteps);
+    w.pod(mSummary);
+    w.pod(mSumSq);
+    w.pod(mSumTangential);
+    w.pod(mSumSecondSq);
+    w.pod(mSumContacts);
+    return w.take();
+}
+
+void JitterMeter::restoreState(const std::string& state)
+{
+    bytes::Reader r(state, "jitter meter state");
+    if (r.pod<std::uint64_t>() != mVertexCount) r.fail("saved for another vertex count");
+    auto local = r.vec<Vec3f>();
+    auto normal = r.vec<Vec3f>();
+    auto phi = r.vec<float>();
+    auto phiPrev = r.vec<float>();
+    auto contact = r.vec<std::uint8_t>();
+    auto contactPrev = r.vec<std::uint8_t>();
+    const int observed = r.pod<std::int32_t>();
+    auto steps = r.vec<JitterStep>();
+    const JitterSummary summary = r.pod<JitterSummary>();
+    const double sumSq = r.pod<double>(), sumTangential = r.pod<double>(), sumSecondSq = r.pod<double>(),
+                 sumContacts = r.pod<double>();
+    r.finish();
+    const std::size_t n = mVertexCount;
+    if (local.size() != n || normal.size() != n || phi.size() != n || phiPrev.size() != n || contact.size() != n ||
+        contactPrev.size() != n || observed < 0 || std::size_t(observed) != steps.size()) {
+        r.fail("inconsistent array sizes");
+    }
+    mLocal = std::move(local);
+    mNormal = std::move(normal);
+    mPhi = std::move(phi);
+    mPhiPrev = std::move(phiPrev);
+    mContact = std::move(contact);
+    mContactPrev = std::move(contactPrev);
+    mObserved = observed;
+    mSteps = std::move(steps);
+    mSummary = summary;
+    mSumSq = sumSq;
+    mSumTangential = sumTangential;
+    mSumSecondSq = sumSecondSq;
+    mSumContacts = sumContacts;
 }
 
 } // namespace sdfcloth

@@ -86,6 +86,15 @@ void MetricsCsvWriter::add(const FrameMetrics& m)
     if (mEvery > 0 && ++mSinceFlush >= std::size_t(mEvery)) flush();
 }
 
+void MetricsCsvWriter::restore(std::string text, std::size_t rows)
+{
+    const std::string head = std::string(header()) + "\n";
+    if (text.compare(0, head.size(), head) != 0) throw ValueError(mPath + ": restored text does not start with the header");
+    mText = std::move(text);
+    mRows = rows;
+    mSinceFlush = 0;
+}
+
 void MetricsCsvWriter::flush()
 {
     writeFileAtomically(mPath, mText);

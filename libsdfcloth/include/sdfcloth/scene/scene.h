@@ -206,6 +206,9 @@ const char* toString(OutputFormat f);
 struct OutputDesc {
     OutputFormat format = OutputFormat::Obj;
     int every = 1; ///< write every n-th frame, >= 1
+    /// `sdfcloth simulate` writes checkpoint.bin (io/checkpoint.h) every n-th frame, >= 0
+    /// (0: only at frame 0, on interrupt and at the end).
+    int checkpointEvery = 10;
 };
 
 /// metrics.jitter: the paper's jitter measure (sim/jitter.h) against one collider.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <sdfcloth/cloth/model.h>
+#include <sdfcloth/util/errors.h>
 
 #include <string>
 
@@ -38,6 +39,17 @@ public:
     virtual void applyForces(const ClothModel&, ClothState&, const SubstepContext&) {}
     virtual void project(const ClothModel&, ClothState&, const SubstepContext&) {}
     virtual void solveVelocities(const ClothModel&, ClothState&, const SubstepContext&) {}
+
+    /// What the effect keeps from one step to the next beyond the ClothState, as bytes, for
+    /// checkpoints (io/checkpoint.h); empty (the default) for effects that keep nothing.
+    /// Scratch rebuilt every substep is not state. Restoring it into an effect built from the
+    /// same scene makes the following steps bitwise those of the uninterrupted run.
+    virtual std::string saveState() const { return {}; }
+    /// Takes what saveState() returned; FormatError for bytes it cannot take.
+    virtual void restoreState(const std::string& state)
+    {
+        if (!state.empty()) throw FormatError(name() + ": this effect keeps no state, the checkpoint has some");
+    }
 };
 
 } // namespace sdfcloth

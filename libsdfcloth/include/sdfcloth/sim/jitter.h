@@ -109,6 +109,13 @@ public:
     /// Writes csv() to `path` atomically (util/atomic_file.h); IoError on failure.
     void writeCsv(const std::string& path) const;
 
+    /// Everything observe() keeps (the previous two observations, every step so far, the
+    /// window sums) as bytes, for checkpoints (io/checkpoint.h); restoreState() on a meter
+    /// built the same way makes later observations, steps() and csv() bitwise those of the
+    /// uninterrupted meter. restoreState throws FormatError for bytes from another meter.
+    std::string saveState() const;
+    void restoreState(const std::string& state);
+
 private:
     const ColliderEffect& mCollider;
     JitterSettings mSettings;

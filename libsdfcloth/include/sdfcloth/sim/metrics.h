@@ -70,6 +70,9 @@ public:
     void add(const FrameMetrics& m);
     /// Writes the whole file now (IoError on failure).
     void flush();
+    /// Replaces the rows with `text` (header + `rows` rows, as text() returned them), e.g. from a
+    /// checkpoint; writes nothing yet. ValueError when `text` does not start with header().
+    void restore(std::string text, std::size_t rows);
 
     const std::string& path() const { return mPath; }
     std::size_t rows() const { return mRows; }
