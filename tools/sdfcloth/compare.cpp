@@ -1,22 +1,15 @@
 #include "compare.h"
 
 #include "cli_common.h"
+#include "report_util.h"
 
 #include <sdfcloth/util/atomic_file.h>
 #include <sdfcloth/util/errors.h>
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <sstream>
-
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 
@@ -30,13 +23,6 @@ struct Row {
     double msPerFrame = 0.0;
 };
 
-std::string sci(double v)
-{
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3e", v);
-    return buf;
-}
-
 /// a / b as "1234x"; "inf" when b is 0 and a is not, "-" when both are 0.
 std::string ratio(double a, double b)
 {
@@ -47,43 +33,6 @@ std::string ratio(double a, double b)
         return buf;
     }
     return a > 0.0 ? "inf" : "-";
-}
-
-/// Where plot_compare.py is: next to the sources this executable was built from, else
-/// installed beside it (<prefix>/share/sdfcloth/plot_compare.py). "" when neither exists.
-std::string plotScript()
-{
-    std::error_code ec;
-#ifdef SDFCLOTH_PLOT_COMPARE_SCRIPT
-    if (fs::is_regular_file(SDFCLOTH_PLOT_COMPARE_SCRIPT, ec)) return SDFCLOTH_PLOT_COMPARE_SCRIPT;
-#endif
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
-        const fs::path installed = exe.parent_path().parent_path() / "share" / "sdfcloth" / "plot_compare.py";
-        if (fs::is_regular_file(installed, ec)) return installed.string();
-    }
-    return "";
-}
-
-/// Runs argv[0] with argv, stdout to /dev/null (stderr kept); returns the exit status, or -1
-/// when it could not be started.
-int runProgram(const std::vector<std::string>& args)
-{
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) return -1;
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0) {
-        if (errno != EINTR) return -1;
-    }
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 const Row* find(const std::vector<Row>& rows, ContactResponse r)
@@ -218,28 +167,17 @@ int compare(const CompareOptions& o, const RunSceneFn& run, const std::function<
     writeFileAtomically((fs::path(o.output) / "compare.md").string(), md);
 
     // The picture.
-    std::string pictureNote;
-    const std::string script = plotScript();
-    const char* pyEnv = std::getenv("SDFCLOTH_PYTHON");
-    const std::string python = pyEnv && *pyEnv ? pyEnv : "/usr/bin/python3";
     const std::string png = (fs::path(o.output) / "compare.png").string();
-    if (script.empty()) {
-        pictureNote = "compare.png not drawn: tools/plot/plot_compare.py not found";
-    } else if (::access(python.c_str(), X_OK) != 0) {
-        pictureNote = "compare.png not drawn: " + python + " not found (install python3 and python3-matplotlib)";
-    } else {
-        std::string responsesArg;
-        for (const Row& row : rows) responsesArg += std::string(responsesArg.empty() ? "" : ",") + toString(row.response);
-        char start[32];
-        std::snprintf(start, sizeof start, "%.9g", jd.startS);
-        const int rc = runProgram({python, script, o.output, "--responses", responsesArg, "-o", png, "--start", start,
-                                   "--title", fs::path(o.scene).filename().string()});
-        if (rc != 0) {
-            fs::remove(png, ec);
-            pictureNote = "compare.png not drawn: " + python + " " + script + " failed (exit " + std::to_string(rc) +
-                          "; is python3-matplotlib installed?)";
-        }
-    }
+    std::string responsesArg;
+    for (const Row& row : rows) responsesArg += std::string(responsesArg.empty() ? "" : ",") + toString(row.response);
+    char start[32];
+    std::snprintf(start, sizeof start, "%.9g", jd.startS);
+    const std::string pictureNote =
+        drawWithPython("plot_compare.py",
+                       {o.output, "--responses", responsesArg, "-o", png, "--start", start, "--title",
+                        fs::path(o.scene).filename().string()},
+                       "compare.png");
+    if (!pictureNote.empty()) fs::remove(png, ec);
     if (!pictureNote.empty()) std::fprintf(stderr, "sdfcloth compare: %s\n", pictureNote.c_str());
 
     if (!o.quiet) {

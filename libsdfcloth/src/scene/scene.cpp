@@ -57,8 +57,9 @@ QualitySettings qualitySettings(QualityPreset q)
         s.contacts = ContactSet::VertexEdge;
         s.iterations = 5;
         break;
-    case QualityPreset::Production: // the scenes' own 5 substeps; 5 iterations find the same points as 20
-        s.substeps = 5;
+    case QualityPreset::Production: // substeps buy the accuracy; face contacts and iterations did not
+        s.substeps = 10;
+        s.contacts = ContactSet::VertexEdge;
         s.iterations = 5;
         break;
     case QualityPreset::Hero: // substeps are what moves the solution towards the reference
@@ -705,19 +706,19 @@ public:
         });
         opt(root, "", "frames", [&](const Json& x, const std::string& p) { s.frames = int(integer(x, p, 1, kMaxFrames)); });
         opt(root, "", "substeps", [&](const Json& x, const std::string& p) { s.substeps = int(integer(x, p, 1, kMaxSubsteps)); });
+        s.substepsGiven = root.contains("substeps");
         s.cloth = cloth(require(root, "", "cloth"), "cloth");
         opt(root, "", "material", [&](const Json& x, const std::string& p) { s.material = material(x, p); });
-        s.substepsGiven = root.contains("substeps");
         opt(root, "", "effects", [&](const Json& x, const std::string& p) { s.effects = effects(x, p, s.cloth, s.material); });
         opt(root, "", "output", [&](const Json& x, const std::string& p) { s.output = output(x, p); });
         opt(root, "", "metrics", [&](const Json& x, const std::string& p) { s.metrics = metrics(x, p, s); });
-        return s;
-    }
         opt(root, "", "quality", [&](const Json& x, const std::string& p) {
             applyQualityPreset(s, enumValue<QualityPreset>(x, p, {{"draft", QualityPreset::Draft},
                                                                   {"production", QualityPreset::Production},
                                                                   {"hero", QualityPreset::Hero}}));
         });
+        return s;
+    }
 
 private:
     std::string mSource, mBase;

@@ -1,0 +1,639 @@
+#include "bench_accuracy.h"
+
+#include "cli_common.h"
+#include "report_util.h"
+
+#include <sdfcloth/bake/bake.h>
+#include <sdfcloth/contact/closest_point.h>
+#include <sdfcloth/io/vdb_io.h>
+#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sdf/vdb_sdf.h>
+#include <sdfcloth/sim/build.h>
+#include <sdfcloth/sim/jitter.h>
+#include <sdfcloth/sim/penetration.h>
+#include <sdfcloth/util/atomic_file.h>
+#include <sdfcloth/util/errors.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <random>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace sdfcloth::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+/// Every knob the sweep turns. grid 0: the analytic collider itself.
+struct Config {
+    int grid = 0;
+    SdfInterpolation sampler = SdfInterpolation::Trilinear;
+    ContactSet contacts = ContactSet::VertexEdgeFace;
+    ContactOptimizer optimizer = ContactOptimizer::ProjectedGradient;
+    int iterations = 20;
+    bool culling = true;
+    int substeps = 5;
+    ContactResponse response = ContactResponse::Split;
+
+    std::string key() const
+    {
+        std::ostringstream s;
+        s << grid << '/' << int(sampler) << '/' << int(contacts) << '/' << int(optimizer) << '/' << iterations << '/'
+          << culling << '/' << substeps << '/' << int(response);
+        return s.str();
+    }
+};
+
+const char* samplerName(SdfInterpolation s) { return s == SdfInterpolation::Trilinear ? "trilinear" : "triquadratic"; }
+
+/// What one configuration measured.
+struct Metrics {
+    double msPerFrame = 0.0;
+    double bakeMs = 0.0;       ///< grid sampling, ms (0: analytic)
+    double voxelM = 0.0;
+    double sdfRmsM = 0.0, sdfMaxM = 0.0; ///< grid vs exact; 0 for analytic
+    double penMaxM = 0.0, penMeanM = 0.0, penVertexMaxM = 0.0;
+    double solutionRmsM = 0.0;
+    /// Contact point vs brute force: on triangles within the contact shell, how much higher the
+    /// lowest phi the configuration's contact set and search find is than the lowest phi of a
+    /// dense barycentric sampling (same Sdf), m: RMS and max over triangles and measured frames.
+    double contactRmsM = 0.0, contactMaxM = 0.0;
+    double jitterRmsM = -1.0; ///< < 0: the scene has no metrics.jitter
+    bool finite = true;
+    bool valid = true; ///< finite and penMax <= thickness
+    bool onFront = false;
+    std::vector<Vec3f> finalX;
+};
+
+struct Row {
+    std::string knob, value;
+    Config config;
+    std::string key; ///< into the scene's metrics map
+};
+
+struct Grid {
+    std::string path;
+    double voxel = 0.0, bakeMs = 0.0;
+};
+
+/// One scene's sweep.
+class SceneBench {
+public:
+    SceneBench(const AccuracyOptions& o, const std::string& path, const std::string& gridDir)
+        : mOpt(o), mPath(path), mGridDir(gridDir)
+    {
+        mScene = loadScene(path);
+        if (o.frames > 0) mScene.frames = o.frames;
+        else if (o.quick) mScene.frames = std::min(mScene.frames, 120);
+        if (mScene.effects.colliders.empty()) throw ValueError(path + ": effects.colliders: the sweep needs a collider");
+        mName = fs::path(path).stem().string();
+        for (std::size_t i = 0; i < mScene.effects.colliders.size(); ++i) {
+            const ColliderDesc& c = mScene.effects.colliders[i];
+            if (std::holds_alternative<VdbColliderDesc>(c.shape) || !c.motion.empty()) mExact.push_back(nullptr);
+            else mExact.push_back(buildColliderSdf(mScene, i));
+        }
+        if (!mExact[0]) {
+            throw ValueError(path + ": effects.colliders[0]: the sweep needs an analytic, static first collider "
+                                    "(its exact distance is the reference)");
+        }
+        mThickness = mScene.effects.colliders[0].thicknessM;
+        const ColliderDesc& c0 = mScene.effects.colliders[0];
+        mBase.contacts = c0.contacts;
+        mBase.optimizer = c0.search.optimizer;
+        mBase.iterations = c0.search.iterations;
+        mBase.culling = c0.search.culling;
+        mBase.substeps = mScene.substeps;
+        mBase.response = c0.response;
+        mRegion = gridRegion();
+    }
+
+    const std::string& name() const { return mName; }
+    const SceneDesc& scene() const { return mScene; }
+    double thickness() const { return mThickness; }
+    const Config& base() const { return mBase; }
+    const std::vector<Row>& rows() const { return mRows; }
+    const Metrics& metrics(const std::string& key) const { return mMetrics.at(key); }
+    const Config& reference() const { return mRef; }
+
+    void run()
+    {
+        const bool q = mOpt.quick;
+        // The reference first: every other run's solution error is against it.
+        mRef = mBase;
+        mRef.grid = 0;
+        mRef.substeps = 20;
+        mRef.contacts = ContactSet::VertexEdgeFace;
+        mRef.iterations = 40;
+        add("reference", "finest", mRef);
+        add("baseline", "scene", mBase);
+
+        const std::vector<int> grids = q ? std::vector<int>{32, 64, 128} : std::vector<int>{32, 64, 128, 256};
+        add("collider", "analytic", mBase);
+        for (int n : grids) {
+            Config c = mBase;
+            c.grid = n;
+            add("collider", "grid " + std::to_string(n), c);
+        }
+        const int samplerGrid = q ? 64 : 128;
+        for (SdfInterpolation s : {SdfInterpolation::Trilinear, SdfInterpolation::TriquadraticBSpline}) {
+            Config c = mBase;
+            c.grid = samplerGrid;
+            c.sampler = s;
+            add("sampler", std::string(samplerName(s)) + " (grid " + std::to_string(samplerGrid) + ")", c);
+        }
+        for (ContactSet s : {ContactSet::Vertex, ContactSet::VertexEdge, ContactSet::VertexEdgeFace}) {
+            Config c = mBase;
+            c.contacts = s;
+            add("contacts", toString(s), c);
+        }
+        for (ContactOptimizer s : {ContactOptimizer::ProjectedGradient, ContactOptimizer::FrankWolfe}) {
+            Config c = mBase;
+            c.optimizer = s;
+            add("optimizer", toString(s), c);
+        }
+        for (int n : q ? std::vector<int>{1, 5, 40} : std::vector<int>{1, 2, 5, 10, 20, 40}) {
+            Config c = mBase;
+            c.iterations = n;
+            add("iterations", std::to_string(n), c);
+        }
+        for (bool on : {true, false}) {
+            Config c = mBase;
+            c.culling = on;
+            add("culling", on ? "on" : "off", c);
+        }
+        for (int n : q ? std::vector<int>{1, 5, 20} : std::vector<int>{1, 2, 5, 10, 20}) {
+            Config c = mBase;
+            c.substeps = n;
+            add("substeps", std::to_string(n), c);
+        }
+        for (ContactResponse r : {ContactResponse::Pbd, ContactResponse::Velocity, ContactResponse::Split}) {
+            Config c = mBase;
+            c.response = r;
+            add("response", toString(r), c);
+        }
+        // Combinations: the front is made of knobs turned together.
+        for (int s : q ? std::vector<int>{2, 10} : std::vector<int>{2, 5, 10, 20})
+            for (int it : q ? std::vector<int>{5, 20} : std::vector<int>{5, 10, 40}) {
+                Config c = mBase;
+                c.substeps = s;
+                c.iterations = it;
+                add("combo", "substeps " + std::to_string(s) + ", iterations " + std::to_string(it), c);
+            }
+        for (int g : q ? std::vector<int>{64} : std::vector<int>{64, 128})
+            for (int s : {2, 10}) {
+                Config c = mBase;
+                c.grid = g;
+                c.substeps = s;
+                add("combo", "grid " + std::to_string(g) + ", substeps " + std::to_string(s), c);
+            }
+        for (QualityPreset p : {QualityPreset::Draft, QualityPreset::Production, QualityPreset::Hero})
+            add("preset", toString(p), presetConfig(p));
+
+        // Every distinct configuration once, the reference first.
+        const std::size_t total = mOrder.size();
+        for (std::size_t i = 0; i < total; ++i) {
+            const std::string& key = mOrder[i];
+            if (!mOpt.quiet) {
+                std::fprintf(stderr, "sdfcloth bench accuracy: %s: run %zu/%zu (%s)\n", mName.c_str(), i + 1, total,
+                             mFirstLabel[key].c_str());
+            }
+            mMetrics[key] = measure(mConfigs[key]);
+        }
+        markFront();
+    }
+
+    /// The preset's settings on this scene, as `simulate --quality` applies them.
+    Config presetConfig(QualityPreset p) const
+    {
+        const QualitySettings qs = qualitySettings(p);
+        Config c = mBase;
+        c.substeps = qs.substeps;
+        c.contacts = qs.contacts;
+        c.optimizer = qs.optimizer;
+        c.iterations = qs.iterations;
+        c.culling = qs.culling;
+        c.response = qs.response;
+        return c;
+    }
+
+    /// The fastest valid configuration with solution error <= err, and its time.
+    double frontTimeAt(double err) const
+    {
+        double best = INFINITY;
+        for (const auto& [key, m] : mMetrics)
+            if (m.valid && m.solutionRmsM <= err) best = std::min(best, m.msPerFrame);
+        return best;
+    }
+
+private:
+    void add(const std::string& knob, const std::string& value, const Config& c)
+    {
+        const std::string key = c.key();
+        if (!mConfigs.count(key)) {
+            mConfigs[key] = c;
+            mOrder.push_back(key);
+            mFirstLabel[key] = knob + " " + value;
+        }
+        mRows.push_back({knob, value, c, key});
+    }
+
+    /// Where grids are sampled: the first collider's bounds, or for an unbounded solid (a
+    /// plane) the cloth's rest box grown by its own size on every side (its reach).
+    BBox3f gridRegion() const
+    {
+        BBox3f b = mExact[0]->wsBounds();
+        bool finite = !b.empty();
+        for (int a = 0; a < 3; ++a) finite = finite && std::isfinite(b.min[a]) && std::isfinite(b.max[a]);
+        if (finite) return b;
+        const Simulation sim = buildSimulation(mScene);
+        BBox3f c;
+        for (const Vec3f& p : sim.state.x) c.expand(p);
+        float ext = 0.f;
+        for (int a = 0; a < 3; ++a) ext = std::max(ext, c.max[a] - c.min[a]);
+        BBox3f r;
+        r.min = {c.min.x - ext, c.min.y - ext, c.min.z - ext};
+        r.max = {c.max.x + ext, c.max.y + ext, c.max.z + ext};
+        return r;
+    }
+
+    const Grid& grid(int n)
+    {
+        auto it = mGrids.find(n);
+        if (it != mGrids.end()) return it->second;
+        float ext = 0.f;
+        for (int a = 0; a < 3; ++a) ext = std::max(ext, mRegion.max[a] - mRegion.min[a]);
+        Grid g;
+        g.voxel = double(ext) / n;
+        // The band reaches past the contact shell (thickness + margin) by a few voxels.
+        const ColliderDesc& c0 = mScene.effects.colliders[0];
+        const double exterior = std::max(4.0 * g.voxel, double(c0.thicknessM + c0.marginM) + 3.0 * g.voxel);
+        const auto t0 = Clock::now();
+        openvdb::FloatGrid::Ptr vdb = sampleSdfLevelSet(*mExact[0], mRegion, g.voxel, exterior, 3.0 * g.voxel);
+        g.bakeMs = msSince(t0);
+        g.path = (fs::path(mGridDir) / (mName + "-" + std::to_string(n) + ".vdb")).string();
+        writeVdb(g.path, {vdb});
+        return mGrids[n] = g;
+    }
+
+    /// Grid vs exact on points within one thickness of the surface: (rms, max) in m.
+    std::pair<double, double> sdfError(const Sdf& gridSdf) const
+    {
+        const std::size_t n = mOpt.quick ? 5000 : 20000;
+        std::mt19937_64 rng(12345);
+        std::uniform_real_distribution<float> u01(0.f, 1.f);
+        const Sdf& exact = *mExact[0];
+        double sum = 0.0, mx = 0.0;
+        std::size_t used = 0;
+        for (std::size_t tries = 0; used < n && tries < 20 * n; ++tries) {
+            Vec3f p;
+            for (int a = 0; a < 3; ++a) p[a] = mRegion.min[a] + u01(rng) * (mRegion.max[a] - mRegion.min[a]);
+            Vec3f g;
+            const float phi = exact.wsValueAndGradient(p, &g);
+            const float len = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+            if (!(len > 0.5f)) continue;
+            const float off = (2.f * u01(rng) - 1.f) * mThickness;
+            const float s = (off - phi) / len; // onto the surface, then off it along the normal
+            const Vec3f q{p.x + s * g.x / len, p.y + s * g.y / len, p.z + s * g.z / len};
+            const double e = double(gridSdf.wsValue(q)) - double(exact.wsValue(q));
+            sum += e * e;
+            mx = std::max(mx, std::fabs(e));
+            ++used;
+        }
+        return {used ? std::sqrt(sum / double(used)) : 0.0, mx};
+    }
+
+    /// Adds the contact-point errors of `state` to (sum, count, max).
+    void contactPointError(const Sdf& sdf, const Config& c, const ClothModel& model, const ClothState& state,
+                           double& sum, std::size_t& count, double& mx) const
+    {
+        ClosestPointSettings cps;
+        cps.optimizer = c.optimizer;
+        cps.iterations = c.iterations;
+        const ColliderDesc& c0 = mScene.effects.colliders[0];
+        cps.stepSize = c0.search.stepSize;
+        cps.tolerance = c0.search.tolerance;
+        const int n = mOpt.quick ? 16 : 32;
+        for (const Tri& t : model.rest.triangles) {
+            const Vec3f& a = state.x[t[0]];
+            const Vec3f& b = state.x[t[1]];
+            const Vec3f& d = state.x[t[2]];
+            const BoundingSphere bs = boundingSphere(a, b, d);
+            if (canCull(mExact[0]->wsValue(bs.center), bs, mThickness, 1.f)) continue;
+            float found = std::min({sdf.wsValue(a), sdf.wsValue(b), sdf.wsValue(d)});
+            if (c.contacts != ContactSet::Vertex) {
+                found = std::min({found, closestPointOnEdge(sdf, a, b, cps).phi, closestPointOnEdge(sdf, b, d, cps).phi,
+                                  closestPointOnEdge(sdf, d, a, cps).phi});
+            }
+            if (c.contacts == ContactSet::VertexEdgeFace) found = std::min(found, closestPointOnTriangle(sdf, a, b, d, cps).phi);
+            float brute = INFINITY;
+            for (int i = 0; i <= n; ++i)
+                for (int j = 0; i + j <= n; ++j) {
+                    const float u = float(i) / n, v = float(j) / n, w = 1.f - u - v;
+                    brute = std::min(brute, sdf.wsValue(Vec3f{u * a.x + v * b.x + w * d.x, u * a.y + v * b.y + w * d.y,
+                                                              u * a.z + v * b.z + w * d.z}));
+                }
+            if (brute >= mThickness) continue; // the triangle does not reach the shell
+            const double e = std::max(0.0, double(found) - double(brute));
+            sum += e * e;
+            mx = std::max(mx, e);
+            ++count;
+        }
+    }
+
+    SceneDesc sceneFor(const Config& c)
+    {
+        SceneDesc s = mScene;
+        s.substeps = c.substeps;
+        for (ColliderDesc& d : s.effects.colliders) {
+            d.contacts = c.contacts;
+            d.search.optimizer = c.optimizer;
+            d.search.iterations = c.iterations;
+            d.search.culling = c.culling;
+            d.response = c.response;
+        }
+        if (c.grid > 0) s.effects.colliders[0].shape = VdbColliderDesc{grid(c.grid).path, c.sampler};
+        return s;
+    }
+
+    Metrics measure(const Config& c)
+    {
+        Metrics m;
+        const SceneDesc s = sceneFor(c);
+        if (c.grid > 0) {
+            const Grid& g = grid(c.grid);
+            m.bakeMs = g.bakeMs;
+            m.voxelM = g.voxel;
+            const SdfPtr gs = buildColliderSdf(s, 0);
+            std::tie(m.sdfRmsM, m.sdfMaxM) = sdfError(*gs);
+        }
+        const int repeats = mOpt.repeats > 0 ? mOpt.repeats : (mOpt.quick ? 1 : 3);
+        // Short runs are timed more often (up to 5 runs while the timed total is under a budget):
+        // one quick run of a small scene is at the mercy of whatever else the machine does.
+        const double budgetMs = mOpt.quick ? 400.0 : 2000.0;
+        double timedMs = 0.0;
+        const SdfPtr usedSdf = buildColliderSdf(s, 0);
+        double cpSum = 0.0;
+        std::size_t cpCount = 0;
+        const int samplesPerEdge = mOpt.quick ? 8 : 16;
+        const int penEvery = mOpt.quick ? 10 : 5;
+        std::vector<double> times;
+        for (int r = 0; r < repeats || (r < 5 && timedMs < budgetMs); ++r) {
+            Simulation sim = buildSimulation(s);
+            const bool measureRun = r == 0; // the runs are deterministic: measure the first only
+            std::unique_ptr<JitterMeter> jitter = measureRun ? makeJitterMeter(s, sim) : nullptr;
+            if (jitter) jitter->observe(sim.state, 0);
+            const ClothModel& model = sim.solver->model();
+            double stepMs = 0.0, penSum = 0.0;
+            int penCount = 0;
+            for (int k = 1; k <= s.frames; ++k) {
+                if (interrupted()) throw InterruptedError("during the accuracy sweep");
+                const auto t0 = Clock::now();
+                sim.solver->step(sim.state, sim.frameDt);
+                stepMs += msSince(t0);
+                if (!measureRun) continue;
+                bool finite = true;
+                for (const Vec3f& p : sim.state.x) finite = finite && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+                if (!finite) {
+                    m.finite = false;
+                    break;
+                }
+                if (jitter) jitter->observe(sim.state, k);
+                if (k % penEvery == 0 || k == s.frames) {
+                    double mean = 0.0;
+                    for (const SdfPtr& e : mExact) {
+                        if (!e) continue;
+                        const PenetrationStats p = measurePenetration(*e, model, sim.state, samplesPerEdge);
+                        m.penMaxM = std::max(m.penMaxM, double(p.maxPenetration));
+                        m.penVertexMaxM = std::max(m.penVertexMaxM, double(p.maxVertexPenetration));
+                        mean += p.meanPenetration;
+                    }
+                    penSum += mean;
+                    ++penCount;
+                    if (k % (3 * penEvery) == 0 || k == s.frames)
+                        contactPointError(*usedSdf, c, model, sim.state, cpSum, cpCount, m.contactMaxM);
+                }
+            }
+            if (!m.finite) break;
+            times.push_back(stepMs / s.frames);
+            timedMs += stepMs;
+            if (measureRun) {
+                m.penMeanM = penCount ? penSum / penCount : 0.0;
+                if (jitter) m.jitterRmsM = jitter->summary().rmsNormalMotionM;
+                m.finalX = sim.state.x;
+                m.contactRmsM = cpCount ? std::sqrt(cpSum / double(cpCount)) : 0.0;
+            }
+        }
+        if (!times.empty()) {
+            std::sort(times.begin(), times.end());
+            m.msPerFrame = times[times.size() / 2];
+        }
+        if (m.finite && !mMetrics.empty()) {
+            const Metrics& ref = mMetrics.at(mRef.key());
+            double sum = 0.0;
+            for (std::size_t i = 0; i < m.finalX.size(); ++i) {
+                const Vec3f d{m.finalX[i].x - ref.finalX[i].x, m.finalX[i].y - ref.finalX[i].y,
+                              m.finalX[i].z - ref.finalX[i].z};
+                sum += double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+            }
+            m.solutionRmsM = m.finalX.empty() ? 0.0 : std::sqrt(sum / double(m.finalX.size()));
+        }
+        m.valid = m.finite && m.penMaxM <= mThickness;
+        return m;
+    }
+
+    void markFront()
+    {
+        std::vector<Metrics*> pts;
+        for (auto& [key, m] : mMetrics)
+            if (m.valid) pts.push_back(&m);
+        std::sort(pts.begin(), pts.end(), [](const Metrics* a, const Metrics* b) {
+            return a->msPerFrame != b->msPerFrame ? a->msPerFrame < b->msPerFrame : a->solutionRmsM < b->solutionRmsM;
+        });
+        double best = INFINITY;
+        for (Metrics* m : pts) {
+            if (m->solutionRmsM < best) {
+                m->onFront = true;
+                best = m->solutionRmsM;
+            }
+        }
+    }
+
+    const AccuracyOptions& mOpt;
+    std::string mPath, mGridDir, mName;
+    SceneDesc mScene;
+    std::vector<SdfPtr> mExact; ///< per collider; null: no exact reference (a grid, a moving one)
+    float mThickness = 0.f;
+    Config mBase, mRef;
+    BBox3f mRegion;
+    std::map<int, Grid> mGrids;
+    std::map<std::string, Config> mConfigs;
+    std::map<std::string, std::string> mFirstLabel;
+    std::vector<std::string> mOrder;
+    std::map<std::string, Metrics> mMetrics;
+    std::vector<Row> mRows;
+};
+
+std::string fmtG(double v, const char* f = "%.4g")
+{
+    char buf[48];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+std::string mm(double m) { return fmtG(1e3 * m, "%.3f"); }
+
+std::string configText(const Config& c)
+{
+    std::string s = c.grid ? "grid " + std::to_string(c.grid) + " " + samplerName(c.sampler) : "analytic";
+    s += std::string(", ") + toString(c.contacts) + ", " + toString(c.optimizer) + " x" + std::to_string(c.iterations) +
+         (c.culling ? "" : ", no culling") + ", " + std::to_string(c.substeps) + " substeps, " + toString(c.response);
+    return s;
+}
+
+std::vector<std::string> defaultScenes()
+{
+#ifdef SDFCLOTH_DATA_DIR
+    const fs::path d = fs::path(SDFCLOTH_DATA_DIR) / "scenes";
+    return {(d / "drape-sphere.json").string(), (d / "hard-box-edge.json").string(), (d / "drag-plane.json").string()};
+#else
+    throw ValueError("bench accuracy: name the scene files (this build has no default data folder)");
+#endif
+}
+
+} // namespace
+
+int benchAccuracy(const AccuracyOptions& o, const std::function<void(const std::string&)>& checkOutput)
+{
+    checkOutput(o.output);
+    const std::vector<std::string> scenes = o.scenes.empty() ? defaultScenes() : o.scenes;
+    std::error_code ec;
+    fs::create_directory(o.output, ec);
+    if (ec && !fs::is_directory(o.output)) throw IoError(o.output + ": cannot create the output folder: " + ec.message());
+    const fs::path gridDir = fs::path(o.output) / "grids";
+    fs::create_directories(gridDir, ec);
+    if (ec) throw IoError(gridDir.string() + ": cannot create: " + ec.message());
+
+    const auto t0 = Clock::now();
+    std::vector<std::unique_ptr<SceneBench>> benches;
+    for (const std::string& path : scenes) {
+        benches.push_back(std::make_unique<SceneBench>(o, path, gridDir.string()));
+        benches.back()->run();
+    }
+
+    std::string csv = "scene,knob,value,grid_cells,voxel_m,sampler,contacts,optimizer,iterations,culling,substeps,"
+                      "response,ms_per_frame,bake_ms,sdf_rms_m,sdf_max_m,sdf_rms_voxels,sdf_max_voxels,pen_max_m,"
+                      "pen_mean_m,pen_vertex_max_m,contact_rms_m,contact_max_m,solution_rms_m,jitter_rms_m,finite,valid,"
+                      "on_front,frames\n";
+    std::string md = "# sdfcloth bench accuracy\n\n";
+    if (!o.commandLine.empty()) md += "`" + o.commandLine + "`\n\n";
+    md += "Time: solver ms per frame, median of " +
+          std::to_string(o.repeats > 0 ? o.repeats : (o.quick ? 1 : 3)) +
+          " run(s). Solution error: RMS vertex distance of the last frame from the reference run. Max pen: "
+          "true-surface penetration (exact solids vs dense triangle samples), max over the run. SDF error: grid "
+          "vs exact value within one thickness of the surface. Contact point: on triangles within the contact "
+          "shell, how much higher the lowest phi the run's contact set and search find is than a dense "
+          "barycentric sampling's (same field). A run is valid when it stays finite and its max "
+          "penetration is within the contact thickness; the Pareto front is the valid runs no other valid run "
+          "beats in both time and solution error.\n\n";
+    std::string presetSummary;
+    for (const auto& b : benches) {
+        const SceneDesc& s = b->scene();
+        md += "## " + b->name() + "\n\n" + s.description + "\n\n" + std::to_string(s.frames) + " frames; thickness " +
+              mm(b->thickness()) + " mm. Baseline: " + configText(b->base()) + ". Reference: " +
+              configText(b->reference()) + ".\n\n";
+        std::string knob;
+        for (const Row& r : b->rows()) {
+            const Metrics& m = b->metrics(r.key);
+            const Config& c = r.config;
+            const double vox = m.voxelM > 0 ? m.voxelM : 0.0;
+            char line[1024];
+            std::snprintf(line, sizeof line,
+                          "%s,%s,\"%s\",%d,%.6g,%s,%s,%s,%d,%d,%d,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,"
+                          "%.6g,%.6g,%.6g,%d,%d,%d,%d\n",
+                          b->name().c_str(), r.knob.c_str(), r.value.c_str(), c.grid, vox, samplerName(c.sampler),
+                          toString(c.contacts), toString(c.optimizer), c.iterations, int(c.culling), c.substeps,
+                          toString(c.response), m.msPerFrame, m.bakeMs, m.sdfRmsM, m.sdfMaxM,
+                          vox > 0 ? m.sdfRmsM / vox : 0.0, vox > 0 ? m.sdfMaxM / vox : 0.0, m.penMaxM, m.penMeanM,
+                          m.penVertexMaxM, m.contactRmsM, m.contactMaxM, m.solutionRmsM, m.jitterRmsM, int(m.finite), int(m.valid), int(m.onFront),
+                          s.frames);
+            csv += line;
+            if (r.knob != knob) {
+                knob = r.knob;
+                md += "\n### " + b->name() + ": " + knob + "\n\n| " + knob +
+                      " | ms/frame | solution RMS (mm) | max pen (mm) | vertex pen (mm) | contact point RMS / max (mm) | "
+                      "SDF RMS (mm / voxels) | SDF max (mm / voxels) | bake (ms) | jitter RMS (m) | valid | front |\n"
+                      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+            }
+            const std::string sdfRms = vox > 0 ? mm(m.sdfRmsM) + " / " + fmtG(m.sdfRmsM / vox, "%.3f") : "exact";
+            const std::string sdfMax = vox > 0 ? mm(m.sdfMaxM) + " / " + fmtG(m.sdfMaxM / vox, "%.3f") : "exact";
+            md += "| " + r.value + " | " + fmtG(m.msPerFrame, "%.2f") + " | " +
+                  (m.finite ? mm(m.solutionRmsM) : "diverged") + " | " + mm(m.penMaxM) + " | " + mm(m.penVertexMaxM) +
+                  " | " + mm(m.contactRmsM) + " / " + mm(m.contactMaxM) + " | " + sdfRms + " | " + sdfMax + " | " + (vox > 0 ? fmtG(m.bakeMs, "%.1f") : "-") + " | " +
+                  (m.jitterRmsM >= 0 ? sci(m.jitterRmsM) : "-") + " | " + (m.valid ? "yes" : "no") + " | " +
+                  (m.onFront ? "yes" : "") + " |\n";
+        }
+        // The front, fastest first.
+        struct F {
+            const Row* row;
+            const Metrics* m;
+        };
+        std::vector<F> front;
+        std::map<std::string, bool> seen;
+        for (const Row& r : b->rows()) {
+            const Metrics& m = b->metrics(r.key);
+            if (m.onFront && !seen[r.key]) {
+                seen[r.key] = true;
+                front.push_back({&r, &m});
+            }
+        }
+        std::sort(front.begin(), front.end(), [](const F& a, const F& c) { return a.m->msPerFrame < c.m->msPerFrame; });
+        md += "\n### " + b->name() + ": Pareto front (time vs solution error)\n\n| run | settings | ms/frame | "
+              "solution RMS (mm) | max pen (mm) |\n|---|---|---|---|---|\n";
+        for (const F& f : front) {
+            md += "| " + f.row->knob + " " + f.row->value + " | " + configText(f.row->config) + " | " +
+                  fmtG(f.m->msPerFrame, "%.2f") + " | " + mm(f.m->solutionRmsM) + " | " + mm(f.m->penMaxM) + " |\n";
+        }
+        md += "\n### " + b->name() + ": presets\n\n| preset | settings | ms/frame | solution RMS (mm) | max pen (mm) | "
+              "front time at that error (ms) | time / front | on the front (within 10%) |\n|---|---|---|---|---|---|---|---|\n";
+        for (const Row& r : b->rows()) {
+            if (r.knob != "preset") continue;
+            const Metrics& m = b->metrics(r.key);
+            const double ft = b->frontTimeAt(m.solutionRmsM);
+            const double ratio = std::isfinite(ft) && ft > 0 ? m.msPerFrame / ft : INFINITY;
+            const bool ok = m.valid && ratio <= 1.10;
+            md += "| " + r.value + " | " + configText(r.config) + " | " + fmtG(m.msPerFrame, "%.2f") + " | " +
+                  mm(m.solutionRmsM) + " | " + mm(m.penMaxM) + " | " + (std::isfinite(ft) ? fmtG(ft, "%.2f") : "-") +
+                  " | " + (std::isfinite(ratio) ? fmtG(ratio, "%.2f") : "-") + " | " +
+                  (!m.valid ? "no (not valid)" : m.onFront ? "yes (on it)" : ok ? "yes (within 10%)" : "no") + " |\n";
+            presetSummary += b->name() + " " + r.value + ": " + fmtG(m.msPerFrame, "%.2f") + " ms/frame, error " +
+                             mm(m.solutionRmsM) + " mm, " +
+                             (!m.valid ? "not valid" : m.onFront ? "on the front" : ok ? "within 10% of the front" : "off the front (" + fmtG(ratio, "%.2f") + "x)") + "\n";
+        }
+        md += "\n";
+    }
+    const double wallS = msSince(t0) / 1e3;
+    md += "Sweep wall time " + fmtG(wallS, "%.1f") + " s.\n";
+    writeFileAtomically((fs::path(o.output) / "report.csv").string(), csv);
+    writeFileAtomically((fs::path(o.output) / "report.md").string(), md);
+    fs::remove_all(gridDir, ec); // sampled grids are scratch (the report records their sizes)
+
+    const std::string note = drawWithPython("plot_accuracy.py", {o.output}, "report/*.png");
+    if (!note.empty()) std::fprintf(stderr, "sdfcloth bench accuracy: %s\n", note.c_str());
+    if (!o.quiet) {
+        std::printf("sdfcloth bench accuracy: %zu scene%s in %.1f s -> %s\n%s", benches.size(),
+                    benches.size() == 1 ? "" : "s", wallS, o.output.c_str(), presetSummary.c_str());
+    }
+    return kExitOk;
+}
+
+} // namespace sdfcloth::cli
