@@ -13,6 +13,11 @@
 // file). out/ is created when missing; its parent must exist. --frames overrides the scene's
 // "frames", --format its output.format. A progress bar with an ETA goes to stderr on a terminal.
 // A frame with a NaN or infinite vertex stops the run before that frame is written.
+// Resumable runs: out/checkpoint.bin (io/checkpoint.h) is written atomically at frame 0, every
+// output.checkpoint_every frames, on Ctrl-C and at the end; `sdfcloth simulate --resume out/
+// [scene.json]` continues from it (the scene from the checkpoint unless given; either way its
+// content hash, the files it references and the overrides must match) and writes bitwise the
+// frames, metrics.csv (but its wall-clock step_seconds) and jitter.csv of an uninterrupted run.
 // metrics.csv has each frame's contact counts and penetration depths (sim/metrics.h); when a
 // collider dropped contacts because its max_contacts was reached, the run ends with one warning
 // on stderr naming the collider(s). A scene with a metrics.jitter block also gets out/jitter.csv
@@ -25,6 +30,7 @@
 #include "bench_accuracy.h"
 #include "compare.h"
 
+#include <sdfcloth/io/checkpoint.h>
 #include <sdfcloth/io/frame_writer.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sim/build.h>
@@ -41,6 +47,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -57,8 +64,41 @@ struct SimulateOptions {
     int threads = 0;
     bool quiet = false;
     bool explain = false;
+    std::string resume; // --resume: the output folder of the run to continue
     std::string quality; // --quality: "" (the scene's), draft, production, hero
 };
+
+/// A run that writes checkpoints (simulate; compare's runs do not), and the checkpoint it
+/// continues from, if any.
+struct Checkpointing {
+    std::string path;      ///< out/checkpoint.bin
+    std::string scenePath; ///< absolute
+    CheckpointKey key;
+    const Checkpoint* from = nullptr;
+};
+
+/// The command-line overrides of a run, as stored in its checkpoint.
+std::vector<std::pair<std::string, std::string>> overridesOf(const SimulateOptions& o)
+{
+    std::vector<std::pair<std::string, std::string>> v;
+    if (o.frames > 0) v.emplace_back("frames", std::to_string(o.frames));
+    if (!o.format.empty()) v.emplace_back("format", o.format);
+    if (!o.quality.empty()) v.emplace_back("quality", o.quality);
+    return v;
+}
+
+/// Applies overrides (as overridesOf() lists them) to a loaded scene.
+void applyOverrides(SceneDesc& scene, const std::vector<std::pair<std::string, std::string>>& overrides,
+                    const std::string& what)
+{
+    for (const auto& [name, value] : overrides) {
+        if (name == "frames") scene.frames = std::stoi(value);
+        else if (name == "format" && value == "obj") scene.output.format = OutputFormat::Obj;
+        else if (name == "format" && value == "ply") scene.output.format = OutputFormat::Ply;
+        else if (name == "quality") applyQualityPreset(scene, qualityPresetFromString(value), true);
+        else throw FormatError(what + ": unknown override '" + name + "' = '" + value + "'");
+    }
+}
 
 double secondsSince(std::chrono::steady_clock::time_point t0)
 {
@@ -112,25 +152,78 @@ void warnContactOverflow(const Simulation& sim)
 }
 
 int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::steady_clock::time_point tStart,
-             cli::RunReport* report);
+             cli::RunReport* report, const Checkpointing* cp = nullptr);
+
+/// `simulate --resume out/`: reads out/checkpoint.bin, checks the scene (given or stored) and
+/// the overrides against it, removes temp files a kill stranded, and runs on from it.
+int resume(const SimulateOptions& o, std::chrono::steady_clock::time_point tStart)
+{
+    const std::string out = o.resume;
+    std::error_code ec;
+    if (!fs::is_directory(out, ec)) throw IoError(out + ": --resume: not a folder");
+    Checkpointing cp;
+    cp.path = (fs::path(out) / "checkpoint.bin").string();
+    if (!fs::exists(cp.path, ec)) {
+        throw IoError(cp.path + ": no checkpoint to resume from (a run writes one at frame 0)");
+    }
+    const Checkpoint saved = readCheckpoint(cp.path);
+    // Overrides come from the checkpoint; any given again must say the same.
+    for (const auto& given : overridesOf(o)) {
+        bool same = false;
+        for (const auto& s : saved.key.overrides) same = same || s == given;
+        if (!same) {
+            throw CheckpointError(CheckpointError::Kind::Mismatch,
+                                  cp.path + ": --" + given.first + " " + given.second +
+                                      " differs from the overrides the run was started with (leave it out to "
+                                      "resume with the run's own)");
+        }
+    }
+    const std::string scenePath = o.scene.empty() ? saved.scenePath : o.scene;
+    SceneDesc scene = loadScene(scenePath);
+    applyOverrides(scene, saved.key.overrides, cp.path);
+    cp.scenePath = fs::absolute(scenePath).lexically_normal().string();
+    cp.key = makeCheckpointKey(scenePath, scene, saved.key.overrides);
+    checkCheckpointKey(saved.key, cp.key, cp.path + " (scene " + scenePath + ")");
+    if (saved.frames != scene.frames) {
+        throw CheckpointError(CheckpointError::Kind::Mismatch, cp.path + ": the run has " + std::to_string(saved.frames) +
+                                                                   " frames, the scene " + std::to_string(scene.frames));
+    }
+    // Temp files of atomic writes (util/atomic_file.cpp: ".<name>.<8 hex>.tmp") a kill left.
+    static const std::regex temp(R"(\..+\.[0-9a-f]{8}\.tmp)");
+    for (const auto& e : fs::directory_iterator(out)) {
+        if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), temp)) fs::remove(e.path(), ec);
+    }
+    if (saved.frame == saved.frames) {
+        if (!o.quiet) std::printf("sdfcloth: %s: the run is complete (%d frames); nothing to resume\n", out.c_str(), saved.frames);
+        return cli::kExitOk;
+    }
+    cp.from = &saved;
+    SimulateOptions ro = o;
+    ro.scene = scenePath;
+    ro.output = out;
+    return runScene(ro, scene, tStart, nullptr, &cp);
+}
 
 int simulate(const SimulateOptions& o)
 {
     const auto tStart = std::chrono::steady_clock::now();
+    if (!o.resume.empty()) return resume(o, tStart);
     if (!o.explain) checkOutputFolder(o.output); // before a long load; nothing is created yet
 
     SceneDesc scene = loadScene(o.scene);
-    if (o.frames > 0) scene.frames = o.frames;
-    if (o.format == "obj") scene.output.format = OutputFormat::Obj;
-    else if (o.format == "ply") scene.output.format = OutputFormat::Ply;
-    if (!o.quality.empty()) applyQualityPreset(scene, qualityPresetFromString(o.quality), true);
-    return runScene(o, scene, tStart, nullptr);
+    applyOverrides(scene, overridesOf(o), o.scene);
+    if (o.explain) return runScene(o, scene, tStart, nullptr);
+    Checkpointing cp;
+    cp.path = (fs::path(o.output) / "checkpoint.bin").string();
+    cp.scenePath = fs::absolute(o.scene).lexically_normal().string();
+    cp.key = makeCheckpointKey(o.scene, scene, overridesOf(o));
+    return runScene(o, scene, tStart, nullptr, &cp);
 }
 
 /// Builds and runs `scene` into o.output (o.scene names it in messages; o.frames and o.format
 /// are already applied). Fills *report when given.
 int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::steady_clock::time_point tStart,
-             cli::RunReport* report)
+             cli::RunReport* report, const Checkpointing* cp)
 {
     Simulation sim = buildSimulation(scene);
     if (!sim.solver) throw ValueError(o.scene + ": the scene built no solver");
@@ -169,26 +262,62 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
         writeFrame(frameFileName(o.output, k, format), format, sim.state.x, triangles);
         ++written;
     };
-
-    FrameMetrics m0 = measureFrame(model, sim.state, gravity);
-    addContactMetrics(m0, sim.colliders); // no detection yet: zeros
-    m0.frame = 0;
-    if (jitter) jitter->observe(sim.state, 0);
-    if (m0.nonFinite) {
-        csv.add(m0);
+    // checkpoint.bin after frame k: metrics.csv and jitter.csv are flushed first, so on disk
+    // they always reach at least the checkpoint's frame.
+    const int checkpointEvery = std::max(0, scene.output.checkpointEvery);
+    const auto writeCheckpointAt = [&](int k) {
+        if (!cp) return;
         flushCsv();
-        throw ValueError(o.scene + ": frame 0: vertex " + std::to_string(m0.firstBadVertex) +
-                         " is not finite (NaN or inf); stopping before writing it");
+        Checkpoint c;
+        c.scenePath = cp->scenePath;
+        c.key = cp->key;
+        c.frames = frames;
+        c.frame = k;
+        c.framesWritten = written;
+        c.state = sim.state;
+        c.effects = saveEffectStates(*sim.solver);
+        c.metricsCsv = csv.text();
+        c.metricsRows = csv.rows();
+        if (jitter) c.jitter = jitter->saveState();
+        writeCheckpoint(cp->path, c);
+    };
+
+    int first = 1; // the first frame to step
+    FrameMetrics last;
+    if (cp && cp->from) {
+        const Checkpoint& from = *cp->from;
+        if (from.state.x.size() != model.vertexCount() || bool(jitter) != !from.jitter.empty()) {
+            throw CheckpointError(CheckpointError::Kind::Mismatch,
+                                  cp->path + ": the checkpoint's cloth or metrics do not match the scene's");
+        }
+        sim.state = from.state;
+        restoreEffectStates(*sim.solver, from.effects, cp->path);
+        csv.restore(from.metricsCsv, std::size_t(from.metricsRows));
+        if (jitter) jitter->restoreState(from.jitter);
+        written = from.framesWritten;
+        first = from.frame + 1;
+    } else {
+        FrameMetrics m0 = measureFrame(model, sim.state, gravity);
+        addContactMetrics(m0, sim.colliders); // no detection yet: zeros
+        m0.frame = 0;
+        if (jitter) jitter->observe(sim.state, 0);
+        if (m0.nonFinite) {
+            csv.add(m0);
+            flushCsv();
+            throw ValueError(o.scene + ": frame 0: vertex " + std::to_string(m0.firstBadVertex) +
+                             " is not finite (NaN or inf); stopping before writing it");
+        }
+        csv.add(m0);
+        writeFrameFile(0);
+        writeCheckpointAt(0);
+        last = m0;
     }
-    csv.add(m0);
-    writeFrameFile(0);
 
     const auto tSim = std::chrono::steady_clock::now();
     const int digits = int(std::to_string(frames).size());
     double stepTotal = 0.0;
-    int simulated = 0;
-    FrameMetrics last = m0;
-    for (int k = 1; k <= frames; ++k) {
+    int simulated = first - 1;
+    for (int k = first; k <= frames; ++k) {
         const auto t0 = std::chrono::steady_clock::now();
         sim.solver->step(sim.state, sim.frameDt);
         const double stepSeconds = secondsSince(t0);
@@ -214,15 +343,17 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
         }
         // Every n-th frame, and always the last: a run's final state is what users look at.
         if (k % every == 0 || k == frames) writeFrameFile(k);
+        if (k == frames || (checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointAt(k);
 
         const double elapsed = secondsSince(tSim);
         char stage[96];
         // Fixed width, so a shorter stage never leaves characters of the last one behind.
         std::snprintf(stage, sizeof stage, "frame %*d/%d, ETA %-6s", digits, k, frames,
-                      formatDuration(elapsed / k * (frames - k)).c_str());
+                      formatDuration(elapsed / (k - first + 1) * (frames - k)).c_str());
         if (!progress(stage, float(k) / float(frames))) {
             bar.finish();
             flushCsv();
+            if (k != frames && !(checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointAt(k);
             warnContactOverflow(sim);
             std::fprintf(stderr,
                          "sdfcloth: interrupted at frame %d/%d; %d frame file%s and metrics.csv up to frame %d "
@@ -248,6 +379,7 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
     std::printf("  frames    %d simulated (%.4g s at %g Hz, %d substeps), %d written as %s (every %d) + metrics.csv\n",
                 simulated, simulated * double(sim.frameDt), scene.frameRateHz, scene.substeps, written,
                 toString(format), every);
+    if (first > 1) std::printf("  resumed   from checkpoint.bin at frame %d\n", first - 1);
     if (!sim.colliders.empty()) {
         std::printf("  contacts  %zu collider%s; last frame %zu contacts (%zu vertex, %zu edge, %zu face), max "
                     "penetration %.3g m, mean %.3g m\n",
@@ -256,7 +388,7 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
     }
     if (jitter) std::printf("  %s\n", cli::jitterLine(jitter->summary()).c_str());
     std::printf("  time      wall %.2f s, stepping %.2f s, %.2f ms/frame\n", wall, stepTotal,
-                simulated ? 1e3 * stepTotal / simulated : 0.0);
+                simulated >= first ? 1e3 * stepTotal / (simulated - first + 1) : 0.0);
     std::printf("  output    %s\n", o.output.c_str());
     return cli::kExitOk;
 }
@@ -271,8 +403,15 @@ int main(int argc, char** argv)
     app.require_subcommand(1, 1);
 
     CLI::App* sim = app.add_subcommand("simulate", "Run a scene file and write its frames and metrics.csv");
-    sim->add_option("scene", o.scene, "Scene file (JSON, docs/scene-format.md)")->required();
+    sim->add_option("scene", o.scene,
+                    "Scene file (JSON, docs/scene-format.md); with --resume optional (default: the one the "
+                    "checkpoint names), and it must be unchanged");
     sim->add_option("-o,--output", o.output, "Output folder (created if missing; its parent must exist)");
+    sim->add_option("--resume", o.resume,
+                    "Continue the run in this output folder from its checkpoint.bin (written every "
+                    "output.checkpoint_every frames, on Ctrl-C and at the end): same frames, bitwise, as an "
+                    "uninterrupted run. The scene, the files it references and --frames/--format must be as "
+                    "when the run started (exit 1 otherwise); the overrides are taken from the checkpoint");
     sim->add_option("--frames", o.frames, "Frames to simulate (default: the scene's \"frames\")")
         ->check(CLI::PositiveNumber);
     sim->add_option("--format", o.format, "Frame file format (default: the scene's output.format)")
@@ -317,7 +456,12 @@ int main(int argc, char** argv)
     acc->add_flag("-q,--quiet", ao.quiet, "No progress, no summary (the files are still written)");
     try {
         app.parse(argc, argv);
-        if (sim->parsed() && !o.explain && o.output.empty()) throw CLI::RequiredError("-o,--output (or --explain)");
+        if (sim->parsed() && !o.resume.empty()) {
+            if (!o.output.empty() || o.explain) throw CLI::ValidationError("--resume", "takes the output folder itself: leave out -o and --explain");
+        } else if (sim->parsed()) {
+            if (o.scene.empty()) throw CLI::RequiredError("scene");
+            if (!o.explain && o.output.empty()) throw CLI::RequiredError("-o,--output (or --explain)");
+        }
     } catch (const CLI::ParseError& e) {
         const int code = app.exit(e);
         return code == 0 ? cli::kExitOk : cli::kExitUsage;
