@@ -225,9 +225,6 @@ struct MetricsDesc {
     std::optional<JitterMetricDesc> jitter;
 };
 
-struct SceneDesc {
-    std::string sourceName;  ///< the name errors use (the path given to loadScene)
-    std::string baseDir;     ///< where relative paths were resolved
 /// Quality presets ("quality" key, `sdfcloth simulate --quality`): the solver and contact knobs
 /// set together, chosen from the measured accuracy-vs-time front (`sdfcloth bench accuracy`,
 /// README "What accuracy costs"). A preset never changes a knob the scene file sets itself.
@@ -249,6 +246,9 @@ struct QualitySettings {
 };
 QualitySettings qualitySettings(QualityPreset q);
 
+struct SceneDesc {
+    std::string sourceName;  ///< the name errors use (the path given to loadScene)
+    std::string baseDir;     ///< where relative paths were resolved
     std::string description; ///< free text, "" when absent
     double frameRateHz = 100.0; ///< > 0; one frame step is 1 / frameRateHz seconds
     int frames = 100;           ///< >= 1
@@ -258,12 +258,12 @@ QualitySettings qualitySettings(QualityPreset q);
     EffectsDesc effects;
     OutputDesc output;
     MetricsDesc metrics;
-
-    double frameDtS() const { return 1.0 / frameRateHz; }
-    double substepDtS() const { return 1.0 / (frameRateHz * substeps); }
     /// The quality preset in force (the "quality" key, or applyQualityPreset), if any.
     std::optional<QualityPreset> quality;
     bool substepsGiven = false; ///< the file set "substeps" (filled by the parser)
+
+    double frameDtS() const { return 1.0 / frameRateHz; }
+    double substepDtS() const { return 1.0 / (frameRateHz * substeps); }
     double durationS() const { return frames / frameRateHz; }
 };
 
@@ -278,14 +278,14 @@ SceneDesc loadScene(const std::string& path);
 SceneDesc parseScene(const std::string& jsonText, const std::string& baseDir,
                      const std::string& sourceName);
 
-/// A few lines summarising the scene: cloth, material and each effect with its units.
-std::string describeScene(const SceneDesc& scene);
-
 /// Applies preset `q` to `scene` and sets scene.quality = q. By default (the scene's "quality"
 /// key) only the knobs of QualitySettings the file did not set itself (substepsGiven,
 /// ColliderDesc::given) take the preset's value; with overrideGiven (`simulate --quality`: the
 /// command line wins, as --frames does) every one of them does. Applying a second preset
 /// replaces the first.
 void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven = false);
+
+/// A few lines summarising the scene: cloth, material and each effect with its units.
+std::string describeScene(const SceneDesc& scene);
 
 } // namespace sdfcloth
