@@ -5,6 +5,7 @@ project(sdfcloth VERSION 0.1.0 LANGUAGES CXX
 option(SDFCLOTH_BUILD_TESTS  "Build the unit and CLI tests"           ON)
 option(SDFCLOTH_BUILD_TOOLS  "Build the sdfbake/sdfcloth command lines" ON)
 option(SDFCLOTH_BUILD_BENCH  "Build the Google Benchmark programs"    ON)
+option(SDFCLOTH_BUILD_FUZZERS "Build the libFuzzer harnesses (fuzz/; clang 14, ASan+UBSan)" OFF)
 # The Python module (python/) defaults to ON when pybind11 and Python 3's headers are found.
 # Debian: build against /usr/bin/python3 (where python3-numpy/-pytest/-openvdb live), not a
 # python3 that happens to come first on PATH (pyenv, conda); -DPython3_EXECUTABLE overrides.
@@ -42,6 +43,9 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET GLOBAL libxxhash)
 # Build-tree binaries find libsdfcloth.so; installed ones look next to themselves.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
+if(SDFCLOTH_BUILD_FUZZERS)
+  include(fuzz/fuzzing.cmake) # sanitizer + coverage flags for everything, the library included
+endif()
 add_subdirectory(libsdfcloth)
 if(SDFCLOTH_BUILD_TOOLS)
   add_subdirectory(tools)
@@ -55,4 +59,7 @@ if(SDFCLOTH_BUILD_BENCH)
 endif()
 if(SDFCLOTH_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+if(SDFCLOTH_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -157,6 +157,11 @@ void precheckPly(const std::string& path, std::uintmax_t fileSize)
             Element e;
             if (tok.size() != 3 || !isUnsigned(tok[2], e.count)) bad("bad element line " + quoted(line));
             e.name = std::string(tok[1]);
+            // assimp 5.2.5 merges same-named elements into one and then reads past them (heap
+            // corruption under ASan; found by fuzz_mesh_ply, fuzz/regressions/fuzz_mesh_ply/).
+            for (const Element& other : elements) {
+                if (other.name == e.name) bad("element '" + e.name + "' declared twice");
+            }
             elements.push_back(e);
         } else if (tok[0] == "property") {
             if (elements.empty()) bad("property before any element");
