@@ -504,7 +504,8 @@ std::vector<std::string> defaultScenes()
 {
 #ifdef SDFCLOTH_DATA_DIR
     const fs::path d = fs::path(SDFCLOTH_DATA_DIR) / "scenes";
-    return {(d / "drape-sphere.json").string(), (d / "hard-box-edge.json").string(), (d / "drag-plane.json").string()};
+    return {(d / "drape-sphere.json").string(), (d / "hard-box-edge.json").string(), (d / "hard-cone.json").string(),
+            (d / "drag-plane.json").string()};
 #else
     throw ValueError("bench accuracy: name the scene files (this build has no default data folder)");
 #endif

@@ -3,7 +3,8 @@
 //
 //   sdfcloth bench accuracy [scene.json ...] -o report/ [--quick] [--repeats N] [--frames N] [--threads N]
 //
-// For every scene (default: data/scenes/drape-sphere.json, hard-box-edge.json, drag-plane.json)
+// For every scene (default: data/scenes/drape-sphere.json, hard-box-edge.json, hard-cone.json,
+// drag-plane.json)
 // it runs a baseline (the scene as it is) and sweeps one knob at a time from it:
 //   collider   the scene's first collider (an analytic solid) as itself, or sampled into a
 //              narrow-band grid of N cells along the longest axis of its bounds (a plane: of the
@@ -41,7 +42,7 @@
 namespace sdfcloth::cli {
 
 struct AccuracyOptions {
-    std::vector<std::string> scenes; ///< empty: the three reference scenes
+    std::vector<std::string> scenes; ///< empty: the four reference scenes
     std::string output;
     bool quick = false;
     int repeats = 0; ///< 0: 3, --quick 1

@@ -445,7 +445,7 @@ int main(int argc, char** argv)
     CLI::App* bench = app.add_subcommand("bench", "Measurements of the solver itself");
     bench->require_subcommand(1, 1);
     CLI::App* acc = bench->add_subcommand("accuracy", "What each accuracy knob buys and costs (bench_accuracy.h)");
-    acc->add_option("scenes", ao.scenes, "Scene files (default: drape-sphere, hard-box-edge, drag-plane)");
+    acc->add_option("scenes", ao.scenes, "Scene files (default: drape-sphere, hard-box-edge, hard-cone, drag-plane)");
     acc->add_option("-o,--output", ao.output, "Report folder: report.csv, report.md, *.png")->required();
     acc->add_flag("--quick", ao.quick, "Fewer values, at most 120 frames, 1 repeat (under 2 minutes on 2 cores)");
     acc->add_option("--repeats", ao.repeats, "Timed runs per setting, median (default 3, --quick 1)")

@@ -48,23 +48,25 @@ QualityPreset qualityPresetFromString(const std::string& s)
 }
 
 // The values come from the measured front (sdfcloth bench accuracy; README "What accuracy costs").
+// Every preset keeps vertex+edge+face contacts: the only set that holds a tip under a face
+// (hard-cone) as well as an edge across one (hard-box-edge). The cone tip also needs the search:
+// under 10 iterations, or at 2 substeps at any count, it pierces the cloth. Substeps buy the
+// rest of the accuracy.
 QualitySettings qualitySettings(QualityPreset q)
 {
     QualitySettings s;
     switch (q) {
-    case QualityPreset::Draft: // face contacts and search iterations bought nothing measurable
-        s.substeps = 2;
-        s.contacts = ContactSet::VertexEdge;
-        s.iterations = 5;
-        break;
-    case QualityPreset::Production: // substeps buy the accuracy; face contacts and iterations did not
-        s.substeps = 10;
-        s.contacts = ContactSet::VertexEdge;
-        s.iterations = 5;
-        break;
-    case QualityPreset::Hero: // substeps are what moves the solution towards the reference
-        s.substeps = 20;
+    case QualityPreset::Draft:
+        s.substeps = 5;
         s.iterations = 10;
+        break;
+    case QualityPreset::Production:
+        s.substeps = 10;
+        s.iterations = 10;
+        break;
+    case QualityPreset::Hero:
+        s.substeps = 20;
+        s.iterations = 20;
         break;
     }
     return s;
