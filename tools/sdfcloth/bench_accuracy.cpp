@@ -138,14 +138,14 @@ public:
         add("reference", "finest", mRef);
         add("baseline", "scene", mBase);
 
-        const std::vector<int> grids = q ? std::vector<int>{32, 64, 128} : std::vector<int>{32, 64, 128, 256};
+        const std::vector<int> grids = q ? std::vector<int>{32, 128} : std::vector<int>{32, 64, 128, 256};
         add("collider", "analytic", mBase);
         for (int n : grids) {
             Config c = mBase;
             c.grid = n;
             add("collider", "grid " + std::to_string(n), c);
         }
-        const int samplerGrid = q ? 64 : 128;
+        const int samplerGrid = q ? 32 : 128;
         for (SdfInterpolation s : {SdfInterpolation::Trilinear, SdfInterpolation::TriquadraticBSpline}) {
             Config c = mBase;
             c.grid = samplerGrid;
@@ -190,7 +190,7 @@ public:
                 c.iterations = it;
                 add("combo", "substeps " + std::to_string(s) + ", iterations " + std::to_string(it), c);
             }
-        for (int g : q ? std::vector<int>{64} : std::vector<int>{64, 128})
+        for (int g : q ? std::vector<int>{} : std::vector<int>{64, 128})
             for (int s : {2, 10}) {
                 Config c = mBase;
                 c.grid = g;

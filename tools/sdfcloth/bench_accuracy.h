@@ -8,12 +8,12 @@
 // it runs a baseline (the scene as it is) and sweeps one knob at a time from it:
 //   collider   the scene's first collider (an analytic solid) as itself, or sampled into a
 //              narrow-band grid of N cells along the longest axis of its bounds (a plane: of the
-//              cloth's reach) (32, 64, 128, 256; --quick 32, 64, 128)
-//   sampler    that grid read trilinearly or with the triquadratic B-spline
+//              cloth's reach) (32, 64, 128, 256; --quick 32, 128)
+//   sampler    that grid (128; --quick 32) read trilinearly or with the triquadratic B-spline
 //   contacts   vertex, vertex+edge, vertex+edge+face; optimizer pgd, frank-wolfe;
 //   iterations 1, 2, 5, 10, 20, 40 (--quick 1, 5, 40); culling on, off;
 //   substeps   1, 2, 5, 10, 20 (--quick 1, 5, 20); response pbd, velocity, split
-// then a few combinations (substeps x iterations, grid x substeps) and the three quality
+// then a few combinations (substeps x iterations, grid x substeps; --quick: fewer, no grids) and the three quality
 // presets, which together give the Pareto front of time against solution error.
 //
 // Accuracy is measured against references that do not share the code path under test:
