@@ -14,6 +14,7 @@
 // contacts fail": build/tests/sim/test_hard_contacts --gtest_filter='HardContacts.*'
 #include "util/test_paths.h"
 
+#include <sdfcloth/bake/bake.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
@@ -24,7 +25,6 @@
 #include <gtest/gtest.h>
 
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/SignedFloodFill.h>
 
 #include <tbb/global_control.h>
 
@@ -70,35 +70,7 @@ SdfPtr analyticSdf(const ColliderShape& shape)
 /// 1-Lipschitz).
 openvdb::FloatGrid::Ptr sampleLevelSet(const Sdf& sdf, float voxel, float exteriorVoxels, float interiorVoxels = 3.f)
 {
-    initializeOpenVdb();
-    const float bg = exteriorVoxels * voxel, inner = interiorVoxels * voxel;
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(bg);
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
-    grid->setGridClass(openvdb::GRID_LEVEL_SET);
-    grid->setName("surface");
-    const BBox3f b = sdf.wsBounds();
-    int lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-        lo[a] = int(std::floor((b.min[a] - bg) / voxel)) - 1;
-        hi[a] = int(std::ceil((b.max[a] + bg) / voxel)) + 1;
-    }
-    constexpr int B = 8;
-    const float reach = bg + voxel * float(B) * 0.8661f; // band + half the block diagonal
-    auto acc = grid->getAccessor();
-    for (int bi = lo[0]; bi <= hi[0]; bi += B)
-        for (int bj = lo[1]; bj <= hi[1]; bj += B)
-            for (int bk = lo[2]; bk <= hi[2]; bk += B) {
-                const Vec3f c{(bi + 0.5f * (B - 1)) * voxel, (bj + 0.5f * (B - 1)) * voxel, (bk + 0.5f * (B - 1)) * voxel};
-                if (std::fabs(sdf.wsValue(c)) > reach) continue;
-                for (int i = bi; i < bi + B && i <= hi[0]; ++i)
-                    for (int j = bj; j < bj + B && j <= hi[1]; ++j)
-                        for (int k = bk; k < bk + B && k <= hi[2]; ++k) {
-                            const float phi = sdf.wsValue(Vec3f{i * voxel, j * voxel, k * voxel});
-                            if (phi < bg && phi > -inner) acc.setValue(openvdb::Coord(i, j, k), phi);
-                        }
-            }
-    openvdb::tools::signedFloodFillWithValues(grid->tree(), bg, -inner);
-    return grid;
+    return sampleSdfLevelSet(sdf, sdf.wsBounds(), voxel, double(exteriorVoxels) * voxel, double(interiorVoxels) * voxel);
 }
 
 struct RunResult {
