@@ -637,7 +637,7 @@ const std::vector<BadCase> kBadCases = {
      "effects.colliders[0].dynamic_friction: must be a number, got a string"},
     {"UnknownColliderKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "respones": "split"}]})"), Kind::Format,
      "effects.colliders[0].respones: unknown key (allowed here: sdf, thickness, friction, static_friction, dynamic_friction, "
-     "contacts, response, search, margin, max_contacts, element_slack, motion)"},
+     "contacts, response, search, margin, max_contacts, element_slack, motion, interpolation)"},
     {"ConeMissingBase", withEffects(R"({"colliders": [{"sdf": {"cone": {"apex": [0, 1, 0], "base_radius": 0.1}}}]})"),
      Kind::Format, "effects.colliders[0].sdf.cone.base: missing required key"},
     {"ConeMissingApex", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [0, 0, 0], "base_radius": 0.1}}}]})"),
