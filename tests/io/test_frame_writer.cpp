@@ -35,14 +35,6 @@ TriMesh bentCloth()
     return m;
 }
 
-std::string readAll(const std::string& path)
-{
-    std::ifstream f(path, std::ios::binary);
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
 std::size_t filesIn(const std::string& dir)
 {
     return std::size_t(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}));
@@ -111,7 +103,7 @@ TEST(FrameWriter, ObjRoundTripsThroughLoadMesh)
 
     // One vn per v, unit length, equal to computeVertexNormals; faces reference a//a.
     const std::vector<Vec3f> normals = computeVertexNormals(m.positions, m.triangles);
-    std::istringstream in(readAll(path));
+    std::istringstream in(test::readFile(path));
     std::string line;
     std::size_t vn = 0, faces = 0;
     while (std::getline(in, line)) {
@@ -145,7 +137,7 @@ TEST(FrameWriter, PlyRoundTripsThroughLoadMesh)
     expectSameMesh(m, loadMesh(path), 0.f);
 
     // The layout, parsed by hand: header, then V * 6 floats, then T * (uchar 3, 3 uint).
-    const std::string bytes = readAll(path);
+    const std::string bytes = test::readFile(path);
     const std::string endHeader = "end_header\n";
     const std::size_t body = bytes.find(endHeader);
     ASSERT_NE(body, std::string::npos);
@@ -216,8 +208,8 @@ TEST(FrameWriter, BadInputWritesNothing)
     // An existing frame is replaced whole.
     const TriMesh good = bentCloth();
     writeFrame(path, OutputFormat::Obj, good.positions, good.triangles);
-    const std::string before = readAll(path);
+    const std::string before = test::readFile(path);
     EXPECT_THROW(writeFrameObj(path, m.positions, m.triangles), ValueError);
-    EXPECT_EQ(readAll(path), before);
+    EXPECT_EQ(test::readFile(path), before);
     EXPECT_EQ(filesIn(dir), 1u);
 }

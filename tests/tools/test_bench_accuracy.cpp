@@ -5,7 +5,10 @@
 #include "util/run_command.h"
 #include "util/test_paths.h"
 
+#include <sdfcloth/bake/bake.h>
+#include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sdf/analytic.h>
 
 #include <gtest/gtest.h>
 
@@ -23,16 +26,6 @@ using test::runCommand;
 namespace {
 
 const std::string kExe = SDFCLOTH_EXE;
-
-std::string scene(const std::string& name) { return test::sourceDir() + "/data/scenes/" + name; }
-
-std::string readAll(const std::string& path)
-{
-    std::ifstream f(path, std::ios::binary);
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
 
 /// report.csv as rows of column -> value (quoted fields hold no commas' meaning: unquoted here).
 std::vector<std::map<std::string, std::string>> readCsv(const std::string& path)
@@ -97,7 +90,7 @@ TEST(BenchAccuracy, QuickSweepWritesTheReportAndErrorFalls)
     for (const char* col : {"scene", "knob", "value", "ms_per_frame", "sdf_rms_m", "sdf_max_voxels", "pen_max_m",
                             "solution_rms_m", "jitter_rms_m", "valid", "on_front"})
         EXPECT_TRUE(rows.front().count(col)) << col;
-    const std::string md = readAll(out + "/report.md");
+    const std::string md = test::readFile(out + "/report.md");
     for (const std::string s : {"drape-sphere", "hard-box-edge", "hard-cone", "drag-plane"}) {
         for (const char* knob : {"collider", "sampler", "contacts", "optimizer", "iterations", "culling", "substeps",
                                  "response", "preset"}) {
@@ -175,8 +168,14 @@ TEST(BenchAccuracy, BadInput)
     const std::string out = test::scratchDir("BenchAccuracyBad") + "/report";
     EXPECT_EQ(runCommand({kExe, "bench", "accuracy", "--quick"}).exitCode, 2) << "-o is required";
     EXPECT_EQ(runCommand({kExe, "bench", "accuracy", "no-such.json", "-o", out}).exitCode, 1);
-    // A scene whose first collider has no exact distance (a .vdb) cannot be swept.
-    const auto r = runCommand({kExe, "bench", "accuracy", scene("drape-box-vdb.json"), "-o", out, "--quick"});
+    // A scene whose first collider has no exact distance (a .vdb) cannot be swept. The
+    // shipped drape-box-vdb.json needs a bake (box.vdb, not in the repository): a copy runs
+    // here beside a grid of its own.
+    const std::string dir = test::scratchDir("BenchAccuracyBadVdb");
+    fs::copy_file(test::shippedScene("drape-box-vdb.json"), dir + "/drape-box-vdb.json");
+    const BoxSdf box({0.f, 0.f, 0.f}, {0.3f, 0.3f, 0.3f});
+    writeVdb(dir + "/box.vdb", {sampleSdfLevelSet(box, box.wsBounds(), 0.02, 0.06, 0.06)});
+    const auto r = runCommand({kExe, "bench", "accuracy", dir + "/drape-box-vdb.json", "-o", out, "--quick"});
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("analytic"), std::string::npos) << r.err;
 }
@@ -218,9 +217,9 @@ TEST(QualityPreset, SceneKeyFillsOnlyWhatTheFileLeavesOut)
 
 TEST(QualityPreset, SimulateQualityFlag)
 {
-    const auto r = runCommand({kExe, "simulate", scene("drape-sphere.json"), "--explain", "--quality", "draft"});
+    const auto r = runCommand({kExe, "simulate", test::shippedScene("drape-sphere.json"), "--explain", "--quality", "draft"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const QualitySettings draft = qualitySettings(QualityPreset::Draft);
     EXPECT_NE(r.out.find(std::to_string(draft.iterations) + " iterations"), std::string::npos) << r.out;
-    EXPECT_EQ(runCommand({kExe, "simulate", scene("drape-sphere.json"), "--explain", "--quality", "best"}).exitCode, 2);
+    EXPECT_EQ(runCommand({kExe, "simulate", test::shippedScene("drape-sphere.json"), "--explain", "--quality", "best"}).exitCode, 2);
 }

@@ -36,14 +36,6 @@ namespace {
 const std::string kSimExe = SDFCLOTH_EXE;
 const std::string kBakeExe = SDFBAKE_EXE;
 
-std::string readAll(const std::string& path)
-{
-    std::ifstream f(path, std::ios::binary);
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
 void writeFile(const std::string& path, const std::string& content) { std::ofstream(path, std::ios::binary) << content; }
 
 std::vector<std::string> lines(const std::string& text)
@@ -80,7 +72,7 @@ std::string withoutStepSeconds(const std::string& csv)
 std::map<std::string, std::string> filesIn(const std::string& dir)
 {
     std::map<std::string, std::string> files;
-    for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename().string()] = readAll(e.path().string());
+    for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename().string()] = test::readFile(e.path().string());
     return files;
 }
 
@@ -314,12 +306,12 @@ TEST(Resume, InterruptedRunResumesFromItsLastFrame)
     const Checkpoint ck = readCheckpoint(out + "/checkpoint.bin");
     EXPECT_GE(ck.frame, 18);
     EXPECT_LT(ck.frame, 100);
-    EXPECT_EQ(withoutStepSeconds(readAll(out + "/metrics.csv")).size(), withoutStepSeconds(ck.metricsCsv).size())
+    EXPECT_EQ(withoutStepSeconds(test::readFile(out + "/metrics.csv")).size(), withoutStepSeconds(ck.metricsCsv).size())
         << "metrics.csv is flushed up to the checkpoint's frame";
     ASSERT_EQ(runCommand({kSimExe, "simulate", "--resume", out, "--quiet"}).exitCode, 0);
     for (const auto& [name, bytes] : filesIn(ref)) {
         if (name == "checkpoint.bin") continue;
-        const std::string mine = readAll(out + "/" + name);
+        const std::string mine = test::readFile(out + "/" + name);
         if (name == "metrics.csv") EXPECT_EQ(withoutStepSeconds(mine), withoutStepSeconds(bytes));
         else EXPECT_EQ(mine, bytes) << name;
     }
@@ -344,7 +336,7 @@ TEST(Resume, ChangedSceneOrOverridesOrDamagedCheckpointIsRefused)
     EXPECT_EQ(r.exitCode, 0) << r.err;
 
     // A changed scene file (the stored path, or given again).
-    std::string text = readAll(scene);
+    std::string text = test::readFile(scene);
     text.replace(text.find("\"substeps\": 4"), 13, "\"substeps\": 5");
     writeFile(scene, text);
     r = runCommand({kSimExe, "simulate", "--resume", out});
@@ -356,7 +348,7 @@ TEST(Resume, ChangedSceneOrOverridesOrDamagedCheckpointIsRefused)
 
     // Damaged checkpoints.
     const std::string ck = out + "/checkpoint.bin";
-    const std::string good = readAll(ck);
+    const std::string good = test::readFile(ck);
     writeFile(ck, good.substr(0, good.size() / 2));
     r = runCommand({kSimExe, "simulate", "--resume", out});
     EXPECT_EQ(r.exitCode, 1);
@@ -397,7 +389,7 @@ TEST(Resume, KilledBakeLeavesNoPartialVdb)
     const auto r = runCommand(argv(ref));
     const double bakeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    const std::string want = readAll(ref);
+    const std::string want = test::readFile(ref);
     ASSERT_FALSE(want.empty());
     const auto refGrid = readFloatGrid(ref);
 

@@ -28,16 +28,6 @@ namespace {
 
 const std::string kExe = SDFCLOTH_EXE;
 
-std::string scene(const std::string& name) { return test::sourceDir() + "/data/scenes/" + name; }
-
-std::string readAll(const std::string& path)
-{
-    std::ifstream f(path, std::ios::binary);
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
 std::vector<std::string> lines(const std::string& text)
 {
     std::vector<std::string> out;
@@ -101,7 +91,7 @@ std::string restingScene(const std::string& colliderExtra)
 
 TEST(SdfclothCli, ExplainListsExactlyTheScenesEffects)
 {
-    const auto r = runCommand({kExe, "simulate", scene("hang.json"), "--explain"});
+    const auto r = runCommand({kExe, "simulate", test::shippedScene("hang.json"), "--explain"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     // hang.json names gravity, stretch, shear, bending, damping and one pin set; the builder's
     // fixed order puts damping last.
@@ -124,15 +114,15 @@ TEST(SdfclothCli, ShortRunWritesFramesAndMetrics)
 {
     const std::string dir = test::scratchDir("cloth_cli_run");
     const std::string out = dir + "/out";
-    const auto r = runCommand({kExe, "simulate", scene("drape-sphere.json"), "-o", out, "--frames", "5"});
+    const auto r = runCommand({kExe, "simulate", test::shippedScene("drape-sphere.json"), "-o", out, "--frames", "5"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err; // not a terminal: no progress bar
     // drape-sphere.json has output.every = 2: the rest frame, frames 2 and 4, and the last (5).
     EXPECT_EQ(filesIn(out), (std::set<std::string>{"checkpoint.bin", "frame.0000.obj", "frame.0002.obj",
                                                    "frame.0004.obj", "frame.0005.obj", "jitter.csv", "metrics.csv"}));
     // metrics.csv: the header and one row per simulated frame, frame 0 included.
-    const std::vector<std::string> csv = lines(readAll(out + "/metrics.csv"));
-    ASSERT_EQ(csv.size(), 7u) << readAll(out + "/metrics.csv");
+    const std::vector<std::string> csv = lines(test::readFile(out + "/metrics.csv"));
+    ASSERT_EQ(csv.size(), 7u) << test::readFile(out + "/metrics.csv");
     EXPECT_EQ(csv[0], kMetricsHeader);
     EXPECT_EQ(csv[0], MetricsCsvWriter::header());
     for (int k = 0; k <= 5; ++k) EXPECT_EQ(csv[k + 1].rfind(std::to_string(k) + ",", 0), 0u) << csv[k + 1];
@@ -148,13 +138,13 @@ TEST(SdfclothCli, ShortRunWritesFramesAndMetrics)
     EXPECT_LT(f4.bounds().max.y, 1.f);
 
     // --format ply overrides the scene; an existing folder is reused.
-    const auto p = runCommand({kExe, "simulate", scene("drape-sphere.json"), "-o", out, "--frames", "2", "--format",
+    const auto p = runCommand({kExe, "simulate", test::shippedScene("drape-sphere.json"), "-o", out, "--frames", "2", "--format",
                                "ply", "--quiet"});
     ASSERT_EQ(p.exitCode, 0) << p.err;
     EXPECT_TRUE(p.out.empty()) << p.out;
     EXPECT_TRUE(fs::exists(out + "/frame.0002.ply"));
     EXPECT_EQ(loadMesh(out + "/frame.0002.ply").positions.size(), 41u * 41u);
-    EXPECT_EQ(lines(readAll(out + "/metrics.csv")).size(), 4u);
+    EXPECT_EQ(lines(test::readFile(out + "/metrics.csv")).size(), 4u);
 }
 
 TEST(SdfclothCli, FramesAreIdenticalForAnyThreadCount)
@@ -164,7 +154,7 @@ TEST(SdfclothCli, FramesAreIdenticalForAnyThreadCount)
     for (const char* threads : {"1", "2", "8"}) {
         const std::string out = dir + "/t" + threads;
         const auto r = runCommand(
-            {kExe, "simulate", scene("drape-sphere.json"), "-o", out, "--frames", "6", "--threads", threads, "-q"});
+            {kExe, "simulate", test::shippedScene("drape-sphere.json"), "-o", out, "--frames", "6", "--threads", threads, "-q"});
         ASSERT_EQ(r.exitCode, 0) << threads << ": " << r.err;
         outs.push_back(out);
     }
@@ -173,9 +163,9 @@ TEST(SdfclothCli, FramesAreIdenticalForAnyThreadCount)
     EXPECT_EQ(names.size(), 7u);
     for (const std::string& name : names) {
         if (name == "metrics.csv" || name == "checkpoint.bin") continue; // have wall-clock times
-        const std::string ref = readAll(outs[0] + "/" + name);
+        const std::string ref = test::readFile(outs[0] + "/" + name);
         for (std::size_t i = 1; i < outs.size(); ++i) {
-            EXPECT_TRUE(readAll(outs[i] + "/" + name) == ref) << name << " differs in " << outs[i];
+            EXPECT_TRUE(test::readFile(outs[i] + "/" + name) == ref) << name << " differs in " << outs[i];
         }
     }
     EXPECT_EQ(filesIn(outs[1]), names);
@@ -185,7 +175,7 @@ TEST(SdfclothCli, FramesAreIdenticalForAnyThreadCount)
 TEST(SdfclothCli, BadScenesExitOneAndCreateNothing)
 {
     const std::string dir = test::scratchDir("cloth_cli_bad");
-    const std::string good = readAll(scene("hang.json"));
+    const std::string good = test::readFile(test::shippedScene("hang.json"));
     struct Case {
         const char* name;
         std::string text;
@@ -216,7 +206,7 @@ TEST(SdfclothCli, BadScenesExitOneAndCreateNothing)
     EXPECT_EQ(missing.exitCode, 1) << missing.err;
     EXPECT_NE(missing.err.find("nope.json"), std::string::npos) << missing.err;
     EXPECT_FALSE(fs::exists(dir + "/out-missing"));
-    const auto noParent = runCommand({kExe, "simulate", scene("hang.json"), "-o", dir + "/a/b/out"});
+    const auto noParent = runCommand({kExe, "simulate", test::shippedScene("hang.json"), "-o", dir + "/a/b/out"});
     EXPECT_EQ(noParent.exitCode, 1) << noParent.err;
     EXPECT_NE(noParent.err.find("does not exist"), std::string::npos) << noParent.err;
     EXPECT_FALSE(fs::exists(dir + "/a"));
@@ -230,12 +220,12 @@ TEST(SdfclothCli, UsageErrorsExitTwo)
         {kExe},                                                            // no subcommand
         {kExe, "frobnicate"},                                              // unknown subcommand
         {kExe, "simulate"},                                                // no scene
-        {kExe, "simulate", scene("hang.json")},                            // no -o
-        {kExe, "simulate", scene("hang.json"), "-o", out, "--frames", "0"}, // not positive
-        {kExe, "simulate", scene("hang.json"), "-o", out, "--frames", "x"},
-        {kExe, "simulate", scene("hang.json"), "-o", out, "--format", "stl"},
-        {kExe, "simulate", scene("hang.json"), "-o", out, "--threads", "-1"},
-        {kExe, "simulate", scene("hang.json"), "-o", out, "--bogus"},
+        {kExe, "simulate", test::shippedScene("hang.json")},                            // no -o
+        {kExe, "simulate", test::shippedScene("hang.json"), "-o", out, "--frames", "0"}, // not positive
+        {kExe, "simulate", test::shippedScene("hang.json"), "-o", out, "--frames", "x"},
+        {kExe, "simulate", test::shippedScene("hang.json"), "-o", out, "--format", "stl"},
+        {kExe, "simulate", test::shippedScene("hang.json"), "-o", out, "--threads", "-1"},
+        {kExe, "simulate", test::shippedScene("hang.json"), "-o", out, "--bogus"},
     };
     for (const auto& argv : bad) {
         const auto r = runCommand(argv);
@@ -269,10 +259,10 @@ TEST(SdfclothCli, NonFiniteFrameStopsBeforeWritingIt)
         << r.err;
     EXPECT_EQ(filesIn(out), (std::set<std::string>{"checkpoint.bin", "frame.0000.obj", "metrics.csv"}));
     // metrics.csv keeps the bad frame's row: how many vertices, and the first.
-    const std::vector<std::string> csv = lines(readAll(out + "/metrics.csv"));
+    const std::vector<std::string> csv = lines(test::readFile(out + "/metrics.csv"));
     ASSERT_EQ(csv.size(), 3u);
     EXPECT_EQ(csv[2].rfind("1,", 0), 0u) << csv[2];
-    const auto cols = csvColumns(readAll(out + "/metrics.csv"));
+    const auto cols = csvColumns(test::readFile(out + "/metrics.csv"));
     ASSERT_EQ(cols.at("first_bad_vertex").size(), 2u);
     EXPECT_EQ(cols.at("first_bad_vertex")[0], "");
     EXPECT_EQ(cols.at("first_bad_vertex")[1], "0");
@@ -288,7 +278,7 @@ TEST(SdfclothCli, MetricsCountContactsOfAClothOnAPlane)
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err; // no overflow: no warning
     EXPECT_NE(r.out.find("contacts  1 collider; last frame"), std::string::npos) << r.out;
-    const auto cols = csvColumns(readAll(dir + "/out/metrics.csv"));
+    const auto cols = csvColumns(test::readFile(dir + "/out/metrics.csv"));
     ASSERT_EQ(cols.at("frame").size(), 9u); // frames 0..8
     // Frame 0 is the rest state, before any detection.
     EXPECT_EQ(cols.at("contacts")[0], "0");
@@ -308,9 +298,9 @@ TEST(SdfclothCli, MetricsCountContactsOfAClothOnAPlane)
     }
 
     // hang.json has no collider: every contact column is 0 in every row.
-    const auto h = runCommand({kExe, "simulate", scene("hang.json"), "-o", dir + "/hang", "--frames", "3", "-q"});
+    const auto h = runCommand({kExe, "simulate", test::shippedScene("hang.json"), "-o", dir + "/hang", "--frames", "3", "-q"});
     ASSERT_EQ(h.exitCode, 0) << h.err;
-    const auto hc = csvColumns(readAll(dir + "/hang/metrics.csv"));
+    const auto hc = csvColumns(test::readFile(dir + "/hang/metrics.csv"));
     for (const char* name : {"contacts", "vertex_contacts", "edge_contacts", "face_contacts", "culled",
                              "max_penetration_m", "mean_penetration_m", "contact_overflow"}) {
         ASSERT_EQ(hc.at(name).size(), 4u) << name;
@@ -332,7 +322,7 @@ TEST(SdfclothCli, ContactOverflowWarnsOnceNamingTheCollider)
         EXPECT_NE(r.err.find("effects.colliders[0] ('plane', max_contacts 5)"), std::string::npos) << r.err;
         EXPECT_NE(r.err.find("max_contacts"), std::string::npos) << r.err;
         EXPECT_EQ(r.err.find("warning"), r.err.rfind("warning")) << "warned more than once: " << r.err;
-        const auto cols = csvColumns(readAll(dir + "/out/metrics.csv"));
+        const auto cols = csvColumns(test::readFile(dir + "/out/metrics.csv"));
         EXPECT_LE(std::stol(cols.at("contacts").back()), 5);
         EXPECT_GT(std::stol(cols.at("contact_overflow").back()), 0);
         // The overflow column is a running total.
@@ -396,23 +386,23 @@ TEST(SimMetrics, CsvIsCompleteAtEveryCheckpoint)
         if (k < 2) EXPECT_FALSE(fs::exists(path)) << k; // before the first checkpoint
     }
     // Checkpoint after 3 rows: header + rows 0..2, whole lines only.
-    std::vector<std::string> l = lines(readAll(path));
+    std::vector<std::string> l = lines(test::readFile(path));
     ASSERT_EQ(l.size(), 4u);
     EXPECT_EQ(l[0], MetricsCsvWriter::header());
     EXPECT_EQ(l[3], "2,0.02,0,0,0,0,0,,0,0,0,0,0,0,0,0");
-    EXPECT_EQ(readAll(path).back(), '\n');
+    EXPECT_EQ(test::readFile(path).back(), '\n');
     m.frame = 5;
     m.nonFinite = 3;
     m.firstBadVertex = 17;
     csv.add(m);
-    EXPECT_EQ(lines(readAll(path)).size(), 7u); // second checkpoint at 6 rows
+    EXPECT_EQ(lines(test::readFile(path)).size(), 7u); // second checkpoint at 6 rows
     csv.flush();
-    l = lines(readAll(path));
+    l = lines(test::readFile(path));
     ASSERT_EQ(l.size(), 7u);
     EXPECT_EQ(l[6], "5,0.04,0,0,0,0,3,17,0,0,0,0,0,0,0,0");
     EXPECT_EQ(csv.rows(), 6u);
     EXPECT_EQ(filesIn(dir).size(), 1u); // no temp files
-    EXPECT_EQ(readAll(path), csv.text());
+    EXPECT_EQ(test::readFile(path), csv.text());
 }
 
 namespace {

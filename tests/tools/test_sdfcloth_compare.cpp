@@ -18,16 +18,6 @@ namespace {
 
 const std::string kExe = SDFCLOTH_EXE;
 
-std::string scene(const std::string& name) { return test::sourceDir() + "/data/scenes/" + name; }
-
-std::string readAll(const std::string& path)
-{
-    std::ifstream f(path, std::ios::binary);
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
 std::size_t lineCount(const std::string& text)
 {
     std::size_t n = 0;
@@ -40,10 +30,10 @@ std::size_t lineCount(const std::string& text)
 TEST(SdfclothSimulateJitter, WritesJitterCsvAndASummaryLine)
 {
     const std::string out = test::scratchDir("SimulateJitter") + "/run";
-    const auto r = runCommand({kExe, "simulate", scene("drag-plane.json"), "-o", out, "--frames", "60", "--threads", "2"});
+    const auto r = runCommand({kExe, "simulate", test::shippedScene("drag-plane.json"), "-o", out, "--frames", "60", "--threads", "2"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_NE(r.out.find("jitter: 11 steps from 0.5 s"), std::string::npos) << r.out;
-    const std::string csv = readAll(out + "/jitter.csv");
+    const std::string csv = test::readFile(out + "/jitter.csv");
     EXPECT_EQ(csv.rfind("frame,time_s,contact_vertices,rms_normal_motion_m,peak_normal_motion_m,rms_phi_second_diff_m,"
                         "mean_tangential_motion_m,trace_phi_m,trace_x,trace_y,trace_z,max_penetration_m\n",
                         0),
@@ -55,7 +45,7 @@ TEST(SdfclothSimulateJitter, WritesJitterCsvAndASummaryLine)
 TEST(SdfclothSimulateJitter, NoMetricsBlockNoJitterCsv)
 {
     const std::string out = test::scratchDir("SimulateNoJitter") + "/run";
-    const auto r = runCommand({kExe, "simulate", scene("hang.json"), "-o", out, "--frames", "3", "--quiet"});
+    const auto r = runCommand({kExe, "simulate", test::shippedScene("hang.json"), "-o", out, "--frames", "3", "--quiet"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(out + "/metrics.csv"));
     EXPECT_FALSE(fs::exists(out + "/jitter.csv"));
@@ -64,7 +54,7 @@ TEST(SdfclothSimulateJitter, NoMetricsBlockNoJitterCsv)
 TEST(SdfclothCompare, RunsEveryResponseAndWritesTheTable)
 {
     const std::string out = test::scratchDir("CompareDrag") + "/cmp";
-    const auto r = runCommand({kExe, "compare", scene("drag-plane.json"), "-o", out, "--frames", "70", "--threads", "2"});
+    const auto r = runCommand({kExe, "compare", test::shippedScene("drag-plane.json"), "-o", out, "--frames", "70", "--threads", "2"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     for (const char* resp : {"pbd", "velocity", "split"}) {
         EXPECT_TRUE(fs::exists(out + "/" + resp + "/jitter.csv")) << resp;
@@ -75,11 +65,11 @@ TEST(SdfclothCompare, RunsEveryResponseAndWritesTheTable)
     EXPECT_NE(r.out.find("\nvelocity "), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("velocity/split: normal motion RMS"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("pbd/split:"), std::string::npos) << r.out;
-    const std::string csv = readAll(out + "/compare.csv");
+    const std::string csv = test::readFile(out + "/compare.csv");
     EXPECT_EQ(csv.rfind("response,steps,mean_contact_vertices,rms_normal_motion_m,", 0), 0u) << csv;
     EXPECT_EQ(lineCount(csv), 4u) << csv;
     EXPECT_NE(csv.find("\nsplit,21,"), std::string::npos) << csv;
-    const std::string md = readAll(out + "/compare.md");
+    const std::string md = test::readFile(out + "/compare.md");
     EXPECT_NE(md.find("| velocity |"), std::string::npos) << md;
     EXPECT_NE(md.find("sdfcloth compare "), std::string::npos) << "the command line: " << md;
     // The picture needs Debian's python3 + matplotlib; without them the run still succeeds.
@@ -92,7 +82,7 @@ TEST(SdfclothCompare, WithoutPythonItSaysSoAndStillWritesTheTable)
 {
     const std::string out = test::scratchDir("CompareNoPython") + "/cmp";
     ::setenv("SDFCLOTH_PYTHON", "/nonexistent/python3", 1);
-    const auto r = runCommand({kExe, "compare", scene("drag-plane.json"), "-o", out, "--frames", "55", "--responses",
+    const auto r = runCommand({kExe, "compare", test::shippedScene("drag-plane.json"), "-o", out, "--frames", "55", "--responses",
                                "velocity,split", "--quiet"});
     ::unsetenv("SDFCLOTH_PYTHON");
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -108,19 +98,19 @@ TEST(SdfclothCompare, BadInputIsAClearError)
 {
     const std::string dir = test::scratchDir("CompareBad");
     // An unknown response: bad usage, nothing run.
-    auto r = runCommand({kExe, "compare", scene("drag-plane.json"), "-o", dir + "/a", "--responses", "pbd,magic"});
+    auto r = runCommand({kExe, "compare", test::shippedScene("drag-plane.json"), "-o", dir + "/a", "--responses", "pbd,magic"});
     EXPECT_EQ(r.exitCode, 2) << r.err;
     EXPECT_NE(r.err.find("unknown response 'magic'"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir + "/a"));
-    r = runCommand({kExe, "compare", scene("drag-plane.json"), "-o", dir + "/b", "--responses", "split,split"});
+    r = runCommand({kExe, "compare", test::shippedScene("drag-plane.json"), "-o", dir + "/b", "--responses", "split,split"});
     EXPECT_EQ(r.exitCode, 2) << r.err;
     EXPECT_NE(r.err.find("'split' is named twice"), std::string::npos) << r.err;
     // A scene without a metrics.jitter block: bad input.
-    r = runCommand({kExe, "compare", scene("hang.json"), "-o", dir + "/c", "--frames", "2"});
+    r = runCommand({kExe, "compare", test::shippedScene("hang.json"), "-o", dir + "/c", "--frames", "2"});
     EXPECT_EQ(r.exitCode, 1) << r.err;
     EXPECT_NE(r.err.find("compare needs a collider"), std::string::npos) << r.err;
     {
-        std::ifstream in(scene("drag-plane.json"));
+        std::ifstream in(test::shippedScene("drag-plane.json"));
         std::stringstream ss;
         ss << in.rdbuf();
         std::string text = ss.str();
@@ -136,10 +126,10 @@ TEST(SdfclothCompare, BadInputIsAClearError)
     // A missing scene, a missing output parent.
     r = runCommand({kExe, "compare", dir + "/none.json", "-o", dir + "/e"});
     EXPECT_EQ(r.exitCode, 1) << r.err;
-    r = runCommand({kExe, "compare", scene("drag-plane.json"), "-o", dir + "/no/such/parent"});
+    r = runCommand({kExe, "compare", test::shippedScene("drag-plane.json"), "-o", dir + "/no/such/parent"});
     EXPECT_EQ(r.exitCode, 1) << r.err;
     EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
     // No output folder: usage.
-    r = runCommand({kExe, "compare", scene("drag-plane.json")});
+    r = runCommand({kExe, "compare", test::shippedScene("drag-plane.json")});
     EXPECT_EQ(r.exitCode, 2) << r.err;
 }

@@ -1,6 +1,8 @@
 #include "util/test_paths.h"
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -21,6 +23,16 @@ std::string scratchDir(const std::string& testName)
     fs::remove_all(p);
     fs::create_directories(p);
     return p.string();
+}
+
+std::string shippedScene(const std::string& name) { return sourceDir() + "/data/scenes/" + name; }
+
+std::string readFile(const std::string& path)
+{
+    std::ifstream f(path, std::ios::binary);
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
 }
 
 } // namespace sdfcloth::test

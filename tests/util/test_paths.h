@@ -13,6 +13,10 @@ std::string sharedMeshDir();
 std::string sharedMesh(const std::string& name);
 /// A fresh, empty folder for this test's outputs (under the build tree), created on demand.
 std::string scratchDir(const std::string& testName);
+/// sourceDir()/data/scenes/name: a scene shipped with the repository.
+std::string shippedScene(const std::string& name);
+/// The whole file, bytes as they are ("" when it cannot be read).
+std::string readFile(const std::string& path);
 
 } // namespace sdfcloth::test
 
