@@ -29,7 +29,9 @@ extern char** environ;
 
 namespace fs = std::filesystem;
 using namespace sdfcloth;
+using test::lines;
 using test::runCommand;
+using test::splitCsv;
 
 namespace {
 
@@ -37,24 +39,6 @@ const std::string kSimExe = SDFCLOTH_EXE;
 const std::string kBakeExe = SDFBAKE_EXE;
 
 void writeFile(const std::string& path, const std::string& content) { std::ofstream(path, std::ios::binary) << content; }
-
-std::vector<std::string> lines(const std::string& text)
-{
-    std::vector<std::string> out;
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) out.push_back(l);
-    return out;
-}
-
-std::vector<std::string> splitCsv(const std::string& line)
-{
-    std::vector<std::string> out;
-    std::string cell;
-    std::istringstream in(line);
-    while (std::getline(in, cell, ',')) out.push_back(cell);
-    if (!line.empty() && line.back() == ',') out.push_back("");
-    return out;
-}
 
 /// metrics.csv without its wall-clock column (step_seconds, the third).
 std::string withoutStepSeconds(const std::string& csv)

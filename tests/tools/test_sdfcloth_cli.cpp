@@ -22,19 +22,13 @@
 
 namespace fs = std::filesystem;
 using namespace sdfcloth;
+using test::lines;
 using test::runCommand;
+using test::splitCsv;
 
 namespace {
 
 const std::string kExe = SDFCLOTH_EXE;
-
-std::vector<std::string> lines(const std::string& text)
-{
-    std::vector<std::string> out;
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) out.push_back(l);
-    return out;
-}
 
 std::set<std::string> filesIn(const std::string& dir)
 {
@@ -46,16 +40,6 @@ std::set<std::string> filesIn(const std::string& dir)
 void writeFile(const std::string& path, const std::string& content)
 {
     std::ofstream(path, std::ios::binary) << content;
-}
-
-std::vector<std::string> splitCsv(const std::string& line)
-{
-    std::vector<std::string> out;
-    std::string cell;
-    std::istringstream in(line);
-    while (std::getline(in, cell, ',')) out.push_back(cell);
-    if (!line.empty() && line.back() == ',') out.push_back("");
-    return out;
 }
 
 /// metrics.csv as columns by name (every value as text).

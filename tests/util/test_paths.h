@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace sdfcloth::test {
 
@@ -17,6 +18,10 @@ std::string scratchDir(const std::string& testName);
 std::string shippedScene(const std::string& name);
 /// The whole file, bytes as they are ("" when it cannot be read).
 std::string readFile(const std::string& path);
+/// text split at newlines (the newline dropped; no trailing empty line).
+std::vector<std::string> lines(const std::string& text);
+/// One CSV line split at commas (no quoting; a trailing comma gives a trailing empty cell).
+std::vector<std::string> splitCsv(const std::string& line);
 
 } // namespace sdfcloth::test
 
