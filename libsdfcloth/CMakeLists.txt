@@ -15,6 +15,7 @@ add_library(sdfcloth
   src/io/checkpoint.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
+  src/sdf/mesh_sdf.cpp
   src/contact/closest_point.cpp
   src/bake/bake.cpp
   src/bake/accuracy.cpp

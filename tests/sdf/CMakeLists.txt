@@ -1,2 +1,3 @@
 sdfcloth_add_test(test_analytic test_analytic.cpp)
 sdfcloth_add_test(test_vdb_sdf test_vdb_sdf.cpp)
+sdfcloth_add_test(test_mesh_sdf test_mesh_sdf.cpp)
