@@ -141,6 +141,12 @@ Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float
     return out;
 }
 
+bool isDegenerateHinge(const std::array<Vec3f, 4>& x)
+{
+    double phi = 0.0;
+    return !signedHingeAngle(x, phi, nullptr);
+}
+
 float dihedralAngle(const std::array<Vec3f, 4>& x)
 {
     double phi = 0.0;

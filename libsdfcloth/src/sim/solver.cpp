@@ -67,6 +67,7 @@ std::string Solver::explain() const
     std::ostringstream out;
     out << "model: " << mModel.vertexCount() << " vertices, " << mModel.rest.triangles.size() << " triangles, "
         << mModel.edges.size() << " edges\n";
+    if (mModel.degeneracies.any()) out << mModel.degeneracies.summary() << "\n";
     out << "step: " << mSettings.substeps << " substeps, " << mEffects.size() << " effects\n";
     int i = 1;
     for (const auto& e : mEffects) out << "  " << i++ << ". " << e->describe() << "\n";

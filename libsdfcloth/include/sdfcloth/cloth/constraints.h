@@ -40,6 +40,12 @@ Correction4 dihedralBendingCorrection(const std::array<Vec3f, 4>& x, const std::
 /// pi (flat) for a degenerate hinge.
 float dihedralAngle(const std::array<Vec3f, 4>& x);
 
+/// True when the hinge has no dihedral angle: a zero-length shared edge, or a triangle whose
+/// corner at the edge has sine below 1e-7 (zero area, collinear or coincident corners). The
+/// bending kernels give zero corrections for such a hinge; the model builder drops hinges that
+/// are degenerate at rest, whose rest angle would be undefined.
+bool isDegenerateHinge(const std::array<Vec3f, 4>& x);
+
 /// Isometric bending (Bergou et al. 2006): the constant symmetric 4x4 matrix Q of a hinge at
 /// rest (stored as its 10 upper-triangle entries, row-major: Q00 Q01 Q02 Q03 Q11 Q12 Q13 Q22
 /// Q23 Q33), in 1/m^2, valid for inextensible cloth. Q = 3/(A0 + A1) K K^T with cotangent

@@ -4,7 +4,9 @@
 #include <sdfcloth/mesh/tri_mesh.h>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace sdfcloth {
@@ -12,11 +14,51 @@ namespace sdfcloth {
 /// Undirected edge (a < b) between two vertices.
 using Edge = std::array<std::uint32_t, 2>;
 
+/// What makeClothModel made of the parts of a mesh that are legal cloth but not well defined
+/// for a solver (zero-area or collapsed triangles, coincident or unused vertices). Nothing here
+/// is an error; the counts are for --explain and warnings.
+struct ClothDegeneracies {
+    /// Triangles with zero area (collinear or coincident corners, area <= 1e-12 * (bbox
+    /// diagonal)^2, as validateMesh) or a repeated index: they add no mass and form no hinge.
+    std::size_t degenerateTriangles = 0;
+    /// Of those, triangles with a repeated vertex index (a, a, b): they add their distinct edge
+    /// (so a and b stay joined) but take no part in hinges.
+    std::size_t collapsedTriangles = 0;
+    std::size_t unusedVertices = 0;   ///< vertices no triangle uses (free particles of floor mass)
+    std::size_t flooredMasses = 0;    ///< vertices whose lumped mass was raised to massFloorKg
+    float massFloorKg = 0.f;          ///< kg: kMassFloorFraction of the mean positive lumped mass
+    /// Edges whose two rest vertices coincide (rest length 0): kept, they hold the two together.
+    std::size_t zeroLengthEdges = 0;
+    /// Edges with two or more triangles but no hinge because a rest triangle is degenerate (no
+    /// normal, so no dihedral angle): fewer than two non-degenerate triangles use the edge, or
+    /// the two do but their hinge is (isDegenerateHinge) or they share the opposite corner.
+    std::size_t droppedHinges = 0;
+    /// Edges of 3 or more non-degenerate triangles: no hinge (which pair would it be?).
+    std::size_t nonManifoldEdges = 0;
+
+    bool any() const
+    {
+        return degenerateTriangles || unusedVertices || flooredMasses || zeroLengthEdges || droppedHinges ||
+               nonManifoldEdges;
+    }
+    /// One line, e.g. "degenerate cloth: 2 zero-area triangles (1 collapsed), 1 unused vertex,
+    /// 3 masses raised to the floor 1.2e-05 kg, 1 zero-length edge, 2 hinges dropped"; empty
+    /// when any() is false.
+    std::string summary() const;
+};
+
+/// A vertex's lumped mass is at least this fraction of the mesh's mean positive lumped mass, so
+/// a vertex of only zero-area or sliver triangles (or of none) has a finite inverse mass within
+/// 1/kMassFloorFraction of its neighbours' instead of an infinite one.
+constexpr float kMassFloorFraction = 0.01f;
+
 /// What does not change during a simulation: topology, rest shape, masses. Built once.
 /// Constraints and colliders are owned by the effects a scene asks for (sim/effect.h).
 struct ClothModel {
     TriMesh rest;                ///< rest positions (V, 3) in metres, triangles (T, 3)
-    std::vector<float> mass;     ///< (V) kg, lumped: a third of each adjacent triangle's mass
+    std::vector<float> mass;     ///< (V) kg, lumped: a third of each adjacent triangle's mass,
+                                 ///< at least the floor (ClothDegeneracies::massFloorKg), plus
+                                 ///< any point masses (addPointMass)
     std::vector<float> invMass;  ///< (V) 1/kg; 0 for vertices the solver must not move
                                  ///< (pinned or kinematic)
     std::vector<Edge> edges;     ///< (E, 2) unique undirected edges, sorted, deterministic
@@ -26,6 +68,7 @@ struct ClothModel {
     /// Rows x columns of vertices when the cloth is a generated rectangle grid (for shear
     /// constraints on the quads' diagonals); 0 x 0 for arbitrary meshes.
     int gridRows = 0, gridColumns = 0;
+    ClothDegeneracies degeneracies; ///< what the builder dropped or floored, for --explain
 
     std::size_t vertexCount() const { return rest.positions.size(); }
 };
@@ -39,8 +82,17 @@ struct ClothState {
 };
 
 /// Builds masses (areal density in kg/m^2, lumped to vertices), edges and hinges from a mesh.
-/// Throws ValueError for density <= 0 or a mesh with errors (validateMesh).
+/// Degenerate parts are legal and never throw (see ClothDegeneracies for what is done with
+/// each): every vertex gets a finite, positive mass, every edge joins two distinct vertices and
+/// every hinge has two non-degenerate rest triangles. Throws ValueError for density <= 0 and
+/// FormatError for what is truly invalid (validateMesh errors: no triangles, an index out of
+/// range, a non-finite coordinate).
 ClothModel makeClothModel(TriMesh mesh, float densityKgPerM2);
+
+/// Adds `kg` (> 0, finite) to the mass of each of `vertices` (so a list of 3 adds 3 * kg in
+/// all), e.g. a button or a weight sewn to the cloth. A vertex with inverse mass 0 (pinned)
+/// stays at 0; the others get 1 / mass. Throws ValueError for kg <= 0 or an index out of range.
+void addPointMass(ClothModel& model, const std::vector<std::uint32_t>& vertices, float kg);
 
 /// A state at rest in the model's rest shape.
 ClothState makeRestState(const ClothModel& model);
