@@ -520,7 +520,7 @@ const std::vector<BadCase> kBadCases = {
     {"UnknownNestedKey", R"({"cloth": {"rectangle": {"colums": 3}}})", Kind::Format, "cloth.rectangle.colums: unknown key"},
     {"UnknownEffect", withEffects(R"({"magnetism": {}})"), Kind::Format, "effects.magnetism: unknown key"},
     {"UnknownShape", withEffects(R"({"colliders": [{"sdf": {"pyramid": {}}}]})"), Kind::Format,
-     "effects.colliders[0].sdf.pyramid: unknown key (allowed here: vdb, plane, sphere, box, capsule, torus, cone)"},
+     "effects.colliders[0].sdf.pyramid: unknown key (allowed here: vdb, plane, sphere, box, capsule, torus, cone, union, sample)"},
     {"WrongTypeString", "{" + kRect + R"(, "frames": "100"})", Kind::Format, "frames: must be an integer, got a string"},
     {"WrongTypeBool", "{" + kRect + R"(, "material": {"friction": true}})", Kind::Format, "material.friction: must be a number, got a boolean"},
     {"WrongTypeNull", R"({"cloth": {"rectangle": {"width": null}}})", Kind::Format, "cloth.rectangle.width: must be a number, got null"},
@@ -638,6 +638,32 @@ const std::vector<BadCase> kBadCases = {
     {"UnknownColliderKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "respones": "split"}]})"), Kind::Format,
      "effects.colliders[0].respones: unknown key (allowed here: sdf, thickness, friction, static_friction, dynamic_friction, "
      "contacts, response, search, margin, max_contacts, element_slack, motion, interpolation)"},
+    {"SampleBesideVdb", withEffects(R"({"colliders": [{"sdf": {"vdb": "box.obj", "sample": {"voxel_size": 0.01}}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.sample: applies to analytic shapes only"},
+    {"SampleWithoutShape", withEffects(R"({"colliders": [{"sdf": {"sample": {"voxel_size": 0.01}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf: must name one shape"},
+    {"SampleMissingVoxelSize", withEffects(R"({"colliders": [{"sdf": {"sphere": {"radius": 1}, "sample": {}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.sample.voxel_size: missing required key"},
+    {"SampleZeroVoxelSize", withEffects(R"({"colliders": [{"sdf": {"sphere": {"radius": 1}, "sample": {"voxel_size": 0}}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.sample.voxel_size: must be > 0, got 0"},
+    {"SampleUnknownKey", withEffects(R"({"colliders": [{"sdf": {"sphere": {"radius": 1}, "sample": {"voxel_size": 0.1, "band": 3}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.sample.band: unknown key (allowed here: voxel_size, exterior_voxels, interior_voxels, region)"},
+    {"SampleNegativeBand", withEffects(R"({"colliders": [{"sdf": {"sphere": {"radius": 1}, "sample": {"voxel_size": 0.1, "interior_voxels": -1}}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.sample.interior_voxels: must be > 0"},
+    {"SampleRegionInverted", withEffects(R"({"colliders": [{"sdf": {"plane": {}, "sample": {"voxel_size": 0.1, "region": {"min": [0, 0, 0], "max": [1, 0, 1]}}}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.sample.region.max[1]: must be > min, got 0"},
+    {"InterpolationOnAnalytic", withEffects(R"({"colliders": [{"sdf": {"sphere": {"radius": 1}}, "interpolation": "triquadratic"}]})"),
+     Kind::Value, "effects.colliders[0].interpolation: applies to vdb and sampled colliders only"},
+    {"UnionOfOne", withEffects(R"({"colliders": [{"sdf": {"union": [{"sphere": {"radius": 1}}]}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.union: must list 2 to 256 shapes, got 1"},
+    {"UnionNotAnArray", withEffects(R"({"colliders": [{"sdf": {"union": {"sphere": {"radius": 1}}}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.union: must be an array"},
+    {"UnionOfVdb", withEffects(R"({"colliders": [{"sdf": {"union": [{"sphere": {"radius": 1}}, {"vdb": "box.obj"}]}}]})"),
+     Kind::Format, "effects.colliders[0].sdf.union[1].vdb: unknown key (allowed here: plane, sphere, box, capsule, torus, cone)"},
+    {"UnionMemberTwoShapes", withEffects(R"({"colliders": [{"sdf": {"union": [{"sphere": {"radius": 1}}, {"sphere": {"radius": 1}, "plane": {}}]}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.union[1]: must name exactly one analytic shape, got 2"},
+    {"UnionMemberBadValue", withEffects(R"({"colliders": [{"sdf": {"union": [{"sphere": {"radius": 1}}, {"sphere": {"radius": -1}}]}}]})"),
+     Kind::Value, "effects.colliders[0].sdf.union[1].sphere.radius: must be > 0"},
     {"ConeMissingBase", withEffects(R"({"colliders": [{"sdf": {"cone": {"apex": [0, 1, 0], "base_radius": 0.1}}}]})"),
      Kind::Format, "effects.colliders[0].sdf.cone.base: missing required key"},
     {"ConeMissingApex", withEffects(R"({"colliders": [{"sdf": {"cone": {"base": [0, 0, 0], "base_radius": 0.1}}}]})"),
@@ -714,6 +740,52 @@ TEST(SceneBadInputNames, CaseNamesAreUnique)
     std::set<std::string> names;
     for (const BadCase& c : kBadCases) EXPECT_TRUE(names.insert(c.name).second) << c.name;
     EXPECT_GE(kBadCases.size(), 25u);
+}
+
+// ---- sampled and union shapes -------------------------------------------------------------
+
+TEST(SceneParse, SampleKeyBesideAnAnalyticShape)
+{
+    const SceneDesc s = parse(withEffects(R"({"colliders": [
+        {"sdf": {"box": {"half_extents": [0.5, 0.01, 0.5]}, "sample": {"voxel_size": 0.004}}, "interpolation": "triquadratic"},
+        {"sdf": {"sample": {"voxel_size": 0.02, "exterior_voxels": 5, "interior_voxels": 2.5,
+                            "region": {"min": [-1, -0.2, -1], "max": [1, 0, 1]}}, "plane": {}}},
+        {"sdf": {"sphere": {"radius": 0.1}}}]})"));
+    const auto& c = s.effects.colliders;
+    ASSERT_EQ(c.size(), 3u);
+    ASSERT_TRUE(c[0].sample.has_value());
+    EXPECT_TRUE(std::holds_alternative<BoxColliderDesc>(c[0].shape));
+    EXPECT_FLOAT_EQ(c[0].sample->voxelSizeM, 0.004f);
+    EXPECT_FLOAT_EQ(c[0].sample->exteriorVoxels, 3.f); // defaults
+    EXPECT_FLOAT_EQ(c[0].sample->interiorVoxels, 3.f);
+    EXPECT_FALSE(c[0].sample->region.has_value());
+    EXPECT_EQ(c[0].sample->interpolation, SdfInterpolation::TriquadraticBSpline);
+    ASSERT_TRUE(c[1].sample.has_value()); // "sample" before the shape key is fine too
+    EXPECT_TRUE(std::holds_alternative<PlaneColliderDesc>(c[1].shape));
+    EXPECT_FLOAT_EQ(c[1].sample->exteriorVoxels, 5.f);
+    EXPECT_FLOAT_EQ(c[1].sample->interiorVoxels, 2.5f);
+    ASSERT_TRUE(c[1].sample->region.has_value());
+    EXPECT_FLOAT_EQ(c[1].sample->region->min.y, -0.2f);
+    EXPECT_FLOAT_EQ(c[1].sample->region->max.x, 1.f);
+    EXPECT_EQ(c[1].sample->interpolation, SdfInterpolation::Trilinear);
+    EXPECT_FALSE(c[2].sample.has_value());
+    EXPECT_NE(describeScene(s).find("sampled at 0.004 m voxels"), std::string::npos) << describeScene(s);
+}
+
+TEST(SceneParse, UnionOfAnalyticShapes)
+{
+    const SceneDesc s = parse(withEffects(R"({"colliders": [{"sdf": {"union": [
+        {"sphere": {"center": [-0.1, 0, 0], "radius": 0.09}},
+        {"box": {"half_extents": [0.1, 0.2, 0.3]}},
+        {"cone": {"base": [0, 0, 0], "apex": [0, 1, 0], "base_radius": 0.2}}], "sample": {"voxel_size": 0.01}}}]})"));
+    const auto* u = std::get_if<UnionColliderDesc>(&s.effects.colliders.at(0).shape);
+    ASSERT_NE(u, nullptr);
+    ASSERT_EQ(u->members.size(), 3u);
+    EXPECT_FLOAT_EQ(std::get<SphereColliderDesc>(u->members[0]).radiusM, 0.09f);
+    EXPECT_FLOAT_EQ(std::get<BoxColliderDesc>(u->members[1]).halfExtentsM.z, 0.3f);
+    EXPECT_FLOAT_EQ(std::get<ConeColliderDesc>(u->members[2]).baseRadiusM, 0.2f);
+    EXPECT_TRUE(s.effects.colliders[0].sample.has_value());
+    EXPECT_NE(describeScene(s).find("union of 3 shapes"), std::string::npos);
 }
 
 } // namespace

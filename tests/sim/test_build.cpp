@@ -6,6 +6,7 @@
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
+#include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/sim/build.h>
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/metrics.h>
@@ -708,4 +709,120 @@ TEST(BuildSimulation, FlagInTheWindStaysFiniteAndIsBlownDownwind)
     std::printf("flag after 1 s: mean x %.3f m, mean z %.3f m with wind; %.3f m, %.3f m without\n", w.first,
                 w.second, c.first, c.second);
     EXPECT_GT(w.second, c.second + 0.01);
+}
+
+// ---- sampled colliders ("sdf.sample") and unions ------------------------------------------------
+
+namespace {
+
+std::string onePlate(const std::string& sdf, const std::string& colliderExtra = "")
+{
+    return R"({ "frames": 1, "cloth": { "rectangle": { "columns": 3, "rows": 3 } },
+        "effects": { "colliders": [ { "sdf": )" + sdf + colliderExtra + R"( } ] } })";
+}
+
+} // namespace
+
+TEST(BuildSimulation, SampledBoxIsAGridOfTheExactShape)
+{
+    const float voxel = 0.004f;
+    const SceneDesc scene = parseScene(onePlate(R"({ "box": { "half_extents": [0.3, 0.002, 0.3] },
+        "sample": { "voxel_size": 0.004, "exterior_voxels": 4 } })"), "", "t.json");
+    const SdfPtr sdf = buildColliderSdf(scene, 0);
+    const auto* vdb = dynamic_cast<const VdbSdf*>(sdf.get());
+    ASSERT_NE(vdb, nullptr) << sdf->describe();
+    EXPECT_NEAR(vdb->voxelSize(), voxel, 1e-7);
+    const BoxSdf exact({0.f, 0.f, 0.f}, {0.3f, 0.002f, 0.3f});
+    // The band (4 voxels outside) covers the whole top face: above the plate's middle the grid
+    // reads the exact distance (a linear field there, which trilinear reproduces).
+    for (float y : {0.003f, 0.006f, 0.01f}) {
+        for (float x : {-0.2f, 0.f, 0.1234f}) {
+            const Vec3f p{x, y, 0.05f};
+            EXPECT_NEAR(sdf->wsValue(p), exact.wsValue(p), 1e-5f) << x << " " << y;
+        }
+    }
+    // A plate half a voxel thick is still solid at its middle plane in the grid (voxel centres
+    // at index * voxel: y = 0 is one), and beyond the band the value saturates at +band.
+    EXPECT_LT(sdf->wsValue({0.f, 0.f, 0.f}), 0.f);
+    EXPECT_NEAR(sdf->wsValue({0.f, 0.1f, 0.f}), 4.f * voxel, 1e-6f);
+    // Build uses the same grid: the collider's Sdf is a VdbSdf too, labelled as sampled.
+    const Simulation sim = buildSimulation(scene);
+    ASSERT_EQ(sim.colliders.size(), 1u);
+    EXPECT_NE(dynamic_cast<const VdbSdf*>(&sim.colliders[0]->sdf()), nullptr);
+    EXPECT_EQ(sim.colliders[0]->settings().label, "sampled box");
+}
+
+TEST(BuildSimulation, SampledPlaneNeedsARegion)
+{
+    const SceneDesc unbounded = parseScene(onePlate(R"({ "plane": {}, "sample": { "voxel_size": 0.01 } })"), "", "t.json");
+    try {
+        buildSimulation(unbounded);
+        FAIL() << "an unbounded shape was sampled";
+    } catch (const ValueError& e) {
+        const std::string msg = e.what();
+        EXPECT_EQ(msg.rfind("t.json: effects.colliders[0].sdf.sample: ", 0), 0u) << msg;
+        EXPECT_NE(msg.find("unbounded"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("region"), std::string::npos) << msg;
+    }
+    const SceneDesc bounded = parseScene(onePlate(R"({ "plane": {}, "sample": { "voxel_size": 0.01,
+        "region": { "min": [-0.5, -0.1, -0.5], "max": [0.5, 0.1, 0.5] } } })"), "", "t.json");
+    const SdfPtr sdf = buildColliderSdf(bounded, 0);
+    EXPECT_NEAR(sdf->wsValue({0.1f, 0.015f, -0.2f}), 0.015f, 1e-5f);
+    EXPECT_NEAR(sdf->wsValue({0.1f, -0.015f, -0.2f}), -0.015f, 1e-5f);
+}
+
+TEST(BuildSimulation, UnionIsTheClosestOfItsMembersAndSamplesIntoOneGrid)
+{
+    const std::string two = R"({ "union": [ { "sphere": { "center": [-0.1, 0, 0], "radius": 0.095 } },
+                                            { "sphere": { "center": [0.1, 0, 0], "radius": 0.095 } } ] })";
+    const SceneDesc exactScene = parseScene(onePlate(two), "", "t.json");
+    const SdfPtr u = buildColliderSdf(exactScene, 0);
+    const SphereSdf a({-0.1f, 0.f, 0.f}, 0.095f), b({0.1f, 0.f, 0.f}, 0.095f);
+    for (const Vec3f& p : {Vec3f{-0.3f, 0.01f, 0.f}, Vec3f{0.f, 0.f, 0.f}, Vec3f{0.05f, 0.2f, 0.1f}, Vec3f{-0.1f, 0.f, 0.f}}) {
+        Vec3f g, ga, gb;
+        const float v = u->wsValueAndGradient(p, &g);
+        const float va = a.wsValueAndGradient(p, &ga), vb = b.wsValueAndGradient(p, &gb);
+        EXPECT_FLOAT_EQ(v, std::min(va, vb));
+        const Vec3f gm = va <= vb ? ga : gb;
+        EXPECT_FLOAT_EQ(g.x, gm.x);
+        EXPECT_FLOAT_EQ(g.y, gm.y);
+    }
+    const BBox3f box = u->wsBounds();
+    EXPECT_NEAR(box.min.x, -0.195f, 1e-6f);
+    EXPECT_NEAR(box.max.x, 0.195f, 1e-6f);
+    // Sampled at 4 mm the 1 cm gap between them is 2.5 voxels: one field holds both surfaces,
+    // and midway (read C1, triquadratic: the collider's interpolation key applies) its gradient
+    // along x cancels on the medial plane.
+    std::string sampled = two;
+    sampled.insert(sampled.rfind('}'), R"(, "sample": { "voxel_size": 0.004 } )");
+    const SdfPtr grid =
+        buildColliderSdf(parseScene(onePlate(sampled, R"(, "interpolation": "triquadratic")"), "", "t.json"), 0);
+    ASSERT_NE(dynamic_cast<const VdbSdf*>(grid.get()), nullptr);
+    Vec3f g;
+    const float mid = grid->wsValueAndGradient({0.f, 0.f, 0.f}, &g);
+    EXPECT_NEAR(mid, 0.005f, 0.002f);
+    EXPECT_NEAR(g.x, 0.f, 1e-4f);
+    EXPECT_LT(grid->wsValue({-0.1f, 0.f, 0.f}), 0.f);
+    EXPECT_LT(grid->wsValue({0.1f, 0.f, 0.f}), 0.f);
+}
+
+TEST(BuildSimulation, ClothDroppedOnASampledPlateOneVoxelThickRestsOnIt)
+{
+    // A 4 mm plate sampled at 4 mm voxels, a 0.5 m cloth dropped from 5 cm: after 1 s it lies
+    // on the plate, above its top less the bound (thickness + half a voxel), never through it.
+    const SceneDesc scene = parseScene(R"({ "frames": 100, "substeps": 5,
+        "cloth": { "rectangle": { "width": 0.5, "height": 0.5, "columns": 11, "rows": 11, "center": [0, 0.05, 0] } },
+        "material": { "thickness": 0.005, "damping": 1 },
+        "effects": { "gravity": {}, "stretch": {}, "shear": {}, "bending": {}, "damping": {},
+          "colliders": [ { "sdf": { "box": { "half_extents": [0.5, 0.002, 0.5] }, "sample": { "voxel_size": 0.004 } } } ] } })",
+                                       "", "t.json");
+    Simulation sim = buildSimulation(scene);
+    for (int f = 0; f < 100; ++f) sim.solver->step(sim.state, sim.frameDt);
+    ASSERT_TRUE(allFinite(sim.state));
+    const BoxSdf exact({0.f, 0.f, 0.f}, {0.5f, 0.002f, 0.5f});
+    for (const Vec3f& x : sim.state.x) {
+        EXPECT_GT(x.y, 0.002f) << "through or into the plate";
+        EXPECT_LT(x.y, 0.002f + 0.005f + 0.002f) << "not resting on it";
+    }
+    EXPECT_LT(maxSpeed(sim.state), 0.05f);
 }

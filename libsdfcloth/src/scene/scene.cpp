@@ -408,17 +408,63 @@ public:
         return out;
     }
 
+    /// "sdf": one shape key, plus "sample" (read by colliderSample) beside an analytic one.
     ColliderShape colliderShape(const Json& v, const std::string& path) const
     {
         requireObject(v, path);
-        checkKeys(v, path, {"vdb", "plane", "sphere", "box", "capsule", "torus", "cone"});
-        if (v.empty()) formatError(path, "must name one shape: vdb, plane, sphere, box, capsule, torus or cone");
-        if (v.size() > 1) valueError(path, "must name exactly one shape, got " + std::to_string(v.size()));
-        const auto it = v.begin();
+        checkKeys(v, path, {"vdb", "plane", "sphere", "box", "capsule", "torus", "cone", "union", "sample"});
+        const std::size_t shapes = v.size() - (v.contains("sample") ? 1 : 0);
+        if (shapes == 0) formatError(path, "must name one shape: vdb, plane, sphere, box, capsule, torus, cone or union");
+        if (shapes > 1) valueError(path, "must name exactly one shape, got " + std::to_string(shapes));
+        auto it = v.begin();
+        if (it.key() == "sample") ++it;
         const std::string kind = it.key();
         const Json& s = it.value();
         const std::string p = child(path, kind);
-        if (kind == "vdb") return VdbColliderDesc{filePath(s, p)};
+        if (kind == "vdb") {
+            if (v.contains("sample")) valueError(child(path, "sample"), "applies to analytic shapes only (a vdb is already a grid)");
+            return VdbColliderDesc{filePath(s, p)};
+        }
+        if (kind == "union") {
+            requireArray(s, p);
+            if (s.size() < 2 || s.size() > kMaxUnionMembers)
+                valueError(p, "must list 2 to " + std::to_string(kMaxUnionMembers) + " shapes, got " + std::to_string(s.size()));
+            UnionColliderDesc u;
+            for (std::size_t i = 0; i < s.size(); ++i) {
+                const std::string q = child(p, i);
+                requireObject(s[i], q);
+                checkKeys(s[i], q, {"plane", "sphere", "box", "capsule", "torus", "cone"});
+                if (s[i].size() != 1) valueError(q, "must name exactly one analytic shape, got " + std::to_string(s[i].size()));
+                const auto m = s[i].begin();
+                u.members.push_back(analyticShape(m.key(), m.value(), child(q, m.key())));
+            }
+            return u;
+        }
+        return std::visit([](const auto& d) { return ColliderShape(d); }, analyticShape(kind, s, p));
+    }
+
+    /// "sdf.sample" (ColliderSampleDesc), already known to sit beside an analytic shape.
+    ColliderSampleDesc colliderSample(const Json& v, const std::string& path) const
+    {
+        checkKeys(v, path, {"voxel_size", "exterior_voxels", "interior_voxels", "region"});
+        ColliderSampleDesc d;
+        d.voxelSizeM = positive(require(v, path, "voxel_size"), child(path, "voxel_size"));
+        opt(v, path, "exterior_voxels", [&](const Json& x, const std::string& q) { d.exteriorVoxels = positive(x, q); });
+        opt(v, path, "interior_voxels", [&](const Json& x, const std::string& q) { d.interiorVoxels = positive(x, q); });
+        opt(v, path, "region", [&](const Json& x, const std::string& q) {
+            checkKeys(x, q, {"min", "max"});
+            BBox3f b;
+            b.min = vec3(require(x, q, "min"), child(q, "min"));
+            b.max = vec3(require(x, q, "max"), child(q, "max"));
+            for (int a = 0; a < 3; ++a)
+                if (!(b.min[a] < b.max[a])) valueError(child(child(q, "max"), std::size_t(a)), "must be > min, got " + fmt(b.max[a]));
+            d.region = b;
+        });
+        return d;
+    }
+
+    AnalyticShapeDesc analyticShape(const std::string& kind, const Json& s, const std::string& p) const
+    {
         if (kind == "plane") {
             checkKeys(s, p, {"normal", "offset"});
             PlaneColliderDesc d;
@@ -468,6 +514,7 @@ public:
             return d;
         }
         // torus (checkKeys allowed nothing else)
+        if (kind != "torus") valueError(p, "unknown shape"); // union members: nothing else reaches here
         checkKeys(s, p, {"center", "major_radius", "minor_radius"});
         TorusColliderDesc d;
         opt(s, p, "center", [&](const Json& x, const std::string& q) { d.centerM = vec3(x, q); });
@@ -578,6 +625,7 @@ public:
                                     "interpolation"});
                 ColliderDesc c;
                 c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
+                if (x[i]["sdf"].contains("sample")) c.sample = colliderSample(x[i]["sdf"]["sample"], child(child(q, "sdf"), "sample"));
                 c.thicknessM = mat.thicknessM;
                 c.staticFriction = c.dynamicFriction = mat.friction;
                 opt(x[i], q, "thickness", [&](const Json& y, const std::string& r) { c.thicknessM = positive(y, r); });
@@ -610,8 +658,10 @@ public:
                     const SdfInterpolation m = enumValue<SdfInterpolation>(
                         y, r, {{"trilinear", SdfInterpolation::Trilinear},
                                {"triquadratic", SdfInterpolation::TriquadraticBSpline}});
-                    if (!vdb) valueError(r, "applies to vdb colliders only (analytic shapes are exact)");
-                    vdb->interpolation = m;
+                    if (!vdb && !c.sample)
+                        valueError(r, "applies to vdb and sampled colliders only (analytic shapes are exact)");
+                    if (vdb) vdb->interpolation = m;
+                    else c.sample->interpolation = m;
                 });
                 opt(x[i], q, "margin", [&](const Json& y, const std::string& r) { c.marginM = nonNegative(y, r); });
                 opt(x[i], q, "max_contacts", [&](const Json& y, const std::string& r) {
@@ -895,9 +945,12 @@ std::string describeScene(const SceneDesc& s)
                     o << "capsule " << v3(d.aM) << " - " << v3(d.bM) << " m, radius " << fmt(d.radiusM) << " m";
                 else if constexpr (std::is_same_v<T, ConeColliderDesc>)
                     o << "cone base " << v3(d.baseM) << " m, apex " << v3(d.apexM) << " m, base radius " << fmt(d.baseRadiusM) << " m";
-                else o << "torus center " << v3(d.centerM) << " m, radii " << fmt(d.majorRadiusM) << " / " << fmt(d.minorRadiusM) << " m";
+                else if constexpr (std::is_same_v<T, TorusColliderDesc>)
+                    o << "torus center " << v3(d.centerM) << " m, radii " << fmt(d.majorRadiusM) << " / " << fmt(d.minorRadiusM) << " m";
+                else o << "union of " << d.members.size() << " shapes";
             },
             c.shape);
+        if (c.sample) o << ", sampled at " << fmt(c.sample->voxelSizeM) << " m voxels";
         o << ", thickness " << fmt(c.thicknessM) << " m, friction ";
         if (c.staticFriction == c.dynamicFriction) o << fmt(c.staticFriction);
         else o << "static " << fmt(c.staticFriction) << " / dynamic " << fmt(c.dynamicFriction);

@@ -1,5 +1,6 @@
 #include <sdfcloth/sim/build.h>
 
+#include <sdfcloth/bake/bake.h>
 #include <sdfcloth/io/mesh_io.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/sdf/analytic.h>
@@ -14,6 +15,8 @@
 #include <sdfcloth/sim/wind.h>
 #include <sdfcloth/util/errors.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -89,6 +92,45 @@ std::string fileName(const std::string& path)
     return s == std::string::npos ? path : path.substr(s + 1);
 }
 
+/// The "union" shape: phi = min over members, the gradient of the member that gives it (ties:
+/// the first, so results do not depend on evaluation order).
+class UnionSdf final : public Sdf {
+public:
+    explicit UnionSdf(std::vector<SdfPtr> members) : mMembers(std::move(members)) {}
+    float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const override
+    {
+        float best = INFINITY;
+        for (const SdfPtr& m : mMembers) {
+            Vec3f g;
+            const float v = m->wsValueAndGradient(p, &g);
+            if (v < best) {
+                best = v;
+                if (grad) *grad = g;
+            }
+        }
+        return best;
+    }
+    BBox3f wsBounds() const override
+    {
+        BBox3f b;
+        for (const SdfPtr& m : mMembers) {
+            const BBox3f mb = m->wsBounds();
+            b.expand(mb.min);
+            b.expand(mb.max);
+        }
+        return b;
+    }
+    std::string describe() const override
+    {
+        std::string s = "union of " + std::to_string(mMembers.size()) + " shapes:";
+        for (const SdfPtr& m : mMembers) s += " [" + m->describe() + "]";
+        return s;
+    }
+
+private:
+    std::vector<SdfPtr> mMembers;
+};
+
 struct ShapeBuilder {
     const SceneDesc& scene;
     std::string key; // effects.colliders[i].sdf
@@ -149,7 +191,47 @@ struct ShapeBuilder {
             return SdfPtr(std::make_shared<TorusSdf>(d.centerM, d.majorRadiusM, d.minorRadiusM));
         });
     }
+    SdfPtr operator()(const UnionColliderDesc& d) const
+    {
+        std::vector<SdfPtr> members;
+        for (std::size_t i = 0; i < d.members.size(); ++i) {
+            std::string l;
+            members.push_back(std::visit(ShapeBuilder{scene, key + ".union[" + std::to_string(i) + "]", &l}, d.members[i]));
+        }
+        *label = "union";
+        return std::make_shared<UnionSdf>(std::move(members));
+    }
 };
+
+/// The collider's Sdf: its shape, or with "sample" that shape sampled into a level set over its
+/// bounds (or the given region) grown by the band, read as a VdbSdf.
+SdfPtr colliderSdf(const SceneDesc& scene, const ColliderDesc& c, const std::string& key, std::string* label)
+{
+    SdfPtr exact = std::visit(ShapeBuilder{scene, key, label}, c.shape);
+    if (!c.sample) return exact;
+    const ColliderSampleDesc& sd = *c.sample;
+    BBox3f r = sd.region ? *sd.region : exact->wsBounds();
+    bool finite = !r.empty();
+    for (int a = 0; a < 3; ++a) finite = finite && std::isfinite(r.min[a]) && std::isfinite(r.max[a]);
+    if (!finite) {
+        throw ValueError(where(scene, key + ".sample") + "the shape (" + exact->describe() +
+                         ") is unbounded: give sample.region {\"min\", \"max\"} to sample");
+    }
+    const double h = sd.voxelSizeM;
+    const double ext = h * sd.exteriorVoxels, in = h * sd.interiorVoxels;
+    const float pad = float(std::max(ext, in) + h);
+    r.min = r.min - Vec3f{pad, pad, pad};
+    r.max = r.max + Vec3f{pad, pad, pad};
+    openvdb::FloatGrid::Ptr grid =
+        withKeyPath(scene, key + ".sample", [&] { return sampleSdfLevelSet(*exact, r, h, ext, in); });
+    *label = "sampled " + *label;
+    return withKeyPath(scene, key + ".sample", [&] {
+        VdbSdfSettings vs;
+        vs.interpolation = sd.interpolation;
+        return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid), vs));
+    });
+}
+
 
 } // namespace
 
@@ -177,8 +259,8 @@ SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index)
     if (index >= scene.effects.colliders.size())
         throw ValueError(where(scene, "effects.colliders") + "no collider " + std::to_string(index));
     std::string label;
-    return std::visit(ShapeBuilder{scene, "effects.colliders[" + std::to_string(index) + "].sdf", &label},
-                      scene.effects.colliders[index].shape);
+    return colliderSdf(scene, scene.effects.colliders[index], "effects.colliders[" + std::to_string(index) + "].sdf",
+                       &label);
 }
 
 Simulation buildSimulation(const SceneDesc& scene)
@@ -239,7 +321,7 @@ Simulation buildSimulation(const SceneDesc& scene)
         const ColliderDesc& c = fx.colliders[i];
         const std::string key = "effects.colliders[" + std::to_string(i) + "]";
         std::string label;
-        SdfPtr sdf = std::visit(ShapeBuilder{scene, key + ".sdf", &label}, c.shape);
+        SdfPtr sdf = colliderSdf(scene, c, key + ".sdf", &label);
         ColliderSettings cs = colliderSettings(c);
         cs.label = label;
         if (!c.motion.empty())

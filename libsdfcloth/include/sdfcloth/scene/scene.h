@@ -146,9 +146,33 @@ struct ConeColliderDesc {
     Vec3f baseM{0.f, 0.f, 0.f}, apexM{0.f, 0.f, 0.f}; ///< apex != base
     float baseRadiusM = 0.f;                          ///< > 0
 };
+/// One member of a union: any analytic shape.
+using AnalyticShapeDesc = std::variant<PlaneColliderDesc, SphereColliderDesc, BoxColliderDesc,
+                                       CapsuleColliderDesc, TorusColliderDesc, ConeColliderDesc>;
+/// The union of analytic shapes ("union": [...]): phi = min over members (exact outside, a
+/// bound inside where members overlap). Sampled into one grid it puts two surfaces into one
+/// field, which is what a narrow gap or slot needs to test (|grad phi| -> 0 between them).
+struct UnionColliderDesc {
+    std::vector<AnalyticShapeDesc> members; ///< 2 .. kMaxUnionMembers
+};
+/// Members a union may have (typo and hostile-input guard).
+constexpr std::size_t kMaxUnionMembers = 256;
 using ColliderShape = std::variant<VdbColliderDesc, PlaneColliderDesc, SphereColliderDesc,
                                    BoxColliderDesc, CapsuleColliderDesc, TorusColliderDesc,
-                                   ConeColliderDesc>;
+                                   ConeColliderDesc, UnionColliderDesc>;
+
+/// "sdf": {<analytic shape>, "sample": {...}}: the exact shape sampled into a narrow-band
+/// level set (bake/bake.h sampleSdfLevelSet) when the simulation is built, and read like a
+/// baked .vdb: any resolution without a bake, with the exact shape known beside it.
+struct ColliderSampleDesc {
+    float voxelSizeM = 0.f;     ///< m, > 0
+    float exteriorVoxels = 3.f; ///< band outside the surface, voxels, > 0
+    float interiorVoxels = 3.f; ///< band inside the surface, voxels, > 0
+    /// Sampled box, m; unset: the shape's bounds (refused for unbounded shapes, e.g. a plane).
+    /// The band is added around it either way.
+    std::optional<BBox3f> region;
+    SdfInterpolation interpolation = SdfInterpolation::Trilinear; ///< the collider's "interpolation"
+};
 
 /// How a collider finds the closest point inside edges and faces (key "search").
 /// Defaults are those of ClosestPointSettings and ColliderSettings::culling.
@@ -168,6 +192,7 @@ struct ColliderKeysGiven {
 
 struct ColliderDesc {
     ColliderShape shape;
+    std::optional<ColliderSampleDesc> sample; ///< set: an analytic shape read from a sampled grid
     ColliderKeysGiven given; ///< filled by the parser; all false for a desc built in code
     float thicknessM = 0.f; ///< > 0 (from material.thickness unless given)
     /// Coulomb coefficients, each >= 0: "static_friction" / "dynamic_friction", else
