@@ -637,7 +637,7 @@ const std::vector<BadCase> kBadCases = {
      "effects.colliders[0].dynamic_friction: must be a number, got a string"},
     {"UnknownColliderKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "respones": "split"}]})"), Kind::Format,
      "effects.colliders[0].respones: unknown key (allowed here: sdf, thickness, friction, static_friction, dynamic_friction, "
-     "contacts, response, search, margin, max_contacts, element_slack, motion, interpolation)"},
+     "contacts, response, search, margin, max_contacts, element_slack, motion, interpolation, read_path, far_field)"},
     {"SampleBesideVdb", withEffects(R"({"colliders": [{"sdf": {"vdb": "box.obj", "sample": {"voxel_size": 0.01}}}]})"),
      Kind::Value, "effects.colliders[0].sdf.sample: applies to analytic shapes only"},
     {"SampleWithoutShape", withEffects(R"({"colliders": [{"sdf": {"sample": {"voxel_size": 0.01}}}]})"),

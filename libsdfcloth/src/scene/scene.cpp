@@ -622,7 +622,7 @@ public:
                 const std::string q = child(p, i);
                 checkKeys(x[i], q, {"sdf", "thickness", "friction", "static_friction", "dynamic_friction", "contacts",
                                     "response", "search", "margin", "max_contacts", "element_slack", "motion",
-                                    "interpolation"});
+                                    "interpolation", "read_path"});
                 ColliderDesc c;
                 c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
                 if (x[i]["sdf"].contains("sample")) c.sample = colliderSample(x[i]["sdf"]["sample"], child(child(q, "sdf"), "sample"));
@@ -671,6 +671,15 @@ public:
                     c.elementSlack = floatValue(y, r);
                     if (!(c.elementSlack >= 0.f && c.elementSlack < 1.f))
                         valueError(r, "must be in [0, 1), got " + fmt(y.get<double>()));
+                });
+                opt(x[i], q, "read_path", [&](const Json& y, const std::string& r) {
+                    auto* vdb = std::get_if<VdbColliderDesc>(&c.shape);
+                    const VdbReadPath m = enumValue<VdbReadPath>(
+                        y, r, {{"nanovdb", VdbReadPath::NanoVdb}, {"openvdb", VdbReadPath::OpenVdb}});
+                    if (!vdb && !c.sample)
+                        valueError(r, "applies to vdb and sampled colliders only (analytic shapes read no grid)");
+                    if (vdb) vdb->readPath = m;
+                    else c.sample->readPath = m;
                 });
                 opt(x[i], q, "motion", [&](const Json& y, const std::string& r) {
                     checkKeys(y, r, {"keys"});

@@ -149,6 +149,7 @@ struct ShapeBuilder {
         return withKeyPath(scene, key + ".vdb", [&] {
             VdbSdfSettings vs;
             vs.interpolation = d.interpolation;
+            vs.readPath = d.readPath;
             return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid), vs));
         });
     }
@@ -228,6 +229,7 @@ SdfPtr colliderSdf(const SceneDesc& scene, const ColliderDesc& c, const std::str
     return withKeyPath(scene, key + ".sample", [&] {
         VdbSdfSettings vs;
         vs.interpolation = sd.interpolation;
+        vs.readPath = sd.readPath;
         return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid), vs));
     });
 }

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -33,6 +34,11 @@ constexpr int kSweepSteps = 64;
 constexpr float kSweepTolerance = 0.05f;
 /// A projected contact counts as on the shell when C <= this * thickness.
 constexpr float kOnShell = 1e-4f;
+/// Deepest correction one contact makes per substep, in thicknesses. Ordinary contacts never
+/// come near it (continuous collision stops fast vertices at the shell); a vertex that starts
+/// deep inside (a grid's far field, VdbSdfSettings::farField) is walked out over several
+/// substeps instead of in one jump, which would turn the cloth's sudden strain into speed.
+constexpr float kMaxPushThicknesses = 4.f;
 
 ContactDetectSettings detectSettings(const ColliderSettings& s)
 {
@@ -112,8 +118,10 @@ public:
     std::string saveState() const override
     {
         static_assert(std::is_trivially_copyable_v<ColliderStats>);
+        ColliderStats st = mStats;
+        st.detectSecondsTotal = st.respondSecondsTotal = 0.0; // timing differs run to run: keep checkpoints bitwise
         bytes::Writer w;
-        w.pod(mStats);
+        w.pod(st);
         return w.take();
     }
     void restoreState(const std::string& state) override
@@ -121,7 +129,10 @@ public:
         bytes::Reader r(state, "collider '" + mS.label + "' state");
         const ColliderStats st = r.pod<ColliderStats>();
         r.finish();
+        const double detectS = mStats.detectSecondsTotal, respondS = mStats.respondSecondsTotal;
         mStats = st;
+        mStats.detectSecondsTotal = detectS;
+        mStats.respondSecondsTotal = respondS;
     }
 
     void project(const ClothModel& m, ClothState& s, const SubstepContext& ctx) override { respond(m, s, ctx, true); }
@@ -132,6 +143,21 @@ public:
 
 private:
     void respond(const ClothModel& m, ClothState& s, const SubstepContext& ctx, bool positions)
+    {
+        using Clock = std::chrono::steady_clock;
+        Clock::time_point t = Clock::now();
+        // Stage times for `sdfcloth bench accuracy` (ColliderStats): two clock reads a stage.
+        const auto lap = [&t](double& total) {
+            const Clock::time_point now = Clock::now();
+            total += std::chrono::duration<double>(now - t).count();
+            t = now;
+        };
+        respondTimed(m, s, ctx, positions, [&] { lap(mStats.detectSecondsTotal); });
+        lap(mStats.respondSecondsTotal);
+    }
+
+    template <class DetectDone>
+    void respondTimed(const ClothModel& m, ClothState& s, const SubstepContext& ctx, bool positions, DetectDone detectDone)
     {
         const std::size_t nv = s.x.size();
         const bool moving = mS.motion.has_value();
@@ -147,6 +173,7 @@ private:
             mDetector.detect(m, *mSdf, mLocal.data(), mBuffer);
             recordStats();
             if (!mProjected.empty()) std::fill(mProjected.begin(), mProjected.begin() + mBuffer.size(), std::uint8_t(0));
+            detectDone();
         }
         const ContactBuffer& b = mBuffer;
         const std::size_t nc = b.size();
@@ -201,6 +228,7 @@ private:
                 const Vec3f n = now.rotate(b.normal[c]);
                 // Edge and face contacts keep a shell thinner by the slack (see ColliderSettings).
                 float C = b.phi[c] - (b.kind[c] == ContactKind::Vertex ? thickness : elementThickness);
+                C = std::max(C, -kMaxPushThicknesses * thickness);
                 Vec3f d; // change of the contact point
                 if (positions) { // "pbd", and the projection half of "split"
                     // Earlier passes may have moved the point: phi linearised along n (eq. 2).

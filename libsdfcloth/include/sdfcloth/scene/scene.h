@@ -118,6 +118,8 @@ struct VdbColliderDesc {
     std::string path; ///< a .vdb level set, resolved against the scene file's folder; exists
     /// The collider's "interpolation" key ("trilinear", "triquadratic"; VdbSdfSettings).
     SdfInterpolation interpolation = SdfInterpolation::Trilinear;
+    /// The collider's "read_path" key ("nanovdb", "openvdb"; VdbSdfSettings::readPath).
+    VdbReadPath readPath = VdbReadPath::NanoVdb;
 };
 struct PlaneColliderDesc {
     Vec3f normal{0.f, 1.f, 0.f}; ///< non-zero (normalised by PlaneSdf)
@@ -172,6 +174,7 @@ struct ColliderSampleDesc {
     /// The band is added around it either way.
     std::optional<BBox3f> region;
     SdfInterpolation interpolation = SdfInterpolation::Trilinear; ///< the collider's "interpolation"
+    VdbReadPath readPath = VdbReadPath::NanoVdb;                  ///< the collider's "read_path"
 };
 
 /// How a collider finds the closest point inside edges and faces (key "search").

@@ -25,6 +25,15 @@ enum class SdfInterpolation {
     TriquadraticBSpline,
 };
 
+/// Which copy of a baked grid VdbSdf queries read (sdf/vdb_sdf.h).
+enum class VdbReadPath {
+    /// A read-only NanoVDB copy (one linear buffer) built on construction: the fastest path
+    /// measured (bench/bench_sdf_query), at the cost of a second copy of the grid in memory.
+    NanoVdb,
+    /// The OpenVDB tree itself through per-thread ValueAccessors: no extra memory.
+    OpenVdb,
+};
+
 
 class Sdf {
 public:

@@ -9,16 +9,7 @@
 
 namespace sdfcloth {
 
-// SdfInterpolation (Trilinear, TriquadraticBSpline) is in sdf/sdf.h (scene files name it).
-
-/// Which copy of the grid queries read.
-enum class VdbReadPath {
-    /// A read-only NanoVDB copy (one linear buffer) built on construction: the fastest path
-    /// measured (bench/bench_sdf_query), at the cost of a second copy of the grid in memory.
-    NanoVdb,
-    /// The OpenVDB tree itself through per-thread ValueAccessors: no extra memory.
-    OpenVdb,
-};
+// SdfInterpolation and VdbReadPath are in sdf/sdf.h (scene files name them).
 
 struct VdbSdfSettings {
     SdfInterpolation interpolation = SdfInterpolation::Trilinear;

@@ -67,6 +67,11 @@ struct ColliderStats {
     /// Totals since the start of the run.
     std::size_t overflowTotal = 0;
     std::size_t detections = 0;
+    /// Wall time in this collider since the start of the run, s (steady_clock, two reads per
+    /// phase call): detect = the frame mapping, continuous sweep and ContactDetector::detect;
+    /// respond = the responses. Timing, not state: checkpoints store 0 and a restore keeps the
+    /// running process's own totals.
+    double detectSecondsTotal = 0.0, respondSecondsTotal = 0.0;
 };
 
 /// The collider effect. By response:
