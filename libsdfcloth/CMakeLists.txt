@@ -11,6 +11,7 @@ add_library(sdfcloth
   src/io/mesh_io.cpp
   src/io/mesh_precheck.cpp
   src/io/vdb_io.cpp
+  src/io/vdb_precheck.cpp
   src/io/frame_writer.cpp
   src/io/checkpoint.cpp
   src/sdf/analytic.cpp

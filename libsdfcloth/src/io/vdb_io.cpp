@@ -1,4 +1,6 @@
 #include <sdfcloth/io/vdb_io.h>
+#include "io/vdb_precheck.h"
+
 #include <sdfcloth/util/atomic_file.h>
 #include <sdfcloth/util/errors.h>
 
@@ -6,10 +8,13 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 
 namespace sdfcloth {
+
+namespace fs = std::filesystem;
 
 void initializeOpenVdb()
 {
@@ -49,17 +54,12 @@ void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids, const 
 openvdb::GridPtrVec readVdb(const std::string& path)
 {
     initializeOpenVdb();
-    {
-        std::ifstream probe(path, std::ios::binary);
-        if (!probe) throw IoError(path + ": cannot open: " + std::strerror(errno));
-        // OpenVDB files start with the 64-bit magic number 0x56444220 ("VDB ").
-        unsigned char magic[8] = {};
-        probe.read(reinterpret_cast<char*>(magic), 8);
-        if (probe.gcount() == 0) throw FormatError(path + ": empty file, not a VDB file");
-        if (probe.gcount() < 8 || !(magic[0] == 0x20 && magic[1] == 0x42 && magic[2] == 0x44 && magic[3] == 0x56)) {
-            throw FormatError(path + ": not a VDB file (bad magic number)");
-        }
-    }
+    std::error_code ec;
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (ec) throw IoError(path + ": cannot open: " + ec.message());
+    // OpenVDB trusts the file's lengths and counts (a fuzzed 18 kB file made it allocate
+    // 2.3 GB): the pre-check refuses any that the file's size cannot back.
+    precheckVdb(path, size);
     try {
         openvdb::io::File file(path);
         // No delayed loading: a memory-mapped truncated file would fault inside a later query.
