@@ -34,11 +34,6 @@ constexpr int kSweepSteps = 64;
 constexpr float kSweepTolerance = 0.05f;
 /// A projected contact counts as on the shell when C <= this * thickness.
 constexpr float kOnShell = 1e-4f;
-/// Deepest correction one contact makes per substep, in thicknesses. Ordinary contacts never
-/// come near it (continuous collision stops fast vertices at the shell); a vertex that starts
-/// deep inside (a grid's far field, VdbSdfSettings::farField) is walked out over several
-/// substeps instead of in one jump, which would turn the cloth's sudden strain into speed.
-constexpr float kMaxPushThicknesses = 4.f;
 
 ContactDetectSettings detectSettings(const ColliderSettings& s)
 {
@@ -228,7 +223,6 @@ private:
                 const Vec3f n = now.rotate(b.normal[c]);
                 // Edge and face contacts keep a shell thinner by the slack (see ColliderSettings).
                 float C = b.phi[c] - (b.kind[c] == ContactKind::Vertex ? thickness : elementThickness);
-                C = std::max(C, -kMaxPushThicknesses * thickness);
                 Vec3f d; // change of the contact point
                 if (positions) { // "pbd", and the projection half of "split"
                     // Earlier passes may have moved the point: phi linearised along n (eq. 2).
