@@ -150,14 +150,21 @@ TEST(ClothModelDegenerate, DuplicateVerticesMakeASeam)
     expectCounts(m, {1, 0, 0, 0, 1, 1, 0, kGridHinges - 8, kGridEdges + 8 + 2}, d.name);
 }
 
-TEST(ClothModelDegenerate, SliversAreKeptWithHinges)
+TEST(ClothModelDegenerate, SliversKeepTheirMassAndEdgesButNoHinge)
 {
     const DegenerateMesh d = sliverMesh();
     const ClothModel m = makeClothModel(d.mesh, kDensity);
-    expectCounts(m, {0, 0, 0, 0, 0, 0, 0, kGridHinges, kGridEdges}, d.name);
-    // A sliver of aspect 1e-4 has a rest angle: pi (flat), like the rest of the grid.
+    // Every hinge with a sliver (aspect 1e-4) on either side is dropped: per column of quads
+    // between rows 3 and 4, the diagonal and the edges on rows 3 and 4 (8 each), and the 7
+    // short edges between neighbouring quads. Slivers have area, so mass and all edges stay.
+    expectCounts(m, {0, 0, 0, 0, 0, 8 + 8 + 8 + 7, 0, kGridHinges - 31, kGridEdges}, d.name);
     const auto& p = m.rest.positions;
     for (const auto& h : m.hinges) EXPECT_NEAR(dihedralAngle({p[h[0]], p[h[1]], p[h[2]], p[h[3]]}), 3.14159265f, 1e-3f);
+    // A triangle of aspect 1:100 is thin, not a sliver: a grid with one row at 1/100 of the
+    // spacing keeps every hinge.
+    TriMesh thin = degenerateBaseGrid();
+    for (int c = 0; c < kDegenGrid; ++c) thin.positions[gridVertex(4, c)].z = thin.positions[gridVertex(3, c)].z - 0.01f / 8.f;
+    EXPECT_EQ(makeClothModel(thin, kDensity).hinges.size(), kGridHinges);
 }
 
 TEST(ClothModelDegenerate, SingleTriangleAndUnusedVertex)
@@ -179,7 +186,7 @@ TEST(ClothModelDegenerate, EverythingAtOnce)
 {
     const DegenerateMesh d = everythingMesh();
     const ClothModel m = makeClothModel(d.mesh, kDensity);
-    expectCounts(m, {3, 1, 1, 2, 1, 2, 0, kGridHinges, kGridEdges + 3}, d.name);
+    expectCounts(m, {3, 1, 1, 2, 1, 2 + 31, 0, kGridHinges - 31, kGridEdges + 3}, d.name);
 }
 
 TEST(ClothModelDegenerate, ZeroAreaEverywhereStillHasMass)

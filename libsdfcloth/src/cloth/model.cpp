@@ -21,6 +21,14 @@ double doubleArea(const Vec3f& a, const Vec3f& b, const Vec3f& c)
     return std::sqrt(cx * cx + cy * cy + cz * cz);
 }
 
+/// 4 sqrt(3) A / (sum of squared edge lengths): 1 for an equilateral triangle, about 1.7 times
+/// the height-to-base ratio for a sliver, 0 for zero area.
+double triangleQuality(const Vec3f& a, const Vec3f& b, const Vec3f& c)
+{
+    const double l2 = double(lengthSq(b - a)) + double(lengthSq(c - b)) + double(lengthSq(a - c));
+    return l2 > 0.0 ? 2.0 * std::sqrt(3.0) * doubleArea(a, b, c) / l2 : 0.0;
+}
+
 std::string countOf(std::size_t n, const char* singular, const char* plural)
 {
     return std::to_string(n) + " " + (n == 1 ? singular : plural);
@@ -163,8 +171,13 @@ ClothModel makeClothModel(TriMesh mesh, float density)
                 if (t0[k] == e[1] && t0[(k + 1) % 3] == e[0]) std::swap(a, b);
             const std::uint32_t c = opposite(half[i].tri, e), d = opposite(half[i + 1].tri, e);
             const std::array<Vec3f, 4> x{mesh.positions[a], mesh.positions[b], mesh.positions[c], mesh.positions[d]};
-            // No rest normal, no rest angle: bending there is undefined, so there is none.
-            if (c == d || isDegenerateHinge(x)) ++dg.droppedHinges;
+            // No rest normal, no rest angle: bending there is undefined, so there is none. A
+            // sliver's normal is defined but swings by O(1) when its corners move by its height,
+            // which the other constraints do every substep: its hinge would fling the cloth.
+            const auto& p = mesh.positions;
+            if (c == d || isDegenerateHinge(x) || triangleQuality(p[a], p[b], p[c]) < kMinHingeTriangleQuality ||
+                triangleQuality(p[a], p[b], p[d]) < kMinHingeTriangleQuality)
+                ++dg.droppedHinges;
             else m.hinges.push_back({a, b, c, d});
         }
         i = j;

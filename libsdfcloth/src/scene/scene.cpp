@@ -324,10 +324,10 @@ public:
         return enumValue<BendingModel>(v, path, {{"dihedral", BendingModel::Dihedral}, {"isometric", BendingModel::Isometric}});
     }
 
-    MaterialDesc material(const Json& v, const std::string& path) const
+    MaterialDesc material(const Json& v, const std::string& path, const ClothDesc& cloth) const
     {
         checkKeys(v, path, {"density", "stretch_compliance", "shear_compliance", "bend_compliance", "bending",
-                            "damping", "thickness", "friction"});
+                            "damping", "thickness", "friction", "point_masses"});
         MaterialDesc m;
         opt(v, path, "density", [&](const Json& x, const std::string& p) { m.densityKgPerM2 = positive(x, p); });
         opt(v, path, "stretch_compliance", [&](const Json& x, const std::string& p) { m.stretchCompliance = nonNegative(x, p); });
@@ -337,6 +337,17 @@ public:
         opt(v, path, "damping", [&](const Json& x, const std::string& p) { m.dampingPerS = nonNegative(x, p); });
         opt(v, path, "thickness", [&](const Json& x, const std::string& p) { m.thicknessM = positive(x, p); });
         opt(v, path, "friction", [&](const Json& x, const std::string& p) { m.friction = nonNegative(x, p); });
+        opt(v, path, "point_masses", [&](const Json& x, const std::string& p) {
+            requireArray(x, p);
+            for (std::size_t i = 0; i < x.size(); ++i) {
+                const std::string q = child(p, i);
+                requireObject(x[i], q);
+                checkKeys(x[i], q, {"vertices", "grid_row", "grid_column", "mass"});
+                PointMassDesc pm{selection(x[i], q, cloth), 0.f};
+                pm.massKg = positive(require(x[i], q, "mass"), child(q, "mass"));
+                m.pointMasses.push_back(std::move(pm));
+            }
+        });
         return m;
     }
 
@@ -769,7 +780,7 @@ public:
         opt(root, "", "substeps", [&](const Json& x, const std::string& p) { s.substeps = int(integer(x, p, 1, kMaxSubsteps)); });
         s.substepsGiven = root.contains("substeps");
         s.cloth = cloth(require(root, "", "cloth"), "cloth");
-        opt(root, "", "material", [&](const Json& x, const std::string& p) { s.material = material(x, p); });
+        opt(root, "", "material", [&](const Json& x, const std::string& p) { s.material = material(x, p, s.cloth); });
         opt(root, "", "effects", [&](const Json& x, const std::string& p) { s.effects = effects(x, p, s.cloth, s.material); });
         opt(root, "", "output", [&](const Json& x, const std::string& p) { s.output = output(x, p); });
         opt(root, "", "metrics", [&](const Json& x, const std::string& p) { s.metrics = metrics(x, p, s); });

@@ -280,6 +280,13 @@ Simulation buildSimulation(const SceneDesc& scene)
         checkVertices(scene, "effects.pins[" + std::to_string(i) + "]", fx.pins[i].vertices, nv);
     for (std::size_t i = 0; i < fx.kinematicPins.size(); ++i)
         checkVertices(scene, "effects.kinematic_pins[" + std::to_string(i) + "]", fx.kinematicPins[i].vertices, nv);
+    // Point masses before pins: a pinned vertex keeps inverse mass 0 whatever it weighs.
+    for (std::size_t i = 0; i < scene.material.pointMasses.size(); ++i) {
+        const PointMassDesc& pm = scene.material.pointMasses[i];
+        const std::string key = "material.point_masses[" + std::to_string(i) + "]";
+        checkVertices(scene, key, pm.vertices, nv);
+        withKeyPath(scene, key, [&] { addPointMass(model, pm.vertices, pm.massKg); });
+    }
 
     std::vector<std::unique_ptr<Effect>> effects;
     std::vector<const ColliderEffect*> colliders;
@@ -308,16 +315,18 @@ Simulation buildSimulation(const SceneDesc& scene)
             return std::unique_ptr<Effect>(makeBendingEffect(model, fx.bending->compliance, fx.bending->model));
         }));
     }
-    // Pins set invMass = 0 in the model, so they come before the Solver takes it.
+    // Pins set invMass = 0 in the model, so they come before the Solver takes it. With stretch
+    // they tether the cloth too (sim/pins.h).
+    const bool tethers = fx.stretch.has_value();
     for (std::size_t i = 0; i < fx.pins.size(); ++i) {
         effects.push_back(withKeyPath(scene, "effects.pins[" + std::to_string(i) + "]",
-                                      [&] { return makePinEffect(model, fx.pins[i].vertices); }));
+                                      [&] { return makePinEffect(model, fx.pins[i].vertices, std::nullopt, tethers); }));
     }
     for (std::size_t i = 0; i < fx.kinematicPins.size(); ++i) {
         const KinematicPinDesc& k = fx.kinematicPins[i];
         const std::string key = "effects.kinematic_pins[" + std::to_string(i) + "]";
         RigidTrack track = withKeyPath(scene, key + ".keys", [&] { return makeTrack(k.keys, false); });
-        effects.push_back(withKeyPath(scene, key, [&] { return makePinEffect(model, k.vertices, track); }));
+        effects.push_back(withKeyPath(scene, key, [&] { return makePinEffect(model, k.vertices, track, tethers); }));
     }
     for (std::size_t i = 0; i < fx.colliders.size(); ++i) {
         const ColliderDesc& c = fx.colliders[i];

@@ -21,6 +21,19 @@ void checkCompliance(const char* who, float compliance)
                          std::to_string(compliance));
 }
 
+/// One XPBD iteration per substep cannot carry a large mass ratio across a constraint: the
+/// light end takes all of every correction, and a vertex 1e4 times heavier than its neighbours
+/// drags them along (the cloth around it stretches by a factor, not by a percent). So a pair's
+/// inverse masses are brought within kMaxDistanceMassRatio of each other, the heavy end taking
+/// a larger share than its mass says. Pairs within the ratio (all of a uniform cloth's) are
+/// untouched, to the bit; a pinned end (w = 0) stays pinned.
+void clampMassRatio(float& wa, float& wb)
+{
+    if (!(wa > 0.f) || !(wb > 0.f)) return;
+    if (wa > kMaxDistanceMassRatio * wb) wb = wa / kMaxDistanceMassRatio;
+    else if (wb > kMaxDistanceMassRatio * wa) wa = wb / kMaxDistanceMassRatio;
+}
+
 std::vector<float> restLengthsOf(const ClothModel& model, const std::vector<Edge>& pairs)
 {
     std::vector<float> rest(pairs.size());
@@ -87,8 +100,10 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               for (std::size_t i = r.begin(); i != r.end(); ++i) {
                                   const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+                                  float wa = w[a], wb = w[b];
+                                  clampMassRatio(wa, wb);
                                   const Correction2 d =
-                                      distanceCorrection(x[a], x[b], w[a], w[b], mColoredRest[i], alpha, h);
+                                      distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i], alpha, h);
                                   x[a] += d.dx0;
                                   x[b] += d.dx1;
                               }

@@ -31,7 +31,8 @@ struct ClothDegeneracies {
     std::size_t zeroLengthEdges = 0;
     /// Edges with two or more triangles but no hinge because a rest triangle is degenerate (no
     /// normal, so no dihedral angle): fewer than two non-degenerate triangles use the edge, or
-    /// the two do but their hinge is (isDegenerateHinge) or they share the opposite corner.
+    /// the two do but their hinge is (isDegenerateHinge), one is a sliver (quality below
+    /// kMinHingeTriangleQuality), or they share the opposite corner.
     std::size_t droppedHinges = 0;
     /// Edges of 3 or more non-degenerate triangles: no hinge (which pair would it be?).
     std::size_t nonManifoldEdges = 0;
@@ -51,6 +52,13 @@ struct ClothDegeneracies {
 /// a vertex of only zero-area or sliver triangles (or of none) has a finite inverse mass within
 /// 1/kMassFloorFraction of its neighbours' instead of an infinite one.
 constexpr float kMassFloorFraction = 0.01f;
+
+/// A hinge is only built over two rest triangles of at least this quality, 4 sqrt(3) area /
+/// (sum of squared edge lengths) (1: equilateral; about 1.7 x height / base for a sliver, so
+/// 0.01 is a height below about 1/170 of the base). A thinner triangle's normal turns by O(1)
+/// when its corners move by its height, which one XPBD iteration of the other constraints does
+/// every substep; a sliver's hinge would then inject energy instead of resisting bending.
+constexpr double kMinHingeTriangleQuality = 0.01;
 
 /// What does not change during a simulation: topology, rest shape, masses. Built once.
 /// Constraints and colliders are owned by the effects a scene asks for (sim/effect.h).

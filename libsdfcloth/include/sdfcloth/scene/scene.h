@@ -54,6 +54,12 @@ struct ClothDesc {
 /// "dihedral", "isometric".
 const char* toString(BendingModel m);
 
+/// material.point_masses[i]: mass added to each selected vertex (a button, a weight).
+struct PointMassDesc {
+    std::vector<std::uint32_t> vertices; ///< resolved (grid_row/grid_column expanded), unique
+    float massKg = 0.f;                  ///< kg added to each of them, > 0
+};
+
 /// Properties of the cloth itself; the per-effect values default to these.
 struct MaterialDesc {
     float densityKgPerM2 = 0.1f;     ///< areal density, kg/m^2, > 0
@@ -65,6 +71,7 @@ struct MaterialDesc {
     float thicknessM = 0.005f;       ///< m, > 0: default contact distance of colliders
     float friction = 0.3f;           ///< Coulomb coefficient, >= 0: default of colliders' static
                                      ///< and dynamic friction
+    std::vector<PointMassDesc> pointMasses; ///< added to the lumped masses, in file order
 };
 
 struct GravityDesc {

@@ -12,6 +12,11 @@
 
 namespace sdfcloth {
 
+/// The largest ratio of the two inverse masses a distance constraint projects with (the
+/// heavier end is treated as at most this many times heavier than the lighter): see
+/// DistanceEffect::project.
+constexpr float kMaxDistanceMassRatio = 100.f;
+
 /// Distance constraints C_k = |x_a - x_b| - rest_k between (P, 2) vertex pairs, one shared
 /// compliance. Joins the Constraints phase: one XPBD iteration per substep.
 class DistanceEffect : public Effect {
@@ -29,7 +34,11 @@ public:
     unsigned phases() const override { return Constraints; }
     /// One Gauss-Seidel sweep over the colours in order, each colour in parallel (its
     /// constraints share no vertex), writing into state.x. Bitwise identical at any thread
-    /// count. Throws ValueError when the state or model does not have this effect's vertex count.
+    /// count. A pair whose inverse masses differ by more than kMaxDistanceMassRatio is projected
+    /// as if the heavy end were only that much heavier (one iteration cannot carry a larger ratio:
+    /// the light end would take every correction and the cloth around a heavy vertex would
+    /// stretch without bound); momentum is then not conserved within that pair. Throws
+    /// ValueError when the state or model does not have this effect's vertex count.
     void project(const ClothModel& model, ClothState& state, const SubstepContext& ctx) override;
 
     const std::vector<Edge>& pairs() const { return mPairs; }
