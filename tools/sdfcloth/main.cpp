@@ -6,6 +6,7 @@
 //   sdfcloth simulate scene.json -o out/ --quality draft  a quality preset (docs/scene-format.md)
 //   sdfcloth compare scene.json -o out/                  once per contact response (compare.h)
 //   sdfcloth bench accuracy [scene.json ...] -o report/  accuracy vs time (bench_accuracy.h)
+//   sdfcloth robustness [cases.json] -o report/          the stability suite (robustness.h)
 //
 // simulate writes out/frame.0000.<fmt> (the rest state), then every output.every-th frame
 // (frame.0002, frame.0004, ... for every = 2) and the last frame, each atomically, and out/metrics.csv (one row per
@@ -29,6 +30,7 @@
 #include "cli_common.h"
 #include "bench_accuracy.h"
 #include "compare.h"
+#include "robustness.h"
 
 #include <sdfcloth/io/checkpoint.h>
 #include <sdfcloth/io/frame_writer.h>
@@ -454,6 +456,16 @@ int main(int argc, char** argv)
         ->check(CLI::PositiveNumber);
     acc->add_option("--threads", ao.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
     acc->add_flag("-q,--quiet", ao.quiet, "No progress, no summary (the files are still written)");
+    cli::RobustnessOptions ro;
+    CLI::App* rob = app.add_subcommand("robustness", "The stability suite: hard cases and their figures (robustness.h)");
+    rob->add_option("cases", ro.cases, "Case file (default: tests/hard/cases.json of the source tree)");
+    rob->add_option("--case", ro.only, "Run only this case (repeatable)");
+    rob->add_option("--frames-scale", ro.framesScale, "Scale every case's frames and windows by this (default 1)")
+        ->check(CLI::PositiveNumber);
+    rob->add_option("-o,--output", ro.output, "Report folder: robustness.csv, robustness.md (default: robustness)");
+    rob->add_option("--threads", ro.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    rob->add_flag("-q,--quiet", ro.quiet, "No progress, no table (the files are still written)");
+    rob->add_option("--doc", ro.doc, "Also write the table into this page's marked section (docs/robustness.md)");
     try {
         app.parse(argc, argv);
         if (sim->parsed() && !o.resume.empty()) {
@@ -465,6 +477,10 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         const int code = app.exit(e);
         return code == 0 ? cli::kExitOk : cli::kExitUsage;
+    }
+    if (rob->parsed()) {
+        for (int i = 0; i < argc; ++i) ro.commandLine += std::string(i ? " " : "") + (i ? argv[i] : "sdfcloth");
+        return cli::runTool("sdfcloth", ro.threads, [&] { return cli::robustness(ro, checkOutputFolder); });
     }
     if (acc->parsed()) {
         for (int i = 0; i < argc; ++i) ao.commandLine += std::string(i ? " " : "") + (i ? argv[i] : "sdfcloth");

@@ -1,0 +1,45 @@
+# The stability suite (issue 7, item 1; docs/robustness.md): one ctest test per case of
+# cases.json, each `sdfcloth robustness cases.json --case NAME`, label "hard" (plus "shared"
+# for the cases that bake a team mesh: they exit 77, reported as skipped, when
+# ../shared/data/meshes is missing). Reports go to <build>/hard/<case>/robustness.md.
+set(HARD_CASES ${CMAKE_CURRENT_SOURCE_DIR}/cases.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HARD_CASES})
+file(READ ${HARD_CASES} _hard_json)
+string(JSON _hard_n LENGTH ${_hard_json} cases)
+math(EXPR _hard_last "${_hard_n} - 1")
+foreach(i RANGE ${_hard_last})
+  string(JSON _name GET ${_hard_json} cases ${i} name)
+  set(_labels hard)
+  string(JSON _case_labels ERROR_VARIABLE _no_labels GET ${_hard_json} cases ${i} labels)
+  if(NOT _no_labels AND _case_labels MATCHES "shared")
+    list(APPEND _labels shared)
+  endif()
+  add_test(NAME hard.${_name}
+    COMMAND $<TARGET_FILE:sdfcloth_cli> robustness ${HARD_CASES} --case ${_name} -o ${PROJECT_BINARY_DIR}/hard/${_name} --quiet)
+  # The long run is the one case allowed past ~15 s (docs/robustness.md gives its time).
+  if(_name MATCHES "long")
+    set(_timeout 1800)
+  else()
+    set(_timeout 300)
+  endif()
+  set_tests_properties(hard.${_name} PROPERTIES LABELS "${_labels}" SKIP_RETURN_CODE 77 TIMEOUT ${_timeout})
+endforeach()
+
+# The suite cannot pass silently: a case built to fail (the velocity response, which has no
+# continuous sweep, at 50 m/s onto a 2 mm plate) must make the runner exit 1 (not 0, not 2)
+# and say FAIL in its report.
+add_test(NAME hard.runner_fails_on_a_failing_case
+  COMMAND bash -c "'$<TARGET_FILE:sdfcloth_cli>' robustness '${CMAKE_CURRENT_SOURCE_DIR}/must-fail.json' -o '${PROJECT_BINARY_DIR}/hard/must-fail' --quiet; rc=$?; \
+test $rc -eq 1 || { echo \"expected exit 1, got $rc\"; exit 1; }; \
+grep -q '\\*\\*FAIL\\*\\*' '${PROJECT_BINARY_DIR}/hard/must-fail/robustness.md' && grep -q 'through the solid' '${PROJECT_BINARY_DIR}/hard/must-fail/robustness.csv'")
+set_tests_properties(hard.runner_fails_on_a_failing_case PROPERTIES LABELS hard TIMEOUT 300)
+
+# A bad case file is exit 2 with a message naming the file and the key.
+add_test(NAME hard.runner_refuses_a_bad_case_file
+  COMMAND bash -c "d='${PROJECT_BINARY_DIR}/hard/bad-cases'; rm -rf \"$d\"; mkdir -p \"$d\"; \
+printf '{\"cases\": [{\"name\": \"x\", \"what\": \"w\", \"scene\": \"${CMAKE_CURRENT_SOURCE_DIR}/scenes/plate-1vox.json\", \"kind\": \"resting\", \"thresholds\": {\"drift_percent\": 5}}]}' > \"$d/over.json\"; \
+printf '{\"cases\": [{\"name\": \"x\", \"what\": \"w\", \"scene\": \"${CMAKE_CURRENT_SOURCE_DIR}/scenes/plate-1vox.json\", \"kind\": \"resting\", \"windws\": {}}]}' > \"$d/typo.json\"; \
+for f in over typo; do out=$('$<TARGET_FILE:sdfcloth_cli>' robustness \"$d/$f.json\" -o \"$d/out\" 2>&1); rc=$?; echo \"$f: rc $rc: $out\"; test $rc -eq 2 || exit 1; done; \
+'$<TARGET_FILE:sdfcloth_cli>' robustness \"$d/over.json\" -o \"$d/out\" 2>&1 | grep -q 'over.json: cases\\[0\\].thresholds.drift_percent: overrides a default without a reason' && \
+'$<TARGET_FILE:sdfcloth_cli>' robustness \"$d/typo.json\" -o \"$d/out\" 2>&1 | grep -q 'typo.json: cases\\[0\\].windws: unknown key'")
+set_tests_properties(hard.runner_refuses_a_bad_case_file PROPERTIES LABELS hard TIMEOUT 60)

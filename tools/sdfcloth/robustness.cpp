@@ -1,0 +1,713 @@
+#include "robustness.h"
+
+#include "cli_common.h"
+
+#include <sdfcloth/bake/bake.h>
+#include <sdfcloth/io/mesh_io.h>
+#include <sdfcloth/io/vdb_io.h>
+#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sdf/mesh_sdf.h>
+#include <sdfcloth/sdf/vdb_sdf.h>
+#include <sdfcloth/sim/build.h>
+#include <sdfcloth/sim/jitter.h>
+#include <sdfcloth/sim/metrics.h>
+#include <sdfcloth/sim/penetration.h>
+#include <sdfcloth/util/atomic_file.h>
+#include <sdfcloth/util/errors.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+namespace sdfcloth::cli {
+
+namespace {
+
+/// A case file or a scene it names is invalid: exit 2 (kExitUsage), not 1.
+class CaseFileError : public FormatError {
+public:
+    using FormatError::FormatError;
+};
+
+// Defaults of the thresholds (docs/robustness.md). A case may override one only with a reason.
+constexpr double kPenetrationExtraVoxels = 0.5; // bound = thickness + this many voxels
+constexpr double kDriftPercent = 1.0;           // energy gained over the rest window, % of M g H
+constexpr double kJitterThicknessFraction = 0.1; // RMS normal motion per frame, x thickness
+constexpr double kJitterGrowth = 1.1;           // late window jitter <= early window x this
+constexpr int kSkipped = 77;                    // ctest SKIP_RETURN_CODE
+
+struct Thresholds {
+    double penetrationExtraVoxels = kPenetrationExtraVoxels;
+    double driftPercent = kDriftPercent;
+    double jitterThicknessFraction = kJitterThicknessFraction;
+    double jitterGrowth = kJitterGrowth;
+    std::optional<double> minYM; ///< m: every vertex must stay above (no default: per scene)
+};
+
+struct Bake {
+    std::size_t collider = 0;
+    std::string mesh; ///< resolved
+    float scale = 1.f;
+    Vec3f translate{};
+    double voxelSizeM = 0.0;
+    float exteriorVoxels = 3.f, interiorVoxels = 3.f;
+};
+
+struct Case {
+    std::string name, what, scene, kind;
+    std::optional<Bake> bake;
+    std::optional<double> restS, penetrationFromS;
+    std::optional<std::pair<double, double>> early, late;
+    std::size_t jitterCollider = 0;
+    int samplesPerEdge = 8, measureEvery = 1;
+    Thresholds thresholds;
+    std::vector<std::string> labels;
+    bool expectFail = false;
+    std::string reason;
+};
+
+// ---- strict case-file parsing ---------------------------------------------------------------
+
+struct CaseParser {
+    std::string file, dir;
+
+    [[noreturn]] void fail(const std::string& path, const std::string& what) const
+    {
+        throw CaseFileError(file + ": " + path + ": " + what);
+    }
+    void keys(const Json& v, const std::string& path, std::initializer_list<const char*> allowed) const
+    {
+        if (!v.is_object()) fail(path, "must be an object");
+        for (auto it = v.begin(); it != v.end(); ++it) {
+            bool ok = false;
+            for (const char* a : allowed) ok = ok || it.key() == a;
+            if (!ok) {
+                std::string list;
+                for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+                fail(path + "." + it.key(), "unknown key (allowed here: " + list + ")");
+            }
+        }
+    }
+    std::string str(const Json& v, const std::string& path) const
+    {
+        if (!v.is_string()) fail(path, "must be a string");
+        return v.get<std::string>();
+    }
+    double num(const Json& v, const std::string& path, double lo, double hi) const
+    {
+        if (!v.is_number()) fail(path, "must be a number");
+        const double d = v.get<double>();
+        if (!std::isfinite(d) || d < lo || d > hi) {
+            std::ostringstream s;
+            s << "must be in [" << lo << ", " << hi << "], got " << d;
+            fail(path, s.str());
+        }
+        return d;
+    }
+    std::string path(const Json& v, const std::string& p) const
+    {
+        const fs::path f(str(v, p));
+        return (f.is_absolute() ? f : fs::path(dir) / f).lexically_normal().string();
+    }
+    std::pair<double, double> window(const Json& v, const std::string& p) const
+    {
+        if (!v.is_array() || v.size() != 2) fail(p, "must be [start, end] in s");
+        const double a = num(v[0], p + "[0]", 0, 1e9), b = num(v[1], p + "[1]", 0, 1e9);
+        if (!(b > a)) fail(p, "end must be after start");
+        return {a, b};
+    }
+
+    Case parseCase(const Json& c, const std::string& p) const
+    {
+        keys(c, p, {"name", "what", "scene", "kind", "bake", "windows", "jitter_collider", "measure", "thresholds",
+                    "threshold_reasons", "labels", "expect", "reason"});
+        Case k;
+        for (const char* req : {"name", "what", "scene", "kind"})
+            if (!c.contains(req)) fail(p + "." + req, "missing required key");
+        k.name = str(c["name"], p + ".name");
+        if (k.name.empty() || k.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-.") != std::string::npos)
+            fail(p + ".name", "must be lower-case letters, digits, '-' and '.', got '" + k.name + "'");
+        k.what = str(c["what"], p + ".what");
+        k.scene = path(c["scene"], p + ".scene");
+        k.kind = str(c["kind"], p + ".kind");
+        static const std::set<std::string> kinds = {"resting", "impact", "recovery", "squeeze", "long", "stability"};
+        if (!kinds.count(k.kind)) fail(p + ".kind", "must be resting, impact, recovery, squeeze, long or stability, got '" + k.kind + "'");
+        if (c.contains("bake")) {
+            const Json& b = c["bake"];
+            const std::string q = p + ".bake";
+            keys(b, q, {"collider", "mesh", "scale", "translate", "voxel_size", "exterior_voxels", "interior_voxels"});
+            Bake d;
+            if (!b.contains("mesh")) fail(q + ".mesh", "missing required key");
+            if (!b.contains("voxel_size")) fail(q + ".voxel_size", "missing required key");
+            d.mesh = path(b["mesh"], q + ".mesh");
+            d.voxelSizeM = num(b["voxel_size"], q + ".voxel_size", 1e-6, 1e3);
+            if (b.contains("collider")) d.collider = std::size_t(num(b["collider"], q + ".collider", 0, 1e6));
+            if (b.contains("scale")) d.scale = float(num(b["scale"], q + ".scale", 1e-9, 1e9));
+            if (b.contains("translate")) {
+                const Json& t = b["translate"];
+                if (!t.is_array() || t.size() != 3) fail(q + ".translate", "must be [x, y, z] in m");
+                for (int a = 0; a < 3; ++a) d.translate[a] = float(num(t[a], q + ".translate", -1e9, 1e9));
+            }
+            if (b.contains("exterior_voxels")) d.exteriorVoxels = float(num(b["exterior_voxels"], q + ".exterior_voxels", 1, 1000));
+            if (b.contains("interior_voxels")) d.interiorVoxels = float(num(b["interior_voxels"], q + ".interior_voxels", 1, 1000));
+            k.bake = d;
+        }
+        if (c.contains("windows")) {
+            const Json& w = c["windows"];
+            const std::string q = p + ".windows";
+            keys(w, q, {"rest", "penetration", "early", "late"});
+            if (w.contains("rest")) k.restS = num(w["rest"], q + ".rest", 0, 1e9);
+            if (w.contains("penetration")) k.penetrationFromS = num(w["penetration"], q + ".penetration", 0, 1e9);
+            if (w.contains("early")) k.early = window(w["early"], q + ".early");
+            if (w.contains("late")) k.late = window(w["late"], q + ".late");
+            if (k.early.has_value() != k.late.has_value()) fail(q, "early and late come together");
+        }
+        if (c.contains("jitter_collider")) k.jitterCollider = std::size_t(num(c["jitter_collider"], p + ".jitter_collider", 0, 1e6));
+        if (c.contains("measure")) {
+            const Json& m = c["measure"];
+            keys(m, p + ".measure", {"samples_per_edge", "every"});
+            if (m.contains("samples_per_edge")) k.samplesPerEdge = int(num(m["samples_per_edge"], p + ".measure.samples_per_edge", 1, 64));
+            if (m.contains("every")) k.measureEvery = int(num(m["every"], p + ".measure.every", 1, 1e6));
+        }
+        std::set<std::string> overridden;
+        if (c.contains("thresholds")) {
+            const Json& t = c["thresholds"];
+            const std::string q = p + ".thresholds";
+            keys(t, q, {"penetration_extra_voxels", "drift_percent", "jitter_thickness_fraction", "jitter_growth", "min_y_m"});
+            Thresholds& h = k.thresholds;
+            for (auto it = t.begin(); it != t.end(); ++it) overridden.insert(it.key());
+            if (t.contains("penetration_extra_voxels")) h.penetrationExtraVoxels = num(t["penetration_extra_voxels"], q + ".penetration_extra_voxels", 0, 1e6);
+            if (t.contains("drift_percent")) h.driftPercent = num(t["drift_percent"], q + ".drift_percent", 0, 1e6);
+            if (t.contains("jitter_thickness_fraction")) h.jitterThicknessFraction = num(t["jitter_thickness_fraction"], q + ".jitter_thickness_fraction", 0, 1e6);
+            if (t.contains("jitter_growth")) h.jitterGrowth = num(t["jitter_growth"], q + ".jitter_growth", 1, 1e6);
+            if (t.contains("min_y_m")) h.minYM = num(t["min_y_m"], q + ".min_y_m", -1e9, 1e9);
+        }
+        overridden.erase("min_y_m"); // a scene's own geometry, not a loosened default
+        std::set<std::string> reasons;
+        if (c.contains("threshold_reasons")) {
+            const Json& r = c["threshold_reasons"];
+            if (!r.is_object()) fail(p + ".threshold_reasons", "must be an object");
+            for (auto it = r.begin(); it != r.end(); ++it) {
+                if (!overridden.count(it.key())) fail(p + ".threshold_reasons." + it.key(), "gives a reason for a threshold the case does not override");
+                if (str(it.value(), p + ".threshold_reasons." + it.key()).empty()) fail(p + ".threshold_reasons." + it.key(), "is empty");
+                reasons.insert(it.key());
+            }
+        }
+        for (const std::string& o : overridden)
+            if (!reasons.count(o)) fail(p + ".thresholds." + o, "overrides a default without a reason (threshold_reasons." + o + ")");
+        if (c.contains("labels")) {
+            const Json& l = c["labels"];
+            if (!l.is_array()) fail(p + ".labels", "must be an array of strings");
+            for (std::size_t i = 0; i < l.size(); ++i) {
+                const std::string s = str(l[i], p + ".labels[" + std::to_string(i) + "]");
+                if (s != "shared") fail(p + ".labels[" + std::to_string(i) + "]", "unknown label '" + s + "' (shared)");
+                k.labels.push_back(s);
+            }
+        }
+        if (c.contains("expect")) {
+            const std::string e = str(c["expect"], p + ".expect");
+            if (e != "pass" && e != "fail") fail(p + ".expect", "must be \"pass\" or \"fail\", got '" + e + "'");
+            k.expectFail = e == "fail";
+        }
+        if (c.contains("reason")) k.reason = str(c["reason"], p + ".reason");
+        if (k.expectFail && k.reason.empty()) fail(p + ".reason", "an expected failure needs a reason");
+        if (!k.expectFail && c.contains("reason")) fail(p + ".reason", "only for \"expect\": \"fail\"");
+        return k;
+    }
+};
+
+std::vector<Case> loadCases(const std::string& file)
+{
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw CaseFileError(file + ": cannot read the case file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    Json doc;
+    try {
+        doc = Json::parse(ss.str());
+    } catch (const Json::exception& e) {
+        throw CaseFileError(file + ": not valid JSON: " + e.what());
+    }
+    CaseParser p{file, fs::path(file).parent_path().string()};
+    p.keys(doc, "(root)", {"version", "description", "cases"});
+    if (doc.contains("version") && !(doc["version"].is_number_integer() && doc["version"].get<int>() == 1))
+        p.fail("version", "must be 1");
+    if (!doc.contains("cases") || !doc["cases"].is_array() || doc["cases"].empty())
+        p.fail("cases", "must be a non-empty array");
+    std::vector<Case> out;
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < doc["cases"].size(); ++i) {
+        const std::string path = "cases[" + std::to_string(i) + "]";
+        out.push_back(p.parseCase(doc["cases"][i], path));
+        if (!names.insert(out.back().name).second) p.fail(path + ".name", "'" + out.back().name + "' is used twice");
+    }
+    return out;
+}
+
+std::string readText(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw CaseFileError(path + ": cannot read the scene");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+/// The case's scene; with a bake, collider `bake.collider`'s sdf becomes {"vdb": vdbPath}
+/// (the scene file names the grid `sdfbake` would write beside it, which need not exist).
+SceneDesc caseScene(const Case& c, const std::string& vdbPath)
+{
+    std::string text = readText(c.scene);
+    if (c.bake) {
+        Json doc;
+        try {
+            doc = Json::parse(text);
+        } catch (const Json::exception& e) {
+            throw CaseFileError(c.scene + ": not valid JSON: " + e.what());
+        }
+        Json* col = nullptr;
+        if (doc.contains("effects") && doc["effects"].contains("colliders") && doc["effects"]["colliders"].is_array() &&
+            c.bake->collider < doc["effects"]["colliders"].size())
+            col = &doc["effects"]["colliders"][c.bake->collider];
+        if (!col || !col->contains("sdf") || !(*col)["sdf"].contains("vdb"))
+            throw CaseFileError(c.scene + ": effects.colliders[" + std::to_string(c.bake->collider) +
+                                "].sdf.vdb: the case bakes into this collider, which must be a vdb collider");
+        (*col)["sdf"] = Json{{"vdb", vdbPath}};
+        text = doc.dump();
+    }
+    try {
+        return parseScene(text, fs::path(c.scene).parent_path().string(), c.scene);
+    } catch (const Error& e) {
+        throw CaseFileError(e.what());
+    }
+}
+
+TriMesh loadBakeMesh(const Bake& b)
+{
+    TriMesh m = loadMesh(b.mesh);
+    for (Vec3f& p : m.positions) p = p * b.scale + b.translate;
+    return m;
+}
+
+// ---- running one case -----------------------------------------------------------------------
+
+struct Result {
+    const Case* c = nullptr;
+    bool skipped = false;
+    std::string skipWhy;
+    int frames = 0, framesRun = 0;
+    std::size_t nonFinite = 0;
+    int firstBadFrame = -1;
+    // Penetration: the collider whose max / bound is largest.
+    bool penMeasured = false;
+    double penM = 0.0, boundM = 0.0, voxelM = 0.0; // voxelM 0: analytic (no grid)
+    std::size_t penCollider = 0;
+    std::size_t through = 0; // max over frames of vertices below min_y_m
+    std::optional<double> driftPercent;
+    std::optional<double> jitterM, jitterBoundM;
+    std::optional<double> jitterEarlyM, jitterLateM;
+    double wallS = 0.0, bakeS = 0.0;
+    std::vector<std::string> failures;
+    bool passed() const { return failures.empty(); }
+    bool asExpected() const { return skipped || passed() != c->expectFail; }
+};
+
+double seconds(std::chrono::steady_clock::time_point t0)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string num(double v, const char* f = "%.3g")
+{
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+/// Pooled RMS of the jitter steps whose time lies in [a, b].
+std::optional<double> pooledJitter(const JitterMeter& j, double a, double b)
+{
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (const JitterStep& s : j.steps()) {
+        if (s.timeS < a - 1e-9 || s.timeS > b + 1e-9 || s.motionSamples == 0) continue;
+        sum += s.rmsNormalMotionM * s.rmsNormalMotionM * double(s.motionSamples);
+        n += s.motionSamples;
+    }
+    if (n == 0) return std::nullopt;
+    return std::sqrt(sum / double(n));
+}
+
+Result runCase(const Case& c, double framesScale, const std::string& outDir, ProgressBar& bar,
+               const ProgressCallback& progress, const std::string& stagePrefix)
+{
+    Result r;
+    r.c = &c;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (c.bake && !fs::exists(c.bake->mesh)) {
+        r.skipped = true;
+        r.skipWhy = c.bake->mesh + " is missing (the shared team meshes, ../shared/data/meshes)";
+        return r;
+    }
+    std::string vdbPath;
+    SdfPtr bakedExact;
+    if (c.bake) {
+        // Baked here with the library's API, so the suite needs no sdfbake step.
+        const TriMesh mesh = loadBakeMesh(*c.bake);
+        BakeSettings bs;
+        bs.voxelSize = c.bake->voxelSizeM;
+        bs.exteriorBandVoxels = c.bake->exteriorVoxels;
+        bs.interiorBandVoxels = c.bake->interiorVoxels;
+        const BakeResult baked = sdfcloth::bakeMesh(mesh, bs, c.bake->mesh);
+        vdbPath = fs::absolute(fs::path(outDir) / (c.name + ".vdb")).lexically_normal().string();
+        writeVdb(vdbPath, {baked.grid});
+        bakedExact = std::make_shared<MeshSdf>(mesh);
+        r.bakeS = seconds(t0);
+    }
+    SceneDesc scene = caseScene(c, vdbPath);
+    r.frames = std::max(1, int(std::lround(scene.frames * framesScale)));
+    scene.frames = r.frames;
+    const double ts = framesScale; // window times scale with the run
+    const double dt = scene.frameDtS();
+
+    Simulation sim = buildSimulation(scene);
+    const ClothModel& model = sim.solver->model();
+    const std::size_t nv = model.vertexCount();
+    const Vec3f g = scene.effects.gravity ? scene.effects.gravity->accelerationMPerS2 : Vec3f{};
+
+    // Exact surfaces, per collider: the shape without "sample", the bake's mesh, or none.
+    struct Exact {
+        SdfPtr sdf;
+        double voxel = 0.0, thickness = 0.0;
+    };
+    std::vector<Exact> exact(sim.colliders.size());
+    for (std::size_t i = 0; i < exact.size(); ++i) {
+        const ColliderDesc& cd = scene.effects.colliders[i];
+        exact[i].thickness = cd.thicknessM;
+        if (const auto* vdb = dynamic_cast<const VdbSdf*>(&sim.colliders[i]->sdf())) exact[i].voxel = vdb->voxelSize();
+        if (c.bake && c.bake->collider == i) exact[i].sdf = bakedExact;
+        else if (!std::holds_alternative<VdbColliderDesc>(cd.shape)) {
+            SceneDesc s = scene;
+            s.effects.colliders[i].sample.reset();
+            exact[i].sdf = buildColliderSdf(s, i);
+        }
+    }
+    if (c.jitterCollider >= sim.colliders.size() && (c.restS || c.early))
+        throw CaseFileError(c.name + ": jitter_collider " + std::to_string(c.jitterCollider) + " is not a collider of " + c.scene);
+
+    // M: the free vertices' mass; H: the rest bounding box diagonal.
+    double M = 0.0;
+    BBox3f rest;
+    for (std::size_t v = 0; v < nv; ++v) {
+        if (model.invMass[v] > 0.f) M += model.mass[v];
+        rest.expand(model.rest.positions[v]);
+    }
+    const Vec3f ext = rest.extent();
+    const double H = std::sqrt(double(ext.x) * ext.x + double(ext.y) * ext.y + double(ext.z) * ext.z);
+    const double gMag = std::sqrt(double(g.x) * g.x + double(g.y) * g.y + double(g.z) * g.z);
+
+    std::unique_ptr<JitterMeter> jitter;
+    if ((c.restS || c.early) && !sim.colliders.empty()) {
+        JitterSettings js;
+        js.startTimeS = c.restS ? *c.restS * ts : c.early->first * ts;
+        jitter = std::make_unique<JitterMeter>(nv, *sim.colliders[c.jitterCollider], js);
+        jitter->observe(sim.state, 0);
+    }
+    const double penFrom = c.penetrationFromS.value_or(0.0) * ts;
+    std::optional<double> eStart;
+    double eEnd = 0.0;
+    std::vector<double> penMax(exact.size(), 0.0);
+    ClothState local;
+
+    const auto measurePen = [&] {
+        for (std::size_t i = 0; i < exact.size(); ++i) {
+            if (!exact[i].sdf) continue;
+            // Into the collider's own frame (its exact shape is there).
+            const RigidTransform T = sim.colliders[i]->transformAt(sim.state.time);
+            local.x.resize(nv);
+            for (std::size_t v = 0; v < nv; ++v) local.x[v] = T.applyInverse(sim.state.x[v]);
+            local.v = sim.state.v;
+            local.xPrev = local.x;
+            local.time = sim.state.time;
+            const PenetrationStats p = measurePenetration(*exact[i].sdf, model, local, c.samplesPerEdge);
+            penMax[i] = std::max(penMax[i], double(p.maxPenetration));
+        }
+        r.penMeasured = true;
+    };
+
+    for (int k = 1; k <= r.frames; ++k) {
+        sim.solver->step(sim.state, sim.frameDt);
+        r.framesRun = k;
+        const FrameMetrics m = measureFrame(model, sim.state, g);
+        if (m.nonFinite) {
+            r.nonFinite = m.nonFinite;
+            r.firstBadFrame = k;
+            break;
+        }
+        const double e = m.kineticEnergy + m.potentialEnergy;
+        if (c.restS && !eStart && sim.state.time >= *c.restS * ts - 0.5 * dt) eStart = e;
+        eEnd = e;
+        if (jitter) jitter->observe(sim.state, k);
+        if (sim.state.time >= penFrom - 0.5 * dt && (k % c.measureEvery == 0 || k == r.frames)) measurePen();
+        if (c.thresholds.minYM && sim.state.time >= penFrom - 0.5 * dt) {
+            std::size_t below = 0;
+            for (const Vec3f& x : sim.state.x) below += x.y < *c.thresholds.minYM;
+            r.through = std::max(r.through, below);
+        }
+        char stage[160];
+        std::snprintf(stage, sizeof stage, "%s frame %d/%d", stagePrefix.c_str(), k, r.frames);
+        if (!progress(stage, float(k) / float(r.frames))) {
+            bar.finish();
+            throw InterruptedError("in case " + c.name + " at frame " + std::to_string(k));
+        }
+    }
+    r.wallS = seconds(t0);
+
+    // Verdicts.
+    if (r.nonFinite) r.failures.push_back(std::to_string(r.nonFinite) + " non-finite vertices at frame " + std::to_string(r.firstBadFrame));
+    double worst = -1.0;
+    for (std::size_t i = 0; i < exact.size(); ++i) {
+        if (!exact[i].sdf) continue;
+        const double bound = exact[i].thickness + c.thresholds.penetrationExtraVoxels * exact[i].voxel;
+        const double ratio = penMax[i] / bound;
+        if (ratio > worst) {
+            worst = ratio;
+            r.penM = penMax[i];
+            r.boundM = bound;
+            r.voxelM = exact[i].voxel;
+            r.penCollider = i;
+        }
+        if (penMax[i] > bound)
+            r.failures.push_back("penetration " + num(penMax[i] * 1e3) + " mm > bound " + num(bound * 1e3) +
+                                 " mm (collider " + std::to_string(i) + ")");
+    }
+    if (r.through) r.failures.push_back(std::to_string(r.through) + " vertices below min_y_m " + num(*c.thresholds.minYM) + " m (through the solid)");
+    if (c.restS && !r.nonFinite) {
+        if (!eStart) r.failures.push_back("the rest window starts after the run ends");
+        else if (M > 0.0 && gMag > 0.0 && H > 0.0) {
+            r.driftPercent = 100.0 * (eEnd - *eStart) / (M * gMag * H);
+            if (*r.driftPercent > c.thresholds.driftPercent)
+                r.failures.push_back("energy drift +" + num(*r.driftPercent) + "% > " + num(c.thresholds.driftPercent) + "%");
+        }
+    }
+    if (jitter && !r.nonFinite) {
+        const double thick = scene.effects.colliders[c.jitterCollider].thicknessM;
+        if (c.restS) {
+            r.jitterM = pooledJitter(*jitter, *c.restS * ts, 1e18);
+            r.jitterBoundM = c.thresholds.jitterThicknessFraction * thick;
+            if (!r.jitterM) r.failures.push_back("no contact vertices in the rest window");
+            else if (*r.jitterM > *r.jitterBoundM)
+                r.failures.push_back("resting jitter " + num(*r.jitterM * 1e3) + " mm > " + num(*r.jitterBoundM * 1e3) + " mm");
+        }
+        if (c.early) {
+            r.jitterEarlyM = pooledJitter(*jitter, c.early->first * ts, c.early->second * ts);
+            r.jitterLateM = pooledJitter(*jitter, c.late->first * ts, c.late->second * ts);
+            if (!r.jitterEarlyM || !r.jitterLateM) r.failures.push_back("no contact vertices in the early or late window");
+            else if (*r.jitterLateM > *r.jitterEarlyM * c.thresholds.jitterGrowth)
+                r.failures.push_back("jitter rose from " + num(*r.jitterEarlyM * 1e3) + " mm to " + num(*r.jitterLateM * 1e3) +
+                                     " mm (> x" + num(c.thresholds.jitterGrowth) + ")");
+        }
+    }
+    return r;
+}
+
+// ---- report -----------------------------------------------------------------------------------
+
+std::string verdict(const Result& r)
+{
+    if (r.skipped) return "SKIP";
+    if (r.c->expectFail) return r.passed() ? "PASS (expected FAIL: update cases.json)" : "FAIL (expected)";
+    return r.passed() ? "PASS" : "FAIL";
+}
+
+std::string mdEscape(std::string s)
+{
+    for (std::size_t i = 0; (i = s.find('|', i)) != std::string::npos; i += 2) s.replace(i, 1, "\\|");
+    return s;
+}
+
+std::string csvField(std::string s)
+{
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    for (std::size_t i = 0; (i = s.find('"', i)) != std::string::npos; i += 2) s.insert(i, "\"");
+    return "\"" + s + "\"";
+}
+
+std::string opt(const std::optional<double>& v, double scale, const char* f)
+{
+    return v ? num(*v * scale, f) : std::string("-");
+}
+
+std::string csv(const std::vector<Result>& rows)
+{
+    std::ostringstream o;
+    o << "case,kind,what,verdict,expect,frames,frames_run,non_finite,penetration_m,penetration_voxels,bound_m,voxel_m,"
+         "through,drift_percent,jitter_m,jitter_bound_m,jitter_early_m,jitter_late_m,wall_s,bake_s,failures\n";
+    for (const Result& r : rows) {
+        const Case& c = *r.c;
+        std::string fails;
+        for (const std::string& f : r.failures) fails += (fails.empty() ? "" : "; ") + f;
+        if (r.skipped) fails = "skipped: " + r.skipWhy;
+        o << c.name << ',' << c.kind << ',' << csvField(c.what) << ',' << csvField(verdict(r)) << ','
+          << (c.expectFail ? "fail" : "pass") << ',' << r.frames << ',' << r.framesRun << ',' << r.nonFinite << ',';
+        if (r.penMeasured) {
+            o << num(r.penM, "%.6g") << ',' << (r.voxelM > 0 ? num(r.penM / r.voxelM, "%.4g") : "") << ','
+              << num(r.boundM, "%.6g") << ',' << (r.voxelM > 0 ? num(r.voxelM, "%.6g") : "");
+        } else {
+            o << ",,,";
+        }
+        o << ',' << r.through << ',' << (r.driftPercent ? num(*r.driftPercent, "%.4g") : "") << ','
+          << (r.jitterM ? num(*r.jitterM, "%.4g") : "") << ',' << (r.jitterBoundM ? num(*r.jitterBoundM, "%.4g") : "") << ','
+          << (r.jitterEarlyM ? num(*r.jitterEarlyM, "%.4g") : "") << ',' << (r.jitterLateM ? num(*r.jitterLateM, "%.4g") : "")
+          << ',' << num(r.wallS, "%.2f") << ',' << num(r.bakeS, "%.2f") << ',' << csvField(fails) << '\n';
+    }
+    return o.str();
+}
+
+std::string markdown(const std::vector<Result>& rows, const std::string& casesFile)
+{
+    std::ostringstream o;
+    o << "| case | what it tests | penetration mm (voxels) / bound mm | through | NaN | drift % | jitter mm/frame (bound) | frames | wall s | result |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Result& r : rows) {
+        const Case& c = *r.c;
+        o << "| `" << c.name << "` | " << mdEscape(c.what) << " | ";
+        if (r.skipped) {
+            o << "- | - | - | - | - | - | - | SKIP |\n";
+            continue;
+        }
+        if (r.penMeasured) {
+            o << num(r.penM * 1e3, "%.2f");
+            if (r.voxelM > 0) o << " (" << num(r.penM / r.voxelM, "%.2f") << ")";
+            o << " / " << num(r.boundM * 1e3, "%.2f");
+        } else {
+            o << "n/a";
+        }
+        o << " | " << (c.thresholds.minYM ? std::to_string(r.through) : std::string("-")) << " | " << r.nonFinite << " | "
+          << (r.driftPercent ? num(*r.driftPercent, "%+.3f") : std::string("-")) << " | ";
+        if (r.jitterM) o << num(*r.jitterM * 1e3, "%.3g") << " (" << num(*r.jitterBoundM * 1e3, "%.2g") << ")";
+        if (r.jitterEarlyM && r.jitterLateM)
+            o << (r.jitterM ? "; " : "") << "early " << num(*r.jitterEarlyM * 1e3, "%.3g") << ", late "
+              << num(*r.jitterLateM * 1e3, "%.3g");
+        if (!r.jitterM && !r.jitterEarlyM) o << "-";
+        o << " | " << r.framesRun << (r.framesRun < r.frames ? "/" + std::to_string(r.frames) : "") << " | "
+          << num(r.wallS, "%.1f") << " | **" << verdict(r) << "** |\n";
+    }
+    bool notes = false;
+    for (const Result& r : rows) {
+        if (r.failures.empty() && !r.c->expectFail && !r.skipped) continue;
+        if (!notes) o << "\nNotes:\n\n";
+        notes = true;
+        o << "- `" << r.c->name << "`: ";
+        if (r.skipped) o << "skipped: " << r.skipWhy;
+        for (std::size_t i = 0; i < r.failures.size(); ++i) o << (i ? "; " : "") << r.failures[i];
+        if (r.c->expectFail) o << (r.failures.empty() ? "" : ". ") << "Expected to fail: " << r.c->reason;
+        o << "\n";
+    }
+    o << "\nCases: `" << casesFile << "`. Penetration: depth below the exact surface, sampled densely over the "
+         "triangles; bound thickness + 0.5 voxel. through: vertices below the case's min_y_m. drift: 100 (E_end - "
+         "E_start) / (M |g| H) over the rest window. jitter: RMS normal motion of contact vertices per frame.\n";
+    return o.str();
+}
+
+} // namespace
+
+int robustness(const RobustnessOptions& o, const std::function<void(const std::string&)>& checkOutput)
+{
+    const std::string file = o.cases.empty() ? std::string(SDFCLOTH_SOURCE_DIR) + "/tests/hard/cases.json" : o.cases;
+    std::vector<Case> cases;
+    std::vector<const Case*> selected;
+    try {
+        if (!(o.framesScale > 0.0) || !std::isfinite(o.framesScale))
+            throw CaseFileError("--frames-scale: must be > 0");
+        cases = loadCases(file);
+        for (const std::string& name : o.only) {
+            auto it = std::find_if(cases.begin(), cases.end(), [&](const Case& c) { return c.name == name; });
+            if (it == cases.end()) throw CaseFileError(file + ": --case " + name + ": no such case");
+            selected.push_back(&*it);
+        }
+        if (o.only.empty())
+            for (const Case& c : cases) selected.push_back(&c);
+        // Every scene parses before anything runs (a bake's grid stands in as a sphere).
+        for (const Case* c : selected) {
+            if (!fs::exists(c->scene)) throw CaseFileError(file + ": case " + c->name + ": scene " + c->scene + " not found");
+            if (!c->bake) caseScene(*c, "");
+        }
+    } catch (const CaseFileError& e) {
+        std::cerr << "sdfcloth: error: " << e.what() << "\n";
+        return kExitUsage;
+    }
+    checkOutput(o.output);
+    std::error_code ec;
+    fs::create_directory(o.output, ec);
+    if (ec && !fs::is_directory(o.output)) throw IoError(o.output + ": cannot create the report folder: " + ec.message());
+
+    ProgressBar bar("sdfcloth robustness", !o.quiet);
+    const ProgressCallback progress = bar.callback();
+    std::vector<Result> results;
+    try {
+        for (std::size_t i = 0; i < selected.size(); ++i) {
+            const std::string prefix = "case " + std::to_string(i + 1) + "/" + std::to_string(selected.size()) + " " + selected[i]->name;
+            results.push_back(runCase(*selected[i], o.framesScale, o.output, bar, progress, prefix));
+        }
+    } catch (const CaseFileError& e) {
+        bar.finish();
+        std::cerr << "sdfcloth: error: " << e.what() << "\n";
+        return kExitUsage;
+    }
+    bar.finish();
+    // The case file as the source tree names it (tests/hard/cases.json), else as given.
+    std::string shown = file;
+    {
+        const fs::path rel = fs::absolute(file).lexically_normal().lexically_relative(fs::path(SDFCLOTH_SOURCE_DIR).lexically_normal());
+        if (!rel.empty() && rel.begin()->string() != "..") shown = rel.string();
+    }
+    const std::string md = markdown(results, shown);
+    if (!o.doc.empty()) {
+        // --doc: the table between the markers of a Markdown page (docs/robustness.md), so the
+        // page's figures come from this one command.
+        const std::string begin = "<!-- robustness table: begin -->", end = "<!-- robustness table: end -->";
+        std::ifstream in(o.doc, std::ios::binary);
+        if (!in) throw IoError(o.doc + ": --doc: cannot read the page");
+        std::stringstream ss;
+        ss << in.rdbuf();
+        std::string page = ss.str();
+        const std::size_t b = page.find(begin), e = page.find(end);
+        if (b == std::string::npos || e == std::string::npos || e < b)
+            throw FormatError(o.doc + ": --doc: the page has no '" + begin + "' ... '" + end + "' section");
+        std::string body = "\nProduced by `" + o.commandLine + "`";
+        if (o.threads > 0) body += " (" + std::to_string(o.threads) + " threads)";
+        body += ".\n\n" + md + "\n";
+        page = page.substr(0, b + begin.size()) + body + page.substr(e);
+        writeFileAtomically(o.doc, page);
+    }
+    writeFileAtomically((fs::path(o.output) / "robustness.csv").string(), csv(results));
+    writeFileAtomically((fs::path(o.output) / "robustness.md").string(), md);
+    bool all = true, allSkipped = true;
+    for (const Result& r : results) {
+        all = all && r.asExpected();
+        allSkipped = allSkipped && r.skipped;
+    }
+    if (!o.quiet) {
+        std::printf("%s", md.c_str());
+        std::printf("\nwrote %s/robustness.csv and robustness.md: %s\n", o.output.c_str(),
+                    allSkipped ? "every case SKIPPED" : all ? "every case as expected" : "FAILURES");
+    }
+    if (allSkipped) return kSkipped;
+    return all ? kExitOk : kExitBadInput;
+}
+
+} // namespace sdfcloth::cli
