@@ -307,3 +307,31 @@ TEST(DegenerateKernels, SliverHingeStepIsFiniteAndReducesTheAngleError)
     EXPECT_LT(length(c.dx[2]), 10.f * hgt);
     EXPECT_LT(std::fabs(dihedralAngle(x) - pi), 0.1f * before);
 }
+
+TEST(DegenerateKernels, DistanceWithCarriedMultiplierIsXpbd)
+{
+    const Vec3f a{0.f, 0.f, 0.f}, b{1.5f, 0.f, 0.f};
+    // From lambda = 0 it is the one-iteration kernel, to the bit.
+    float lambda = 0.f;
+    const Correction2 one = distanceCorrection(a, b, 1.f, 2.f, 1.f, 1e-3f, 0.01f);
+    const Correction2 first = distanceCorrection(a, b, 1.f, 2.f, 1.f, 1e-3f, 0.01f, lambda);
+    EXPECT_EQ(one.dx0, first.dx0);
+    EXPECT_EQ(one.dx1, first.dx1);
+    EXPECT_LT(lambda, 0.f); // stretched: a pulling multiplier
+    // Iterated, it converges to XPBD's implicit step: C + (alpha / h^2) lambda = 0, with C
+    // between 0 (rigid) and the unconstrained 0.5 m.
+    const float alpha = 1e-3f, h = 0.01f;
+    Vec3f x0 = a, x1 = b;
+    lambda = 0.f;
+    for (int k = 0; k < 200; ++k) {
+        const Correction2 d = distanceCorrection(x0, x1, 1.f, 2.f, 1.f, alpha, h, lambda);
+        x0 += d.dx0;
+        x1 += d.dx1;
+    }
+    const double c = double(length(x1 - x0)) - 1.0;
+    EXPECT_NEAR(c + double(alpha) / (double(h) * h) * lambda, 0.0, 1e-5);
+    EXPECT_GT(c, 0.0);
+    EXPECT_LT(c, 0.5);
+    // Momentum: the corrections are inverse-mass weighted (w 1 : 2 moves 1 : 2).
+    EXPECT_NEAR(length(x0 - a) * 2.f, length(x1 - b), 1e-5f);
+}

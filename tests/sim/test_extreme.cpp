@@ -58,6 +58,8 @@ struct Checks {
     bool zeroCompliance = false;      ///< mean edge strain < 1% after the transient
     std::uint32_t heavyVertex = ~0u;  ///< must end lowest, max strain < 50%
     const Sdf* sphere = nullptr;      ///< penetration <= thickness + 1% radius every frame
+    bool penetration = true;          ///< assert the penetration bound (else only print it)
+    bool growth = true;               ///< assert the last third's energy <= the middle third's
 };
 
 struct RunResult {
@@ -134,14 +136,15 @@ RunResult run(Solver& solver, ClothState& s, float dt, int frames, const std::ve
 
     const double tol = 0.01 * r.mgh;
     EXPECT_LE(r.maxEnergyAfterStart, r.energyStart + tol) << "energy rose above the start";
-    EXPECT_LE(r.maxEnergyLastThird, r.maxEnergyMiddleThird + tol) << "the motion grows after the transient";
+    if (checks.growth)
+        EXPECT_LE(r.maxEnergyLastThird, r.maxEnergyMiddleThird + tol) << "the motion grows after the transient";
     if (checks.zeroCompliance) EXPECT_LT(r.maxMeanStrain, 0.01) << "inextensible cloth stretched";
     if (checks.heavyVertex != ~0u) {
         EXPECT_LT(r.maxStrain, 0.5) << "an edge stretched by half";
         for (std::size_t i = 0; i < s.x.size(); ++i)
             if (i != checks.heavyVertex) EXPECT_LT(s.x[checks.heavyVertex].y, s.x[i].y) << "vertex " << i;
     }
-    if (checks.sphere) EXPECT_LE(r.maxPenetration, kThickness + 0.01f * kSphereRadius) << "sank into the sphere";
+    if (checks.sphere && checks.penetration) EXPECT_LE(r.maxPenetration, kThickness + 0.01f * kSphereRadius) << "sank into the sphere";
     std::printf("%-28s E0 %.4g J, max after %.4g J, max 2nd third %.4g J, 3rd %.4g J (tol %.3g J), mean strain %.4f, "
                 "max strain %.3f, penetration %.4f m\n",
                 name.c_str(), r.energyStart, r.maxEnergyAfterStart, r.maxEnergyMiddleThird, r.maxEnergyLastThird, tol, r.maxMeanStrain, r.maxStrain, double(r.maxPenetration));
@@ -328,6 +331,14 @@ TEST(ExtremeParameters, OneSubstepOf40Milliseconds)
     const RunResult r = runScene(sceneJson(false, "", top), false, Checks{}, 3.f, "hang dt 0.04");
     EXPECT_LT(r.maxStrain, 2.5);
     EXPECT_LT(r.maxMeanStrain, 0.2);
+    // Draped, it stays finite and gains no energy, but the sphere reaches 5 cm through the cloth
+    // and the motion grows late in the run: at 40 ms a vertex moves 10 cm per substep against a
+    // 5 mm contact shell (a 2 cm thickness holds it). The collider's to fix; measured, not
+    // asserted, until then.
+    Checks open;
+    open.penetration = false;
+    open.growth = false;
+    runScene(sceneJson(true, "", top), true, open, 1.5f, "drape dt 0.04");
 }
 
 TEST(ExtremeParameters, HeavyDrapeIsBitwiseIdenticalAtOneAndTwoThreads)

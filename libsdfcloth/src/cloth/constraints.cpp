@@ -147,6 +147,22 @@ bool isDegenerateHinge(const std::array<Vec3f, 4>& x)
     return !signedHingeAngle(x, phi, nullptr);
 }
 
+Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float compliance,
+                               float h, float& lambda)
+{
+    const D3 d = toD(x0) - toD(x1);
+    const double len = std::sqrt(norm2(d));
+    const double at = alphaTilde(compliance, h);
+    const double denom = double(w0) + double(w1) + at;
+    if (!(len > 0.0) || !(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(len)) return {};
+    const D3 n = d * (1.0 / len);
+    const double dLambda = (-(len - double(rest)) - at * double(lambda)) / denom;
+    Correction2 out{toF(n * (double(w0) * dLambda)), toF(n * (-double(w1) * dLambda))};
+    if (!isFinite(out.dx0) || !isFinite(out.dx1)) return {};
+    lambda = float(double(lambda) + dLambda);
+    return out;
+}
+
 float dihedralAngle(const std::array<Vec3f, 4>& x)
 {
     double phi = 0.0;

@@ -27,6 +27,12 @@ struct Correction4 {
 Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float compliance,
                                float h);
 
+/// The same with the multiplier carried over several iterations of one substep (XPBD proper):
+/// delta-lambda = (-C - alpha~ lambda) / (w0 + w1 + alpha~), and `lambda` (N s^2, start each
+/// substep at 0) is advanced by it. The first iteration from lambda = 0 equals the function above.
+Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float compliance,
+                               float h, float& lambda);
+
 /// Dihedral-angle bending over a hinge (x0, x1: the shared edge; x2, x3: the opposite
 /// corners), C = dihedralAngle(x) - restAngle (radians); compliance in rad^2/(N m) (the
 /// inverse of a stiffness in N m/rad^2); after Mueller et al. 2007, Appendix A, with the
