@@ -6,11 +6,14 @@
 // every run: positions and velocities stay finite, pinned vertices stay at their rest position
 // to the bit, and the energy (kinetic + gravitational, measureFrame) of these damped runs never
 // rises more than 1% of M g H (H: the cloth's largest rest extent, the height it can fall
-// through; a horizontal cloth has no bounding-box height) above its value at the start, nor,
-// after the first 0.5 s (the fall), above its value then. Per case: a zero-compliance cloth
-// keeps its edges within 1% of rest on average, the heavy vertex hangs lowest without any edge
-// stretching 50%, and a drape's true-surface penetration of the exact sphere
-// (measurePenetration) stays within thickness + 1% of the radius.
+// through; a horizontal cloth has no bounding-box height) above its value at the start (kinetic
+// + gravitational + elastic can only fall, and elastic >= 0), and its peak over the last third
+// of the run is not above its peak over the middle third by more than that (the motion decays
+// instead of growing; within a third, elastic energy may turn back into motion). Per case: a
+// zero-compliance cloth stretches its edges less than 1% on average after the first 0.5 s, the
+// heavy vertex hangs lowest without any edge stretching 50%, and a drape's true-surface
+// penetration of the exact sphere (measurePenetration) stays within thickness + 1% of the radius.
+// Numbers per run are printed: build-degen/tests/sim/test_extreme.
 #include "cloth/degenerate_meshes.h"
 #include "util/test_paths.h"
 
@@ -54,7 +57,7 @@ constexpr float kSphereRadius = 0.3f;
 constexpr float kThickness = 0.005f; // m, material.thickness default
 
 struct Checks {
-    double transientS = 0.5;          ///< s: the energy after this must not rise above its value then
+    double transientS = 0.5;          ///< s: mean strain is measured after this (the fall)
     bool zeroCompliance = false;      ///< mean edge strain < 1% after the transient
     std::uint32_t heavyVertex = ~0u;  ///< must end lowest, max strain < 50%
     const Sdf* sphere = nullptr;      ///< penetration <= thickness + 1% radius every frame
@@ -64,8 +67,8 @@ struct Checks {
 
 struct RunResult {
     std::vector<Vec3f> x, v;
-    double energyStart = 0.0, energyAtTransient = 0.0;
-    double maxEnergyAfterStart = -1e300, maxEnergyAfterTransient = -1e300;
+    double energyStart = 0.0;
+    double maxEnergyAfterStart = -1e300;
     double maxEnergyMiddleThird = -1e300, maxEnergyLastThird = -1e300; ///< frames (T/3, 2T/3], (2T/3, T]
     double mgh = 0.0;
     double maxMeanStrain = 0.0; ///< after the transient
@@ -120,8 +123,6 @@ RunResult run(Solver& solver, ClothState& s, float dt, int frames, const std::ve
             }
         const double e = fm.kineticEnergy + fm.potentialEnergy;
         r.maxEnergyAfterStart = std::max(r.maxEnergyAfterStart, e);
-        if (f == transientFrame) r.energyAtTransient = e;
-        if (f > transientFrame) r.maxEnergyAfterTransient = std::max(r.maxEnergyAfterTransient, e);
         if (3 * f > frames && 3 * f <= 2 * frames) r.maxEnergyMiddleThird = std::max(r.maxEnergyMiddleThird, e);
         if (3 * f > 2 * frames) r.maxEnergyLastThird = std::max(r.maxEnergyLastThird, e);
         double mx = 0.0;
