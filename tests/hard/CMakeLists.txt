@@ -25,13 +25,15 @@ foreach(i RANGE ${_hard_last})
   set_tests_properties(hard.${_name} PROPERTIES LABELS "${_labels}" SKIP_RETURN_CODE 77 TIMEOUT ${_timeout})
 endforeach()
 
-# The suite cannot pass silently: a case built to fail (the velocity response, which has no
-# continuous sweep, at 50 m/s onto a 2 mm plate) must make the runner exit 1 (not 0, not 2)
-# and say FAIL in its report.
+# The suite cannot pass silently: two cases built to fail (the velocity response, which has no
+# continuous sweep, at 50 m/s onto a 2 mm plate: tunneling; a cone tip against vertex contacts
+# only: penetration) must make the runner exit 1 (not 0, not 2) and report both failures.
 add_test(NAME hard.runner_fails_on_a_failing_case
   COMMAND bash -c "'$<TARGET_FILE:sdfcloth_cli>' robustness '${CMAKE_CURRENT_SOURCE_DIR}/must-fail.json' -o '${PROJECT_BINARY_DIR}/hard/must-fail' --quiet; rc=$?; \
 test $rc -eq 1 || { echo \"expected exit 1, got $rc\"; exit 1; }; \
-grep -q '\\*\\*FAIL\\*\\*' '${PROJECT_BINARY_DIR}/hard/must-fail/robustness.md' && grep -q 'through the solid' '${PROJECT_BINARY_DIR}/hard/must-fail/robustness.csv'")
+test $(grep -c '\\*\\*FAIL\\*\\*' '${PROJECT_BINARY_DIR}/hard/must-fail/robustness.md') -eq 2 && \
+grep -q 'impact-50-velocity,.*through the solid' '${PROJECT_BINARY_DIR}/hard/must-fail/robustness.csv' && \
+grep -q 'cone-tip-vertex,.*penetration .* mm > bound' '${PROJECT_BINARY_DIR}/hard/must-fail/robustness.csv'")
 set_tests_properties(hard.runner_fails_on_a_failing_case PROPERTIES LABELS hard TIMEOUT 300)
 
 # A bad case file is exit 2 with a message naming the file and the key.

@@ -77,7 +77,9 @@ TEST(BenchAccuracy, QuickSweepWritesTheReportAndErrorFalls)
 {
     const std::string out = test::scratchDir("BenchAccuracyQuick") + "/report";
     const auto t0 = std::chrono::steady_clock::now();
-    const auto r = runCommand({kExe, "bench", "accuracy", "--quick", "-o", out, "--threads", "2"});
+    // The mesh part too where the team meshes are (the bench says when it skips them).
+    // A generous kill timeout: a shared CI machine under load runs it several times slower.
+    const auto r = runCommand({kExe, "bench", "accuracy", "--quick", "--meshes", "-o", out, "--threads", "2"}, 1200.0);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(r.exitCode, 0) << r.err;
     std::printf("bench accuracy --quick: %.1f s\n", seconds);
@@ -87,12 +89,25 @@ TEST(BenchAccuracy, QuickSweepWritesTheReportAndErrorFalls)
 
     const auto rows = readCsv(out + "/report.csv");
     ASSERT_FALSE(rows.empty());
-    for (const char* col : {"scene", "knob", "value", "ms_per_frame", "sdf_rms_m", "sdf_max_voxels", "pen_max_m",
+    for (const char* col : {"scene", "knob", "value", "ms_per_frame", "detect_ms", "respond_ms", "solve_ms", "bake_ms",
+                            "read_path", "band_voxels", "band_exterior_m", "sdf_rms_m", "sdf_max_voxels", "pen_max_m",
                             "solution_rms_m", "jitter_rms_m", "valid", "on_front"})
         EXPECT_TRUE(rows.front().count(col)) << col;
+    // Stage times: each >= 0, detection measured (every run has a collider), and together at
+    // most the frame time they split (they come from the same median run).
+    for (const auto& row : rows) {
+        if (row.at("finite") != "1") continue;
+        const auto* p = &row;
+        const double frame = num(p, "ms_per_frame"), d = num(p, "detect_ms"), rs = num(p, "respond_ms"),
+                     s = num(p, "solve_ms");
+        EXPECT_GT(d, 0.0) << row.at("scene") << " " << row.at("knob") << " " << row.at("value");
+        EXPECT_GE(rs, 0.0);
+        EXPECT_GE(s, 0.0);
+        EXPECT_LE(d + rs + s, frame * (1.0 + 1e-5) + 1e-9) << row.at("scene") << " " << row.at("value");
+    }
     const std::string md = test::readFile(out + "/report.md");
     for (const std::string s : {"drape-sphere", "hard-box-edge", "hard-cone", "drag-plane"}) {
-        for (const char* knob : {"collider", "sampler", "contacts", "optimizer", "iterations", "culling", "substeps",
+        for (const char* knob : {"collider", "sampler", "read path", "band", "contacts", "optimizer", "iterations", "culling", "substeps",
                                  "response", "preset"}) {
             bool any = false;
             for (const auto& row : rows) any = any || (row.at("scene") == s && row.at("knob") == knob);
@@ -153,6 +168,50 @@ TEST(BenchAccuracy, QuickSweepWritesTheReportAndErrorFalls)
         ASSERT_TRUE(few && many) << s;
         EXPECT_LT(num(many, "solution_rms_m"), num(few, "solution_rms_m")) << s;
     }
+    // Read path: NanoVDB and the OpenVDB tree hold the same values, so the same run to the digit.
+    for (const std::string s : {"drape-sphere", "hard-box-edge", "hard-cone", "drag-plane"}) {
+        const auto* nano = find(rows, s, "read path", "nanovdb (grid 32)");
+        const auto* tree = find(rows, s, "read path", "openvdb (grid 32)");
+        ASSERT_TRUE(nano && tree) << s;
+        for (const char* col : {"sdf_rms_m", "sdf_max_m", "solution_rms_m", "pen_max_m", "contact_rms_m"})
+            EXPECT_EQ(nano->at(col), tree->at(col)) << s << " " << col;
+    }
+    // Band: half a voxel (2.3 mm at grid 128 on the sphere) is thinner than the 5 mm contact
+    // shell, so the field saturates where the exact distance is still inside it; 6 voxels
+    // cover the shell and read what the automatic band reads.
+    {
+        const auto* thin = find(rows, "drape-sphere", "band", "0.5 (grid 128)");
+        const auto* wide = find(rows, "drape-sphere", "band", "6 (grid 128)");
+        const auto* autoBand = find(rows, "drape-sphere", "band", "auto (grid 128)");
+        ASSERT_TRUE(thin && wide && autoBand);
+        EXPECT_LT(num(thin, "band_exterior_m"), 0.005);
+        EXPECT_GT(num(thin, "sdf_max_m"), 0.001) << "a saturated band misses the shell by millimetres";
+        EXPECT_GT(num(thin, "sdf_max_m"), 10.0 * num(autoBand, "sdf_max_m"));
+        EXPECT_NEAR(num(wide, "sdf_max_m"), num(autoBand, "sdf_max_m"), 1e-6);
+    }
+    // Baked meshes vs their exact signed distance: errors a fraction of a voxel, falling in
+    // world units with resolution, signs right.
+    if (fs::is_directory(test::sharedMeshDir())) {
+        const auto mrows = readCsv(out + "/meshes.csv");
+        for (const std::string m : {"stanford-bunny", "fandisk", "teapot"}) {
+            const std::map<std::string, std::string>*coarse = nullptr, *fine = nullptr;
+            for (const auto& row : mrows) {
+                if (row.at("mesh") != m) continue;
+                if (row.at("cells") == "32") coarse = &row;
+                if (row.at("cells") == "64") fine = &row;
+            }
+            ASSERT_TRUE(coarse && fine) << m;
+            EXPECT_LT(num(fine, "rms"), num(coarse, "rms")) << m;
+            for (const auto* row : {coarse, fine}) {
+                EXPECT_LT(num(row, "rms_voxels"), 0.25) << m;
+                EXPECT_LT(num(row, "max_voxels"), 1.5) << m;
+                EXPECT_LE(num(row, "sign_errors"), 0.01 * num(row, "samples")) << m;
+            }
+        }
+        EXPECT_NE(md.find("## Baked meshes vs exact distance"), std::string::npos);
+    } else {
+        EXPECT_NE(r.err.find("mesh part skipped"), std::string::npos) << r.err;
+    }
     // The pictures, when python3-matplotlib is there (the command says when it is not).
     if (r.err.find("not drawn") == std::string::npos) {
         for (const std::string s : {"drape-sphere", "hard-box-edge", "hard-cone", "drag-plane"}) {
@@ -196,7 +255,7 @@ TEST(QualityPreset, SceneKeyFillsOnlyWhatTheFileLeavesOut)
     ASSERT_TRUE(d.quality);
     EXPECT_EQ(*d.quality, QualityPreset::Draft);
     EXPECT_EQ(d.substeps, draft.substeps);
-    EXPECT_EQ(d.effects.colliders[0].contacts, draft.contacts);
+    EXPECT_EQ(d.effects.colliders[0].contacts, ContactSet::Vertex) << "a plane is smooth at any cloth scale";
     EXPECT_EQ(d.effects.colliders[0].search.iterations, 7) << "the file's own key wins";
     SceneDesc e = with(R"("quality": "hero", "substeps": 3, )");
     EXPECT_EQ(e.substeps, 3) << "the file's own key wins";
@@ -213,6 +272,44 @@ TEST(QualityPreset, SceneKeyFillsOnlyWhatTheFileLeavesOut)
         {"sdf": {"plane": {}}, "interpolation": "triquadratic"}]}})",
                             "", "s.json"),
                  ValueError);
+}
+
+// The presets' contact set follows the solid's curvature at the cloth's scale: vertex contacts
+// where a solid cannot reach between a triangle's vertices by more than a quarter of the
+// thickness, vertex+edge+face where it can (sharp edges, tips, unknown shapes, small radii).
+TEST(QualityPreset, ContactsFollowTheSolidsCurvature)
+{
+    const auto scene = [](const std::string& sdf, const std::string& cloth) {
+        return parseScene(R"({"cloth": )" + cloth + R"(, "material": {"thickness": 0.005}, "effects": {"colliders": [
+            {"sdf": )" + sdf + R"(}]}, "quality": "draft"})",
+                          "", "s.json");
+    };
+    // 1 m, 41 x 41: cells 25 mm, circumradius 17.7 mm; sagitta over R = 0.3 m: 0.52 mm <= 1.25 mm.
+    const std::string fine = R"({"rectangle": {"width": 1, "height": 1, "rows": 41, "columns": 41}})";
+    // 1 m, 5 x 5: cells 250 mm, circumradius 177 mm; over R = 0.3 m: 52 mm, far beyond.
+    const std::string coarse = R"({"rectangle": {"width": 1, "height": 1, "rows": 5, "columns": 5}})";
+    const std::string sphere = R"({"sphere": {"center": [0, 0, 0], "radius": 0.3}})";
+    const SceneDesc s = scene(sphere, fine);
+    EXPECT_NEAR(qualityElementSagitta(s, s.effects.colliders[0]), 0.0177f * 0.0177f / 0.6f, 2e-5f);
+    EXPECT_EQ(s.effects.colliders[0].contacts, ContactSet::Vertex);
+    EXPECT_EQ(scene(sphere, coarse).effects.colliders[0].contacts, ContactSet::VertexEdgeFace);
+    EXPECT_EQ(scene(R"({"plane": {}})", coarse).effects.colliders[0].contacts, ContactSet::Vertex);
+    // A rod under the fine cloth: R = 1 cm reaches 16 mm between vertices.
+    EXPECT_EQ(scene(R"({"capsule": {"a": [0, 0, -1], "b": [0, 0, 1], "radius": 0.01}})", fine).effects.colliders[0].contacts,
+              ContactSet::VertexEdgeFace);
+    for (const std::string sharp : {R"({"box": {"center": [0, 0, 0], "half_extents": [0.3, 0.3, 0.3]}})",
+                                    R"({"cone": {"base": [0, 0, 0], "apex": [0, 0.3, 0], "base_radius": 0.2}})"})
+        EXPECT_EQ(scene(sharp, fine).effects.colliders[0].contacts, ContactSet::VertexEdgeFace) << sharp;
+    // A well-rounded box is as smooth as its rounding.
+    EXPECT_EQ(scene(R"({"box": {"center": [0, 0, 0], "half_extents": [0.3, 0.3, 0.3], "rounding": 0.3}})", fine)
+                  .effects.colliders[0]
+                  .contacts,
+              ContactSet::Vertex);
+    // A contacts key of the file's own still wins.
+    const SceneDesc given = parseScene(R"({"cloth": )" + fine + R"(, "effects": {"colliders": [
+        {"sdf": )" + sphere + R"(, "contacts": "vertex+edge"}]}, "quality": "hero"})",
+                                       "", "s.json");
+    EXPECT_EQ(given.effects.colliders[0].contacts, ContactSet::VertexEdge);
 }
 
 TEST(QualityPreset, SimulateQualityFlag)

@@ -5,8 +5,11 @@
 
 #include <sdfcloth/bake/bake.h>
 #include <sdfcloth/contact/closest_point.h>
+#include <sdfcloth/io/mesh_io.h>
 #include <sdfcloth/io/vdb_io.h>
+#include <sdfcloth/mesh/validate.h>
 #include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sdf/mesh_sdf.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/sim/build.h>
 #include <sdfcloth/sim/jitter.h>
@@ -45,23 +48,44 @@ struct Config {
     bool culling = true;
     int substeps = 5;
     ContactResponse response = ContactResponse::Split;
+    VdbReadPath readPath = VdbReadPath::NanoVdb;
+    /// Narrow band of the sampled grid, voxels each side; 0: auto (the contact shell plus 3
+    /// voxels outside, 3 inside).
+    float band = 0.f;
+    /// Per collider, where they differ (a preset's qualityContacts); empty: `contacts` on all.
+    std::vector<ContactSet> colliderContacts;
 
     std::string key() const
     {
         std::ostringstream s;
         s << grid << '/' << int(sampler) << '/' << int(contacts) << '/' << int(optimizer) << '/' << iterations << '/'
-          << culling << '/' << substeps << '/' << int(response);
+          << culling << '/' << substeps << '/' << int(response) << '/' << int(readPath) << '/' << band;
+        for (ContactSet c : colliderContacts) s << '/' << int(c);
         return s.str();
     }
 };
 
 const char* samplerName(SdfInterpolation s) { return s == SdfInterpolation::Trilinear ? "trilinear" : "triquadratic"; }
+const char* readPathName(VdbReadPath r) { return r == VdbReadPath::NanoVdb ? "nanovdb" : "openvdb"; }
+std::string bandName(float b)
+{
+    if (b <= 0.f) return "auto";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", double(b));
+    return buf;
+}
 
 /// What one configuration measured.
 struct Metrics {
     double msPerFrame = 0.0;
+    /// Stages of that frame time, ms per frame, from the repeat whose frame time is the median:
+    /// collider detection (frame mapping, continuous sweep, ContactDetector) and response
+    /// (ColliderStats timers, all colliders), and the rest of the step (forces, constraints,
+    /// velocity update, damping). detect + respond + solve = msPerFrame.
+    double detectMs = 0.0, respondMs = 0.0, solveMs = 0.0;
     double bakeMs = 0.0;       ///< grid sampling, ms (0: analytic)
     double voxelM = 0.0;
+    double bandOutM = 0.0, bandInM = 0.0; ///< the grid's narrow band, m (0: analytic)
     double sdfRmsM = 0.0, sdfMaxM = 0.0; ///< grid vs exact; 0 for analytic
     double penMaxM = 0.0, penMeanM = 0.0, penVertexMaxM = 0.0;
     double solutionRmsM = 0.0;
@@ -82,16 +106,16 @@ struct Row {
     std::string key; ///< into the scene's metrics map
 };
 
+/// A sampled grid of the first collider ("sdf.sample": built with the simulation, no file).
 struct Grid {
-    std::string path;
-    double voxel = 0.0, bakeMs = 0.0;
+    double voxel = 0.0;
+    double exteriorM = 0.0, interiorM = 0.0;
 };
 
 /// One scene's sweep.
 class SceneBench {
 public:
-    SceneBench(const AccuracyOptions& o, const std::string& path, const std::string& gridDir)
-        : mOpt(o), mPath(path), mGridDir(gridDir)
+    SceneBench(const AccuracyOptions& o, const std::string& path) : mOpt(o), mPath(path)
     {
         mScene = loadScene(path);
         if (o.frames > 0) mScene.frames = o.frames;
@@ -138,7 +162,7 @@ public:
         add("reference", "finest", mRef);
         add("baseline", "scene", mBase);
 
-        const std::vector<int> grids = q ? std::vector<int>{32, 128} : std::vector<int>{32, 64, 128, 256};
+        const std::vector<int> grids = q ? std::vector<int>{32, 128} : std::vector<int>{32, 64, 128, 256, 512};
         add("collider", "analytic", mBase);
         for (int n : grids) {
             Config c = mBase;
@@ -151,6 +175,22 @@ public:
             c.grid = samplerGrid;
             c.sampler = s;
             add("sampler", std::string(samplerName(s)) + " (grid " + std::to_string(samplerGrid) + ")", c);
+        }
+        // Read path: the same grid through NanoVDB or the OpenVDB tree (same values, other time).
+        for (VdbReadPath rp : {VdbReadPath::NanoVdb, VdbReadPath::OpenVdb}) {
+            Config c = mBase;
+            c.grid = samplerGrid;
+            c.readPath = rp;
+            add("read path", std::string(readPathName(rp)) + " (grid " + std::to_string(samplerGrid) + ")", c);
+        }
+        // Band width, voxels each side, on a grid fine enough that the thinnest bands are
+        // thinner than the contact shell (the field saturates before the cloth reaches it).
+        const int bandGrid = q ? 128 : 256;
+        for (float bw : q ? std::vector<float>{0.f, 0.5f, 6.f} : std::vector<float>{0.f, 0.5f, 1.f, 1.5f, 3.f, 6.f}) {
+            Config c = mBase;
+            c.grid = bandGrid;
+            c.band = bw;
+            add("band", bandName(bw) + " (grid " + std::to_string(bandGrid) + ")", c);
         }
         for (ContactSet s : {ContactSet::Vertex, ContactSet::VertexEdge, ContactSet::VertexEdgeFace}) {
             Config c = mBase;
@@ -190,6 +230,13 @@ public:
                 c.iterations = it;
                 add("combo", "substeps " + std::to_string(s) + ", iterations " + std::to_string(it), c);
             }
+        // Vertex contacts at other substep counts (where the presets give smooth solids them).
+        for (int s : q ? std::vector<int>{} : std::vector<int>{2, 10, 20}) {
+            Config c = mBase;
+            c.contacts = ContactSet::Vertex;
+            c.substeps = s;
+            add("combo", "vertex contacts, substeps " + std::to_string(s), c);
+        }
         for (int g : q ? std::vector<int>{} : std::vector<int>{64, 128})
             for (int s : {2, 10}) {
                 Config c = mBase;
@@ -217,13 +264,19 @@ public:
     Config presetConfig(QualityPreset p) const
     {
         const QualitySettings qs = qualitySettings(p);
+        SceneDesc applied = mScene;
+        applyQualityPreset(applied, p, true);
         Config c = mBase;
         c.substeps = qs.substeps;
-        c.contacts = qs.contacts;
+        c.contacts = applied.effects.colliders[0].contacts;
         c.optimizer = qs.optimizer;
         c.iterations = qs.iterations;
         c.culling = qs.culling;
         c.response = qs.response;
+        for (const ColliderDesc& d : applied.effects.colliders) c.colliderContacts.push_back(d.contacts);
+        bool same = true;
+        for (ContactSet s : c.colliderContacts) same = same && s == c.contacts;
+        if (same) c.colliderContacts.clear(); // one set on all: the sweep's own configuration
         return c;
     }
 
@@ -267,9 +320,9 @@ private:
         return r;
     }
 
-    const Grid& grid(int n)
+    const Grid& grid(int n, float band)
     {
-        auto it = mGrids.find(n);
+        auto it = mGrids.find({n, band});
         if (it != mGrids.end()) return it->second;
         float ext = 0.f;
         for (int a = 0; a < 3; ++a) ext = std::max(ext, mRegion.max[a] - mRegion.min[a]);
@@ -277,13 +330,10 @@ private:
         g.voxel = double(ext) / n;
         // The band reaches past the contact shell (thickness + margin) by a few voxels.
         const ColliderDesc& c0 = mScene.effects.colliders[0];
-        const double exterior = std::max(4.0 * g.voxel, double(c0.thicknessM + c0.marginM) + 3.0 * g.voxel);
-        const auto t0 = Clock::now();
-        openvdb::FloatGrid::Ptr vdb = sampleSdfLevelSet(*mExact[0], mRegion, g.voxel, exterior, 3.0 * g.voxel);
-        g.bakeMs = msSince(t0);
-        g.path = (fs::path(mGridDir) / (mName + "-" + std::to_string(n) + ".vdb")).string();
-        writeVdb(g.path, {vdb});
-        return mGrids[n] = g;
+        g.exteriorM = band > 0.f ? band * g.voxel
+                                 : std::max(4.0 * g.voxel, double(c0.thicknessM + c0.marginM) + 3.0 * g.voxel);
+        g.interiorM = (band > 0.f ? band : 3.0) * g.voxel;
+        return mGrids[{n, band}] = g;
     }
 
     /// Grid vs exact on points within one thickness of the surface: (rms, max) in m.
@@ -355,14 +405,25 @@ private:
     {
         SceneDesc s = mScene;
         s.substeps = c.substeps;
-        for (ColliderDesc& d : s.effects.colliders) {
-            d.contacts = c.contacts;
+        for (std::size_t i = 0; i < s.effects.colliders.size(); ++i) {
+            ColliderDesc& d = s.effects.colliders[i];
+            d.contacts = c.colliderContacts.empty() ? c.contacts : c.colliderContacts[i];
             d.search.optimizer = c.optimizer;
             d.search.iterations = c.iterations;
             d.search.culling = c.culling;
             d.response = c.response;
         }
-        if (c.grid > 0) s.effects.colliders[0].shape = VdbColliderDesc{grid(c.grid).path, c.sampler};
+        if (c.grid > 0) {
+            const Grid& g = grid(c.grid, c.band);
+            ColliderSampleDesc sd;
+            sd.voxelSizeM = float(g.voxel);
+            sd.exteriorVoxels = float(g.exteriorM / g.voxel);
+            sd.interiorVoxels = float(g.interiorM / g.voxel);
+            sd.region = mRegion;
+            sd.interpolation = c.sampler;
+            sd.readPath = c.readPath;
+            s.effects.colliders[0].sample = sd;
+        }
         return s;
     }
 
@@ -371,10 +432,14 @@ private:
         Metrics m;
         const SceneDesc s = sceneFor(c);
         if (c.grid > 0) {
-            const Grid& g = grid(c.grid);
-            m.bakeMs = g.bakeMs;
+            const Grid& g = grid(c.grid, c.band);
             m.voxelM = g.voxel;
+            m.bandOutM = g.exteriorM;
+            m.bandInM = g.interiorM;
+            // The grid build as the simulation does it (sampling, then the NanoVDB copy).
+            const auto tb = Clock::now();
             const SdfPtr gs = buildColliderSdf(s, 0);
+            m.bakeMs = msSince(tb);
             std::tie(m.sdfRmsM, m.sdfMaxM) = sdfError(*gs);
         }
         const int repeats = mOpt.repeats > 0 ? mOpt.repeats : (mOpt.quick ? 1 : 3);
@@ -387,7 +452,10 @@ private:
         std::size_t cpCount = 0;
         const int samplesPerEdge = mOpt.quick ? 8 : 16;
         const int penEvery = mOpt.quick ? 10 : 5;
-        std::vector<double> times;
+        struct Timed {
+            double frameMs, detectMs, respondMs;
+        };
+        std::vector<Timed> times;
         for (int r = 0; r < repeats || (r < 5 && timedMs < budgetMs); ++r) {
             Simulation sim = buildSimulation(s);
             const bool measureRun = r == 0; // the runs are deterministic: measure the first only
@@ -425,7 +493,12 @@ private:
                 }
             }
             if (!m.finite) break;
-            times.push_back(stepMs / s.frames);
+            double detectS = 0.0, respondS = 0.0;
+            for (const ColliderEffect* col : sim.colliders) {
+                detectS += col->stats().detectSecondsTotal;
+                respondS += col->stats().respondSecondsTotal;
+            }
+            times.push_back({stepMs / s.frames, 1e3 * detectS / s.frames, 1e3 * respondS / s.frames});
             timedMs += stepMs;
             if (measureRun) {
                 m.penMeanM = penCount ? penSum / penCount : 0.0;
@@ -435,8 +508,13 @@ private:
             }
         }
         if (!times.empty()) {
-            std::sort(times.begin(), times.end());
-            m.msPerFrame = times[times.size() / 2];
+            // The median repeat, whole: its stages add up to its frame time.
+            std::sort(times.begin(), times.end(), [](const Timed& a, const Timed& b) { return a.frameMs < b.frameMs; });
+            const Timed& t = times[times.size() / 2];
+            m.msPerFrame = t.frameMs;
+            m.detectMs = std::min(t.detectMs, t.frameMs);
+            m.respondMs = std::min(t.respondMs, t.frameMs - m.detectMs);
+            m.solveMs = t.frameMs - m.detectMs - m.respondMs;
         }
         if (m.finite && !mMetrics.empty()) {
             const Metrics& ref = mMetrics.at(mRef.key());
@@ -470,13 +548,13 @@ private:
     }
 
     const AccuracyOptions& mOpt;
-    std::string mPath, mGridDir, mName;
+    std::string mPath, mName;
     SceneDesc mScene;
     std::vector<SdfPtr> mExact; ///< per collider; null: no exact reference (a grid, a moving one)
     float mThickness = 0.f;
     Config mBase, mRef;
     BBox3f mRegion;
-    std::map<int, Grid> mGrids;
+    std::map<std::pair<int, float>, Grid> mGrids; ///< by (cells, band)
     std::map<std::string, Config> mConfigs;
     std::map<std::string, std::string> mFirstLabel;
     std::vector<std::string> mOrder;
@@ -495,9 +573,111 @@ std::string mm(double m) { return fmtG(1e3 * m, "%.3f"); }
 std::string configText(const Config& c)
 {
     std::string s = c.grid ? "grid " + std::to_string(c.grid) + " " + samplerName(c.sampler) : "analytic";
-    s += std::string(", ") + toString(c.contacts) + ", " + toString(c.optimizer) + " x" + std::to_string(c.iterations) +
+    if (c.grid && c.readPath != VdbReadPath::NanoVdb) s += std::string(" ") + readPathName(c.readPath);
+    if (c.grid && c.band > 0.f) s += " band " + bandName(c.band);
+    std::string contacts = toString(c.contacts);
+    if (!c.colliderContacts.empty()) {
+        contacts.clear();
+        for (ContactSet k : c.colliderContacts) contacts += (contacts.empty() ? "" : " / ") + std::string(toString(k));
+        contacts += " (per collider)";
+    }
+    s += std::string(", ") + contacts + ", " + toString(c.optimizer) + " x" + std::to_string(c.iterations) +
          (c.culling ? "" : ", no culling") + ", " + std::to_string(c.substeps) + " substeps, " + toString(c.response);
     return s;
+}
+
+// ---- the meshes part: bakeMesh (the sdfbake path) vs the exact signed distance of the mesh ----
+
+struct MeshBakeRow {
+    std::string mesh;
+    std::size_t triangles = 0;
+    bool watertight = false;
+    std::string sign; ///< the sign method the bake used
+    int cells = 0;
+    double voxel = 0.0, bakeMs = 0.0;
+    double rms = 0.0, max = 0.0; ///< |grid - exact|, mesh units
+    std::size_t samples = 0, signErrors = 0;
+};
+
+/// Bakes `path` at each resolution and measures the grid (VdbSdf, trilinear) against MeshSdf
+/// (exact point-to-triangle distance, fast-winding-number sign) on area-weighted random points of
+/// the triangles moved off the surface along the face normal by up to 2 voxels either way (inside
+/// the 3-voxel band, so no saturated voxel is read). Sign errors: points at least half a voxel
+/// from the surface whose grid sign differs from the exact one.
+std::vector<MeshBakeRow> measureMeshBakes(const std::string& path, const std::vector<int>& resolutions,
+                                          std::size_t samples, bool quiet)
+{
+    const TriMesh mesh = loadMesh(path);
+    const MeshReport report = validateMesh(mesh);
+    const MeshSdf exact(mesh);
+    // Area-weighted triangle choice, fixed seed: the same points at every resolution.
+    std::vector<double> cdf;
+    double area = 0.0;
+    for (const Tri& t : mesh.triangles) {
+        const Vec3f& a = mesh.positions[t[0]];
+        area += 0.5 * double(length(cross(mesh.positions[t[1]] - a, mesh.positions[t[2]] - a)));
+        cdf.push_back(area);
+    }
+    struct Sample {
+        Vec3f onSurface, normal;
+        float offset; ///< in voxels, [-2, 2]
+    };
+    std::mt19937_64 rng(2024);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Sample> pts;
+    while (pts.size() < samples && area > 0.0) {
+        const std::size_t i = std::size_t(std::lower_bound(cdf.begin(), cdf.end(), u(rng) * area) - cdf.begin());
+        const Tri& t = mesh.triangles[std::min(i, mesh.triangles.size() - 1)];
+        const Vec3f &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+        const Vec3f n = normalizedOrZero(cross(b - a, c - a));
+        if (n == Vec3f{}) continue;
+        float r1 = float(u(rng)), r2 = float(u(rng));
+        if (r1 + r2 > 1.f) r1 = 1.f - r1, r2 = 1.f - r2;
+        pts.push_back({a + (b - a) * r1 + (c - a) * r2, n, float(4.0 * u(rng) - 2.0)});
+    }
+    std::vector<MeshBakeRow> rows;
+    for (int cells : resolutions) {
+        if (interrupted()) throw InterruptedError("during the mesh bakes");
+        BakeSettings bs;
+        bs.resolution = cells;
+        const auto t0 = Clock::now();
+        const BakeResult baked = bakeMesh(mesh, bs, path);
+        MeshBakeRow row;
+        row.bakeMs = msSince(t0);
+        row.mesh = fs::path(path).stem().string();
+        row.triangles = mesh.triangles.size();
+        row.watertight = report.isWatertight();
+        row.sign = toString(baked.signUsed);
+        row.cells = cells;
+        row.voxel = baked.voxelSize;
+        const VdbSdf grid(baked.grid);
+        double sum = 0.0;
+        for (const Sample& s : pts) {
+            const Vec3f p = s.onSurface + s.normal * (s.offset * float(row.voxel));
+            const double e = double(exact.wsValue(p));
+            const double g = double(grid.wsValue(p));
+            sum += (g - e) * (g - e);
+            row.max = std::max(row.max, std::fabs(g - e));
+            if (std::fabs(e) >= 0.5 * row.voxel && (g < 0.0) != (e < 0.0)) ++row.signErrors;
+        }
+        row.samples = pts.size();
+        row.rms = pts.empty() ? 0.0 : std::sqrt(sum / double(pts.size()));
+        if (!quiet) {
+            std::fprintf(stderr, "sdfcloth bench accuracy: mesh %s at %d cells: RMS %.3g voxels, bake %.0f ms\n",
+                         row.mesh.c_str(), cells, row.rms / row.voxel, row.bakeMs);
+        }
+        rows.push_back(row);
+    }
+    return rows;
+}
+
+std::string defaultMeshDir()
+{
+#ifdef SDFCLOTH_DATA_DIR
+    return (fs::path(SDFCLOTH_DATA_DIR).parent_path().parent_path() / "shared" / "data" / "meshes").string();
+#else
+    return "";
+#endif
 }
 
 std::vector<std::string> defaultScenes()
@@ -520,19 +700,17 @@ int benchAccuracy(const AccuracyOptions& o, const std::function<void(const std::
     std::error_code ec;
     fs::create_directory(o.output, ec);
     if (ec && !fs::is_directory(o.output)) throw IoError(o.output + ": cannot create the output folder: " + ec.message());
-    const fs::path gridDir = fs::path(o.output) / "grids";
-    fs::create_directories(gridDir, ec);
-    if (ec) throw IoError(gridDir.string() + ": cannot create: " + ec.message());
 
     const auto t0 = Clock::now();
     std::vector<std::unique_ptr<SceneBench>> benches;
     for (const std::string& path : scenes) {
-        benches.push_back(std::make_unique<SceneBench>(o, path, gridDir.string()));
+        benches.push_back(std::make_unique<SceneBench>(o, path));
         benches.back()->run();
     }
 
-    std::string csv = "scene,knob,value,grid_cells,voxel_m,sampler,contacts,optimizer,iterations,culling,substeps,"
-                      "response,ms_per_frame,bake_ms,sdf_rms_m,sdf_max_m,sdf_rms_voxels,sdf_max_voxels,pen_max_m,"
+    std::string csv = "scene,knob,value,grid_cells,voxel_m,sampler,read_path,band_voxels,band_exterior_m,band_interior_m,"
+                      "contacts,optimizer,iterations,culling,substeps,response,ms_per_frame,detect_ms,respond_ms,"
+                      "solve_ms,bake_ms,sdf_rms_m,sdf_max_m,sdf_rms_voxels,sdf_max_voxels,pen_max_m,"
                       "pen_mean_m,pen_vertex_max_m,contact_rms_m,contact_max_m,solution_rms_m,jitter_rms_m,finite,valid,"
                       "on_front,frames\n";
     std::string md = "# sdfcloth bench accuracy\n\n";
@@ -559,11 +737,13 @@ int benchAccuracy(const AccuracyOptions& o, const std::function<void(const std::
             const double vox = m.voxelM > 0 ? m.voxelM : 0.0;
             char line[1024];
             std::snprintf(line, sizeof line,
-                          "%s,%s,\"%s\",%d,%.6g,%s,%s,%s,%d,%d,%d,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,"
-                          "%.6g,%.6g,%.6g,%d,%d,%d,%d\n",
+                          "%s,%s,\"%s\",%d,%.6g,%s,%s,%s,%.6g,%.6g,%s,%s,%d,%d,%d,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,"
+                          "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%d\n",
                           b->name().c_str(), r.knob.c_str(), r.value.c_str(), c.grid, vox, samplerName(c.sampler),
-                          toString(c.contacts), toString(c.optimizer), c.iterations, int(c.culling), c.substeps,
-                          toString(c.response), m.msPerFrame, m.bakeMs, m.sdfRmsM, m.sdfMaxM,
+                          c.grid ? readPathName(c.readPath) : "-", c.grid ? bandName(c.band).c_str() : "-",
+                          m.bandOutM, m.bandInM, toString(c.contacts), toString(c.optimizer), c.iterations,
+                          int(c.culling), c.substeps, toString(c.response), m.msPerFrame, m.detectMs, m.respondMs,
+                          m.solveMs, m.bakeMs, m.sdfRmsM, m.sdfMaxM,
                           vox > 0 ? m.sdfRmsM / vox : 0.0, vox > 0 ? m.sdfMaxM / vox : 0.0, m.penMaxM, m.penMeanM,
                           m.penVertexMaxM, m.contactRmsM, m.contactMaxM, m.solutionRmsM, m.jitterRmsM, int(m.finite), int(m.valid), int(m.onFront),
                           s.frames);
@@ -571,13 +751,16 @@ int benchAccuracy(const AccuracyOptions& o, const std::function<void(const std::
             if (r.knob != knob) {
                 knob = r.knob;
                 md += "\n### " + b->name() + ": " + knob + "\n\n| " + knob +
-                      " | ms/frame | solution RMS (mm) | max pen (mm) | vertex pen (mm) | contact point RMS / max (mm) | "
+                      " | ms/frame | detect / respond / solve (ms) | solution RMS (mm) | max pen (mm) | vertex pen (mm) | contact point RMS / max (mm) | "
                       "SDF RMS (mm / voxels) | SDF max (mm / voxels) | bake (ms) | jitter RMS (m) | valid | front |\n"
-                      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+                      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
             }
             const std::string sdfRms = vox > 0 ? mm(m.sdfRmsM) + " / " + fmtG(m.sdfRmsM / vox, "%.3f") : "exact";
             const std::string sdfMax = vox > 0 ? mm(m.sdfMaxM) + " / " + fmtG(m.sdfMaxM / vox, "%.3f") : "exact";
-            md += "| " + r.value + " | " + fmtG(m.msPerFrame, "%.2f") + " | " +
+            const std::string value =
+                r.knob == "band" ? r.value + ": " + mm(m.bandOutM) + " / " + mm(m.bandInM) + " mm" : r.value;
+            md += "| " + value + " | " + fmtG(m.msPerFrame, "%.2f") + " | " + fmtG(m.detectMs, "%.2f") + " / " +
+                  fmtG(m.respondMs, "%.2f") + " / " + fmtG(m.solveMs, "%.2f") + " | " +
                   (m.finite ? mm(m.solutionRmsM) : "diverged") + " | " + mm(m.penMaxM) + " | " + mm(m.penVertexMaxM) +
                   " | " + mm(m.contactRmsM) + " / " + mm(m.contactMaxM) + " | " + sdfRms + " | " + sdfMax + " | " + (vox > 0 ? fmtG(m.bakeMs, "%.1f") : "-") + " | " +
                   (m.jitterRmsM >= 0 ? sci(m.jitterRmsM) : "-") + " | " + (m.valid ? "yes" : "no") + " | " +
@@ -622,11 +805,54 @@ int benchAccuracy(const AccuracyOptions& o, const std::function<void(const std::
         }
         md += "\n";
     }
+    if (o.meshes) {
+        const std::string dir = o.meshDir.empty() ? defaultMeshDir() : o.meshDir;
+        const std::vector<std::string> names{"stanford-bunny", "fandisk", "teapot"};
+        const std::vector<int> res = o.quick ? std::vector<int>{32, 64} : std::vector<int>{64, 128, 256};
+        md += "## Baked meshes vs exact distance\n\n";
+        if (dir.empty() || !fs::is_directory(dir)) {
+            const std::string why = "mesh part skipped: " + (dir.empty() ? std::string("no mesh folder") : dir) +
+                                    " not found (the team meshes live in ../shared/data/meshes; --mesh-dir names another)";
+            md += why + ".\n\n";
+            std::fprintf(stderr, "sdfcloth bench accuracy: %s\n", why.c_str());
+        } else {
+            md += "`bakeMesh` (the sdfbake path, default 3 + 3 voxel band, sign auto) at N cells along the longest "
+                  "axis, read trilinearly through VdbSdf, against `MeshSdf` (exact point-to-triangle distance, "
+                  "fast-winding-number sign) on " + std::to_string(o.quick ? 4000 : 20000) +
+                  " area-weighted random surface points moved along the face normal by up to 2 voxels either way. "
+                  "Errors in mesh units (mm when the mesh is in metres: the bunny) and in voxels; sign errors: points "
+                  "at least half a voxel off the surface whose grid sign differs from the exact one.\n\n"
+                  "| mesh | triangles | watertight | sign | cells | voxel | RMS error | max error | RMS (voxels) | "
+                  "max (voxels) | sign errors | bake (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+            std::string mcsv = "mesh,triangles,watertight,sign,cells,voxel,rms,max,rms_voxels,max_voxels,samples,"
+                               "sign_errors,bake_ms\n";
+            for (const std::string& n : names) {
+                const fs::path file = fs::path(dir) / (n + ".obj");
+                if (!fs::is_regular_file(file)) {
+                    md += "| " + n + " | missing (" + file.string() + ") |||||||||||\n";
+                    continue;
+                }
+                for (const MeshBakeRow& r : measureMeshBakes(file.string(), res, o.quick ? 4000 : 20000, o.quiet)) {
+                    char line[512];
+                    std::snprintf(line, sizeof line, "%s,%zu,%d,%s,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%zu,%zu,%.6g\n",
+                                  r.mesh.c_str(), r.triangles, int(r.watertight), r.sign.c_str(), r.cells, r.voxel,
+                                  r.rms, r.max, r.rms / r.voxel, r.max / r.voxel, r.samples, r.signErrors, r.bakeMs);
+                    mcsv += line;
+                    md += "| " + r.mesh + " | " + std::to_string(r.triangles) + " | " + (r.watertight ? "yes" : "no") +
+                          " | " + r.sign + " | " + std::to_string(r.cells) + " | " + fmtG(r.voxel, "%.3g") + " | " +
+                          fmtG(r.rms, "%.3g") + " | " + fmtG(r.max, "%.3g") + " | " + fmtG(r.rms / r.voxel, "%.3f") +
+                          " | " + fmtG(r.max / r.voxel, "%.3f") + " | " + std::to_string(r.signErrors) + " | " +
+                          fmtG(r.bakeMs, "%.0f") + " |\n";
+                }
+            }
+            md += "\n";
+            writeFileAtomically((fs::path(o.output) / "meshes.csv").string(), mcsv);
+        }
+    }
     const double wallS = msSince(t0) / 1e3;
     md += "Sweep wall time " + fmtG(wallS, "%.1f") + " s.\n";
     writeFileAtomically((fs::path(o.output) / "report.csv").string(), csv);
     writeFileAtomically((fs::path(o.output) / "report.md").string(), md);
-    fs::remove_all(gridDir, ec); // sampled grids are scratch (the report records their sizes)
 
     const std::string note = drawWithPython("plot_accuracy.py", {o.output}, "report/*.png");
     if (!note.empty()) std::fprintf(stderr, "sdfcloth bench accuracy: %s\n", note.c_str());

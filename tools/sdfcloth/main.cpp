@@ -456,6 +456,8 @@ int main(int argc, char** argv)
         ->check(CLI::PositiveNumber);
     acc->add_option("--threads", ao.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
     acc->add_flag("-q,--quiet", ao.quiet, "No progress, no summary (the files are still written)");
+    acc->add_flag("--meshes", ao.meshes, "Also bake team meshes and measure them against their exact distance");
+    acc->add_option("--mesh-dir", ao.meshDir, "Where the meshes are (default ../shared/data/meshes)");
     cli::RobustnessOptions ro;
     CLI::App* rob = app.add_subcommand("robustness", "The stability suite: hard cases and their figures (robustness.h)");
     rob->add_option("cases", ro.cases, "Case file (default: tests/hard/cases.json of the source tree)");

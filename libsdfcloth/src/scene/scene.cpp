@@ -48,10 +48,10 @@ QualityPreset qualityPresetFromString(const std::string& s)
 }
 
 // The values come from the measured front (sdfcloth bench accuracy; README "What accuracy costs").
-// Every preset keeps vertex+edge+face contacts: the only set that holds a tip under a face
-// (hard-cone) as well as an edge across one (hard-box-edge). The cone tip also needs the search:
-// under 10 iterations, or at 2 substeps at any count, it pierces the cloth. Substeps buy the
-// rest of the accuracy.
+// Solids with sharp features keep vertex+edge+face contacts: the only set that holds a tip under
+// a face (hard-cone) as well as an edge across one (hard-box-edge). The cone tip also needs the
+// search: under 10 iterations at 5 substeps, or at 2 substeps at any count, it pierces the cloth.
+// Smooth solids get vertex contacts (qualityContacts). Substeps buy the rest of the accuracy.
 QualitySettings qualitySettings(QualityPreset q)
 {
     QualitySettings s;
@@ -66,10 +66,49 @@ QualitySettings qualitySettings(QualityPreset q)
         break;
     case QualityPreset::Hero:
         s.substeps = 20;
-        s.iterations = 20;
+        s.iterations = 10;
         break;
     }
     return s;
+}
+
+namespace {
+/// The smallest convex radius of curvature of a collider's solid, m: infinite for a plane, 0
+/// where it has sharp convex features (a box's edges and corners without rounding, a cone's tip)
+/// or where the shape is not known (a .vdb grid). A union's is its members' smallest (where
+/// members meet the surface is concave, which cannot reach between vertices).
+struct ConvexRadius {
+    float operator()(const VdbColliderDesc&) const { return 0.f; }
+    float operator()(const PlaneColliderDesc&) const { return INFINITY; }
+    float operator()(const SphereColliderDesc& d) const { return d.radiusM; }
+    float operator()(const BoxColliderDesc& d) const { return d.roundingM; }
+    float operator()(const CapsuleColliderDesc& d) const { return d.radiusM; }
+    float operator()(const TorusColliderDesc& d) const { return d.minorRadiusM; }
+    float operator()(const ConeColliderDesc&) const { return 0.f; }
+    float operator()(const UnionColliderDesc& d) const
+    {
+        float r = INFINITY;
+        for (const AnalyticShapeDesc& m : d.members) r = std::min(r, std::visit(*this, m));
+        return r;
+    }
+};
+} // namespace
+
+float qualityElementSagitta(const SceneDesc& scene, const ColliderDesc& c)
+{
+    const float radius = std::visit(ConvexRadius{}, c.shape);
+    if (!scene.cloth.rectangle) return INFINITY;
+    const RectangleSettings& r = *scene.cloth.rectangle;
+    const float du = r.width / float(std::max(1, r.columns - 1)), dv = r.height / float(std::max(1, r.rows - 1));
+    // A right triangle's circumcircle has the hypotenuse (the cell diagonal) as its diameter.
+    const float circum2 = 0.25f * (du * du + dv * dv);
+    if (!(radius > 0.f)) return INFINITY;
+    return std::isinf(radius) ? 0.f : circum2 / (2.f * radius);
+}
+
+ContactSet qualityContacts(const SceneDesc& scene, const ColliderDesc& c, const QualitySettings& qs)
+{
+    return qualityElementSagitta(scene, c) <= 0.25f * c.thicknessM ? ContactSet::Vertex : qs.contacts;
 }
 
 void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven)
@@ -79,7 +118,7 @@ void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven)
     scene.quality = q;
     if (o || !scene.substepsGiven) scene.substeps = qs.substeps;
     for (ColliderDesc& c : scene.effects.colliders) {
-        if (o || !c.given.contacts) c.contacts = qs.contacts;
+        if (o || !c.given.contacts) c.contacts = qualityContacts(scene, c, qs);
         if (o || !c.given.response) c.response = qs.response;
         if (o || !c.given.optimizer) c.search.optimizer = qs.optimizer;
         if (o || !c.given.iterations) c.search.iterations = qs.iterations;

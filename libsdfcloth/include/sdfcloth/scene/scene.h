@@ -270,7 +270,8 @@ const char* toString(QualityPreset q);
 QualityPreset qualityPresetFromString(const std::string& s);
 
 /// What a preset sets: the scene's substeps and, on every collider, contacts, search optimizer,
-/// iterations and culling, and response.
+/// iterations and culling, and response. `contacts` is the set for colliders with features
+/// sharper than the cloth (qualityContacts: smooth ones at the cloth's scale get vertex contacts).
 struct QualitySettings {
     int substeps = 5;
     ContactSet contacts = ContactSet::VertexEdgeFace;
@@ -280,6 +281,21 @@ struct QualitySettings {
     ContactResponse response = ContactResponse::Split;
 };
 QualitySettings qualitySettings(QualityPreset q);
+
+struct SceneDesc;
+/// How deep, m, collider `c`'s solid can reach between the vertices of one cloth triangle that
+/// all sit on the contact shell: the sagitta r^2 / (2 R) of the triangle's circumradius r over
+/// the solid's smallest convex radius of curvature R (a plane: 0; a box without rounding, a
+/// cone's tip: infinite; a .vdb grid: infinite, its shape is not known). Infinite for a mesh
+/// cloth (its triangles are not known before it is read). Rectangle cloths: r is half the
+/// cell diagonal.
+float qualityElementSagitta(const SceneDesc& scene, const ColliderDesc& c);
+
+/// The contact set preset `qs` gives collider `c`: vertex contacts where the solid is smooth at
+/// the cloth's scale (qualityElementSagitta <= thickness / 4: vertices alone keep the cloth at
+/// least 3/4 of the thickness off it, and edge and face contacts cost time for nothing, README
+/// "What accuracy costs"), else qs.contacts.
+ContactSet qualityContacts(const SceneDesc& scene, const ColliderDesc& c, const QualitySettings& qs);
 
 struct SceneDesc {
     std::string sourceName;  ///< the name errors use (the path given to loadScene)
