@@ -16,6 +16,7 @@ add_library(sdfcloth
   src/io/checkpoint.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
+  src/sdf/far_field.cpp
   src/sdf/mesh_sdf.cpp
   src/contact/closest_point.cpp
   src/bake/bake.cpp

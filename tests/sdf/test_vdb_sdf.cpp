@@ -1,4 +1,6 @@
+#include <sdfcloth/bake/bake.h>
 #include <sdfcloth/io/vdb_io.h>
+#include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/util/errors.h>
 
@@ -7,8 +9,11 @@
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetSphere.h>
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
 #include <vector>
 
@@ -44,8 +49,10 @@ std::vector<Vec3f> shellPoints(std::size_t n, float radius, float shell, unsigne
 TEST(VdbSdf, TrilinearMatchesOpenVdbBoxSamplerOnBothReadPaths)
 {
     const auto grid = sphereGrid();
-    const VdbSdf nano(grid, {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb});
-    const VdbSdf open(grid, {SdfInterpolation::Trilinear, VdbReadPath::OpenVdb});
+    // Far field off: points 4 voxels in read past the 3-voxel band, which OpenVDB's sampler
+    // reads as saturated (the far field is tested below).
+    const VdbSdf nano(grid, {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb, false});
+    const VdbSdf open(grid, {SdfInterpolation::Trilinear, VdbReadPath::OpenVdb, false});
     openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> ref(*grid);
     for (const Vec3f& p : shellPoints(20000, 1.f, 4 * kVoxel, 1)) {
         const float r = ref.wsSample(openvdb::Vec3d(p.x, p.y, p.z));
@@ -156,12 +163,16 @@ TEST(VdbSdf, SaturatesOutsideTheBandWithZeroGradientAndNeverNaN)
     const auto grid = sphereGrid();
     for (const auto path : {VdbReadPath::NanoVdb, VdbReadPath::OpenVdb}) {
         for (const auto interp : {SdfInterpolation::Trilinear, SdfInterpolation::TriquadraticBSpline}) {
-            const VdbSdf sdf(grid, {interp, path});
+          for (const bool far : {false, true}) {
+            const VdbSdf sdf(grid, {interp, path, far});
             const float bg = sdf.background();
             EXPECT_FLOAT_EQ(bg, 3 * kVoxel);
             Vec3f g{1, 1, 1};
-            EXPECT_EQ(sdf.wsValueAndGradient({0.1f, -0.2f, 0.05f}, &g), -bg); // deep inside
-            EXPECT_EQ(g, Vec3f(0, 0, 0));
+            if (!far) {
+                // Without a far field deep inside is as flat as outside: what issue 7 fixes.
+                EXPECT_EQ(sdf.wsValueAndGradient({0.1f, -0.2f, 0.05f}, &g), -bg);
+                EXPECT_EQ(g, Vec3f(0, 0, 0));
+            }
             g = {1, 1, 1};
             EXPECT_EQ(sdf.wsValueAndGradient({0.1f, 1.5f, 0.05f}, &g), bg); // outside the band
             EXPECT_EQ(g, Vec3f(0, 0, 0));
@@ -179,6 +190,7 @@ TEST(VdbSdf, SaturatesOutsideTheBandWithZeroGradientAndNeverNaN)
                 EXPECT_LE(v, bg * (1.f + 1e-6f)); // interpolating equal values may round by an ulp
                 EXPECT_LE(length(g), 1.05f);
             }
+          }
         }
     }
 }
@@ -250,4 +262,230 @@ TEST(VdbSdf, BoundsCoverTheBand)
     EXPECT_LE(b.min.x, 0.1f - 1.f - 2 * kVoxel);
     EXPECT_GE(b.max.y, -0.2f + 1.f + 2 * kVoxel);
     EXPECT_LE(b.max.z, 0.05f + 1.f + 5 * kVoxel);
+}
+
+// ---- the far field (issue 7: recovery from deeper inside than the band) ----------------------
+
+namespace {
+
+const Vec3f kC{0.1f, -0.2f, 0.05f};
+constexpr float kPi = 3.14159265f;
+
+/// An analytic solid sampled into a 3 + 3 voxel band at kVoxel (exact distances at voxel centres).
+openvdb::FloatGrid::Ptr sampled(const Sdf& exact)
+{
+    initializeOpenVdb();
+    return sampleSdfLevelSet(exact, exact.wsBounds(), kVoxel, 3 * kVoxel, 3 * kVoxel);
+}
+
+float angleDeg(const Vec3f& a, const Vec3f& b)
+{
+    const float c = dot(normalizedOrZero(a), normalizedOrZero(b));
+    return std::acos(std::clamp(c, -1.f, 1.f)) * 180.f / kPi;
+}
+
+constexpr SdfInterpolation kInterps[] = {SdfInterpolation::Trilinear, SdfInterpolation::TriquadraticBSpline};
+constexpr VdbReadPath kPaths[] = {VdbReadPath::NanoVdb, VdbReadPath::OpenVdb};
+
+} // namespace
+
+TEST(VdbSdf, FarFieldGivesDistanceAndOutwardDirectionDeepInside)
+{
+    // Deep: farther in than the band (3 voxels) plus half a voxel, so the fine field alone is
+    // flat there or fading. Where the exact gradient is well defined over a coarse stencil
+    // (3 coarse voxels or more from the sphere's centre; on the box, the nearest face nearer than the next by
+    // two coarse voxels) the far field's direction is within 15 degrees of it and its value
+    // within one coarse voxel of the exact distance.
+    const SphereSdf sphere(kC, 1.f);
+    const BoxSdf box(kC, {0.8f, 0.6f, 0.5f});
+    const Sdf* shapes[] = {&sphere, &box};
+    for (const Sdf* exact : shapes) {
+        const auto grid = sampled(*exact);
+        for (const auto path : kPaths) {
+            for (const auto interp : kInterps) {
+                const VdbSdf sdf(grid, {interp, path});
+                const VdbFarFieldInfo& far = sdf.farField();
+                ASSERT_TRUE(far.built) << far.note;
+                EXPECT_EQ(far.factor, 4);
+                EXPECT_LT(far.slope, 1.1f); // exact distances: little above sqrt(3) (coarse interpolation error)
+                EXPECT_NE(sdf.describe().find("far field voxel 0.2"), std::string::npos) << sdf.describe();
+                const float H = float(far.voxelSize), band = 3 * kVoxel;
+                std::mt19937 rng(11);
+                const BBox3f b = exact->wsBounds();
+                std::uniform_real_distribution<float> ux(b.min.x, b.max.x), uy(b.min.y, b.max.y), uz(b.min.z, b.max.z);
+                std::size_t n = 0;
+                float maxErr = 0.f, maxAngle = 0.f, maxGrad = 0.f;
+                while (n < 3000) {
+                    const Vec3f p{ux(rng), uy(rng), uz(rng)};
+                    Vec3f ge;
+                    const float e = exact->wsValueAndGradient(p, &ge);
+                    if (!(e < -band - 0.5f * kVoxel)) continue;
+                    if (exact == &sphere && length(p - kC) < 3 * H) continue;
+                    if (exact == &box) {
+                        const Vec3f q = p - kC;
+                        float d[3] = {0.8f - std::fabs(q.x), 0.6f - std::fabs(q.y), 0.5f - std::fabs(q.z)};
+                        std::sort(d, d + 3);
+                        if (d[1] - d[0] < 2 * H) continue;
+                    }
+                    ++n;
+                    Vec3f g;
+                    const float v = sdf.wsValueAndGradient(p, &g);
+                    maxErr = std::max(maxErr, std::fabs(v - e));
+                    maxAngle = std::max(maxAngle, angleDeg(g, ge));
+                    maxGrad = std::max(maxGrad, length(g));
+                    ASSERT_LE(length(g), sdf.gradientBound());
+                }
+                EXPECT_LE(maxErr, H);
+                EXPECT_LE(maxAngle, 15.f); // measured 12.2 (trilinear), 9.4 (B-spline)
+                std::cout << (exact == &sphere ? "sphere" : "box") << " " << (path == VdbReadPath::NanoVdb ? "nanovdb" : "openvdb")
+                          << " " << (interp == SdfInterpolation::Trilinear ? "trilinear" : "triquadratic")
+                          << ": far field max |phi - exact| " << maxErr / H << " coarse voxels, max angle " << maxAngle
+                          << " deg, max |grad| " << maxGrad << "\n";
+            }
+        }
+        // Both read paths: the same values, the same arithmetic, bitwise the same results.
+        const VdbSdf nano(grid, {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb});
+        const VdbSdf open(grid, {SdfInterpolation::Trilinear, VdbReadPath::OpenVdb});
+        for (float t = -0.7f; t < 0.7f; t += 0.013f) {
+            Vec3f gn, go;
+            const Vec3f p = kC + Vec3f{t, 0.37f * t, -0.21f * t};
+            ASSERT_EQ(nano.wsValueAndGradient(p, &gn), open.wsValueAndGradient(p, &go));
+            ASSERT_EQ(gn, go);
+        }
+    }
+}
+
+TEST(VdbSdf, FarFieldTransitionIsContinuousMonotoneAndOutward)
+{
+    // Along rays from deep inside out through the band: phi never decreases toward the surface,
+    // never jumps (steps bounded by gradientBound() times the step), the gradient points out
+    // with |grad| <= gradientBound(); near the surface the field is bitwise the one without a
+    // far field (no saturated voxel is read there).
+    const SphereSdf sphere(kC, 1.f);
+    const auto grid = sampled(sphere);
+    std::mt19937 rng(12);
+    std::normal_distribution<float> nd;
+    for (const auto path : kPaths) {
+        for (const auto interp : kInterps) {
+            const VdbSdf sdf(grid, {interp, path});
+            const VdbSdf off(grid, {interp, path, false});
+            ASSERT_TRUE(sdf.farField().built);
+            const float bound = sdf.gradientBound();
+            const float step = kVoxel / 20.f;
+            std::size_t same = 0, stuckOff = 0, deep = 0;
+            for (int ray = 0; ray < 100; ++ray) {
+                const Vec3f dir = normalizedOrZero(Vec3f{nd(rng), nd(rng), nd(rng)});
+                float prev = -INFINITY;
+                for (float r = 0.45f; r < 1.f + 2 * kVoxel; r += step) {
+                    const Vec3f p = kC + dir * r;
+                    Vec3f g, go;
+                    const float v = sdf.wsValueAndGradient(p, &g);
+                    const float vo = off.wsValueAndGradient(p, &go);
+                    ASSERT_TRUE(std::isfinite(v) && isFinite(g));
+                    if (prev > -INFINITY) {
+                        ASSERT_GE(v, prev - 1e-6f) << "r " << r; // monotone toward the surface
+                        ASSERT_LE(v - prev, bound * step * 1.01f + 1e-6f) << "r " << r; // continuous
+                    }
+                    prev = v;
+                    ASSERT_GT(dot(g, dir), 0.f) << "r " << r;
+                    ASSERT_LE(length(g), bound * (1.f + 1e-5f)) << "r " << r;
+                    if (std::fabs(r - 1.f) <= 0.3f * kVoxel) {
+                        ASSERT_EQ(v, vo);
+                        ASSERT_EQ(g, go);
+                        ++same;
+                    }
+                    if (r < 1.f - 3 * kVoxel - 2 * kVoxel) {
+                        ++deep;
+                        // What the far field fixes: flat, no direction (zero for trilinear;
+                        // the B-spline's weights leave round-off, ~1e-6 here).
+                        stuckOff += std::fabs(vo + sdf.background()) <= 1e-6f && length(go) <= 1e-4f;
+                    }
+                }
+            }
+            EXPECT_GT(same, 1000u);
+            EXPECT_EQ(stuckOff, deep) << int(path) << " " << int(interp);
+        }
+    }
+}
+
+TEST(VdbSdf, FarFieldFallsBackWithoutAClosedInterior)
+{
+    initializeOpenVdb();
+    const auto check = [](openvdb::FloatGrid::Ptr grid, const std::string& why) {
+        for (const auto path : kPaths) {
+            const VdbSdf sdf(grid, {SdfInterpolation::Trilinear, path});
+            EXPECT_FALSE(sdf.farField().built) << why;
+            EXPECT_NE(sdf.farField().note.find(why), std::string::npos) << sdf.farField().note;
+            EXPECT_NE(sdf.describe().find("no far field (" + sdf.farField().note + ")"), std::string::npos)
+                << sdf.describe();
+            EXPECT_FLOAT_EQ(sdf.gradientBound(), std::sqrt(3.f));
+            Vec3f g;
+            for (const Vec3f& p : {Vec3f{0, 0, 0}, kC, Vec3f{0.3f, -0.4f, 0.1f}})
+                EXPECT_TRUE(std::isfinite(sdf.wsValueAndGradient(p, &g)) && isFinite(g));
+        }
+    };
+    auto empty = openvdb::FloatGrid::create(3 * kVoxel);
+    empty->setTransform(openvdb::math::Transform::createLinearTransform(kVoxel));
+    check(empty, "empty grid");
+    // A sphere cut by the sampled box: its band and interior run into the grid's edge.
+    const SphereSdf sphere(kC, 1.f);
+    check(sampleSdfLevelSet(sphere, BBox3f{kC - Vec3f{1.2f, 1.2f, 0.4f}, kC + Vec3f{1.2f, 1.2f, 0.4f}}, kVoxel,
+                            3 * kVoxel, 3 * kVoxel),
+          "not closed");
+    // An open surface: the plane's solid side reaches every edge of the band.
+    const PlaneSdf plane({0.f, 1.f, 0.f}, 0.f);
+    check(sampleSdfLevelSet(plane, BBox3f{Vec3f{-0.5f, -0.5f, -0.5f}, Vec3f{0.5f, 0.5f, 0.5f}}, kVoxel, 3 * kVoxel,
+                            3 * kVoxel),
+          "not closed");
+    // No interior at all (an unsigned field).
+    auto unsignedGrid = sphereGrid()->deepCopy();
+    for (auto it = unsignedGrid->beginValueAll(); it; ++it) it.setValue(std::fabs(*it));
+    check(unsignedGrid, "no interior");
+    // A thin solid: nothing deeper than the band, nothing to fill.
+    check(sampled(BoxSdf(kC, {0.5f, 0.5f, 2.5f * kVoxel})), "nothing saturates");
+    // And off when asked.
+    const VdbSdf off(sphereGrid(), {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb, false});
+    EXPECT_EQ(off.farField().note, "off");
+    const VdbSdf on(sphereGrid(), {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb, true});
+    ASSERT_TRUE(on.farField().built);
+    EXPECT_EQ(on.queryMemoryBytes(), off.queryMemoryBytes() + on.farField().memoryBytes);
+}
+
+TEST(VdbSdf, FarFieldIsBitwiseTheSameAtAnyThreadCount)
+{
+    // Built and queried at 1, 2 and 8 threads: the same coarse grid, the same answers.
+    const BoxSdf box(kC, {0.8f, 0.6f, 0.5f});
+    const auto grid = sampled(box);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<float> u(-0.9f, 0.9f);
+    std::vector<Vec3f> pts(60000);
+    for (auto& p : pts) p = kC + Vec3f{u(rng), 0.75f * u(rng), 0.6f * u(rng)};
+    for (const auto interp : kInterps) {
+        std::vector<float> phi1;
+        std::vector<Vec3f> g1;
+        VdbFarFieldInfo info1;
+        for (const int threads : {1, 2, 8}) {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+            tbb::task_arena arena(threads);
+            std::vector<float> phi(pts.size());
+            std::vector<Vec3f> g(pts.size());
+            VdbFarFieldInfo info;
+            arena.execute([&] {
+                const VdbSdf sdf(grid, {interp, VdbReadPath::NanoVdb});
+                sdf.wsSample(pts.data(), pts.size(), phi.data(), g.data());
+                info = sdf.farField();
+            });
+            ASSERT_TRUE(info.built);
+            if (threads == 1) {
+                phi1 = phi, g1 = g, info1 = info;
+                continue;
+            }
+            EXPECT_EQ(info.activeVoxels, info1.activeVoxels);
+            EXPECT_EQ(info.slope, info1.slope);
+            for (std::size_t i = 0; i < pts.size(); ++i) {
+                ASSERT_EQ(phi[i], phi1[i]) << threads << " threads, point " << i;
+                ASSERT_EQ(g[i], g1[i]);
+            }
+        }
+    }
 }

@@ -672,7 +672,8 @@ public:
                 const std::string q = child(p, i);
                 checkKeys(x[i], q, {"sdf", "thickness", "friction", "static_friction", "dynamic_friction", "contacts",
                                     "response", "search", "margin", "max_contacts", "element_slack", "motion",
-                                    "interpolation", "read_path"});
+                                    "interpolation", "read_path",
+                                    "far_field"});
                 ColliderDesc c;
                 c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
                 if (x[i]["sdf"].contains("sample")) c.sample = colliderSample(x[i]["sdf"]["sample"], child(child(q, "sdf"), "sample"));
@@ -712,6 +713,12 @@ public:
                         valueError(r, "applies to vdb and sampled colliders only (analytic shapes are exact)");
                     if (vdb) vdb->interpolation = m;
                     else c.sample->interpolation = m;
+                });
+                opt(x[i], q, "far_field", [&](const Json& y, const std::string& r) {
+                    auto* vdb = std::get_if<VdbColliderDesc>(&c.shape);
+                    const bool on = boolean(y, r);
+                    if (!vdb) valueError(r, "applies to vdb colliders only (analytic shapes are exact everywhere)");
+                    vdb->farField = on;
                 });
                 opt(x[i], q, "margin", [&](const Json& y, const std::string& r) { c.marginM = nonNegative(y, r); });
                 opt(x[i], q, "max_contacts", [&](const Json& y, const std::string& r) {

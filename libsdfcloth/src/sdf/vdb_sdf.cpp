@@ -1,6 +1,8 @@
 #include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/util/errors.h>
 
+#include "far_field.h"
+
 #include <nanovdb/NanoVDB.h>
 #include <nanovdb/util/GridHandle.h>
 #include <nanovdb/util/OpenToNanoVDB.h>
@@ -8,8 +10,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 namespace sdfcloth {
 namespace {
@@ -95,12 +100,55 @@ struct OpenSource {
 
 inline int leafOffset(int i, int j, int k) { return ((i & 7) << 6) | ((j & 7) << 3) | (k & 7); }
 
-/// Trilinear value and index-space gradient at index point x.
 #define SDFCLOTH_INLINE inline __attribute__((always_inline))
 
+/// No far field: the kernels compile to what they were without one.
+struct NoFar {};
+
+template <typename Src, typename FarT>
+SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g, FarT* far);
+
+/// The far field as the kernels read it: a source over the coarse grid, whose index is the
+/// fine index / factor.
 template <typename Src>
-SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */)
+struct Far {
+    Src& src;
+    float sat; ///< the fine grid's inside saturation value: a read value <= this is replaced
+    float inv;   ///< 1 / factor
+    /// F at the centre of fine voxel (i, j, k). Out of line: only deep queries call it.
+    __attribute__((noinline)) float at(int i, int j, int k)
+    {
+        return trilinear(src, float(i) * inv, float(j) * inv, float(k) * inv, nullptr, static_cast<NoFar*>(nullptr));
+    }
+};
+
+/// Replaces each saturated value v[m] read at fine voxel base + offset(m) by min(v[m], F there):
+/// a function of the voxel alone, so the interpolant over the replaced values is continuous
+/// (and C1 for the B-spline) across cells, whichever cell reads the voxel.
+template <typename FarT, int N, typename Offset>
+SDFCLOTH_INLINE void replaceSaturated(FarT* far, float (&v)[N], Offset&& offset)
 {
+    if constexpr (!std::is_same_v<FarT, NoFar>) {
+        // Cheap test first: in the band no value read is saturated (one min per value).
+        float mn = v[0];
+        for (int m = 1; m < N; ++m) mn = v[m] < mn ? v[m] : mn; // minss (std::fmin would handle NaN)
+        if (__builtin_expect(mn <= far->sat, 0)) {
+            for (int m = 0; m < N; ++m) {
+                if (v[m] <= far->sat) {
+                    int a, b, c;
+                    offset(m, &a, &b, &c);
+                    v[m] = std::fmin(v[m], far->at(a, b, c));
+                }
+            }
+        }
+    }
+}
+
+/// Trilinear value and index-space gradient at index point x.
+template <typename Src, typename FarT>
+SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */, FarT* far)
+{
+    constexpr bool kFar = !std::is_same_v<FarT, NoFar>;
     const float fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
     const int i = int(fx), j = int(fy), k = int(fz);
     const float tx = x - fx, ty = y - fy, tz = z - fz;
@@ -115,8 +163,13 @@ SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /*
             v[0] = d[b], v[1] = d[b + 1], v[2] = d[b + 8], v[3] = d[b + 9];
             v[4] = d[b + 64], v[5] = d[b + 65], v[6] = d[b + 72], v[7] = d[b + 73];
         } else {
-            if (g) g[0] = g[1] = g[2] = 0.f;
-            return tile;
+            bool flat = true;
+            if constexpr (kFar) flat = !(tile <= far->sat);
+            if (flat) {
+                if (g) g[0] = g[1] = g[2] = 0.f;
+                return tile;
+            }
+            for (float& e : v) e = tile; // an interior tile: every value read is saturated
         }
     } else {
         // The 2x2x2 straddles 2, 4 or 8 blocks: corner (di,dj,dk) lies in block
@@ -134,6 +187,7 @@ SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /*
             v[m] = block[b] ? block[b][leafOffset(i + di, j + dj, k + dk)] : tile[b];
         }
     }
+    replaceSaturated(far, v, [&](int m, int* a, int* b, int* c) { *a = i + (m >> 2), *b = j + ((m >> 1) & 1), *c = k + (m & 1); });
     // Interpolate along z, then y, then x.
     const float a00 = v[0] + tz * (v[1] - v[0]), a01 = v[2] + tz * (v[3] - v[2]);
     const float a10 = v[4] + tz * (v[5] - v[4]), a11 = v[6] + tz * (v[7] - v[6]);
@@ -159,9 +213,10 @@ inline void bsplineWeights(float t, float w[3], float dw[3])
 }
 
 /// Triquadratic B-spline value and index-space gradient at index point x.
-template <typename Src>
-SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g)
+template <typename Src, typename FarT>
+SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g, FarT* far)
 {
+    constexpr bool kFar = !std::is_same_v<FarT, NoFar>;
     const float rx = std::nearbyint(x), ry = std::nearbyint(y), rz = std::nearbyint(z);
     const int i = int(rx), j = int(ry), k = int(rz);
     float wx[3], wy[3], wz[3], dx[3], dy[3], dz[3];
@@ -172,11 +227,19 @@ SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g
     const auto inner = [](int c) { const int m = c & 7; return m >= 1 && m <= 6; };
     float tile;
     const float* d = nullptr;
+    bool filled = false;
     if (inner(i) && inner(j) && inner(k) && (d = src.leafValues(i, j, k, &tile)) == nullptr) {
-        if (g) g[0] = g[1] = g[2] = 0.f;
-        return tile;
+        bool flat = true;
+        if constexpr (kFar) flat = !(tile <= far->sat);
+        if (flat) {
+            if (g) g[0] = g[1] = g[2] = 0.f;
+            return tile;
+        }
+        for (float& e : v) e = tile; // an interior tile: every value read is saturated
+        filled = true;
     }
-    if (d) {
+    if (filled) {
+    } else if (d) {
         const int b = leafOffset(i - 1, j - 1, k - 1);
         for (int a = 0; a < 3; ++a)
             for (int bb = 0; bb < 3; ++bb)
@@ -187,6 +250,7 @@ SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g
                 for (int c = 0; c < 3; ++c)
                     v[9 * a + 3 * bb + c] = src.value(i + a - 1, j + bb - 1, k + c - 1);
     }
+    replaceSaturated(far, v, [&](int m, int* a, int* b, int* c) { *a = i + m / 9 - 1, *b = j + (m / 3) % 3 - 1, *c = k + m % 3 - 1; });
     float val = 0.f, gx = 0.f, gy = 0.f, gz = 0.f;
     for (int a = 0; a < 3; ++a) {
         float sv = 0.f, sdy = 0.f, sdz = 0.f;
@@ -224,8 +288,8 @@ struct VdbSdf::Impl {
     /// The batched loop, specialised on everything that is fixed for a whole batch, with the
     /// transform in locals and restrict outputs (stores cannot alias it): ~1.2x over calling
     /// sampleOne() per point (bench_sdf_query).
-    template <SdfInterpolation Interp, bool AxisAligned, bool WantPhi, bool WantGrad, typename Src>
-    void sampleRangeT(Src& src, const Vec3f* __restrict points, std::size_t b, std::size_t e,
+    template <SdfInterpolation Interp, bool AxisAligned, bool WantPhi, bool WantGrad, typename Src, typename FarT>
+    void sampleRangeT(Src& src, FarT* far, const Vec3f* __restrict points, std::size_t b, std::size_t e,
                       float* __restrict phi, Vec3f* __restrict grad) const
     {
         float lm[9], lt[3];
@@ -246,8 +310,8 @@ struct VdbSdf::Impl {
             y = std::fmin(std::fmax(y, -kFar), kFar);
             z = std::fmin(std::fmax(z, -kFar), kFar);
             float g[3];
-            const float v = Interp == SdfInterpolation::Trilinear ? trilinear(src, x, y, z, WantGrad ? g : nullptr)
-                                                                  : triquadratic(src, x, y, z, WantGrad ? g : nullptr);
+            const float v = Interp == SdfInterpolation::Trilinear ? trilinear(src, x, y, z, WantGrad ? g : nullptr, far)
+                                                                  : triquadratic(src, x, y, z, WantGrad ? g : nullptr, far);
             if (WantPhi) phi[i] = v;
             if (WantGrad) {
                 if (AxisAligned) {
@@ -260,46 +324,69 @@ struct VdbSdf::Impl {
         }
     }
 
-    template <SdfInterpolation Interp, bool AxisAligned, typename Src>
-    void sampleRangeOutputs(Src& src, const Vec3f* points, std::size_t b, std::size_t e, float* phi, Vec3f* grad) const
+    template <SdfInterpolation Interp, bool AxisAligned, typename Src, typename FarT>
+    void sampleRangeOutputs(Src& src, FarT* far, const Vec3f* points, std::size_t b, std::size_t e, float* phi,
+                            Vec3f* grad) const
     {
-        if (phi && grad) sampleRangeT<Interp, AxisAligned, true, true>(src, points, b, e, phi, grad);
-        else if (phi) sampleRangeT<Interp, AxisAligned, true, false>(src, points, b, e, phi, grad);
-        else if (grad) sampleRangeT<Interp, AxisAligned, false, true>(src, points, b, e, phi, grad);
+        if (phi && grad) sampleRangeT<Interp, AxisAligned, true, true>(src, far, points, b, e, phi, grad);
+        else if (phi) sampleRangeT<Interp, AxisAligned, true, false>(src, far, points, b, e, phi, grad);
+        else if (grad) sampleRangeT<Interp, AxisAligned, false, true>(src, far, points, b, e, phi, grad);
     }
 
-    template <typename Src>
-    void sampleRange(Src& src, const Vec3f* points, std::size_t b, std::size_t e, float* phi, Vec3f* grad) const
+    template <typename Src, typename FarT>
+    void sampleRange(Src& src, FarT* far, const Vec3f* points, std::size_t b, std::size_t e, float* phi,
+                     Vec3f* grad) const
     {
         constexpr auto kLin = SdfInterpolation::Trilinear;
         constexpr auto kQuad = SdfInterpolation::TriquadraticBSpline;
         if (settings.interpolation == kLin) {
-            if (axisAligned) sampleRangeOutputs<kLin, true>(src, points, b, e, phi, grad);
-            else sampleRangeOutputs<kLin, false>(src, points, b, e, phi, grad);
+            if (axisAligned) sampleRangeOutputs<kLin, true>(src, far, points, b, e, phi, grad);
+            else sampleRangeOutputs<kLin, false>(src, far, points, b, e, phi, grad);
         } else {
-            if (axisAligned) sampleRangeOutputs<kQuad, true>(src, points, b, e, phi, grad);
-            else sampleRangeOutputs<kQuad, false>(src, points, b, e, phi, grad);
+            if (axisAligned) sampleRangeOutputs<kQuad, true>(src, far, points, b, e, phi, grad);
+            else sampleRangeOutputs<kQuad, false>(src, far, points, b, e, phi, grad);
         }
     }
 
-    template <typename Src>
-    float sampleOne(Src& src, const Vec3f& p, Vec3f* grad) const
+    template <typename Src, typename FarT>
+    float sampleOne(Src& src, FarT* far, const Vec3f& p, Vec3f* grad) const
     {
         float v;
-        sampleRange(src, &p, 0, 1, &v, grad);
+        sampleRange(src, far, &p, 0, 1, &v, grad);
         return v;
     }
 
+    /// Calls f(source, far) with the read path's sources: far is a Far<Source>* over the far
+    /// field, or a null NoFar* without one (the kernels then compile without it).
     template <typename F>
     auto withSource(F&& f) const
     {
+        const float sat = farInfo.saturatedValue;
+        const float inv = farInfo.built ? 1.f / float(farInfo.factor) : 0.f;
         if (nano) {
             NanoSource src(*nano);
-            return f(src);
+            if (farNano) {
+                NanoSource coarse(*farNano);
+                Far<NanoSource> far{coarse, sat, inv};
+                return f(src, &far);
+            }
+            return f(src, static_cast<NoFar*>(nullptr));
         }
         OpenSource src(*grid);
-        return f(src);
+        if (farGrid) {
+            OpenSource coarse(*farGrid);
+            Far<OpenSource> far{coarse, sat, inv};
+            return f(src, &far);
+        }
+        return f(src, static_cast<NoFar*>(nullptr));
     }
+
+    // The far field (VdbSdfSettings::farField): the coarse grid, and its NanoVDB copy on that
+    // read path (farNano then set, farGrid read by nothing but the build).
+    openvdb::FloatGrid::Ptr farGrid;
+    nanovdb::GridHandle<nanovdb::HostBuffer> farNanoHandle;
+    const nanovdb::FloatGrid* farNano = nullptr;
+    VdbFarFieldInfo farInfo;
 };
 
 VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings)
@@ -368,18 +455,44 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
         d.nano = d.nanoHandle.grid<float>();
         if (!d.nano) throw ValueError("VdbSdf: NanoVDB conversion of grid '" + grid->getName() + "' failed");
     }
+
+    if (!settings.farField) {
+        d.farInfo.note = "off";
+        return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    detail::FarFieldBuild far = detail::buildFarField(*grid, settings.farFieldMaxVoxels);
+    if (!far.grid) {
+        d.farInfo.note = far.reason;
+        return;
+    }
+    d.farInfo.built = true;
+    d.farInfo.factor = far.factor;
+    d.farInfo.voxelSize = d.voxelSize * far.factor;
+    d.farInfo.activeVoxels = far.grid->activeVoxelCount();
+    d.farInfo.slope = far.slope;
+    d.farInfo.saturatedValue = far.saturatedValue;
+    d.farInfo.memoryBytes = far.grid->memUsage();
+    if (settings.readPath == VdbReadPath::NanoVdb) {
+        d.farNanoHandle = nanovdb::openToNanoVDB(*far.grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
+        d.farNano = d.farNanoHandle.grid<float>();
+        if (!d.farNano) throw ValueError("VdbSdf: NanoVDB conversion of the far field of grid '" + grid->getName() + "' failed");
+        d.farInfo.memoryBytes += d.farNanoHandle.size();
+    }
+    d.farGrid = far.grid;
+    d.farInfo.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 VdbSdf::~VdbSdf() = default;
 
 float VdbSdf::wsValue(const Vec3f& p) const
 {
-    return mImpl->withSource([&](auto& src) { return mImpl->sampleOne(src, p, nullptr); });
+    return mImpl->withSource([&](auto& src, auto* far) { return mImpl->sampleOne(src, far, p, nullptr); });
 }
 
 float VdbSdf::wsValueAndGradient(const Vec3f& p, Vec3f* grad) const
 {
-    return mImpl->withSource([&](auto& src) { return mImpl->sampleOne(src, p, grad); });
+    return mImpl->withSource([&](auto& src, auto* far) { return mImpl->sampleOne(src, far, p, grad); });
 }
 
 void VdbSdf::wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const
@@ -387,13 +500,13 @@ void VdbSdf::wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* gra
     const Impl& d = *mImpl;
     constexpr std::size_t kSerialBelow = 2048;
     if (n < kSerialBelow) {
-        d.withSource([&](auto& src) { d.sampleRange(src, points, 0, n, phi, grad); return 0; });
+        d.withSource([&](auto& src, auto* far) { d.sampleRange(src, far, points, 0, n, phi, grad); return 0; });
         return;
     }
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-                          d.withSource([&](auto& src) {
-                              d.sampleRange(src, points, r.begin(), r.end(), phi, grad);
+                          d.withSource([&](auto& src, auto* far) {
+                              d.sampleRange(src, far, points, r.begin(), r.end(), phi, grad);
                               return 0;
                           });
                       });
@@ -410,13 +523,28 @@ std::string VdbSdf::describe() const
                   mImpl->settings.interpolation == SdfInterpolation::Trilinear ? "trilinear"
                                                                                 : "triquadratic",
                   mImpl->nano ? "nanovdb" : "openvdb");
-    return buf;
+    std::string out = buf;
+    const VdbFarFieldInfo& f = mImpl->farInfo;
+    if (f.built) {
+        std::snprintf(buf, sizeof buf, ", far field voxel %g (%dx), %llu voxels", f.voxelSize, f.factor,
+                      (unsigned long long)f.activeVoxels);
+        out += buf;
+    } else {
+        out += ", no far field (" + f.note + ")";
+    }
+    return out;
 }
+
+float VdbSdf::gradientBound() const { return 1.7320508f * mImpl->farInfo.slope; }
+const VdbFarFieldInfo& VdbSdf::farField() const { return mImpl->farInfo; }
 
 const openvdb::FloatGrid& VdbSdf::grid() const { return *mImpl->grid; }
 const VdbSdfSettings& VdbSdf::settings() const { return mImpl->settings; }
 double VdbSdf::voxelSize() const { return mImpl->voxelSize; }
 float VdbSdf::background() const { return mImpl->grid->background(); }
-std::size_t VdbSdf::queryMemoryBytes() const { return mImpl->nano ? mImpl->nanoHandle.size() : 0; }
+std::size_t VdbSdf::queryMemoryBytes() const
+{
+    return (mImpl->nano ? mImpl->nanoHandle.size() : 0) + mImpl->farInfo.memoryBytes;
+}
 
 } // namespace sdfcloth

@@ -150,6 +150,7 @@ struct ShapeBuilder {
             VdbSdfSettings vs;
             vs.interpolation = d.interpolation;
             vs.readPath = d.readPath;
+            vs.farField = d.farField;
             return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid), vs));
         });
     }

@@ -127,6 +127,9 @@ struct VdbColliderDesc {
     SdfInterpolation interpolation = SdfInterpolation::Trilinear;
     /// The collider's "read_path" key ("nanovdb", "openvdb"; VdbSdfSettings::readPath).
     VdbReadPath readPath = VdbReadPath::NanoVdb;
+    /// The collider's "far_field" key (VdbSdfSettings::farField): recover points deeper
+    /// inside than the band.
+    bool farField = true;
 };
 struct PlaneColliderDesc {
     Vec3f normal{0.f, 1.f, 0.f}; ///< non-zero (normalised by PlaneSdf)

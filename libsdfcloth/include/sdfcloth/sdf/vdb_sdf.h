@@ -5,7 +5,9 @@
 
 #include <openvdb/openvdb.h>
 
+#include <cstdint>
 #include <memory>
+#include <string>
 
 namespace sdfcloth {
 
@@ -14,16 +16,51 @@ namespace sdfcloth {
 struct VdbSdfSettings {
     SdfInterpolation interpolation = SdfInterpolation::Trilinear;
     VdbReadPath readPath = VdbReadPath::NanoVdb;
+    /// Build a far field on construction: a coarse level set over the whole inside (OpenVDB's
+    /// volumeToMesh of the band, then meshToVolume with an infinite interior band at a coarse
+    /// voxel), read where the narrow band saturates inside, so a point deeper than the band
+    /// still gets a distance and an outward gradient. Paid at load only (time and memory: see
+    /// farField()); grids without a closed interior get none (farField().note says why).
+    bool farField = true;
+    /// Most coarse voxels the far field may hold over the band's index box: the coarse voxel
+    /// is 4 fine voxels, or larger where the box would hold more (2^21 floats: <= 8 MB).
+    std::size_t farFieldMaxVoxels = std::size_t(1) << 21;
+};
+
+/// What VdbSdf built as its far field (VdbSdfSettings::farField).
+struct VdbFarFieldInfo {
+    bool built = false;
+    int factor = 0;              ///< coarse voxel / fine voxel
+    double voxelSize = 0.0;      ///< coarse voxel edge, world units
+    std::uint64_t activeVoxels = 0;
+    std::size_t memoryBytes = 0; ///< the coarse grid plus its NanoVDB copy, if any
+    double buildMs = 0.0;        ///< wall time of the build, ms (informational)
+    /// The max per-axis slope of the field where the far field enters (>= 1): gradientBound()
+    /// is sqrt(3) times this.
+    float slope = 1.f;
+    /// The grid's value inside beyond the band (-background, or -(interior band) for a bake
+    /// with a wider interior band): read values <= this are replaced by the far field.
+    float saturatedValue = 0.f;
+    std::string note;            ///< why none was built ("off", "empty grid", ...); empty if built
 };
 
 /// An Sdf over an openvdb::FloatGrid holding signed distances in world units (a level set:
 /// negative inside). Any linear (affine) transform is supported; frustum maps are refused.
 ///
-/// Outside the narrow band values saturate at +-background (the grid's inactive values). The
+/// Outside the narrow band values saturate at +background (the grid's inactive values). The
 /// gradient there is the gradient of the same interpolant, so it fades to exactly zero where
 /// every voxel the interpolant reads is saturated (beyond the band, off the grid): callers
 /// must treat |grad| ~ 0 as "no direction". It is never NaN, and neither is the value: grids
 /// with non-finite voxel values are refused on construction.
+///
+/// Inside, with a far field (VdbSdfSettings::farField, on by default), every voxel value the
+/// interpolant reads that is saturated (<= farField().saturatedValue, -background for
+/// symmetric bands) is replaced by min(value, F), F the
+/// far field (trilinear on its coarse grid) at that voxel's centre. The result is the same
+/// interpolant (trilinear or B-spline, its exact gradient) over a grid whose interior keeps
+/// getting deeper: unchanged where no saturated voxel is read (the band), continuous (C1 for
+/// the B-spline) into the interior, monotone inward, gradient outward. Without a far field
+/// the value saturates at -background inside as outside.
 class VdbSdf final : public Sdf {
 public:
     /// Throws ValueError for a null grid, a non-linear transform or non-finite voxel values.
@@ -41,7 +78,9 @@ public:
     BBox3f wsBounds() const override;
     /// sqrt(3): per axis the interpolant's slope is at most one sample difference per voxel,
     /// which |grad| = 1 distance samples bound by 1 (the B-spline too: its weights sum to 1).
-    float gradientBound() const override { return 1.7320508f; }
+    /// With a far field, times farField().slope (the steepest sample difference it brings,
+    /// measured on construction; 1 for exact distances).
+    float gradientBound() const override;
     std::string describe() const override;
 
     const openvdb::FloatGrid& grid() const;
@@ -51,8 +90,10 @@ public:
     double voxelSize() const;
     /// The grid's background value (world units): what the value saturates to outside.
     float background() const;
-    /// Bytes held by the query structures (the NanoVDB copy, if any), not the OpenVDB grid.
+    /// Bytes held by the query structures (the NanoVDB copy, if any, and the far field), not
+    /// the OpenVDB grid.
     std::size_t queryMemoryBytes() const;
+    const VdbFarFieldInfo& farField() const;
 
 private:
     struct Impl;

@@ -1,0 +1,35 @@
+// The far field of a VdbSdf: a coarse level set whose interior band fills the whole inside of a
+// narrow-band grid, so queries deeper than the band still get a distance and a direction.
+// Private to the sdf module (VdbSdf builds and reads it); the heavy OpenVDB tools
+// (volumeToMesh, meshToVolume: precompiled in libopenvdb) are called from here only.
+#pragma once
+
+#include <openvdb/openvdb.h>
+
+#include <cstddef>
+#include <string>
+
+namespace sdfcloth::detail {
+
+struct FarFieldBuild {
+    /// The coarse level set (transform: the fine one scaled by `factor`, so coarse index =
+    /// fine index / factor), or null when the grid has no closed interior to fill.
+    openvdb::FloatGrid::Ptr grid;
+    int factor = 0; ///< coarse voxel / fine voxel
+    /// Max per-axis slope (world units per world unit) between a fine voxel and a neighbour
+    /// whose saturated value the far field replaces, and between far-field values one fine
+    /// voxel apart: the interpolant's |grad| is at most sqrt(3) times max(1, this).
+    float slope = 1.f;
+    /// The value the grid saturates to inside (its inactive negative value: -background, or
+    /// -(interior band) for asymmetric bands); queries replace values <= this. 0 if none.
+    float saturatedValue = 0.f;
+    /// Why there is no far field ("empty grid", ...), empty when there is one.
+    std::string reason;
+};
+
+/// Builds the far field of `fine` (a level set: phi < 0 inside, positive background), with at
+/// most `maxVoxels` coarse voxels over the fine grid's active index box (picks the factor, 4 at
+/// least). Never throws for a grid without a closed interior: returns a null grid and why.
+FarFieldBuild buildFarField(const openvdb::FloatGrid& fine, std::size_t maxVoxels);
+
+} // namespace sdfcloth::detail
