@@ -57,9 +57,15 @@ struct Config {
 
     std::string key() const
     {
+        // Vertex contacts never run the closest-point search nor cull elements: optimizer,
+        // iterations and culling change nothing there, so such runs are the same run (measured
+        // once; two timings of identical work would differ only by the machine's noise).
+        bool searched = contacts != ContactSet::Vertex;
+        for (ContactSet c : colliderContacts) searched = searched || c != ContactSet::Vertex;
         std::ostringstream s;
-        s << grid << '/' << int(sampler) << '/' << int(contacts) << '/' << int(optimizer) << '/' << iterations << '/'
-          << culling << '/' << substeps << '/' << int(response) << '/' << int(readPath) << '/' << band;
+        s << grid << '/' << int(sampler) << '/' << int(contacts) << '/';
+        if (searched) s << int(optimizer) << '/' << iterations << '/' << culling << '/';
+        s << substeps << '/' << int(response) << '/' << int(readPath) << '/' << band;
         for (ContactSet c : colliderContacts) s << '/' << int(c);
         return s.str();
     }
