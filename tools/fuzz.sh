@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harnesses (fuzz/, clang 14, ASan + UBSan) into build-fuzz/ and runs each
+# Builds the libFuzzer harnesses (fuzz/, clang 14, ASan + UBSan) into build-san/ (or $FUZZ_BUILD) and runs each
 # for a bounded time, then writes a summary (executions, crashes per harness).
 #
 #   tools/fuzz.sh [SECONDS_PER_HARNESS (default 60)] [HARNESS...]
 #
 # Each run starts from fuzz/corpus/<harness>/ (read-only: new inputs go to
-# build-fuzz/corpus/<harness>/), with -timeout=10 per input and -rss_limit_mb=2048; crashes,
-# timeouts and out-of-memory inputs land in build-fuzz/artifacts/<harness>/. Keep one as a
+# <build>/corpus/<harness>/), with -timeout=10 per input and -rss_limit_mb=2048; crashes,
+# timeouts and out-of-memory inputs land in <build>/artifacts/<harness>/. Keep one as a
 # regression by copying it to fuzz/regressions/<harness>/ (tests/fuzz/ replays them in every
-# build). The summary is build-fuzz/fuzz-summary.md; the script exits 1 when any harness found
+# build). The summary is <build>/fuzz-summary.md; the script exits 1 when any harness found
 # something. Needs clang-14 and libclang-rt-14-dev (Debian 12).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,15 +16,14 @@ seconds=${1:-60}
 shift || true
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_stl fuzz_mesh_off fuzz_scene_json fuzz_vdb)
-build=build-fuzz
-launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-gen=()
-command -v ninja >/dev/null && gen=(-G Ninja)
+build=${FUZZ_BUILD:-build-san}
+# TEMPORARY (this session): an engineer is still using an older build-fuzz/ folder.
+if [ -z "${FUZZ_BUILD:-}" ] && [ ! -f build-san/CMakeCache.txt ] && [ -f build-fuzz/CMakeCache.txt ]; then build=build-fuzz; fi
+# The same clang ASan + UBSan build as `tools/sanitize.sh asan` (fuzz/fuzzing.cmake instruments the
+# whole tree), so one build serves the unit tests under ASan and the harnesses.
 if [ ! -f $build/CMakeCache.txt ]; then
-  cmake -S . -B $build "${gen[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_COMPILER=clang++-14 -DSDFCLOTH_BUILD_FUZZERS=ON -DSDFCLOTH_BUILD_TESTS=OFF \
-    -DSDFCLOTH_BUILD_TOOLS=OFF -DSDFCLOTH_BUILD_BENCH=OFF -DSDFCLOTH_BUILD_PYTHON=OFF
+  [ "$build" = build-san ] || { echo "fuzz.sh: $build is not configured" >&2; exit 1; }
+  bash tools/sanitize.sh --configure-only asan
 fi
 cmake --build $build -j "${FUZZ_JOBS:-$(nproc)}" --target "${harnesses[@]}"
 

@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   python3 python3-numpy python3-matplotlib
   python3-dev pybind11-dev python3-pytest python3-openvdb
+  clang-14 libclang-rt-14-dev dpkg-dev  # tools/test.sh --all: ASan/UBSan + libFuzzer; apt-get source (TSan TBB)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

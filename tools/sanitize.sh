@@ -1,63 +1,112 @@
 #!/usr/bin/env bash
-# The unit suite under sanitizers (issue 7, item 3). Not part of README's test command by
-# default: tools/test.sh runs it when SDFCLOTH_SANITIZE=1 (CI sets it).
+# The sanitizer and fuzz checks of issue 7. `tools/test.sh --all` (what CI runs) runs all three.
 #
-#   tools/sanitize.sh asan   ASan + UBSan (GCC), every `unit` test; any report fails the run
-#   tools/sanitize.sh tsan   TSan (GCC), the tests that run the parallel solver, contacts and
-#                            queries at several thread counts. NOT CLEAN YET, and not run by
-#                            default: Debian's libtbb is not instrumented, so TSan cannot see
-#                            the join at the end of a parallel_for and reports every write in
-#                            one loop and read in the next as a race (tools/tsan.supp removes
-#                            TBB's internal reports, not these). Needs a TSan-built TBB.
-#   tools/sanitize.sh        asan
+#   tools/sanitize.sh asan   ASan + UBSan (clang 14): build-san/, every test labelled unit, hard
+#                            or fuzz (the harnesses replaying their seeds and kept crash inputs),
+#                            not shared (the team-mesh bakes are minutes under ASan); any
+#                            sanitizer report fails the run
+#   tools/sanitize.sh fuzz   the libFuzzer harnesses of the same build-san/, FUZZ_SECONDS each
+#                            (default 30), tools/fuzz.sh; a crash, timeout or OOM fails the run
+#   tools/sanitize.sh tsan   TSan (GCC): build-tsan/, the tests that run the solver, contacts and
+#                            queries at several thread counts, on a TSan-built TBB from Debian's
+#                            own source package (tools/tsan-tbb.sh), so TSan sees TBB's joins
+#   tools/sanitize.sh        asan fuzz tsan
+#   --configure-only         configure the build folder(s) and stop (tools/fuzz.sh uses it)
 #
-# Build folders: build-asan, build-tsan (RelWithDebInfo, no benchmarks, no Python). TBB and
-# OpenVDB come from Debian uninstrumented: ASan still sees every access our code makes; TSan
-# sees our threads' accesses, and TBB's own synchronisation through its futex/atomic calls.
+# One clang build serves ASan and fuzzing: fuzz/fuzzing.cmake compiles the whole tree with
+# -fsanitize=fuzzer-no-link,address,undefined, so the unit tests run under ASan + UBSan and the
+# harnesses link libFuzzer against the same library. -O1: sanitizer builds are mostly compile
+# time on 2 cores, and -O1 is what the sanitizer documentation recommends for useful stacks.
+# OpenVDB and assimp come from Debian uninstrumented: ASan still checks every access our code
+# makes and every allocation (malloc is intercepted process-wide).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-modes=("${@:-asan}")
-read -r -a modes <<< "${modes[*]}"
+configure_only=0
+modes=()
+for a in "$@"; do
+  case "$a" in
+    --configure-only) configure_only=1 ;;
+    asan|fuzz|tsan) modes+=("$a") ;;
+    *) echo "sanitize.sh: unknown mode '$a' (asan, fuzz, tsan, --configure-only)" >&2; exit 2 ;;
+  esac
+done
+[ ${#modes[@]} -gt 0 ] || modes=(asan fuzz tsan)
 gen=()
 command -v ninja >/dev/null && gen=(-G Ninja)
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 jobs="${JOBS:-$(nproc)}"
+common=(-DSDFCLOTH_BUILD_BENCH=OFF -DSDFCLOTH_BUILD_PYTHON=OFF)
 
-# Tests that exercise threads: determinism at 1/2/8 threads, parallel effects and contacts.
-tsan_targets=(test_solver test_stretch_bending test_collider test_contact test_build test_vdb_sdf)
-tsan_filter='*Deterministic*:*Bitwise*:*Thread*:*SameBits*:Effects.*:VdbSdf.*Batch*:VertexCollider.*:Collider.*'
+# TSan: the tests that run our parallel code (solver, effects, contacts, batched queries) at
+# several thread counts, as <target>:<gtest filter>. Whole binaries where they are quick; the
+# long hard-contact runs only at their bitwise-determinism test. Tests that bake or build far
+# fields spend minutes matching OpenVDB's suppressed reports (tools/tsan.supp), so only the
+# batched-query tests of test_vdb_sdf run.
+tsan_runs=(
+  "test_solver:*"
+  "test_stretch_bending:*"
+  "test_contact:*"
+  "test_collider:*"
+  "test_hard_contacts:*Bitwise*"
+  "test_build:*Bitwise*:*Thread*"
+  "test_vdb_sdf:*Batch*:*Thread*"
+)
 
-configure() { # dir, flags
-  local dir="$1" flags="$2"
-  cmake -S . -B "$dir" "${gen[@]}" "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DSDFCLOTH_BUILD_BENCH=OFF -DSDFCLOTH_BUILD_PYTHON=OFF -DSDFCLOTH_BUILD_FUZZERS=OFF \
+configure_san() {
+  [ -f build-san/CMakeCache.txt ] && return 0
+  command -v clang++-14 >/dev/null || { echo "sanitize: needs clang-14 and libclang-rt-14-dev (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 1; }
+  cmake -S . -B build-san "${gen[@]}" "${launcher[@]}" "${common[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DSDFCLOTH_BUILD_FUZZERS=ON -DSDFCLOTH_BUILD_TESTS=ON -DSDFCLOTH_BUILD_TOOLS=ON >/dev/null
+}
+configure_tsan() {
+  [ -f build-tsan/CMakeCache.txt ] && return 0
+  local flags="-fsanitize=thread -fno-omit-frame-pointer"
+  cmake -S . -B build-tsan "${gen[@]}" "${launcher[@]}" "${common[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DSDFCLOTH_BUILD_FUZZERS=OFF -DSDFCLOTH_BUILD_TOOLS=OFF \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
 }
 
 for mode in "${modes[@]}"; do
   case "$mode" in
+    asan|fuzz) configure_san ;;
+    tsan) configure_tsan ;;
+  esac
+done
+[ $configure_only -eq 1 ] && exit 0
+
+for mode in "${modes[@]}"; do
+  t0=$(date +%s)
+  case "$mode" in
     asan)
-      echo "sanitize: ASan + UBSan, unit suite (build-asan)"
-      configure build-asan "-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-      cmake --build build-asan -j "$jobs"
+      echo "sanitize: ASan + UBSan (clang 14), unit, hard and fuzz-replay suites (build-san)"
+      cmake --build build-san -j "$jobs"
       # detect_leaks=0: OpenVDB's and TBB's process-lifetime singletons are reported as leaks.
-      ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1 \
+      ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-        ctest --test-dir build-asan --output-on-failure --timeout 900 -j 2 -L unit
+        ctest --test-dir build-san --output-on-failure --timeout 1800 -j 2 -L 'unit|hard|fuzz' -LE shared
+      ;;
+    fuzz)
+      echo "sanitize: libFuzzer, ${FUZZ_SECONDS:-30} s per harness (build-san)"
+      FUZZ_BUILD=build-san bash tools/fuzz.sh "${FUZZ_SECONDS:-30}"
       ;;
     tsan)
-      echo "sanitize: TSan, threaded tests (build-tsan)"
-      configure build-tsan "-fsanitize=thread -fno-omit-frame-pointer"
-      cmake --build build-tsan -j "$jobs" --target "${tsan_targets[@]}"
-      for t in "${tsan_targets[@]}"; do
+      echo "sanitize: TSan, threaded tests, on a TSan-built TBB (build-tsan)"
+      tbb=$(bash tools/tsan-tbb.sh | tail -n1)
+      targets=()
+      for r in "${tsan_runs[@]}"; do targets+=("${r%%:*}"); done
+      cmake --build build-tsan -j "$jobs" --target "${targets[@]}"
+      for r in "${tsan_runs[@]}"; do
+        t=${r%%:*}
         exe=$(find build-tsan/tests -name "$t" -type f -perm -u+x | head -n1)
-        echo "== $t"
-        TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tools/tsan.supp" \
-          "$exe" --gtest_filter="$tsan_filter" --gtest_brief=1
+        echo "== $t --gtest_filter=${r#*:}"
+        LD_LIBRARY_PATH="$tbb${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+        TSAN_OPTIONS="halt_on_error=1:abort_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tools/tsan.supp" \
+          "$exe" --gtest_filter="${r#*:}" --gtest_brief=1
       done
       ;;
-    *) echo "sanitize.sh: unknown mode '$mode' (asan, tsan)" >&2; exit 2 ;;
   esac
+  echo "sanitize: $mode clean ($(( $(date +%s) - t0 )) s)"
 done
 echo "sanitize: no findings"
