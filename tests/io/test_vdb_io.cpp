@@ -407,6 +407,12 @@ TEST(VdbIo, TheFuzzedFileIsRefusedWithoutAllocatingGigabytes)
     // metadata and refuses the length OpenVDB sized its 1.1 GB string by.
     patch(path, 20, std::uint8_t(0));
     refusal("bytes, the file has");
+
+    // Found by a fuzz run on a build without the pre-check: an internal node's chunk
+    // size that bloscFromStream allocated (64 GB) before reading.
+    fs::copy_file(test::sourceDir() + "/fuzz/regressions/fuzz_vdb/crash-8ed02537c424aaca88de45af61d2e92b7256de42", path,
+                  fs::copy_options::overwrite_existing);
+    refusal("internal node values are a chunk of 64676957196 bytes, the file has 2077 left");
 }
 
 TEST(VdbIo, NoCorruptFileMakesTheReaderHoldMoreThanTheFileBounds)

@@ -7,7 +7,7 @@
 // and refuses every length that does not fit in the bytes left, every count that cannot be
 // met by the file's size, and every flag the reader would misread. What OpenVDB then allocates
 // is bounded by the file: strings, metadata and compressed chunks by their bytes in the file,
-// and tree nodes by the node masks the file holds (each leaf costs at least 137 bytes of file).
+// and tree nodes by the node masks the file holds (each leaf costs at least 129 bytes of file).
 #include "io/vdb_precheck.h"
 
 #include <sdfcloth/util/errors.h>
@@ -333,16 +333,16 @@ private:
     {
         constexpr std::size_t kHeader = 16; // BLOSC_MIN_HEADER_LENGTH
         if (packed < kHeader) {
-            r_.fail(std::string(what) + " is a blosc chunk of " + std::to_string(packed) + " bytes, shorter than its header");
+            r_.fail(std::string(what) + ": a blosc chunk of " + std::to_string(packed) + " bytes, shorter than its header");
         }
         const unsigned char* h = r_.peek(kHeader, what);
         const std::uint32_t nbytes = le32(h + 4), cbytes = le32(h + 12);
         if (nbytes != raw && !(raw < padTo && nbytes == padTo)) {
-            r_.fail(std::string(what) + " is a blosc chunk of " + std::to_string(nbytes) + " bytes decompressed, " +
+            r_.fail(std::string(what) + ": a blosc chunk of " + std::to_string(nbytes) + " bytes decompressed, " +
                     std::to_string(raw) + " expected");
         }
         if (cbytes != packed) {
-            r_.fail(std::string(what) + " is a blosc chunk that says it is " + std::to_string(cbytes) +
+            r_.fail(std::string(what) + ": a blosc chunk that says it is " + std::to_string(cbytes) +
                     " bytes long, its size field says " + std::to_string(packed));
         }
     }
