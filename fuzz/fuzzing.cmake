@@ -9,5 +9,6 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR CMAKE_CXX_COMPILER_VERSION VERS
                       "apt-get install clang-14 libclang-rt-14-dev (or run tools/fuzz.sh)")
 endif()
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                    -fsanitize-ignorelist=${CMAKE_CURRENT_LIST_DIR}/ubsan.ignorelist
                     -fno-omit-frame-pointer -g)
 add_link_options(-fsanitize=address,undefined)
