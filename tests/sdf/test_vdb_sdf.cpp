@@ -304,7 +304,7 @@ TEST(VdbSdf, FarFieldGivesDistanceAndOutwardDirectionDeepInside)
         for (const auto path : kPaths) {
             for (const auto interp : kInterps) {
                 const VdbSdf sdf(grid, {interp, path});
-                const VdbFarFieldInfo& far = sdf.farField();
+                const VdbFarFieldInfo far = sdf.prepareFarField();
                 ASSERT_TRUE(far.built) << far.note;
                 EXPECT_EQ(far.factor, 4);
                 EXPECT_LT(far.slope, 1.1f); // exact distances: little above sqrt(3) (coarse interpolation error)
@@ -333,7 +333,8 @@ TEST(VdbSdf, FarFieldGivesDistanceAndOutwardDirectionDeepInside)
                     maxErr = std::max(maxErr, std::fabs(v - e));
                     maxAngle = std::max(maxAngle, angleDeg(g, ge));
                     maxGrad = std::max(maxGrad, length(g));
-                    ASSERT_LE(length(g), sdf.gradientBound());
+                    // Deep inside the far field's measured slope enters the bound.
+                    ASSERT_LE(length(g), sdf.gradientBound() * far.slope);
                 }
                 EXPECT_LE(maxErr, H);
                 EXPECT_LE(maxAngle, 15.f); // measured 12.2 (trilinear), 9.4 (B-spline)
@@ -358,8 +359,8 @@ TEST(VdbSdf, FarFieldGivesDistanceAndOutwardDirectionDeepInside)
 TEST(VdbSdf, FarFieldTransitionIsContinuousMonotoneAndOutward)
 {
     // Along rays from deep inside out through the band: phi never decreases toward the surface,
-    // never jumps (steps bounded by gradientBound() times the step), the gradient points out
-    // with |grad| <= gradientBound(); near the surface the field is bitwise the one without a
+    // never jumps (steps bounded by gradientBound() * farField().slope times the step), the
+    // gradient points out with |grad| <= that bound; near the surface the field is bitwise the one without a
     // far field (no saturated voxel is read there).
     const SphereSdf sphere(kC, 1.f);
     const auto grid = sampled(sphere);
@@ -369,8 +370,9 @@ TEST(VdbSdf, FarFieldTransitionIsContinuousMonotoneAndOutward)
         for (const auto interp : kInterps) {
             const VdbSdf sdf(grid, {interp, path});
             const VdbSdf off(grid, {interp, path, false});
-            ASSERT_TRUE(sdf.farField().built);
-            const float bound = sdf.gradientBound();
+            const VdbFarFieldInfo far = sdf.prepareFarField();
+            ASSERT_TRUE(far.built);
+            const float bound = sdf.gradientBound() * far.slope;
             const float step = kVoxel / 20.f;
             std::size_t same = 0, stuckOff = 0, deep = 0;
             for (int ray = 0; ray < 100; ++ray) {
@@ -447,7 +449,7 @@ TEST(VdbSdf, FarFieldFallsBackWithoutAClosedInterior)
     const VdbSdf off(sphereGrid(), {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb, false});
     EXPECT_EQ(off.farField().note, "off");
     const VdbSdf on(sphereGrid(), {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb, true});
-    ASSERT_TRUE(on.farField().built);
+    ASSERT_TRUE(on.prepareFarField().built);
     EXPECT_EQ(on.queryMemoryBytes(), off.queryMemoryBytes() + on.farField().memoryBytes);
 }
 
@@ -488,4 +490,87 @@ TEST(VdbSdf, FarFieldIsBitwiseTheSameAtAnyThreadCount)
             }
         }
     }
+}
+
+TEST(VdbSdf, FarFieldIsBuiltOnlyByTheFirstQueryDeeperThanTheBand)
+{
+    // Lazy (issue 7: a scene pays only for what it uses): queries outside and through the band
+    // never build it; the first one that reads a saturated-inside value does, and from then on
+    // every answer is bitwise the one of a far field built up front (prepareFarField()), deep
+    // and shallow alike. Off: never built, however deep the query.
+    const SphereSdf sphere(kC, 1.f);
+    const auto grid = sampled(sphere);
+    std::mt19937 rng(14);
+    std::normal_distribution<float> nd;
+    std::uniform_real_distribution<float> ur(0.f, 1.f);
+    std::vector<Vec3f> shallow, deep;
+    for (int n = 0; n < 4000; ++n) {
+        const Vec3f dir = normalizedOrZero(Vec3f{nd(rng), nd(rng), nd(rng)});
+        // The band is 3 voxels each side; the B-spline reads voxels up to 1.5 voxels away per
+        // axis (2.6 diagonally): points up to 0.25 voxels inside read no saturated value.
+        shallow.push_back(kC + dir * (1.f - 0.25f * kVoxel + 3.f * kVoxel * ur(rng)));
+        deep.push_back(kC + dir * (0.9f * ur(rng)));
+    }
+    for (const auto path : kPaths) {
+        for (const auto interp : kInterps) {
+            const VdbSdf lazy(grid, {interp, path});
+            const VdbSdf eager(grid, {interp, path});
+            ASSERT_TRUE(eager.prepareFarField().built);
+            ASSERT_FALSE(lazy.farFieldBuilt());
+            EXPECT_NE(lazy.describe().find("not built yet"), std::string::npos) << lazy.describe();
+            EXPECT_EQ(lazy.queryMemoryBytes() + eager.farField().memoryBytes, eager.queryMemoryBytes());
+            std::vector<float> pl(shallow.size()), pe(shallow.size());
+            std::vector<Vec3f> gl(shallow.size()), ge(shallow.size());
+            lazy.wsSample(shallow.data(), shallow.size(), pl.data(), gl.data());
+            for (const Vec3f& p : shallow) lazy.wsValue(p);
+            ASSERT_FALSE(lazy.farFieldBuilt()) << "a query within the band built the far field";
+            EXPECT_FALSE(lazy.farField().attempted);
+            eager.wsSample(shallow.data(), shallow.size(), pe.data(), ge.data());
+            for (std::size_t i = 0; i < shallow.size(); ++i) {
+                ASSERT_EQ(pl[i], pe[i]);
+                ASSERT_EQ(gl[i], ge[i]);
+            }
+            // One deep single query builds it, and answers as the eager one does.
+            Vec3f g1, g2;
+            ASSERT_EQ(lazy.wsValueAndGradient(kC + Vec3f{0.1f, 0.2f, -0.3f}, &g1),
+                      eager.wsValueAndGradient(kC + Vec3f{0.1f, 0.2f, -0.3f}, &g2));
+            ASSERT_EQ(g1, g2);
+            ASSERT_TRUE(lazy.farFieldBuilt());
+            const VdbFarFieldInfo li = lazy.farField(), ei = eager.farField();
+            EXPECT_TRUE(li.attempted);
+            EXPECT_GT(li.buildMs, 0.0);
+            EXPECT_EQ(li.activeVoxels, ei.activeVoxels);
+            EXPECT_EQ(li.slope, ei.slope);
+            EXPECT_EQ(li.memoryBytes, ei.memoryBytes);
+            EXPECT_NE(lazy.describe().find("built in"), std::string::npos) << lazy.describe();
+            pl.resize(deep.size()), pe.resize(deep.size()), gl.resize(deep.size()), ge.resize(deep.size());
+            lazy.wsSample(deep.data(), deep.size(), pl.data(), gl.data());
+            eager.wsSample(deep.data(), deep.size(), pe.data(), ge.data());
+            std::size_t moved = 0;
+            for (std::size_t i = 0; i < deep.size(); ++i) {
+                ASSERT_EQ(pl[i], pe[i]);
+                ASSERT_EQ(gl[i], ge[i]);
+                moved += pl[i] < -lazy.background() - kVoxel; // deeper than the band could say
+            }
+            EXPECT_GT(moved, deep.size() / 2);
+        }
+    }
+    // A first deep query in a parallel batch: every block races to the build; one runs it,
+    // the others join or wait, and the answers are the eager ones.
+    const VdbSdf racing(grid, {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb});
+    const VdbSdf eager(grid, {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb});
+    eager.prepareFarField();
+    std::vector<Vec3f> many;
+    for (int rep = 0; rep < 16; ++rep) many.insert(many.end(), deep.begin(), deep.end());
+    std::vector<float> pr(many.size()), pe(many.size());
+    racing.wsSample(many.data(), many.size(), pr.data(), nullptr);
+    eager.wsSample(many.data(), many.size(), pe.data(), nullptr);
+    ASSERT_TRUE(racing.farFieldBuilt());
+    for (std::size_t i = 0; i < many.size(); ++i) ASSERT_EQ(pr[i], pe[i]);
+    // Off: never built.
+    const VdbSdf off(grid, {SdfInterpolation::Trilinear, VdbReadPath::NanoVdb, false});
+    off.wsSample(deep.data(), deep.size(), pr.data(), nullptr);
+    EXPECT_FALSE(off.farFieldBuilt());
+    EXPECT_FALSE(off.prepareFarField().attempted);
+    EXPECT_EQ(off.farField().note, "off");
 }

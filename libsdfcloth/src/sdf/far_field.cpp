@@ -29,9 +29,9 @@ float coarseAt(Acc& acc, const openvdb::Vec3d& fineIndex, double invFactor)
 
 } // namespace
 
-FarFieldBuild buildFarField(const openvdb::FloatGrid& fine, std::size_t maxVoxels)
+FarFieldScan scanFarField(const openvdb::FloatGrid& fine)
 {
-    FarFieldBuild out;
+    FarFieldScan out;
     const float bg = fine.background();
     if (!(bg > 0.f)) {
         out.reason = "background is not positive (not a level set)";
@@ -89,6 +89,20 @@ FarFieldBuild buildFarField(const openvdb::FloatGrid& fine, std::size_t maxVoxel
         out.reason = "no interior deeper than the band (nothing saturates)";
         return out;
     }
+    return out;
+}
+
+FarFieldBuild buildFarField(const openvdb::FloatGrid& fine, std::size_t maxVoxels)
+{
+    FarFieldBuild out;
+    const FarFieldScan scan = scanFarField(fine);
+    out.saturatedValue = scan.saturatedValue;
+    if (!scan.reason.empty()) {
+        out.reason = scan.reason;
+        return out;
+    }
+    const float sat = scan.saturatedValue;
+    const CoordBBox active = fine.evalActiveVoxelBoundingBox();
 
     // The coarse voxel: 4 fine voxels (the band is typically 3), more when the band's box would
     // hold over maxVoxels coarse voxels (the interior is filled, so the box bounds its count).

@@ -27,6 +27,16 @@ struct FarFieldBuild {
     std::string reason;
 };
 
+/// The cheap part of the build (one pass over the leaves and tiles, no allocation): the value
+/// the grid saturates to inside, or why no far field can be built (same reasons and wording as
+/// buildFarField's first checks). A lazy far field runs this on load, so that it knows which
+/// read values would need the far field without building it.
+struct FarFieldScan {
+    float saturatedValue = 0.f; ///< as FarFieldBuild::saturatedValue; < 0 when reason is empty
+    std::string reason;         ///< empty: buildFarField may succeed
+};
+FarFieldScan scanFarField(const openvdb::FloatGrid& fine);
+
 /// Builds the far field of `fine` (a level set: phi < 0 inside, positive background), with at
 /// most `maxVoxels` coarse voxels over the fine grid's active index box (picks the factor, 4 at
 /// least). Never throws for a grid without a closed interior: returns a null grid and why.

@@ -8,12 +8,15 @@
 #include <nanovdb/util/OpenToNanoVDB.h>
 
 #include <tbb/blocked_range.h>
+#include <tbb/collaborative_call_once.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <type_traits>
 
 namespace sdfcloth {
@@ -24,6 +27,8 @@ namespace {
 //   value(i,j,k)      -> the value at (i,j,k) (tile or voxel).
 // A one-entry cache of the last 8^3 block makes coherent queries skip the tree entirely.
 constexpr int kLeafMask = ~7;
+
+constexpr const char* kFarNotYet = "not built yet: built on the first query deeper than the band";
 
 struct NanoSource {
     using Acc = nanovdb::FloatGrid::AccessorType;
@@ -105,20 +110,98 @@ inline int leafOffset(int i, int j, int k) { return ((i & 7) << 6) | ((j & 7) <<
 /// No far field: the kernels compile to what they were without one.
 struct NoFar {};
 
+/// The far field, built on the first query that reads a saturated voxel (issue 7: a scene pays
+/// only for what it uses; most never go deeper than the band). The build runs once, under
+/// tbb::collaborative_call_once: threads arriving meanwhile join its parallel work instead of
+/// blocking, and it runs isolated, so a worker waiting inside it never steals an outer query
+/// task that would re-enter the once-init. Everything but `once` and `done` is written by the
+/// build only and read after `done` (acquire).
+struct LazyFarField {
+    const openvdb::FloatGrid* fine = nullptr;
+    std::size_t maxVoxels = 0;
+    bool nanoPath = false;
+    double fineVoxelSize = 0.0;
+    /// On load: true when the scan found a closed interior that saturates (a build may succeed).
+    bool pending = false;
+    float sat = 0.f; ///< the scan's saturated value (what the build would find too)
+
+    tbb::collaborative_once_flag once;
+    std::atomic<bool> done{false};
+    openvdb::FloatGrid::Ptr grid;
+    nanovdb::GridHandle<nanovdb::HostBuffer> nanoHandle;
+    const nanovdb::FloatGrid* nano = nullptr;
+    VdbFarFieldInfo info; ///< final once done; before that, the scan's (built false)
+
+    bool built() const { return done.load(std::memory_order_acquire) && info.built; }
+    void ensure()
+    {
+        if (done.load(std::memory_order_acquire)) return;
+        tbb::collaborative_call_once(once, [this] {
+            build();
+            done.store(true, std::memory_order_release);
+        });
+    }
+    void build()
+    {
+        const auto t0 = std::chrono::steady_clock::now();
+        detail::FarFieldBuild far = detail::buildFarField(*fine, maxVoxels);
+        VdbFarFieldInfo out;
+        out.saturatedValue = far.saturatedValue;
+        if (far.grid && nanoPath) {
+            nanoHandle = nanovdb::openToNanoVDB(*far.grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
+            nano = nanoHandle.grid<float>();
+            // Not thrown: a query is no place to fail; the grid reads as without a far field.
+            if (!nano) far.reason = "NanoVDB conversion of the far field failed";
+        }
+        if (!far.reason.empty() || !far.grid) {
+            out.note = far.reason.empty() ? "build produced no grid" : far.reason;
+        } else {
+            out.built = true;
+            out.factor = far.factor;
+            out.voxelSize = fineVoxelSize * far.factor;
+            out.activeVoxels = far.grid->activeVoxelCount();
+            out.slope = far.slope;
+            out.memoryBytes = far.grid->memUsage() + (nano ? nanoHandle.size() : 0);
+            grid = far.grid;
+        }
+        out.attempted = true;
+        out.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        info = out;
+    }
+};
+
 template <typename Src, typename FarT>
 SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g, FarT* far);
 
 /// The far field as the kernels read it: a source over the coarse grid, whose index is the
-/// fine index / factor.
+/// fine index / factor, made on the first read of a saturated value (which builds the field
+/// if no query has yet). ready() is false where the build found no far field: the values are
+/// then read as without one.
 template <typename Src>
 struct Far {
-    Src& src;
+    LazyFarField* lazy;
     float sat; ///< the fine grid's inside saturation value: a read value <= this is replaced
-    float inv;   ///< 1 / factor
-    /// F at the centre of fine voxel (i, j, k). Out of line: only deep queries call it.
+    float inv = 0.f; ///< 1 / factor
+    std::optional<Src> src;
+    int state = 0; ///< 0 not looked at yet, 1 ready, 2 no far field
+
+    Far(LazyFarField* l, float saturated) : lazy(l), sat(saturated) {}
+
+    __attribute__((noinline)) bool prepare()
+    {
+        lazy->ensure();
+        if (!lazy->info.built) return (state = 2), false;
+        if constexpr (std::is_same_v<Src, NanoSource>) src.emplace(*lazy->nano);
+        else src.emplace(*lazy->grid);
+        inv = 1.f / float(lazy->info.factor);
+        return (state = 1), true;
+    }
+    bool ready() { return state == 1 || (state == 0 && prepare()); }
+    /// F at the centre of fine voxel (i, j, k); after ready(). Out of line: only deep queries
+    /// call it.
     __attribute__((noinline)) float at(int i, int j, int k)
     {
-        return trilinear(src, float(i) * inv, float(j) * inv, float(k) * inv, nullptr, static_cast<NoFar*>(nullptr));
+        return trilinear(*src, float(i) * inv, float(j) * inv, float(k) * inv, nullptr, static_cast<NoFar*>(nullptr));
     }
 };
 
@@ -132,7 +215,7 @@ SDFCLOTH_INLINE void replaceSaturated(FarT* far, float (&v)[N], Offset&& offset)
         // Cheap test first: in the band no value read is saturated (one min per value).
         float mn = v[0];
         for (int m = 1; m < N; ++m) mn = v[m] < mn ? v[m] : mn; // minss (std::fmin would handle NaN)
-        if (__builtin_expect(mn <= far->sat, 0)) {
+        if (__builtin_expect(mn <= far->sat, 0) && far->ready()) {
             for (int m = 0; m < N; ++m) {
                 if (v[m] <= far->sat) {
                     int a, b, c;
@@ -164,7 +247,7 @@ SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /*
             v[4] = d[b + 64], v[5] = d[b + 65], v[6] = d[b + 72], v[7] = d[b + 73];
         } else {
             bool flat = true;
-            if constexpr (kFar) flat = !(tile <= far->sat);
+            if constexpr (kFar) flat = !(tile <= far->sat) || !far->ready();
             if (flat) {
                 if (g) g[0] = g[1] = g[2] = 0.f;
                 return tile;
@@ -230,7 +313,7 @@ SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g
     bool filled = false;
     if (inner(i) && inner(j) && inner(k) && (d = src.leafValues(i, j, k, &tile)) == nullptr) {
         bool flat = true;
-        if constexpr (kFar) flat = !(tile <= far->sat);
+        if constexpr (kFar) flat = !(tile <= far->sat) || !far->ready();
         if (flat) {
             if (g) g[0] = g[1] = g[2] = 0.f;
             return tile;
@@ -361,32 +444,28 @@ struct VdbSdf::Impl {
     template <typename F>
     auto withSource(F&& f) const
     {
-        const float sat = farInfo.saturatedValue;
-        const float inv = farInfo.built ? 1.f / float(farInfo.factor) : 0.f;
+        // With a far field that may still come (pending, or built), the kernels read through
+        // Far; once a build found none (or there never could be one), they compile without.
+        const bool useFar = far.pending && (!far.done.load(std::memory_order_acquire) || far.info.built);
         if (nano) {
             NanoSource src(*nano);
-            if (farNano) {
-                NanoSource coarse(*farNano);
-                Far<NanoSource> far{coarse, sat, inv};
-                return f(src, &far);
+            if (useFar) {
+                Far<NanoSource> lazy{&far, far.sat};
+                return f(src, &lazy);
             }
             return f(src, static_cast<NoFar*>(nullptr));
         }
         OpenSource src(*grid);
-        if (farGrid) {
-            OpenSource coarse(*farGrid);
-            Far<OpenSource> far{coarse, sat, inv};
-            return f(src, &far);
+        if (useFar) {
+            Far<OpenSource> lazy{&far, far.sat};
+            return f(src, &lazy);
         }
         return f(src, static_cast<NoFar*>(nullptr));
     }
 
-    // The far field (VdbSdfSettings::farField): the coarse grid, and its NanoVDB copy on that
-    // read path (farNano then set, farGrid read by nothing but the build).
-    openvdb::FloatGrid::Ptr farGrid;
-    nanovdb::GridHandle<nanovdb::HostBuffer> farNanoHandle;
-    const nanovdb::FloatGrid* farNano = nullptr;
-    VdbFarFieldInfo farInfo;
+    // The far field (VdbSdfSettings::farField), built lazily: the coarse grid, and its NanoVDB
+    // copy on that read path. Mutable: built from const queries, once.
+    mutable LazyFarField far;
 };
 
 VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings)
@@ -456,34 +535,50 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
         if (!d.nano) throw ValueError("VdbSdf: NanoVDB conversion of grid '" + grid->getName() + "' failed");
     }
 
+    LazyFarField& f = d.far;
+    f.fine = grid.get();
+    f.maxVoxels = settings.farFieldMaxVoxels;
+    f.nanoPath = settings.readPath == VdbReadPath::NanoVdb;
+    f.fineVoxelSize = d.voxelSize;
     if (!settings.farField) {
-        d.farInfo.note = "off";
+        f.info.note = "off";
+        f.done.store(true, std::memory_order_release);
         return;
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    detail::FarFieldBuild far = detail::buildFarField(*grid, settings.farFieldMaxVoxels);
-    if (!far.grid) {
-        d.farInfo.note = far.reason;
+    // Only the scan on load (one pass over the leaves, like the finiteness check above): it
+    // says which values the far field would replace, or why there can be none. The mesh and
+    // rebuild wait for the first query that reads such a value.
+    const detail::FarFieldScan scan = detail::scanFarField(*grid);
+    f.sat = scan.saturatedValue;
+    f.info.saturatedValue = scan.saturatedValue;
+    if (!scan.reason.empty()) {
+        f.info.note = scan.reason;
+        f.done.store(true, std::memory_order_release);
         return;
     }
-    d.farInfo.built = true;
-    d.farInfo.factor = far.factor;
-    d.farInfo.voxelSize = d.voxelSize * far.factor;
-    d.farInfo.activeVoxels = far.grid->activeVoxelCount();
-    d.farInfo.slope = far.slope;
-    d.farInfo.saturatedValue = far.saturatedValue;
-    d.farInfo.memoryBytes = far.grid->memUsage();
-    if (settings.readPath == VdbReadPath::NanoVdb) {
-        d.farNanoHandle = nanovdb::openToNanoVDB(*far.grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
-        d.farNano = d.farNanoHandle.grid<float>();
-        if (!d.farNano) throw ValueError("VdbSdf: NanoVDB conversion of the far field of grid '" + grid->getName() + "' failed");
-        d.farInfo.memoryBytes += d.farNanoHandle.size();
-    }
-    d.farGrid = far.grid;
-    d.farInfo.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    f.pending = true;
+    f.info.note = kFarNotYet;
 }
 
 VdbSdf::~VdbSdf() = default;
+
+bool VdbSdf::farFieldBuilt() const { return mImpl->far.built(); }
+
+VdbFarFieldInfo VdbSdf::farField() const
+{
+    const LazyFarField& f = mImpl->far;
+    if (f.done.load(std::memory_order_acquire)) return f.info;
+    VdbFarFieldInfo pending; // the build may be running: report the load-time facts only
+    pending.saturatedValue = f.sat;
+    pending.note = kFarNotYet;
+    return pending;
+}
+
+VdbFarFieldInfo VdbSdf::prepareFarField() const
+{
+    if (mImpl->far.pending) mImpl->far.ensure();
+    return farField();
+}
 
 float VdbSdf::wsValue(const Vec3f& p) const
 {
@@ -524,10 +619,13 @@ std::string VdbSdf::describe() const
                                                                                 : "triquadratic",
                   mImpl->nano ? "nanovdb" : "openvdb");
     std::string out = buf;
-    const VdbFarFieldInfo& f = mImpl->farInfo;
+    const VdbFarFieldInfo f = farField();
     if (f.built) {
-        std::snprintf(buf, sizeof buf, ", far field voxel %g (%dx), %llu voxels", f.voxelSize, f.factor,
-                      (unsigned long long)f.activeVoxels);
+        std::snprintf(buf, sizeof buf, ", far field voxel %g (%dx), %llu voxels, built in %.1f ms", f.voxelSize,
+                      f.factor, (unsigned long long)f.activeVoxels, f.buildMs);
+        out += buf;
+    } else if (f.attempted) {
+        std::snprintf(buf, sizeof buf, ", no far field (%s) after a %.1f ms build", f.note.c_str(), f.buildMs);
         out += buf;
     } else {
         out += ", no far field (" + f.note + ")";
@@ -535,8 +633,7 @@ std::string VdbSdf::describe() const
     return out;
 }
 
-float VdbSdf::gradientBound() const { return 1.7320508f * mImpl->farInfo.slope; }
-const VdbFarFieldInfo& VdbSdf::farField() const { return mImpl->farInfo; }
+float VdbSdf::gradientBound() const { return 1.7320508f; }
 
 const openvdb::FloatGrid& VdbSdf::grid() const { return *mImpl->grid; }
 const VdbSdfSettings& VdbSdf::settings() const { return mImpl->settings; }
@@ -544,7 +641,7 @@ double VdbSdf::voxelSize() const { return mImpl->voxelSize; }
 float VdbSdf::background() const { return mImpl->grid->background(); }
 std::size_t VdbSdf::queryMemoryBytes() const
 {
-    return (mImpl->nano ? mImpl->nanoHandle.size() : 0) + mImpl->farInfo.memoryBytes;
+    return (mImpl->nano ? mImpl->nanoHandle.size() : 0) + farField().memoryBytes;
 }
 
 } // namespace sdfcloth

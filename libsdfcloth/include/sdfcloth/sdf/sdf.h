@@ -52,10 +52,11 @@ public:
     /// Implementations override this with a faster path than n single queries.
     virtual void wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const;
 
-    /// An upper bound of |grad phi| anywhere (dimensionless). 1 for exact distances; an
-    /// interpolated grid can exceed 1 (trilinear interpolation of distance samples has slope
-    /// <= 1 per axis, so up to sqrt(3)). Culling uses it: phi changes by at most this times the
-    /// distance between two points.
+    /// An upper bound of |grad phi| wherever phi > 0 (dimensionless). 1 for exact distances;
+    /// an interpolated grid can exceed 1 (trilinear interpolation of distance samples has
+    /// slope <= 1 per axis, so up to sqrt(3)). Culling and sweeps use it: outside the solid,
+    /// phi changes by at most this times the distance between two points (both only look for
+    /// phi <= thickness from above, so the bound is not needed inside).
     virtual float gradientBound() const { return 1.f; }
 
     /// World box outside which the field is only known to be "far outside" (positive). Infinite

@@ -16,11 +16,14 @@ namespace sdfcloth {
 struct VdbSdfSettings {
     SdfInterpolation interpolation = SdfInterpolation::Trilinear;
     VdbReadPath readPath = VdbReadPath::NanoVdb;
-    /// Build a far field on construction: a coarse level set over the whole inside (OpenVDB's
-    /// volumeToMesh of the band, then meshToVolume with an infinite interior band at a coarse
-    /// voxel), read where the narrow band saturates inside, so a point deeper than the band
-    /// still gets a distance and an outward gradient. Paid at load only (time and memory: see
-    /// farField()); grids without a closed interior get none (farField().note says why).
+    /// Keep a far field: a coarse level set over the whole inside (OpenVDB's volumeToMesh of
+    /// the band, then meshToVolume with an infinite interior band at a coarse voxel), read
+    /// where the narrow band saturates inside, so a point deeper than the band still gets a
+    /// distance and an outward gradient. Lazy: the load only scans the grid (which values
+    /// saturate, whether the interior is closed); the field is built by the first query that
+    /// reads a saturated-inside value (or by prepareFarField()), so a grid never queried that
+    /// deep never pays for it. Results are the same bits either way. Grids without a closed
+    /// interior get none (farField().note says why). false: never built.
     bool farField = true;
     /// Most coarse voxels the far field may hold over the band's index box: the coarse voxel
     /// is 4 fine voxels, or larger where the box would hold more (2^21 floats: <= 8 MB).
@@ -30,18 +33,21 @@ struct VdbSdfSettings {
 /// What VdbSdf built as its far field (VdbSdfSettings::farField).
 struct VdbFarFieldInfo {
     bool built = false;
+    /// The build ran (it runs at most once, lazily): built says whether it made a far field.
+    bool attempted = false;
     int factor = 0;              ///< coarse voxel / fine voxel
     double voxelSize = 0.0;      ///< coarse voxel edge, world units
     std::uint64_t activeVoxels = 0;
     std::size_t memoryBytes = 0; ///< the coarse grid plus its NanoVDB copy, if any
-    double buildMs = 0.0;        ///< wall time of the build, ms (informational)
+    double buildMs = 0.0;        ///< wall time of the build, ms (informational; 0 until attempted)
     /// The max per-axis slope of the field where the far field enters (>= 1): gradientBound()
     /// is sqrt(3) times this.
     float slope = 1.f;
     /// The grid's value inside beyond the band (-background, or -(interior band) for a bake
     /// with a wider interior band): read values <= this are replaced by the far field.
     float saturatedValue = 0.f;
-    std::string note;            ///< why none was built ("off", "empty grid", ...); empty if built
+    /// Why none is there ("off", "empty grid", "not built yet: ...", ...); empty if built.
+    std::string note;
 };
 
 /// An Sdf over an openvdb::FloatGrid holding signed distances in world units (a level set:
@@ -78,8 +84,11 @@ public:
     BBox3f wsBounds() const override;
     /// sqrt(3): per axis the interpolant's slope is at most one sample difference per voxel,
     /// which |grad| = 1 distance samples bound by 1 (the B-spline too: its weights sum to 1).
-    /// With a far field, times farField().slope (the steepest sample difference it brings,
-    /// measured on construction; 1 for exact distances).
+    /// This holds wherever phi > 0, which is all its users need (culling and sweeps look for
+    /// phi <= thickness from above): the far field only changes cells that read a value
+    /// saturated inside, and those are negative. Deeper inside the far field's slope can be
+    /// steeper, by farField().slope (measured by its build); not included here, so the bound
+    /// does not depend on whether, or when, the lazy build has run.
     float gradientBound() const override;
     std::string describe() const override;
 
@@ -93,7 +102,15 @@ public:
     /// Bytes held by the query structures (the NanoVDB copy, if any, and the far field), not
     /// the OpenVDB grid.
     std::size_t queryMemoryBytes() const;
-    const VdbFarFieldInfo& farField() const;
+    /// A snapshot of the far field's state (thread-safe: a build may be running).
+    VdbFarFieldInfo farField() const;
+    /// Whether the far field has been built (a query read deeper than the band, or
+    /// prepareFarField() ran) and exists.
+    bool farFieldBuilt() const;
+    /// Builds the far field now if it may exist and is not built yet (what the first deep
+    /// query would do); returns farField(). For timing and for callers that want the cost up
+    /// front; queries do not need it.
+    VdbFarFieldInfo prepareFarField() const;
 
 private:
     struct Impl;
