@@ -11,8 +11,12 @@
 
 #include <sdfcloth/sim/stretch.h>
 
+#include <tbb/global_control.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <string>
 
 using namespace sdfcloth;
 
@@ -279,5 +283,97 @@ TEST(Collider, AFastClothDoesNotTunnelThroughAThinPlate)
                 EXPECT_LT(lowest, -0.1f) << toString(response) << ": without the sweep it should tunnel";
             }
         }
+    }
+}
+
+namespace {
+
+/// A rod and a strip, both narrower than a cell of the coarse cloth below, along x at y = 0.
+SdfPtr thinRod() { return std::make_shared<CapsuleSdf>(Vec3f{-2.f, 0.f, 0.f}, Vec3f{2.f, 0.f, 0.f}, 0.01f); }
+SdfPtr thinStrip() { return std::make_shared<BoxSdf>(Vec3f{0.f, 0.f, 0.f}, Vec3f{2.f, 0.001f, 0.02f}); }
+
+struct ImpactRun {
+    ClothState state;
+    float worstPenetration = 0.f; ///< m, true surface, densest sampled, over every frame
+    float highest = -INFINITY;    ///< m, the highest vertex at the end
+    std::size_t sweptContacts = 0; ///< over the frames' last substeps
+};
+
+/// 4 x 4 vertices over 1 m (1/3 m cells) at y = 0.15 m, thrown down at `speed` onto `solid`,
+/// 5 frames of 10 ms at the default 5 substeps, inextensible.
+ImpactRun coarseImpact(const SdfPtr& solid, float speed, bool continuous)
+{
+    ColliderSettings cs;
+    cs.continuous = continuous;
+    RectangleSettings r;
+    r.columns = r.rows = 4;
+    r.center = {0.f, 0.15f, 0.f};
+    ClothModel model = makeRectangleModel(r, 0.1f);
+    std::vector<std::unique_ptr<Effect>> effects;
+    effects.push_back(makeGravityEffect());
+    effects.push_back(makeStretchEffect(model, 0.f));
+    effects.push_back(makeColliderEffect(model, solid, cs));
+    Solver solver(std::move(model), std::move(effects));
+    const auto& collider = dynamic_cast<const ColliderEffect&>(*solver.effects().back());
+    ImpactRun run;
+    run.state = makeRestState(solver.model());
+    for (Vec3f& v : run.state.v) v = {0.f, -speed, 0.f};
+    for (int i = 0; i < 5; ++i) { // 50 ms: free, the cloth would fall 1 m or 2.5 m
+        solver.step(run.state, 0.01f);
+        run.worstPenetration = std::max(run.worstPenetration, densePenetration(*solid, solver.model(), run.state));
+        run.sweptContacts += collider.stats().detect.sweptContacts;
+    }
+    for (const Vec3f& x : run.state.x) run.highest = std::max(run.highest, x.y);
+    return run;
+}
+
+} // namespace
+
+TEST(Collider, AFastCoarseClothDoesNotTunnelThroughARodOrStripBetweenItsVertices)
+{
+    // 20 and 50 m/s onto a 1 cm rod and a 2 mm x 4 cm strip lying midway between the two
+    // middle vertex rows of a 1/3 m cloth (so it folds over them symmetrically instead of
+    // sliding off), default substeps (2 ms: 4 and 10 cm per substep). No vertex comes near
+    // either solid, so the vertex sweep never fires: without the element sweep the faces pass
+    // over the solid within one substep, or end past its middle and are pushed on through, and
+    // the cloth falls on. With it the cloth folds over the solid, and the true surface stays out
+    // of every triangle by the contact shell.
+    const SdfPtr rod = thinRod(), strip = thinStrip();
+    for (const SdfPtr& solid : {rod, strip}) {
+        for (const float speed : {20.f, 50.f}) {
+            for (const bool continuous : {true, false}) {
+                SCOPED_TRACE(std::string(solid == rod ? "rod" : "strip") + " at " + std::to_string(speed) + " m/s" +
+                             (continuous ? "" : ", no sweeps"));
+                const ImpactRun run = coarseImpact(solid, speed, continuous);
+                if (continuous) {
+                    // Caught, its highest point is on the solid (its rows fold down beside it).
+                    EXPECT_GT(run.highest, -0.01f) << "the cloth tunnelled";
+                    EXPECT_LE(run.worstPenetration, ColliderSettings{}.thickness) << "the solid reached through a triangle";
+                } else {
+                    // Through, and well below (the rod at 20 m/s pushes a face it caught past its
+                    // axis on through).
+                    EXPECT_LT(run.highest, -0.05f) << "without the sweeps the cloth should tunnel";
+                }
+            }
+        }
+    }
+}
+
+TEST(Collider, ElementSweepsAreBitwiseIdenticalAtOneTwoAndEightThreads)
+{
+    std::vector<Vec3f> x[3], v[3];
+    std::size_t swept = 0;
+    const int threads[3] = {1, 2, 8};
+    for (int k = 0; k < 3; ++k) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads[k]));
+        ImpactRun run = coarseImpact(thinStrip(), 50.f, true);
+        x[k] = run.state.x;
+        v[k] = run.state.v;
+        swept = run.sweptContacts;
+    }
+    EXPECT_GT(swept, 0u) << "the run must exercise the element sweep";
+    for (int k = 1; k < 3; ++k) {
+        EXPECT_EQ(std::memcmp(x[0].data(), x[k].data(), x[0].size() * sizeof(Vec3f)), 0) << threads[k] << " threads";
+        EXPECT_EQ(std::memcmp(v[0].data(), v[k].data(), v[0].size() * sizeof(Vec3f)), 0) << threads[k] << " threads";
     }
 }

@@ -4,6 +4,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace sdfcloth {
@@ -20,6 +21,93 @@ constexpr float kLinearTolerance = 1e-5f;
 
 /// Items (vertices, then edges, then faces) per compaction block.
 constexpr std::size_t kCompactBlock = 4096;
+
+/// Element sweeps: conservative-advancement steps at most, and the distance to the shell
+/// (times thickness, or 1 um for a zero thickness) at which a sweep counts as arrived. As for
+/// the collider's vertex sweep.
+constexpr int kSweepSteps = 64;
+constexpr float kSweepTolerance = 0.05f;
+
+// mElementSwept values.
+enum : std::uint8_t { kNotSwept = 0, kSwept = 1, kSweptContact = 2 };
+
+/// The element's corners at time t of its motion from a to b.
+struct Corners {
+    Vec3f p[3];
+};
+Corners cornersAt(const Vec3f* a, const Vec3f* b, int count, float t)
+{
+    Corners c;
+    for (int k = 0; k < count; ++k) c.p[k] = a[k] + (b[k] - a[k]) * t;
+    return c;
+}
+
+ClosestPoint closestPoint(const Sdf& sdf, const Corners& c, int count, const ClosestPointSettings& search)
+{
+    return count == 2 ? closestPointOnEdge(sdf, c.p[0], c.p[1], search)
+                      : closestPointOnTriangle(sdf, c.p[0], c.p[1], c.p[2], search);
+}
+
+/// Sweeps one edge (count 2) or face (count 3) from corners a to corners b against the shell
+/// phi = limit. Returns false when it does not reach the shell, or reaches it somewhere an
+/// element contact does not belong (at a corner or side, or where phi is linear over the
+/// element: the vertex and edge contacts and sweeps hold those), or ends above the tangent
+/// plane there anyway. Else *out is the swept contact (see ContactDetector::detect).
+/// *swept says whether the search ran at all (fast and within reach).
+bool sweepElement(const Sdf& sdf, const Vec3f* a, const Vec3f* b, int count, float limit, float thickness,
+                  float interiorWeight, float gradientBound, const ClosestPointSettings& search, ClosestPoint* out,
+                  bool* swept)
+{
+    *swept = false;
+    // Any point of the element moves at most as far as its fastest corner (weights are
+    // convex), which bounds how fast phi can fall along the sweep.
+    float travel = 0.f;
+    for (int k = 0; k < count; ++k) travel = std::max(travel, length(b[k] - a[k]));
+    if (!(travel > thickness)) return false; // the discrete detection at b sees this one
+    // The whole motion lies in the sphere around every start and end corner.
+    Vec3f center{};
+    for (int k = 0; k < count; ++k) center += a[k] + b[k];
+    center = center / float(2 * count);
+    float radius = 0.f;
+    for (int k = 0; k < count; ++k) radius = std::max({radius, length(a[k] - center), length(b[k] - center)});
+    if (canCull(sdf.wsValue(center), BoundingSphere{center, radius}, limit, gradientBound)) return false;
+    *swept = true;
+    const float tolerance = std::max(kSweepTolerance * thickness, 1e-6f);
+    float t = 0.f;
+    ClosestPoint hit;
+    bool reached = false;
+    for (int step = 0; step < kSweepSteps; ++step) {
+        hit = closestPoint(sdf, cornersAt(a, b, count, t), count, search);
+        const float gap = hit.phi - limit;
+        if (gap <= tolerance) {
+            reached = true;
+            break;
+        }
+        t += gap / (gradientBound * travel);
+        if (t >= 1.f) break;
+    }
+    if (!reached || !usable(hit.gradient)) return false;
+    const Corners c = cornersAt(a, b, count, t);
+    bool inside = true;
+    float interpolated = 0.f;
+    for (int k = 0; k < count; ++k) {
+        inside = inside && hit.w[k] > interiorWeight;
+        interpolated += hit.w[k] * sdf.wsValue(c.p[k]);
+    }
+    const BoundingSphere bs = count == 2 ? boundingSphere(c.p[0], c.p[1]) : boundingSphere(c.p[0], c.p[1], c.p[2]);
+    if (!inside || !(hit.phi < interpolated - kLinearTolerance * bs.radius)) return false;
+    const Vec3f n = hit.gradient / length(hit.gradient);
+    Vec3f end = b[0] * hit.w[0];
+    for (int k = 1; k < count; ++k) end += b[k] * hit.w[k];
+    const float phiEnd = hit.phi + dot(n, end - hit.point);
+    if (!(phiEnd < limit)) return false; // ends on the outer side of the tangent plane: nothing to hold
+    out->point = end;
+    out->phi = phiEnd;
+    out->gradient = n;
+    std::copy(hit.w, hit.w + 3, out->w);
+    out->iterations = hit.iterations;
+    return true;
+}
 
 } // namespace
 
@@ -75,6 +163,7 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
     const std::size_t nel = ne + nt;
     mBlockOffset.resize((nv + nel + kCompactBlock - 1) / kCompactBlock + 1);
     if (nel) {
+        if (s.continuous) mElementSwept.resize(nel);
         mCenters.resize(nel);
         mRadii.resize(nel);
         if (s.culling) mCenterPhi.resize(nel);
@@ -83,7 +172,8 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
     }
 }
 
-void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out)
+void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out,
+                             const Vec3f* xStart)
 {
     const ContactDetectSettings& s = mSettings;
     const std::size_t nv = model.vertexCount();
@@ -122,11 +212,42 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         });
         if (s.culling) sdf.wsSample(mCenters.data(), nel, mCenterPhi.data(), nullptr);
         const float interior = s.interiorWeight;
+        const bool sweep = s.continuous && xStart != nullptr;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 64), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
+                if (sweep) mElementSwept[e] = kNotSwept;
                 if (mElementState[e] == kSkipped) continue;
+                // A fast element may have crossed the shell on the way (continuous collision):
+                // swept, it either makes the contact that the end positions miss, or corrects one
+                // they make on the far side (the element went past the middle of a thin solid,
+                // and the end's normal would push it on through).
+                const auto trySweep = [&](bool endContact) {
+                    if (!sweep) return;
+                    Vec3f a[3], b[3];
+                    int count;
+                    if (e < ne) {
+                        count = 2;
+                        for (int k = 0; k < 2; ++k) a[k] = xStart[edges[e][k]], b[k] = x[edges[e][k]];
+                    } else {
+                        count = 3;
+                        for (int k = 0; k < 3; ++k) a[k] = xStart[tris[e - ne][k]], b[k] = x[tris[e - ne][k]];
+                    }
+                    bool swept;
+                    ClosestPoint hit;
+                    if (sweepElement(sdf, a, b, count, elementLimit, s.thickness, interior, gradientBound, s.search,
+                                     &hit, &swept)) {
+                        if (!endContact || dot(hit.gradient, mElementHit[e].gradient) < 0.f) {
+                            mElementHit[e] = hit;
+                            mElementState[e] = kContact;
+                            mElementSwept[e] = kSweptContact;
+                            return;
+                        }
+                    }
+                    if (swept) mElementSwept[e] = kSwept;
+                };
                 if (s.culling && canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound)) {
                     mElementState[e] = kCulled;
+                    trySweep(false);
                     continue;
                 }
                 ClosestPoint& hit = mElementHit[e];
@@ -149,6 +270,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // solid reaches in between them (phi dips below the corners' interpolation).
                 const bool dips = hit.phi < interpolated - kLinearTolerance * mRadii[e];
                 mElementState[e] = (inside && dips && hit.phi < elementLimit && usable(hit.gradient)) ? kContact : kSearched;
+                trySweep(mElementState[e] == kContact);
             }
         });
     }
@@ -232,6 +354,13 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         const bool isEdge = e < ne;
         if (state == kCulled) ++(isEdge ? st.edgesCulled : st.facesCulled);
         else if (state != kSkipped) ++(isEdge ? st.edgesSearched : st.facesSearched);
+    }
+    if (s.continuous && xStart && nel) {
+        for (std::size_t e = 0; e < nel; ++e) {
+            const std::uint8_t swept = mElementSwept[e];
+            if (swept != kNotSwept) ++(e < ne ? st.edgesSwept : st.facesSwept);
+            if (swept == kSweptContact) ++st.sweptContacts;
+        }
     }
 }
 

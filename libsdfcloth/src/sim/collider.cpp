@@ -48,6 +48,8 @@ ContactDetectSettings detectSettings(const ColliderSettings& s)
     // below it only).
     d.margin = s.response == ContactResponse::Split ? s.margin : 0.f;
     d.maxContacts = s.maxContacts;
+    // Element sweeps run with the vertex sweep, before the position projection.
+    d.continuous = s.continuous && s.response != ContactResponse::Velocity;
     return d;
 }
 
@@ -73,6 +75,7 @@ public:
         mChange.resize(cap * 3);
         mEntry.resize(cap * 3);
         if (mS.response == ContactResponse::Velocity) mV0.resize(nv);
+        if (mDetector.settings().continuous && mS.contacts != ContactSet::Vertex) mStart.resize(nv);
         if (mS.response == ContactResponse::Split) {
             mLandingSlot.resize(cap * 3);
             mProjected.resize(cap);
@@ -165,7 +168,15 @@ private:
                 for (std::size_t i = r.begin(); i != r.end(); ++i) mLocal[i] = now.applyInverse(s.x[i]);
             });
             if (positions && mS.continuous) sweepVertices(m, s, now, before);
-            mDetector.detect(m, *mSdf, mLocal.data(), mBuffer);
+            const bool sweepElements = positions && !mStart.empty();
+            if (sweepElements) {
+                // Where each vertex was at the substep's start, in the collider's frame then:
+                // the element sweeps run from there to the (vertex-swept) positions now.
+                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+                    for (std::size_t i = r.begin(); i != r.end(); ++i) mStart[i] = before.applyInverse(s.xPrev[i]);
+                });
+            }
+            mDetector.detect(m, *mSdf, mLocal.data(), mBuffer, sweepElements ? mStart.data() : nullptr);
             recordStats();
             if (!mProjected.empty()) std::fill(mProjected.begin(), mProjected.begin() + mBuffer.size(), std::uint8_t(0));
             detectDone();
@@ -420,6 +431,7 @@ private:
     ContactBuffer mBuffer;
     ColliderStats mStats;
     std::vector<Vec3f> mLocal;            // (V) positions in the collider's frame
+    std::vector<Vec3f> mStart;            // (V) substep-start positions, collider frame (element sweeps)
     std::vector<std::uint32_t> mCount;    // (V + 1) CSR offsets of each vertex's entries
     std::vector<std::uint32_t> mCursor;   // (V) fill positions
     std::vector<Vec3f> mChange;           // (3 * capacity) per contact slot

@@ -38,6 +38,14 @@ struct ContactDetectSettings {
     /// It is also kept only where phi there is below the corners' phi interpolated linearly
     /// (the solid reaches in between the corners); on a flat solid the corners hold it.
     float interiorWeight = 1e-3f;
+    /// Continuous collision for edges and faces (used when detect() is given the positions at
+    /// the substep's start): an element that is not in contact at its end positions but whose
+    /// corners moved more than the thickness is swept from its start to its end positions by
+    /// conservative advancement of its closest point; where it first reaches the shell with
+    /// that point inside it and below its corners (the same tests as a discrete contact), it
+    /// makes a contact against the tangent plane there. A thin rod or a plate's edge that
+    /// passes between the vertices within one substep would otherwise leave no trace.
+    bool continuous = false;
     /// Contacts kept (0: no limit). Beyond it, the rest (in buffer order) are dropped and
     /// counted in ContactBuffer::overflow.
     std::size_t maxContacts = 0;
@@ -48,6 +56,11 @@ struct ContactDetectStats {
     std::size_t vertexContacts = 0, edgeContacts = 0, faceContacts = 0; ///< kept contacts
     std::size_t edgesSearched = 0, edgesCulled = 0; ///< edges whose closest point was searched / skipped
     std::size_t facesSearched = 0, facesCulled = 0;
+    /// Elements swept (continuous: fast and within reach of the shell over their motion), and
+    /// the edge and face contacts found by a sweep rather than at the end positions (counted
+    /// before maxContacts).
+    std::size_t edgesSwept = 0, facesSwept = 0;
+    std::size_t sweptContacts = 0;
     std::size_t contacts() const { return vertexContacts + edgeContacts + faceContacts; }
 };
 
@@ -82,7 +95,15 @@ public:
     /// Detects contacts of the cloth at positions x ((V, 3), in the Sdf's frame) into `out`.
     /// Elements whose vertices all have invMass 0 (pinned, kinematic) make no contacts.
     /// Parallel (TBB), and the same bits in `out` at any thread count.
-    void detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out);
+    /// xStart ((V, 3), same frame, optional): the positions at the substep's start; with
+    /// settings.continuous, fast edges and faces are swept from there to x. A swept contact
+    /// stores point = the element point at x (the hit's weights), normal = the unit gradient
+    /// where the sweep reached the shell, and phi = phi there plus the point's motion since
+    /// along that normal (phi linearised from the hit, below the shell for a point that went
+    /// on through), so the responses, which linearise phi along the normal from the stored
+    /// point, push it back to the tangent plane the element must not cross.
+    void detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out,
+                const Vec3f* xStart = nullptr);
 
     const ContactDetectSettings& settings() const { return mSettings; }
 
@@ -96,6 +117,7 @@ private:
     std::vector<float> mCenterPhi;
     std::vector<ClosestPoint> mElementHit;
     std::vector<std::uint8_t> mElementState; // see contact.cpp
+    std::vector<std::uint8_t> mElementSwept; // continuous: 1 swept, 2 swept contact
     std::vector<std::uint32_t> mBlockOffset; // compaction: contacts before each block of items
 };
 

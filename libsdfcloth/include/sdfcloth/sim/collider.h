@@ -37,9 +37,13 @@ struct ColliderSettings {
     /// than that (a rod, a box edge, a cone tip), and the true surface stays thickness *
     /// (1 - elementSlack) away.
     float elementSlack = 0.1f;
-    /// Continuous collision for fast vertices ("pbd" and "split"): a vertex that moved more than
-    /// the thickness in a substep is swept along its motion and stopped at the shell, so a fast
-    /// cloth cannot tunnel through a thin solid. Costs nothing for slower vertices.
+    /// Continuous collision ("pbd" and "split"): a vertex that moved more than the thickness in
+    /// a substep is swept along its motion and stopped at the shell, and an edge or face (with
+    /// those contacts) whose corner moved that far and that is not in contact at its end is
+    /// swept too (ContactDetectSettings::continuous: a contact against the tangent plane where
+    /// it first reached the shell between its corners), so a fast cloth cannot tunnel through
+    /// a thin solid, not even one that passes between its vertices. Costs nothing for slower
+    /// vertices and elements.
     bool continuous = true;
     /// Skip edges and faces whose bounding sphere cannot reach the thickness shell.
     bool culling = true;
