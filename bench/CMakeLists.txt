@@ -16,10 +16,12 @@ target_compile_definitions(sdfcloth_benchcommon PUBLIC
   SDFCLOTH_BENCH_CACHE="${SDFCLOTH_BENCH_CACHE}")
 target_compile_options(sdfcloth_benchcommon PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 
-foreach(b bench_sdf_query bench_bake bench_solver bench_contact)
+foreach(b bench_sdf_query bench_bake bench_solver bench_contact bench_far_field)
   add_executable(${b} ${b}.cpp)
   target_link_libraries(${b} PRIVATE sdfcloth_benchcommon sdfcloth::sdfcloth benchmark::benchmark)
 endforeach()
+# bench_far_field reads data/scenes/box.vdb from the checkout.
+target_compile_definitions(bench_far_field PRIVATE SDFCLOTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(SDFCLOTH_BUILD_TESTS)
   add_test(NAME bench_sdf_query.smoke
@@ -29,8 +31,10 @@ if(SDFCLOTH_BUILD_TESTS)
            COMMAND bench_bake --benchmark_filter=^Bake/icosphere/r32/ --benchmark_min_time=0.01)
   add_test(NAME bench_solver.smoke
            COMMAND bench_solver --benchmark_min_time=0.01)
+  add_test(NAME bench_far_field.smoke COMMAND bench_far_field --benchmark_min_time=0.01)
   add_test(NAME bench_contact.smoke
            COMMAND bench_contact --benchmark_filter=/t1/|/i20/|/brute/ --benchmark_min_time=0.01)
-  set_tests_properties(bench_sdf_query.smoke bench_bake.smoke bench_solver.smoke bench_contact.smoke PROPERTIES
+  set_tests_properties(bench_sdf_query.smoke bench_bake.smoke bench_solver.smoke bench_contact.smoke
+                       bench_far_field.smoke PROPERTIES
     LABELS bench-smoke ENVIRONMENT "SDFCLOTH_BENCH_SMOKE=1" TIMEOUT 60)
 endif()

@@ -384,6 +384,21 @@ TEST(SceneParse, ConeColliderAndElementSlack)
     EXPECT_NE(d.find("contacts vertex, response split, margin 0 m, max contacts unlimited\n"), std::string::npos) << d;
 }
 
+TEST(SceneParse, MaxDepenetrationSpeed)
+{
+    const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"colliders": [
+      {"sdf": {"plane": {}}, "max_depenetration_speed": 2.5}, {"sdf": {"plane": {}}}]}})");
+    const auto& c = s.effects.colliders;
+    ASSERT_EQ(c.size(), 2u);
+    EXPECT_FLOAT_EQ(c[0].maxDepenetrationSpeedMps, 2.5f);
+    EXPECT_EQ(c[1].maxDepenetrationSpeedMps, ColliderSettings().maxDepenetrationSpeed); // the library's default
+    const Simulation sim = buildSimulation(s);
+    EXPECT_FLOAT_EQ(sim.colliders[0]->settings().maxDepenetrationSpeed, 2.5f);
+    const std::string d = describeScene(s);
+    EXPECT_NE(d.find(", max depenetration speed 2.5 m/s"), std::string::npos) << d; // printed when not the default
+    EXPECT_EQ(d.find("max depenetration speed 1 m/s"), std::string::npos) << d;
+}
+
 TEST(SceneShipped, HardScenesAreCoarseClothsOverThinAnalyticSolids)
 {
     for (const char* name : {"hard-rod.json", "hard-box-edge.json", "hard-cone.json"}) {
@@ -637,7 +652,8 @@ const std::vector<BadCase> kBadCases = {
      "effects.colliders[0].dynamic_friction: must be a number, got a string"},
     {"UnknownColliderKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "respones": "split"}]})"), Kind::Format,
      "effects.colliders[0].respones: unknown key (allowed here: sdf, thickness, friction, static_friction, dynamic_friction, "
-     "contacts, response, search, margin, max_contacts, element_slack, motion, interpolation, read_path, far_field)"},
+     "contacts, response, search, margin, max_contacts, element_slack, motion, interpolation, read_path, far_field, "
+     "max_depenetration_speed)"},
     {"SampleBesideVdb", withEffects(R"({"colliders": [{"sdf": {"vdb": "box.obj", "sample": {"voxel_size": 0.01}}}]})"),
      Kind::Value, "effects.colliders[0].sdf.sample: applies to analytic shapes only"},
     {"SampleWithoutShape", withEffects(R"({"colliders": [{"sdf": {"sample": {"voxel_size": 0.01}}}]})"),
@@ -682,6 +698,10 @@ const std::vector<BadCase> kBadCases = {
      Kind::Format, "effects.colliders[0].sdf.cone.tip: unknown key (allowed here: base, apex, base_radius)"},
     {"ElementSlackOne", withEffects(R"({"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "element_slack": 1}]})"),
      Kind::Value, "effects.colliders[1].element_slack: must be in [0, 1), got 1"},
+    {"DepenetrationSpeedZero", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "max_depenetration_speed": 0}]})"),
+     Kind::Value, "effects.colliders[0].max_depenetration_speed: must be > 0, got 0"},
+    {"DepenetrationSpeedString", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "max_depenetration_speed": "1"}]})"),
+     Kind::Format, "effects.colliders[0].max_depenetration_speed: must be a number, got a string"},
     {"ElementSlackNegative", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "element_slack": -0.1}]})"), Kind::Value,
      "effects.colliders[0].element_slack: must be in [0, 1), got -0.1"},
     {"ElementSlackString", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "element_slack": "0.1"}]})"), Kind::Format,

@@ -168,8 +168,12 @@ TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
     {
         // 1 cm below the shell, moving in: projected onto the shell, its normal velocity
         // replaced by -C/h = 0 there (C after the projection), the tangential part kept.
+        // The point starts inside the solid itself (phi = -5 mm): without the depenetration
+        // cap (ColliderSettings::maxDepenetrationSpeed), which would bring it out at 1 m/s.
         const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.3f + cs.thickness - 0.01f, 0.f}, 0.3f);
-        auto effect = makeColliderEffect(model, sphere, cs);
+        ColliderSettings uncapped = cs;
+        uncapped.maxDepenetrationSpeed = INFINITY;
+        auto effect = makeColliderEffect(model, sphere, uncapped);
         ClothState s = makeRestState(model);
         const Vec3f v0{0.3f, -0.4f, 0.1f};
         std::fill(s.v.begin(), s.v.end(), v0);

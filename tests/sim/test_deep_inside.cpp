@@ -53,7 +53,8 @@ const std::string& sphereVdb()
     return path;
 }
 
-SceneDesc scene(bool farField)
+/// `extra`: more keys for the collider (e.g. ", \"max_depenetration_speed\": 1e30").
+SceneDesc scene(bool farField, const std::string& extra = "")
 {
     const std::string json = R"({
       "version": 1, "frame_rate": 100, "substeps": 5,
@@ -62,7 +63,7 @@ SceneDesc scene(bool farField)
       "effects": {
         "stretch": {}, "shear": {}, "bending": {}, "damping": { "coefficient": 2 },
         "colliders": [ { "sdf": { "vdb": ")" + sphereVdb() + R"(" }, "far_field": )" +
-                             (farField ? "true" : "false") + R"( } ]
+                             (farField ? "true" : "false") + extra + R"( } ]
       }
     })";
     return parseScene(json, "", "deep-inside.json");
@@ -74,6 +75,8 @@ struct RunResult {
     float deepestEnd = 0.f;       ///< m, min exact phi at the end
     double maxKineticAfter = 0.0; ///< J, max kinetic energy over the frames after recovery
     float maxSpeedAfter = 0.f;    ///< m/s, the fastest vertex over those frames
+    float maxSpeedEnd = 0.f;      ///< m/s, the fastest vertex after the last frame
+    double mass = 0.0;            ///< kg, the cloth's
     bool finite = true;
     std::vector<std::uint64_t> hashes; ///< x and v after each frame
 };
@@ -115,6 +118,10 @@ RunResult run(const SceneDesc& sc, int frames)
         if (r.recoveredAt < 0 && d >= -kThickness) r.recoveredAt = f + 1;
     }
     r.deepestEnd = deepest(sim.state);
+    for (std::size_t i = 0; i < sim.state.x.size(); ++i) {
+        r.maxSpeedEnd = std::max(r.maxSpeedEnd, length(sim.state.v[i]));
+        r.mass += double(m.mass[i]);
+    }
     return r;
 }
 
@@ -124,7 +131,12 @@ TEST(DeepInside, FarFieldPushesAClothOutOfAGridCollider)
 {
     const SceneDesc sc = scene(true);
     ASSERT_TRUE(sc.effects.colliders.size() == 1);
-    const Simulation probe = buildSimulation(sc);
+    // The far field is built by the first query deeper than the band (the first substep's
+    // detection here), not on load.
+    Simulation probe = buildSimulation(sc);
+    const std::string before = probe.colliders[0]->describe();
+    EXPECT_NE(before.find("not built yet"), std::string::npos) << before;
+    probe.solver->step(probe.state, probe.frameDt);
     const std::string what = probe.colliders[0]->describe();
     EXPECT_NE(what.find("far field voxel"), std::string::npos) << what;
 
@@ -138,22 +150,57 @@ TEST(DeepInside, FarFieldPushesAClothOutOfAGridCollider)
     ASSERT_LT(r.deepestStart, -3 * kBand); // 3+ band widths deep
     EXPECT_TRUE(r.finite);
     ASSERT_GE(r.recoveredAt, 1) << "still " << r.deepestEnd << " m inside after " << frames << " frames";
-    EXPECT_LE(r.recoveredAt, 10);         // out within 0.1 s
+    // 0.3 m at the depenetration cap's 1 m/s (ColliderSettings::maxDepenetrationSpeed): 30 frames.
+    EXPECT_LE(r.recoveredAt, 40);
     EXPECT_GE(r.deepestEnd, -kThickness); // and still out at the end
 }
 
-// Open (see the report on issue 7): the far field gives every vertex its distance and an outward
-// normal, and the collider projects the whole depth at once; on this sphere the vertices' normals
-// diverge, the stiff cloth is stretched by half again in a few substeps, and that strain comes
-// back as speed: measured 30 to 70 m/s after recovery (split, pbd; vertex or all contacts), the
-// cloth leaving the sphere. A per-substep cap on the push (4 thicknesses) did not stop it. Run
-// with --gtest_also_run_disabled_tests.
-TEST(DeepInside, DISABLED_RecoveryDoesNotLaunchTheCloth)
+// The far field gives every vertex its distance and an outward normal. Pushed out the whole
+// depth at once, each vertex along its own normal, the cloth was stretched ~2.5x (0.2 m from
+// the centre to the 0.5 m surface), and that strain came back as speed: 43-72 m/s. (Moving the
+// push into the previous position as well, so it is not velocity, did not help: measured the
+// same 72 m/s, since the speed is the strain's.) The collider's depenetration cap
+// (max_depenetration_speed, 1 m/s by default) lets a point that was inside since the substep's
+// start move out at that speed at most, through the projection and the split response's
+// landing alike; the rest waits for the next substeps, so the cloth comes out slowly enough
+// for its constraints to keep up. Its kinetic energy after recovery is then at most that of
+// the whole cloth moving at the cap speed. Without the cap (1e30 m/s) the launch is back:
+// what the test would catch.
+TEST(DeepInside, RecoveryDoesNotLaunchTheCloth)
 {
+    const float cap = 1.f; // m/s: ColliderSettings::maxDepenetrationSpeed's default
     const RunResult r = run(scene(true), 150);
+    std::cout << "capped at " << cap << " m/s: recovered after frame " << r.recoveredAt << ", max KE after "
+              << r.maxKineticAfter << " J (bound " << 0.5 * r.mass * cap * cap << "), max speed after "
+              << r.maxSpeedAfter << " m/s, at the end " << r.maxSpeedEnd << " m/s\n";
     ASSERT_GE(r.recoveredAt, 1);
-    EXPECT_LT(r.maxSpeedAfter, 2.f);                       // a walking pace, for a 4 g cloth
-    EXPECT_LT(r.maxKineticAfter, 0.5 * 0.004 * 1.0 * 1.0); // J: all of it at 1 m/s
+    EXPECT_LE(r.recoveredAt, 40); // 0.3 m at 1 m/s: measured 30
+    EXPECT_GE(r.deepestEnd, -kThickness);
+    EXPECT_LE(r.maxKineticAfter, 0.5 * r.mass * cap * cap); // measured 0.00053 of 0.002 J
+    // No gravity brings it back: only the light damping slows it; measured 0.28 m/s 1.2 s on.
+    EXPECT_LT(r.maxSpeedEnd, 0.5f * cap);
+
+    const RunResult uncapped = run(scene(true, R"(, "max_depenetration_speed": 1e30)"), 20);
+    std::cout << "uncapped: max speed after recovery " << uncapped.maxSpeedAfter << " m/s\n";
+    EXPECT_GT(uncapped.maxSpeedAfter, 10.f * cap); // measured 43 m/s
+}
+
+TEST(DeepInside, TheDepenetrationCapLeavesLandingContactsAlone)
+{
+    // The paper's drag scene (a cloth resting on and dragged over a plane): every contact lands
+    // from outside, the cap never acts, and every frame is bitwise the one without a cap.
+    const SceneDesc capped = loadScene(test::shippedScene("drag-plane.json"));
+    SceneDesc uncapped = capped;
+    for (auto& c : uncapped.effects.colliders) c.maxDepenetrationSpeedMps = INFINITY;
+    Simulation a = buildSimulation(capped), b = buildSimulation(uncapped);
+    for (int f = 0; f < 200; ++f) {
+        a.solver->step(a.state, a.frameDt);
+        b.solver->step(b.state, b.frameDt);
+        ASSERT_EQ(0, std::memcmp(a.state.x.data(), b.state.x.data(), a.state.x.size() * sizeof(Vec3f))) << "frame " << f + 1;
+        ASSERT_EQ(0, std::memcmp(a.state.v.data(), b.state.v.data(), a.state.v.size() * sizeof(Vec3f))) << "frame " << f + 1;
+    }
+    EXPECT_EQ(a.colliders[0]->stats().depenetrationCappedTotal, 0u);
+    EXPECT_GT(a.colliders[0]->stats().detect.vertexContacts, 0u);
 }
 
 TEST(DeepInside, WithoutTheFarFieldTheClothStaysStuck)

@@ -673,7 +673,7 @@ public:
                 checkKeys(x[i], q, {"sdf", "thickness", "friction", "static_friction", "dynamic_friction", "contacts",
                                     "response", "search", "margin", "max_contacts", "element_slack", "motion",
                                     "interpolation", "read_path",
-                                    "far_field"});
+                                    "far_field", "max_depenetration_speed"});
                 ColliderDesc c;
                 c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
                 if (x[i]["sdf"].contains("sample")) c.sample = colliderSample(x[i]["sdf"]["sample"], child(child(q, "sdf"), "sample"));
@@ -721,6 +721,9 @@ public:
                     vdb->farField = on;
                 });
                 opt(x[i], q, "margin", [&](const Json& y, const std::string& r) { c.marginM = nonNegative(y, r); });
+                opt(x[i], q, "max_depenetration_speed", [&](const Json& y, const std::string& r) {
+                    c.maxDepenetrationSpeedMps = positive(y, r);
+                });
                 opt(x[i], q, "max_contacts", [&](const Json& y, const std::string& r) {
                     c.maxContacts = std::size_t(integer(y, r, 0, kMaxContactsLimit));
                 });
@@ -1029,6 +1032,8 @@ std::string describeScene(const SceneDesc& s)
         if (c.maxContacts) o << c.maxContacts;
         else o << "unlimited";
         if (c.contacts != ContactSet::Vertex) o << ", element slack " << fmt(c.elementSlack);
+        if (c.response != ContactResponse::Velocity && c.maxDepenetrationSpeedMps != ColliderDesc{}.maxDepenetrationSpeedMps)
+            o << ", max depenetration speed " << fmt(c.maxDepenetrationSpeedMps) << " m/s";
         if (!c.motion.empty()) o << ", moving: " << keysText(c.motion, true);
         o << "\n";
     }

@@ -253,6 +253,7 @@ ColliderSettings colliderSettings(const ColliderDesc& c)
     cs.margin = c.marginM;
     cs.maxContacts = c.maxContacts;
     cs.elementSlack = c.elementSlack;
+    cs.maxDepenetrationSpeed = c.maxDepenetrationSpeedMps;
     cs.response = c.response;
     return cs;
 }

@@ -23,6 +23,8 @@ void checkSettings(const ColliderSettings& s)
     if (!nonNegative(s.dynamicFriction)) throw ValueError("collider: dynamic friction must be >= 0");
     if (!nonNegative(s.margin)) throw ValueError("collider: margin must be >= 0 m");
     if (!(s.elementSlack >= 0.f && s.elementSlack < 1.f)) throw ValueError("collider: element slack must be in [0, 1)");
+    if (!(s.maxDepenetrationSpeed > 0.f)) // NaN fails too
+        throw ValueError("collider: max depenetration speed must be > 0 m/s (infinity: no cap)");
 }
 
 /// Element contacts whose free (movable) corners carry less of the contact point than this
@@ -75,6 +77,9 @@ public:
         mChange.resize(cap * 3);
         mEntry.resize(cap * 3);
         if (mS.response == ContactResponse::Velocity) mV0.resize(nv);
+        // The depenetration cap acts on the position projection and the landing (not "velocity").
+        mCapDepenetration = mS.response != ContactResponse::Velocity && std::isfinite(mS.maxDepenetrationSpeed);
+        if (mCapDepenetration) mCapped.resize(cap);
         if (mDetector.settings().continuous && mS.contacts != ContactSet::Vertex) mStart.resize(nv);
         if (mS.response == ContactResponse::Split) {
             mLandingSlot.resize(cap * 3);
@@ -221,6 +226,7 @@ private:
                 const auto& w = b.weights[c];
                 Vec3f* out = &mChange[3 * c];
                 out[0] = out[1] = out[2] = Vec3f{};
+                if (mCapDepenetration) mCapped[c] = 0;
                 Vec3f landing;
                 float im[3] = {0.f, 0.f, 0.f}, scale[3];
                 for (int k = 0; k < count; ++k) im[k] = invMass[vi[k]];
@@ -240,6 +246,14 @@ private:
                     C += dot(b.normal[c], now.applyInverse(pointValue(s.x, vi, w.data(), count)) - b.point[c]);
                     if (!(C < 0.f)) continue;
                     if (split) mProjected[c] = 1;
+                    // Recovery from inside, not a landing: the push may move the point out at
+                    // the cap speed at most (what it already moved out this substep counts).
+                    float allowed = 0.f;
+                    if (depenetrationLimit(s, vi, w.data(), count, c, n, h, now, before, &allowed) && -C > allowed) {
+                        mCapped[c] = 1;
+                        C = -allowed;
+                        if (!(C < 0.f)) continue;
+                    }
                     d = pbdPointCorrection(C, n) +
                         positionFriction(s, vi, w.data(), count, n, -C, now, before, moving, friction);
                 } else if (response == ContactResponse::Velocity) {
@@ -266,6 +280,16 @@ private:
                     const bool projected = mProjected[c] && C <= kOnShell * thickness;
                     d = splitPointChange(vp, n, C, h, vs, friction, &applied, &landing, projected);
                     if (!applied) continue;
+                    // The landing of a point inside since the substep's start is recovery too:
+                    // capped the same way (the rest stays for the next substeps).
+                    float allowed = 0.f;
+                    const float lift = dot(landing, n) * h;
+                    if (depenetrationLimit(s, vi, w.data(), count, c, n, h, now, before, &allowed) && lift > allowed) {
+                        mCapped[c] = 1;
+                        const Vec3f cut = n * ((lift - allowed) / h);
+                        landing -= cut;
+                        d -= cut;
+                    }
                     for (int k = 0; k < count; ++k) mLandingSlot[3 * c + k] = landing * scale[k];
                 }
                 for (int k = 0; k < count; ++k) out[k] = d * scale[k];
@@ -279,6 +303,8 @@ private:
                 if (mChange[3 * c + k] != Vec3f{}) ++mCount[b.vertices[c][k] + 1];
         for (std::size_t i = 0; i < nv; ++i) mCount[i + 1] += mCount[i];
         if (mCount[nv] == 0) return;
+        if (mCapDepenetration)
+            for (std::size_t c = begin; c < end; ++c) mStats.depenetrationCappedTotal += mCapped[c];
         std::copy(mCount.begin(), mCount.end() - 1, mCursor.begin());
         for (std::size_t c = begin; c < end; ++c)
             for (int k = 0, count = b.vertexCount(c); k < count; ++k)
@@ -306,6 +332,26 @@ private:
                 }
             }
         });
+    }
+
+    /// The depenetration cap (ColliderSettings::maxDepenetrationSpeed): for a contact whose
+    /// point was inside the solid at the substep's start (phi there linearised from the
+    /// detection along its normal: exact on a plane, no second query), the most the point may
+    /// still move out along n this substep, m: cap * h less what it already moved out since
+    /// the start. False (no limit) for any other contact, or with the cap off.
+    bool depenetrationLimit(const ClothState& s, const std::array<std::uint32_t, 3>& vi, const float* w, int count,
+                            std::size_t c, const Vec3f& n, float h, const RigidTransform& now,
+                            const RigidTransform& before, float* allowed) const
+    {
+        if (!mCapDepenetration) return false;
+        const ContactBuffer& b = mBuffer;
+        const Vec3f start = pointValue(s.xPrev, vi, w, count);
+        if (!(b.phi[c] + dot(b.normal[c], before.applyInverse(start) - b.point[c]) < 0.f)) return false;
+        // Motion relative to the surface (a moving collider carries its surface along).
+        const Vec3f surfaceMove = now.apply(before.applyInverse(start)) - start;
+        const float out = dot(n, pointValue(s.x, vi, w, count) - start - surfaceMove);
+        *allowed = std::max(0.f, mS.maxDepenetrationSpeed * h - out);
+        return true;
     }
 
     /// Continuous collision for fast vertices: a free vertex that moved more than the
@@ -438,6 +484,8 @@ private:
     std::vector<std::uint32_t> mEntry;    // (3 * capacity) contact slots grouped by vertex
     std::vector<Vec3f> mV0;               // (V) velocities before this response ("velocity")
     std::vector<Vec3f> mLandingSlot;      // (3 * capacity) landing part of each slot's change ("split")
+    bool mCapDepenetration = false;       // maxDepenetrationSpeed finite, response not "velocity"
+    std::vector<std::uint8_t> mCapped;    // (capacity) contact's push or landing was capped
     std::vector<std::uint8_t> mProjected; // (capacity) contact projected this substep ("split")
 };
 

@@ -220,6 +220,8 @@ struct ColliderDesc {
     /// Dimensionless, in [0, 1): edge and face contacts hold the cloth at
     /// thickness * (1 - elementSlack) ("element_slack"; ColliderSettings::elementSlack).
     float elementSlack = 0.1f;
+    /// m/s, > 0: "max_depenetration_speed" (ColliderSettings::maxDepenetrationSpeed).
+    float maxDepenetrationSpeedMps = 1.f;
     /// Rigid motion of the collider (empty: static).
     std::vector<MotionKey> motion;
 };

@@ -56,6 +56,16 @@ struct ColliderSettings {
     /// ColliderStats::overflow.
     std::size_t maxContacts = 0;
     ContactResponse response = ContactResponse::Split;
+    /// Most speed, m/s (> 0; infinity: no cap), at which a contact point that was already
+    /// inside the solid (phi < 0) at the substep's start is moved out along the normal:
+    /// recovery, not a landing. The position projection ("pbd", "split") and the split
+    /// response's landing each move such a point out by at most this * h less what it already
+    /// moved out this substep; the rest of the depth waits for the next substeps (PhysX's
+    /// maxDepenetrationVelocity). Without it a cloth pushed out of a sphere from 0.3 m deep in
+    /// one go was stretched ~2.5x along the diverging normals and left at 43-72 m/s; at 1 m/s
+    /// it comes out in 0.3 s with its constraints keeping up. Landing contacts (outside at the
+    /// substep's start) are never capped: their push is what stops them.
+    float maxDepenetrationSpeed = 1.f;
     /// Collider frame -> world over time; none: the collider is fixed in world space.
     std::optional<RigidTrack> motion;
     /// Shown by describe() ("sphere", a file name).
@@ -71,6 +81,9 @@ struct ColliderStats {
     /// Totals since the start of the run.
     std::size_t overflowTotal = 0;
     std::size_t detections = 0;
+    /// Contact responses (projection or landing) that ColliderSettings::maxDepenetrationSpeed
+    /// held back, since the start of the run.
+    std::size_t depenetrationCappedTotal = 0;
     /// Wall time in this collider since the start of the run, s (steady_clock, two reads per
     /// phase call): detect = the frame mapping, continuous sweep and ContactDetector::detect;
     /// respond = the responses. Timing, not state: checkpoints store 0 and a restore keeps the
