@@ -54,9 +54,9 @@ ClosestPoint closestPoint(const Sdf& sdf, const Corners& c, int count, const Clo
 /// element: the vertex and edge contacts and sweeps hold those), or ends above the tangent
 /// plane there anyway. Else *out is the swept contact (see ContactDetector::detect).
 /// *swept says whether the search ran at all (fast and within reach).
-bool sweepElement(const Sdf& sdf, const Vec3f* a, const Vec3f* b, int count, float limit, float thickness,
-                  float interiorWeight, float gradientBound, const ClosestPointSettings& search, ClosestPoint* out,
-                  bool* swept)
+bool sweepElement(const Sdf& sdf, const BBox3f& solidBounds, const Vec3f* a, const Vec3f* b, int count, float limit,
+                  float thickness, float interiorWeight, float gradientBound, const ClosestPointSettings& search,
+                  ClosestPoint* out, bool* swept)
 {
     *swept = false;
     // Any point of the element moves at most as far as its fastest corner (weights are
@@ -64,6 +64,15 @@ bool sweepElement(const Sdf& sdf, const Vec3f* a, const Vec3f* b, int count, flo
     float travel = 0.f;
     for (int k = 0; k < count; ++k) travel = std::max(travel, length(b[k] - a[k]));
     if (!(travel > thickness)) return false; // the discrete detection at b sees this one
+    // Nowhere near the solid's box (Sdf::wsBounds) grown by the shell: a grid reads its
+    // saturated background there, which would make the advancement below crawl (a cloth
+    // falling from far above would pay a full sweep per element and substep).
+    BBox3f box;
+    for (int k = 0; k < count; ++k) box.expand(a[k]), box.expand(b[k]);
+    if (box.min.x - limit > solidBounds.max.x || box.max.x + limit < solidBounds.min.x ||
+        box.min.y - limit > solidBounds.max.y || box.max.y + limit < solidBounds.min.y ||
+        box.min.z - limit > solidBounds.max.z || box.max.z + limit < solidBounds.min.z)
+        return false;
     // The whole motion lies in the sphere around every start and end corner.
     Vec3f center{};
     for (int k = 0; k < count; ++k) center += a[k] + b[k];
@@ -213,6 +222,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         if (s.culling) sdf.wsSample(mCenters.data(), nel, mCenterPhi.data(), nullptr);
         const float interior = s.interiorWeight;
         const bool sweep = s.continuous && xStart != nullptr;
+        const BBox3f solidBounds = sweep ? sdf.wsBounds() : BBox3f{};
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 64), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
                 if (sweep) mElementSwept[e] = kNotSwept;
@@ -234,8 +244,8 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     }
                     bool swept;
                     ClosestPoint hit;
-                    if (sweepElement(sdf, a, b, count, elementLimit, s.thickness, interior, gradientBound, s.search,
-                                     &hit, &swept)) {
+                    if (sweepElement(sdf, solidBounds, a, b, count, elementLimit, s.thickness, interior, gradientBound,
+                                     s.search, &hit, &swept)) {
                         if (!endContact || dot(hit.gradient, mElementHit[e].gradient) < 0.f) {
                             mElementHit[e] = hit;
                             mElementState[e] = kContact;
