@@ -16,7 +16,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 using namespace sdfcloth;
 
@@ -92,6 +94,76 @@ TEST(JitterMeter, OscillationAlongTheNormalGivesItsAmplitude)
     EXPECT_NEAR(w.meanTangentialMotionM, dx, 1e-6);
     EXPECT_NEAR(w.meanContactVertices, double(model.vertexCount()), 1e-12);
     EXPECT_NE(w.describe().find("normal motion RMS"), std::string::npos);
+}
+
+// The lag-1 correlation of normal motion separates motion that reverses (jitter) from motion
+// that keeps its direction (creep, settling), which RMS normal motion counts alike: the bunny
+// long run's jitter was the first kind (docs/robustness.md).
+TEST(JitterMeter, Lag1CorrelationTellsJitterFromCreep)
+{
+    const ClothModel model = smallCloth();
+    const auto run = [&](const auto& height, int steps, JitterMeter* meter) {
+        ClothState s = makeRestState(model);
+        for (int k = 0; k <= steps; ++k) {
+            s.time = 0.01 * k;
+            for (std::size_t i = 0; i < s.x.size(); ++i) s.x[i].y = float(height(k, i));
+            meter->observe(s, k);
+        }
+    };
+    const auto collider = groundCollider(model);
+    const double a = 1e-4; // m
+
+    JitterMeter shaking(model.vertexCount(), *collider);
+    run([&](int k, std::size_t) { return kThickness + ((k % 2) ? -a : a); }, 20, &shaking);
+    EXPECT_NEAR(shaking.summary().normalMotionLag1, -1.0, 1e-9);
+    EXPECT_EQ(shaking.summary().lagSamples, 19u * model.vertexCount()); // none at the first motion step
+    EXPECT_EQ(shaking.steps()[1].lagSamples, 0u);
+    EXPECT_NEAR(shaking.steps()[5].normalMotionLag1, -1.0, 1e-9);
+
+    // Creeping into the shell at a constant 10 um per step: the same RMS normal motion as a
+    // 5 um shake, and the opposite sign.
+    JitterMeter creeping(model.vertexCount(), *collider);
+    run([&](int k, std::size_t) { return kThickness + 1e-3 - 1e-5 * k; }, 20, &creeping);
+    EXPECT_NEAR(creeping.summary().rmsNormalMotionM, 1e-5, 1e-8);
+    EXPECT_NEAR(creeping.summary().normalMotionLag1, 1.0, 1e-6);
+
+    // Independent noise about a fixed rest height: dn_k = e_k - e_{k-1} correlates -1/2 with
+    // dn_{k-1}.
+    std::uint32_t seed = 12345u;
+    std::vector<std::vector<double>> noise(2001, std::vector<double>(model.vertexCount()));
+    for (auto& row : noise)
+        for (double& e : row) {
+            seed = seed * 1664525u + 1013904223u;
+            e = a * (double(seed >> 8) / double(1u << 24) - 0.5);
+        }
+    JitterMeter noisy(model.vertexCount(), *collider);
+    run([&](int k, std::size_t i) { return kThickness + noise[std::size_t(k)][i]; }, 2000, &noisy);
+    EXPECT_NEAR(noisy.summary().normalMotionLag1, -0.5, 0.05);
+
+    // Pooled over the steps, as the stability suite pools its windows: the whole run is the
+    // summary (its window starts at 0), a part of it is nearly the same, nothing is nullopt.
+    const auto all = pooledNormalMotionLag1(noisy.steps(), 0.0, 1e9);
+    ASSERT_TRUE(all.has_value());
+    EXPECT_NEAR(*all, noisy.summary().normalMotionLag1, 1e-12);
+    const auto part = pooledNormalMotionLag1(noisy.steps(), 10.0, 20.0);
+    ASSERT_TRUE(part.has_value());
+    EXPECT_NEAR(*part, -0.5, 0.08);
+    EXPECT_FALSE(pooledNormalMotionLag1(noisy.steps(), 100.0, 200.0).has_value());
+    EXPECT_NE(noisy.summary().describe().find("lag-1 correlation -0."), std::string::npos);
+
+    // It is meter state: a meter restored mid-run goes on to the same bits.
+    JitterMeter first(model.vertexCount(), *collider), second(model.vertexCount(), *collider);
+    const auto height = [&](int k, std::size_t i) { return kThickness + noise[std::size_t(k)][i]; };
+    ClothState s = makeRestState(model);
+    for (int k = 0; k <= 40; ++k) {
+        s.time = 0.01 * k;
+        for (std::size_t i = 0; i < s.x.size(); ++i) s.x[i].y = float(height(k, i));
+        first.observe(s, k);
+        if (k == 20) second.restoreState(first.saveState());
+        if (k > 20) second.observe(s, k);
+    }
+    EXPECT_EQ(first.summary().normalMotionLag1, second.summary().normalMotionLag1);
+    EXPECT_EQ(first.steps().back().lagProductM2, second.steps().back().lagProductM2);
 }
 
 TEST(JitterMeter, VerticesOutOfContactAreIgnored)

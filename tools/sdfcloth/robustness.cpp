@@ -319,6 +319,8 @@ struct Result {
     std::optional<double> driftPercent;
     std::optional<double> jitterM, jitterBoundM;
     std::optional<double> jitterEarlyM, jitterLateM;
+    // Lag-1 correlation of the normal motion (sim/jitter.h): < 0 it reverses (jitter), > 0 creep.
+    std::optional<double> jitterLag1, jitterEarlyLag1, jitterLateLag1;
     double wallS = 0.0, bakeS = 0.0;
     std::vector<std::string> failures;
     bool passed() const { return failures.empty(); }
@@ -507,18 +509,23 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         const double thick = scene.effects.colliders[c.jitterCollider].thicknessM;
         if (c.restS) {
             r.jitterM = pooledJitter(*jitter, *c.restS * ts, 1e18);
+            r.jitterLag1 = pooledNormalMotionLag1(jitter->steps(), *c.restS * ts, 1e18);
             r.jitterBoundM = c.thresholds.jitterThicknessFraction * thick;
             if (!r.jitterM) r.failures.push_back("no contact vertices in the rest window");
             else if (*r.jitterM > *r.jitterBoundM)
                 r.failures.push_back("resting jitter " + num(*r.jitterM * 1e3) + " mm > " + num(*r.jitterBoundM * 1e3) + " mm");
         }
         if (c.early) {
+            const auto lag = [](const std::optional<double>& v) { return v ? num(*v, "%+.2f") : std::string("-"); };
             r.jitterEarlyM = pooledJitter(*jitter, c.early->first * ts, c.early->second * ts);
             r.jitterLateM = pooledJitter(*jitter, c.late->first * ts, c.late->second * ts);
+            r.jitterEarlyLag1 = pooledNormalMotionLag1(jitter->steps(), c.early->first * ts, c.early->second * ts);
+            r.jitterLateLag1 = pooledNormalMotionLag1(jitter->steps(), c.late->first * ts, c.late->second * ts);
             if (!r.jitterEarlyM || !r.jitterLateM) r.failures.push_back("no contact vertices in the early or late window");
             else if (*r.jitterLateM > *r.jitterEarlyM * c.thresholds.jitterGrowth)
                 r.failures.push_back("jitter rose from " + num(*r.jitterEarlyM * 1e3) + " mm to " + num(*r.jitterLateM * 1e3) +
-                                     " mm (> x" + num(c.thresholds.jitterGrowth) + ")");
+                                     " mm (> x" + num(c.thresholds.jitterGrowth) + "; lag-1 correlation early " +
+                                     lag(r.jitterEarlyLag1) + ", late " + lag(r.jitterLateLag1) + ")");
         }
     }
     return r;
@@ -555,7 +562,8 @@ std::string csv(const std::vector<Result>& rows)
 {
     std::ostringstream o;
     o << "case,kind,what,verdict,expect,frames,frames_run,non_finite,penetration_m,penetration_voxels,bound_m,voxel_m,"
-         "through,drift_percent,jitter_m,jitter_bound_m,jitter_early_m,jitter_late_m,wall_s,bake_s,failures\n";
+         "through,drift_percent,jitter_m,jitter_bound_m,jitter_early_m,jitter_late_m,jitter_lag1,jitter_early_lag1,"
+         "jitter_late_lag1,wall_s,bake_s,failures\n";
     for (const Result& r : rows) {
         const Case& c = *r.c;
         std::string fails;
@@ -572,7 +580,9 @@ std::string csv(const std::vector<Result>& rows)
         o << ',' << r.through << ',' << (r.driftPercent ? num(*r.driftPercent, "%.4g") : "") << ','
           << (r.jitterM ? num(*r.jitterM, "%.4g") : "") << ',' << (r.jitterBoundM ? num(*r.jitterBoundM, "%.4g") : "") << ','
           << (r.jitterEarlyM ? num(*r.jitterEarlyM, "%.4g") : "") << ',' << (r.jitterLateM ? num(*r.jitterLateM, "%.4g") : "")
-          << ',' << num(r.wallS, "%.2f") << ',' << num(r.bakeS, "%.2f") << ',' << csvField(fails) << '\n';
+          << ',' << (r.jitterLag1 ? num(*r.jitterLag1, "%.3f") : "") << ','
+          << (r.jitterEarlyLag1 ? num(*r.jitterEarlyLag1, "%.3f") : "") << ','
+          << (r.jitterLateLag1 ? num(*r.jitterLateLag1, "%.3f") : "") << ',' << num(r.wallS, "%.2f") << ',' << num(r.bakeS, "%.2f") << ',' << csvField(fails) << '\n';
     }
     return o.str();
 }

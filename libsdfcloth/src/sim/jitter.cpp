@@ -19,6 +19,12 @@ namespace {
 // of float frame steps: frame 50 at 100 Hz arrives as 0.49999999 s).
 constexpr double kTimeTolerance = 1e-6;
 
+double lagCorrelation(double product, double now, double prev)
+{
+    const double d = std::sqrt(now * prev);
+    return d > 0.0 ? std::clamp(product / d, -1.0, 1.0) : 0.0;
+}
+
 void appendNumber(std::string& out, double v)
 {
     char buf[40];
@@ -30,12 +36,13 @@ void appendNumber(std::string& out, double v)
 
 std::string JitterSummary::describe() const
 {
-    char buf[512];
+    char buf[640];
     std::snprintf(buf, sizeof buf,
                   "jitter: %zu steps from %.3g s, %.0f contact vertices (phi < %.3g m): normal motion RMS %.3e m, "
-                  "peak %.3e m; phi 2nd difference RMS %.3e m; tangential motion %.3e m/step; max penetration %.3e m",
+                  "peak %.3e m, lag-1 correlation %+.2f; phi 2nd difference RMS %.3e m; tangential motion %.3e m/step; "
+                  "max penetration %.3e m",
                   steps, startTimeS, meanContactVertices, contactThresholdM, rmsNormalMotionM, peakNormalMotionM,
-                  rmsPhiSecondDiffM, meanTangentialMotionM, double(maxPenetrationM));
+                  normalMotionLag1, rmsPhiSecondDiffM, meanTangentialMotionM, double(maxPenetrationM));
     return buf;
 }
 
@@ -61,6 +68,8 @@ JitterMeter::JitterMeter(std::size_t vertexCount, const ColliderEffect& collider
     mPhiPrev.assign(vertexCount, 0.f);
     mContact.assign(vertexCount, 0);
     mContactPrev.assign(vertexCount, 0);
+    mDn.assign(vertexCount, 0.0);
+    mHasDn.assign(vertexCount, 0);
     mScratchLocal.resize(vertexCount);
     mScratchGrad.resize(vertexCount);
     mScratchPhi.resize(vertexCount);
@@ -85,6 +94,7 @@ const JitterStep& JitterMeter::observe(const ClothState& state, int frame)
     s.inWindow = mObserved >= 1 && state.time >= mSettings.startTimeS - kTimeTolerance;
 
     double sumSq = 0.0, sumTangential = 0.0, peak = 0.0, sumSecondSq = 0.0;
+    double lagProduct = 0.0, lagNow = 0.0, lagPrev = 0.0;
     float maxPen = 0.f;
     for (std::size_t i = 0; i < n; ++i) {
         const float phi = mScratchPhi[i];
@@ -97,6 +107,7 @@ const JitterStep& JitterMeter::observe(const ClothState& state, int frame)
         if (finite && phi < 0.f) maxPen = std::max(maxPen, -phi);
         if (contact) ++s.contactVertices;
 
+        bool hasDn = false;
         if (mObserved >= 1 && contact && mContact[i]) {
             // The contact normal over the step: the mean of the normals at both ends (the
             // midpoint's to second order), so sliding over a curved surface reads as tangential.
@@ -117,8 +128,17 @@ const JitterStep& JitterMeter::observe(const ClothState& state, int frame)
                 peak = std::max(peak, std::fabs(dn));
                 sumTangential += std::sqrt(tx * tx + ty * ty + tz * tz);
                 ++s.motionSamples;
+                if (mHasDn[i]) {
+                    lagProduct += dn * mDn[i];
+                    lagNow += dn * dn;
+                    lagPrev += mDn[i] * mDn[i];
+                    ++s.lagSamples;
+                }
+                mDn[i] = dn; // read above, so it can be overwritten here
+                hasDn = true;
             }
         }
+        mHasDn[i] = hasDn;
         if (mObserved >= 2 && contact && mContact[i] && mContactPrev[i]) {
             const double d2 = double(phi) - 2.0 * double(mPhi[i]) + double(mPhiPrev[i]);
             sumSecondSq += d2 * d2;
@@ -131,6 +151,10 @@ const JitterStep& JitterMeter::observe(const ClothState& state, int frame)
         s.meanTangentialMotionM = sumTangential / double(s.motionSamples);
     }
     if (s.secondDiffSamples) s.rmsPhiSecondDiffM = std::sqrt(sumSecondSq / double(s.secondDiffSamples));
+    s.lagProductM2 = lagProduct;
+    s.lagSquareNowM2 = lagNow;
+    s.lagSquarePrevM2 = lagPrev;
+    s.normalMotionLag1 = lagCorrelation(lagProduct, lagNow, lagPrev);
     s.maxPenetrationM = maxPen;
     if (mSettings.traceVertex) {
         const std::uint32_t v = *mSettings.traceVertex;
@@ -147,6 +171,11 @@ const JitterStep& JitterMeter::observe(const ClothState& state, int frame)
         mSumSq += sumSq;
         mSumTangential += sumTangential;
         mSumSecondSq += sumSecondSq;
+        mSumLagProduct += lagProduct;
+        mSumLagNow += lagNow;
+        mSumLagPrev += lagPrev;
+        w.lagSamples += s.lagSamples;
+        w.normalMotionLag1 = lagCorrelation(mSumLagProduct, mSumLagNow, mSumLagPrev);
         w.motionSamples += s.motionSamples;
         w.secondDiffSamples += s.secondDiffSamples;
         w.peakNormalMotionM = std::max(w.peakNormalMotionM, s.peakNormalMotionM);
@@ -216,6 +245,21 @@ std::string JitterMeter::csv() const
 
 void JitterMeter::writeCsv(const std::string& path) const { writeFileAtomically(path, csv()); }
 
+std::optional<double> pooledNormalMotionLag1(const std::vector<JitterStep>& steps, double fromS, double toS)
+{
+    double product = 0.0, now = 0.0, prev = 0.0;
+    std::size_t n = 0;
+    for (const JitterStep& s : steps) {
+        if (s.timeS < fromS - kTimeTolerance || s.timeS > toS + kTimeTolerance) continue;
+        product += s.lagProductM2;
+        now += s.lagSquareNowM2;
+        prev += s.lagSquarePrevM2;
+        n += s.lagSamples;
+    }
+    if (n == 0 || !(now * prev > 0.0)) return std::nullopt;
+    return lagCorrelation(product, now, prev);
+}
+
 std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simulation& sim)
 {
     if (!scene.metrics.jitter) return nullptr;
@@ -248,6 +292,8 @@ std::string JitterMeter::saveState() const
     w.vec(mPhiPrev);
     w.vec(mContact);
     w.vec(mContactPrev);
+    w.vec(mDn);
+    w.vec(mHasDn);
     w.pod(std::int32_t(mObserved));
     w.vec(mSteps);
     w.pod(mSummary);
@@ -255,6 +301,9 @@ std::string JitterMeter::saveState() const
     w.pod(mSumTangential);
     w.pod(mSumSecondSq);
     w.pod(mSumContacts);
+    w.pod(mSumLagProduct);
+    w.pod(mSumLagNow);
+    w.pod(mSumLagPrev);
     return w.take();
 }
 
@@ -268,15 +317,18 @@ void JitterMeter::restoreState(const std::string& state)
     auto phiPrev = r.vec<float>();
     auto contact = r.vec<std::uint8_t>();
     auto contactPrev = r.vec<std::uint8_t>();
+    auto dn = r.vec<double>();
+    auto hasDn = r.vec<std::uint8_t>();
     const int observed = r.pod<std::int32_t>();
     auto steps = r.vec<JitterStep>();
     const JitterSummary summary = r.pod<JitterSummary>();
     const double sumSq = r.pod<double>(), sumTangential = r.pod<double>(), sumSecondSq = r.pod<double>(),
                  sumContacts = r.pod<double>();
+    const double sumLagProduct = r.pod<double>(), sumLagNow = r.pod<double>(), sumLagPrev = r.pod<double>();
     r.finish();
     const std::size_t n = mVertexCount;
     if (local.size() != n || normal.size() != n || phi.size() != n || phiPrev.size() != n || contact.size() != n ||
-        contactPrev.size() != n || observed < 0 || std::size_t(observed) != steps.size()) {
+        contactPrev.size() != n || dn.size() != n || hasDn.size() != n || observed < 0 || std::size_t(observed) != steps.size()) {
         r.fail("inconsistent array sizes");
     }
     mLocal = std::move(local);
@@ -285,6 +337,8 @@ void JitterMeter::restoreState(const std::string& state)
     mPhiPrev = std::move(phiPrev);
     mContact = std::move(contact);
     mContactPrev = std::move(contactPrev);
+    mDn = std::move(dn);
+    mHasDn = std::move(hasDn);
     mObserved = observed;
     mSteps = std::move(steps);
     mSummary = summary;
@@ -292,6 +346,9 @@ void JitterMeter::restoreState(const std::string& state)
     mSumTangential = sumTangential;
     mSumSecondSq = sumSecondSq;
     mSumContacts = sumContacts;
+    mSumLagProduct = sumLagProduct;
+    mSumLagNow = sumLagNow;
+    mSumLagPrev = sumLagPrev;
 }
 
 } // namespace sdfcloth

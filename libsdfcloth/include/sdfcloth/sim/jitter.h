@@ -8,6 +8,11 @@
 //   - the second time difference of each contact vertex's phi, phi_k - 2 phi_{k-1} + phi_{k-2}
 //     (only where the vertex was in contact at all three steps): zero for motion at constant
 //     speed, even over a curved surface, so it separates jitter from smooth motion;
+//   - the lag-1 correlation of each contact vertex's normal motion with its own motion one step
+//     before: what tells jitter from creep. A vertex that shakes about a rest point moves back
+//     and forth (-1 for a strict alternation, -0.5 for frame-to-frame noise about a fixed
+//     point), one that creeps or settles moves the same way every step (+1); RMS normal motion
+//     alone counts both;
 //   - the mean tangential motion (sliding should be the same for every response);
 //   - the deepest penetration below phi = 0 at vertices;
 //   - phi and the world position of one chosen vertex (the paper's Fig. 5 height trace).
@@ -58,6 +63,15 @@ struct JitterStep {
     double rmsNormalMotionM = 0.0;   ///< m, RMS over motionSamples of the normal motion
     double peakNormalMotionM = 0.0;  ///< m, max |normal motion| over motionSamples
     double meanTangentialMotionM = 0.0; ///< m, mean |tangential motion| over motionSamples
+    /// Vertices with a normal-motion sample now and at the previous step (in contact at this and
+    /// the two previous steps), and over them the sums of dn_k dn_{k-1}, dn_k^2 and dn_{k-1}^2,
+    /// m^2 (dn: the normal motion), so windows can pool them.
+    std::size_t lagSamples = 0;
+    double lagProductM2 = 0.0, lagSquareNowM2 = 0.0, lagSquarePrevM2 = 0.0;
+    /// lagProduct / sqrt(lagSquareNow * lagSquarePrev), in [-1, 1] (0 without samples or
+    /// motion): < 0 normal motion that reverses (jitter), > 0 motion that keeps its direction
+    /// (creep, settling).
+    double normalMotionLag1 = 0.0;
     std::size_t secondDiffSamples = 0;  ///< vertices in contact at this and the two previous steps
     double rmsPhiSecondDiffM = 0.0;     ///< m, RMS of phi_k - 2 phi_{k-1} + phi_{k-2}
     float maxPenetrationM = 0.f;        ///< m, max over all vertices of max(0, -phi)
@@ -77,6 +91,8 @@ struct JitterSummary {
     double rmsNormalMotionM = 0.0;    ///< m, RMS over all window samples
     double peakNormalMotionM = 0.0;   ///< m, max over all window samples
     double meanTangentialMotionM = 0.0; ///< m, mean over all window samples
+    std::size_t lagSamples = 0;
+    double normalMotionLag1 = 0.0;    ///< JitterStep::normalMotionLag1 pooled over the window
     std::size_t secondDiffSamples = 0;
     double rmsPhiSecondDiffM = 0.0;   ///< m, RMS over all window samples
     float maxPenetrationM = 0.f;      ///< m, max over window steps
@@ -127,6 +143,9 @@ private:
     std::vector<Vec3f> mLocal, mNormal;
     std::vector<float> mPhi, mPhiPrev;
     std::vector<std::uint8_t> mContact, mContactPrev;
+    // Per vertex, its normal motion at the previous observation, m, and whether it had one.
+    std::vector<double> mDn;
+    std::vector<std::uint8_t> mHasDn;
     std::vector<Vec3f> mScratchLocal, mScratchGrad;
     std::vector<float> mScratchPhi;
     int mObserved = 0;
@@ -135,12 +154,17 @@ private:
     JitterSummary mSummary;
     // Window accumulators.
     double mSumSq = 0.0, mSumTangential = 0.0, mSumSecondSq = 0.0, mSumContacts = 0.0;
+    double mSumLagProduct = 0.0, mSumLagNow = 0.0, mSumLagPrev = 0.0;
 };
 
 /// The meter a scene's metrics.jitter block asks for, on `sim` built from that scene (the
 /// collider sim.colliders[collider], the traced vertex, the window start and contact distance);
 /// nullptr when the scene has no such block. Throws ValueError, naming the key path, for a
 /// collider or vertex the simulation does not have.
+/// The lag-1 correlation of normal motion (JitterStep::normalMotionLag1) pooled over the steps
+/// whose time lies in [fromS, toS] s; nullopt when they have no lag samples or no motion.
+std::optional<double> pooledNormalMotionLag1(const std::vector<JitterStep>& steps, double fromS, double toS);
+
 std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simulation& sim);
 
 } // namespace sdfcloth
