@@ -172,7 +172,10 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
     const std::size_t nel = ne + nt;
     mBlockOffset.resize((nv + nel + kCompactBlock - 1) / kCompactBlock + 1);
     if (nel) {
-        if (s.continuous) mElementSwept.resize(nel);
+        if (s.continuous) {
+            mElementSwept.resize(nel);
+            mVertexFast.resize(nv);
+        }
         mCenters.resize(nel);
         mRadii.resize(nel);
         if (s.culling) mCenterPhi.resize(nel);
@@ -223,6 +226,14 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         const float interior = s.interiorWeight;
         const bool sweep = s.continuous && xStart != nullptr;
         const BBox3f solidBounds = sweep ? sdf.wsBounds() : BBox3f{};
+        if (sweep) {
+            // Which vertices moved more than the thickness: an element with none of them is not
+            // swept, and a slow cloth pays this pass and a byte per corner, nothing more.
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+                for (std::size_t i = r.begin(); i != r.end(); ++i)
+                    mVertexFast[i] = lengthSq(x[i] - xStart[i]) > s.thickness * s.thickness ? 1 : 0;
+            });
+        }
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 64), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
                 if (sweep) mElementSwept[e] = kNotSwept;
@@ -233,6 +244,10 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // and the end's normal would push it on through).
                 const auto trySweep = [&](bool endContact) {
                     if (!sweep) return;
+                    const bool fast = e < ne ? (mVertexFast[edges[e][0]] | mVertexFast[edges[e][1]]) != 0
+                                             : (mVertexFast[tris[e - ne][0]] | mVertexFast[tris[e - ne][1]] |
+                                                mVertexFast[tris[e - ne][2]]) != 0;
+                    if (!fast) return;
                     Vec3f a[3], b[3];
                     int count;
                     if (e < ne) {

@@ -118,6 +118,7 @@ private:
     std::vector<ClosestPoint> mElementHit;
     std::vector<std::uint8_t> mElementState; // see contact.cpp
     std::vector<std::uint8_t> mElementSwept; // continuous: 1 swept, 2 swept contact
+    std::vector<std::uint8_t> mVertexFast;   // continuous: moved more than the thickness
     std::vector<std::uint32_t> mBlockOffset; // compaction: contacts before each block of items
 };
 
