@@ -168,8 +168,9 @@ TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
     {
         // 1 cm below the shell, moving in: projected onto the shell, its normal velocity
         // replaced by -C/h = 0 there (C after the projection), the tangential part kept.
-        // The point starts inside the solid itself (phi = -5 mm): without the depenetration
-        // cap (ColliderSettings::maxDepenetrationSpeed), which would bring it out at 1 m/s.
+        // The point starts inside the solid itself (phi = -5 mm = -thickness, the threshold of
+        // the depenetration cap, ColliderSettings::maxDepenetrationSpeed): the cap off, so the
+        // test is about the projection alone.
         const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.3f + cs.thickness - 0.01f, 0.f}, 0.3f);
         ColliderSettings uncapped = cs;
         uncapped.maxDepenetrationSpeed = INFINITY;

@@ -160,8 +160,8 @@ TEST(DeepInside, FarFieldPushesAClothOutOfAGridCollider)
 // the centre to the 0.5 m surface), and that strain came back as speed: 43-72 m/s. (Moving the
 // push into the previous position as well, so it is not velocity, did not help: measured the
 // same 72 m/s, since the speed is the strain's.) The collider's depenetration cap
-// (max_depenetration_speed, 1 m/s by default) lets a point that was inside since the substep's
-// start move out at that speed at most, through the projection and the split response's
+// (max_depenetration_speed, 1 m/s by default) lets a point that was deeper than the thickness
+// inside since the substep's start move out at that speed at most, through the projection and the split response's
 // landing alike; the rest waits for the next substeps, so the cloth comes out slowly enough
 // for its constraints to keep up. Its kinetic energy after recovery is then at most that of
 // the whole cloth moving at the cap speed. Without the cap (1e30 m/s) the launch is back:
@@ -176,7 +176,7 @@ TEST(DeepInside, RecoveryDoesNotLaunchTheCloth)
     ASSERT_GE(r.recoveredAt, 1);
     EXPECT_LE(r.recoveredAt, 40); // 0.3 m at 1 m/s: measured 30
     EXPECT_GE(r.deepestEnd, -kThickness);
-    EXPECT_LE(r.maxKineticAfter, 0.5 * r.mass * cap * cap); // measured 0.00053 of 0.002 J
+    EXPECT_LE(r.maxKineticAfter, 0.5 * r.mass * cap * cap); // measured 0.00083 of 0.002 J
     // No gravity brings it back: only the light damping slows it; measured 0.28 m/s 1.2 s on.
     EXPECT_LT(r.maxSpeedEnd, 0.5f * cap);
 

@@ -246,7 +246,7 @@ private:
                     C += dot(b.normal[c], now.applyInverse(pointValue(s.x, vi, w.data(), count)) - b.point[c]);
                     if (!(C < 0.f)) continue;
                     if (split) mProjected[c] = 1;
-                    // Recovery from inside, not a landing: the push may move the point out at
+                    // Recovery from deep inside, not a landing: the push may move the point out at
                     // the cap speed at most (what it already moved out this substep counts).
                     float allowed = 0.f;
                     if (depenetrationLimit(s, vi, w.data(), count, c, n, h, now, before, &allowed) && -C > allowed) {
@@ -335,7 +335,7 @@ private:
     }
 
     /// The depenetration cap (ColliderSettings::maxDepenetrationSpeed): for a contact whose
-    /// point was inside the solid at the substep's start (phi there linearised from the
+    /// point was deeper than the thickness inside the solid at the substep's start (phi there linearised from the
     /// detection along its normal: exact on a plane, no second query), the most the point may
     /// still move out along n this substep, m: cap * h less what it already moved out since
     /// the start. False (no limit) for any other contact, or with the cap off.
@@ -346,7 +346,7 @@ private:
         if (!mCapDepenetration) return false;
         const ContactBuffer& b = mBuffer;
         const Vec3f start = pointValue(s.xPrev, vi, w, count);
-        if (!(b.phi[c] + dot(b.normal[c], before.applyInverse(start) - b.point[c]) < 0.f)) return false;
+        if (!(b.phi[c] + dot(b.normal[c], before.applyInverse(start) - b.point[c]) < -mS.thickness)) return false;
         // Motion relative to the surface (a moving collider carries its surface along).
         const Vec3f surfaceMove = now.apply(before.applyInverse(start)) - start;
         const float out = dot(n, pointValue(s.x, vi, w, count) - start - surfaceMove);

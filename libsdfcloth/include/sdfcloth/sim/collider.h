@@ -57,14 +57,16 @@ struct ColliderSettings {
     std::size_t maxContacts = 0;
     ContactResponse response = ContactResponse::Split;
     /// Most speed, m/s (> 0; infinity: no cap), at which a contact point that was already
-    /// inside the solid (phi < 0) at the substep's start is moved out along the normal:
-    /// recovery, not a landing. The position projection ("pbd", "split") and the split
+    /// deeper inside the solid than the thickness (phi < -thickness) at the substep's start is
+    /// moved out along the normal: recovery, not a landing. (Threshold -thickness, not 0: with
+    /// 0 the cap also held back the face contacts of a mat resting on cone tips, whose tips
+    /// poke a few mm into the triangles, and the hard case "spikes" failed.) The position projection ("pbd", "split") and the split
     /// response's landing each move such a point out by at most this * h less what it already
     /// moved out this substep; the rest of the depth waits for the next substeps (PhysX's
     /// maxDepenetrationVelocity). Without it a cloth pushed out of a sphere from 0.3 m deep in
     /// one go was stretched ~2.5x along the diverging normals and left at 43-72 m/s; at 1 m/s
     /// it comes out in 0.3 s with its constraints keeping up. Landing contacts (outside at the
-    /// substep's start) are never capped: their push is what stops them.
+    /// substep's start) are never capped: their push is what stops them, and neither are shallow ones.
     float maxDepenetrationSpeed = 1.f;
     /// Collider frame -> world over time; none: the collider is fixed in world space.
     std::optional<RigidTrack> motion;
