@@ -232,10 +232,20 @@ std::unique_ptr<GridCase> prepare(const std::string& name)
                       std::to_string(c->grid->activeVoxelCount()) + " active voxels";
     c->nanoHandle = nanovdb::openToNanoVDB(*c->grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
     c->nano = c->nanoHandle.grid<float>();
-    c->oursNano = std::make_unique<VdbSdf>(c->grid, VdbSdfSettings{SdfInterpolation::Trilinear, VdbReadPath::NanoVdb});
-    c->oursOpen = std::make_unique<VdbSdf>(c->grid, VdbSdfSettings{SdfInterpolation::Trilinear, VdbReadPath::OpenVdb});
+    // No far field: the raw samplers have none, and near the band's inner edge (points here reach
+    // 2.5 voxels deep) it replaces saturated reads with rebuilt distances, so the guard could not
+    // hold ours to the raw values.
+    const auto settings = [](SdfInterpolation i, VdbReadPath p) {
+        VdbSdfSettings s;
+        s.interpolation = i;
+        s.readPath = p;
+        s.farField = false;
+        return s;
+    };
+    c->oursNano = std::make_unique<VdbSdf>(c->grid, settings(SdfInterpolation::Trilinear, VdbReadPath::NanoVdb));
+    c->oursOpen = std::make_unique<VdbSdf>(c->grid, settings(SdfInterpolation::Trilinear, VdbReadPath::OpenVdb));
     c->oursTriquad =
-        std::make_unique<VdbSdf>(c->grid, VdbSdfSettings{SdfInterpolation::TriquadraticBSpline, VdbReadPath::NanoVdb});
+        std::make_unique<VdbSdf>(c->grid, settings(SdfInterpolation::TriquadraticBSpline, VdbReadPath::NanoVdb));
     c->description += ", NanoVDB copy " + fmtMB(c->nanoHandle.size());
 
     c->coherent = nearSurfacePoints(mesh, nPoints, float(2.5 * c->voxelSize), 12345);

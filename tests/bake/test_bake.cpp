@@ -199,7 +199,11 @@ TEST(Bake, AsymmetricBandsSetBackgroundAndInteriorTiles)
         EXPECT_GE(lo, -5.f * h * 1.0001f);
         EXPECT_LT(lo, -4.f * h);
         EXPECT_LE(hi, 2.f * h * 1.0001f);
-        const VdbSdf sdf(r.grid);
+        // The far field would answer deep inside with the distance it rebuilds: off, the query
+        // reads the interior tile itself.
+        VdbSdfSettings raw;
+        raw.farField = false;
+        const VdbSdf sdf(r.grid, raw);
         EXPECT_FLOAT_EQ(sdf.wsValue({0, 0, 0}), -5.f * h); // the interior tile value
         EXPECT_FLOAT_EQ(sdf.wsValue({3, 0, 0}), 2.f * h);
         // Just outside the 2-voxel exterior band but inside the 5-voxel width the unsigned
