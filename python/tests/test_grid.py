@@ -99,8 +99,10 @@ def test_box_exact_distance(box_grid):
 def test_sample_outside_band_and_input_types(box_grid):
     far = np.array([[5, 5, 5], [0, 0, 0]], np.float64)
     phi, grad = box_grid.sample(far)
-    assert phi[0] == pytest.approx(box_grid.background) and phi[1] == pytest.approx(-box_grid.background)
-    assert np.all(grad == 0)
+    # Outside the band: the background, no direction. Deeper inside than the band (the centre):
+    # the far field's distance, below -background, pointing outward (VdbSdfSettings::farField).
+    assert phi[0] == pytest.approx(box_grid.background) and np.all(grad[0] == 0)
+    assert phi[1] < -box_grid.background and np.linalg.norm(grad[1]) > 0.5
     p = band_points(100, 0.03)
     a = box_grid.sample(p)
     b = box_grid.sample(p.astype(np.float64))  # converted, same values
@@ -118,7 +120,12 @@ def test_voxel_values_and_transforms(box_grid):
     v = box_grid.voxel_values(ijk)
     w = box_grid.index_to_world(ijk)
     phi, _ = box_grid.sample(w)
-    np.testing.assert_allclose(v, phi, atol=1e-6)  # at voxel centres trilinear = stored value
+    # At voxel centres trilinear = the stored value, except at saturated inside voxels (interior
+    # tiles), where the far field answers with the distance instead.
+    band = v > -box_grid.background * (1 - 1e-6)
+    assert band.sum() > 4
+    np.testing.assert_allclose(v[band], phi[band], atol=1e-6)
+    assert np.all(phi[~band] <= v[~band] + 1e-6)
     np.testing.assert_allclose(box_grid.world_to_index(w.astype(np.float32)), ijk, atol=1e-4)
 
 

@@ -3,6 +3,8 @@
 # for the cases that bake a team mesh: they exit 77, reported as skipped, when
 # ../shared/data/meshes is missing). Reports go to <build>/hard/<case>/robustness.md.
 set(HARD_CASES ${CMAKE_CURRENT_SOURCE_DIR}/cases.json)
+# The runner writes into <build>/hard/<case> and refuses a missing parent folder.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/hard)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HARD_CASES})
 file(READ ${HARD_CASES} _hard_json)
 string(JSON _hard_n LENGTH ${_hard_json} cases)

@@ -1,5 +1,7 @@
 #include "util/test_paths.h"
 
+#include <sdfcloth/bake/bake.h>
+#include <sdfcloth/io/mesh_io.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/util/errors.h>
 
@@ -314,8 +316,13 @@ TEST(VdbIo, EveryKindOfValidFilePassesThePrecheck)
     ASSERT_NO_THROW(got = readVdb(ours));
     expectSameGrids(got, grids, ours);
 
-    // What sdfbake wrote: the shipped box and the fuzz seeds.
-    std::vector<std::string> baked = {test::shippedScene("box.vdb")};
+    // What sdfbake writes (a bake with its metadata: data/scenes/box.vdb is made by the quick
+    // start, not shipped, so bake the same mesh here) and the fuzz seeds.
+    BakeSettings bs;
+    bs.resolution = 64;
+    const std::string bakedBox = dir + "/baked-box.vdb";
+    writeVdb(bakedBox, {bakeMesh(loadMesh(test::sourceDir() + "/data/meshes/box.obj"), bs).grid});
+    std::vector<std::string> baked = {bakedBox};
     for (const auto& e : fs::directory_iterator(test::sourceDir() + "/fuzz/corpus/fuzz_vdb")) baked.push_back(e.path());
     for (const std::string& p : baked) {
         EXPECT_NO_THROW(EXPECT_FALSE(readVdb(p).empty())) << p;
