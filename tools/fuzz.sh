@@ -17,8 +17,6 @@ shift || true
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_stl fuzz_mesh_off fuzz_scene_json fuzz_vdb)
 build=${FUZZ_BUILD:-build-san}
-# TEMPORARY (this session): an engineer is still using an older build-fuzz/ folder.
-if [ -z "${FUZZ_BUILD:-}" ] && [ ! -f build-san/CMakeCache.txt ] && [ -f build-fuzz/CMakeCache.txt ]; then build=build-fuzz; fi
 # The same clang ASan + UBSan build as `tools/sanitize.sh asan` (fuzz/fuzzing.cmake instruments the
 # whole tree), so one build serves the unit tests under ASan and the harnesses.
 if [ ! -f $build/CMakeCache.txt ]; then
