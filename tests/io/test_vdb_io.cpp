@@ -23,10 +23,31 @@
 namespace fs = std::filesystem;
 using namespace sdfcloth;
 
+// ASan brings its own operator new/delete and checks that they pair up; a replacement here
+// would sit between its allocator and libstdc++'s (alloc-dealloc-mismatch). Under ASan the heap
+// is not counted: the bounds below are checked by the Release build, and the fuzz harness
+// (fuzz_vdb) bounds every allocation with libFuzzer's -malloc_limit_mb.
+#if defined(__SANITIZE_ADDRESS__)
+#define SDFCLOTH_TEST_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SDFCLOTH_TEST_UNDER_ASAN 1
+#endif
+#endif
+#ifdef SDFCLOTH_TEST_UNDER_ASAN
+constexpr bool kHeapCounted = false;
+#else
+constexpr bool kHeapCounted = true;
+#endif
+
 // Heap use of this test binary (OpenVDB's included: the replaced operators serve every
 // library in the process), so the tests can bound what reading a file allocates.
 namespace {
 std::atomic<std::int64_t> gLiveBytes{0}, gPeakBytes{0};
+} // namespace
+
+#ifndef SDFCLOTH_TEST_UNDER_ASAN
+namespace {
 
 void* countedAlloc(std::size_t n)
 {
@@ -52,6 +73,7 @@ void operator delete(void* p) noexcept { countedFree(p); }
 void operator delete[](void* p) noexcept { countedFree(p); }
 void operator delete(void* p, std::size_t) noexcept { countedFree(p); }
 void operator delete[](void* p, std::size_t) noexcept { countedFree(p); }
+#endif
 
 namespace {
 
@@ -406,7 +428,7 @@ TEST(VdbIo, TheFuzzedFileIsRefusedWithoutAllocatingGigabytes)
             }
         });
         EXPECT_NE(what.find(needle), std::string::npos) << what;
-        EXPECT_LT(peak, std::int64_t(4) << 20) << "bytes";
+        if (kHeapCounted) EXPECT_LT(peak, std::int64_t(4) << 20) << "bytes";
     };
     // The file is cut short: its grid's end offset is past the end.
     refusal("end 78247: not in order inside the file of 18554 bytes");
@@ -456,7 +478,7 @@ TEST(VdbIo, NoCorruptFileMakesTheReaderHoldMoreThanTheFileBounds)
             }
         });
         worst = std::max(worst, peak);
-        EXPECT_LE(peak, bound) << what;
+        if (kHeapCounted) EXPECT_LE(peak, bound) << what;
     };
     const std::size_t structure = std::min<std::size_t>(bytes.size(), 900); // header, metadata, descriptor, topology start
     for (std::size_t at = 0; at + 4 <= bytes.size(); at += (at < structure ? 1 : 331)) {

@@ -66,7 +66,7 @@ QualitySettings qualitySettings(QualityPreset q)
         break;
     case QualityPreset::Hero:
         s.substeps = 20;
-        s.iterations = 10;
+        s.iterations = 20;
         break;
     }
     return s;
