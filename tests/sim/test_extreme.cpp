@@ -328,18 +328,20 @@ TEST(ExtremeParameters, OneSubstepOf40Milliseconds)
 {
     const std::string top = R"("frame_rate": 25, "substeps": 1,)";
     // Held by the pins' tethers: without them one iteration per 40 ms lets the cloth stretch to
-    // 2.5 times its length (mean edge strain 1.47) and the motion grows.
+    // 2.5 times its length (mean edge strain 1.47) and the motion grows (measured with one pass
+    // of the Constraints phase; the four it gets now hold it without tethers too, untested).
     const RunResult r = runScene(sceneJson(false, "", top), false, Checks{}, 3.f, "hang dt 0.04");
     EXPECT_LT(r.maxStrain, 2.5);
     EXPECT_LT(r.maxMeanStrain, 0.2);
-    // Draped, it stays finite and gains no energy, but the sphere reaches 5 cm through the cloth
-    // and the motion grows late in the run: at 40 ms a vertex moves 10 cm per substep against a
-    // 5 mm contact shell (a 2 cm thickness holds it). The collider's to fix; measured, not
-    // asserted, until then.
-    Checks open;
-    open.penetration = false;
-    open.growth = false;
-    runScene(sceneJson(true, "", top), true, open, 1.5f, "drape dt 0.04");
+    // Draped: held on the sphere by contacts that the solver iterates with the stretch (four
+    // passes of the Constraints phase at 40 ms). With one pass the cloth stretched to 18 times
+    // its length (max edge strain 17.7), the sphere came 0.2 m through it and it fell off;
+    // now the edges stretch at most 1.08 (measured), the sphere stays outside the cloth's
+    // contact shell, and the motion decays.
+    Checks drape;
+    const RunResult d = runScene(sceneJson(true, "", top), true, drape, 1.5f, "drape dt 0.04");
+    EXPECT_LT(d.maxStrain, 1.5);
+    EXPECT_LT(d.maxMeanStrain, 0.2);
 }
 
 TEST(ExtremeParameters, HeavyDrapeIsBitwiseIdenticalAtOneAndTwoThreads)

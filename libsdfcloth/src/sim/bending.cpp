@@ -51,6 +51,9 @@ void BendingEffect::project(const ClothModel& model, ClothState& state, const Su
         throw ValueError("bending: built for " + std::to_string(mVertexCount) + " vertices, given a state of " +
                          std::to_string(state.x.size()) + " and a model of " +
                          std::to_string(model.invMass.size()));
+    // Once per substep, as at short substeps, where the solver iterates the Constraints phase:
+    // the bending corrections keep no multiplier, so repeating them would stiffen the cloth.
+    if (ctx.iteration > 0) return;
     Vec3f* x = state.x.data();
     const float* w = model.invMass.data();
     const float alpha = mCompliance, h = ctx.h;

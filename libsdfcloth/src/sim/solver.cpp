@@ -34,8 +34,14 @@ void Solver::step(ClothState& s, float dt)
     const float* invMass = mModel.invMass.data();
     const double t0 = s.time;
     const tbb::blocked_range<std::size_t> all(0, n, 2048);
+    // One Gauss-Seidel pass over the constraints per substep is XPBD at small steps. At a long
+    // substep it is not enough: a pass carries a pin's or a contact's grip only a few edges into
+    // the cloth, while what gravity asks of it grows with h^2, so a cloth resting on a sphere
+    // at one 40 ms substep stretched 17 times its length and the sphere came through it. The
+    // phase is iterated instead, contacts included, so each pass sees the others' corrections.
+    const int iterations = h > kMaxOneIterationSubstepS ? int(std::ceil(h / kMaxOneIterationSubstepS)) : 1;
     for (int k = 0; k < substeps; ++k) {
-        const SubstepContext ctx{h, t0 + double(h) * (k + 1), k};
+        SubstepContext ctx{h, t0 + double(h) * (k + 1), k, 0, iterations};
         for (Effect* e : mForces) e->applyForces(mModel, s, ctx);
         // Predict: free vertices move with their velocity; pinned/kinematic ones (w = 0) stay
         // until their effect places them.
@@ -45,7 +51,9 @@ void Solver::step(ClothState& s, float dt)
                 if (invMass[i] > 0.f) s.x[i] += s.v[i] * h;
             }
         });
-        for (Effect* e : mConstraints) e->project(mModel, s, ctx);
+        for (ctx.iteration = 0; ctx.iteration < iterations; ++ctx.iteration)
+            for (Effect* e : mConstraints) e->project(mModel, s, ctx);
+        ctx.iteration = 0;
         // v = (x - xPrev) / h, written as v += (x - xPredicted) / h for free vertices: the
         // same in exact arithmetic, but a vertex no constraint moved keeps its velocity to the
         // bit instead of losing ulp(x) / h to round-off every substep (at h = 1 ms and x ~ 1 m

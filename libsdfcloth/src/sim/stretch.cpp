@@ -94,27 +94,13 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
     Vec3f* x = state.x.data();
     const float* w = model.invMass.data();
     const float alpha = mCompliance, h = ctx.h;
-    // A substep longer than kMaxSweepSubstepS gets more sweeps, carrying each pair's multiplier
-    // (XPBD proper, so the compliance means the same): one sweep holds a pin's or a contact's
-    // grip only a few edges, and what gravity adds per substep grows with h^2.
-    const int sweeps = h > kMaxSweepSubstepS ? int(std::ceil(h / kMaxSweepSubstepS)) : 1;
-    if (sweeps > 1) {
-        std::fill(mLambda.begin(), mLambda.end(), 0.f);
-        for (int k = 0; k < sweeps; ++k)
-            for (std::size_t c = 0; c < mColoring.colorCount(); ++c)
-                tbb::parallel_for(tbb::blocked_range<std::size_t>(mColoring.offsets[c], mColoring.offsets[c + 1], 256),
-                                  [&](const tbb::blocked_range<std::size_t>& r) {
-                                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                                          const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
-                                          float wa = w[a], wb = w[b];
-                                          clampMassRatio(wa, wb);
-                                          const Correction2 d = distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i],
-                                                                                   alpha, h, mLambda[i]);
-                                          x[a] += d.dx0;
-                                          x[b] += d.dx1;
-                                      }
-                                  });
-        return;
+    // Iterated within a substep (a long one): carry each pair's multiplier between the
+    // iterations (XPBD proper, so the compliance means the same). A single iteration starts
+    // every multiplier at 0, which gives the same bits without touching mLambda.
+    float* lambda = nullptr;
+    if (ctx.iterations > 1) {
+        if (ctx.iteration == 0) std::fill(mLambda.begin(), mLambda.end(), 0.f);
+        lambda = mLambda.data();
     }
     for (std::size_t c = 0; c < mColoring.colorCount(); ++c) {
         // Within a colour no two constraints share a vertex, so each reads and writes only its
@@ -125,8 +111,9 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
                                   const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
                                   float wa = w[a], wb = w[b];
                                   clampMassRatio(wa, wb);
-                                  const Correction2 d =
-                                      distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i], alpha, h);
+                                  float none = 0.f;
+                                  const Correction2 d = distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i], alpha,
+                                                                           h, lambda ? lambda[i] : none);
                                   x[a] += d.dx0;
                                   x[b] += d.dx1;
                               }

@@ -10,17 +10,26 @@
 
 namespace sdfcloth {
 
+/// Substeps longer than this (s) get ceil(h / kMaxOneIterationSubstepS) iterations of the
+/// Constraints phase instead of one; the 2 ms of 100 Hz x 5 substeps, or 8 ms of 25 Hz x 5, get one.
+constexpr float kMaxOneIterationSubstepS = 0.01f;
+
 /// What one substep tells the effects.
 struct SubstepContext {
     float h = 0.f;      ///< substep length, s
     double time = 0.0;  ///< time at the end of this substep, s
     int substep = 0;    ///< index within the frame step, 0 .. substeps-1
+    /// The Constraints phase's iteration, 0 .. iterations-1 (iterations is 1 unless the substep
+    /// is longer than kMaxOneIterationSubstepS). XPBD effects reset their multipliers at 0.
+    int iteration = 0;
+    int iterations = 1;
 };
 
 /// The phases of a substep (Macklin et al. 2019, "Small Steps"), in order:
 ///  1. Forces:       v += h * a                       (gravity, wind, ...)
 ///  2. (solver)      xPrev = x; x += h * v
-///  3. Constraints:  project x, one XPBD iteration     (stretch, bending, pins, contacts)
+///  3. Constraints:  project x, one XPBD iteration     (stretch, bending, pins, contacts);
+///                   a substep over kMaxOneIterationSubstepS repeats this phase (see there)
 ///  4. (solver)      v = (x - xPrev) / h
 ///  5. Velocities:   velocity-level corrections        (damping, friction, contact response)
 /// An effect names the phases it joins; the solver calls nothing else.

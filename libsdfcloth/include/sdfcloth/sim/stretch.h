@@ -17,10 +17,6 @@ namespace sdfcloth {
 /// DistanceEffect::project.
 constexpr float kMaxDistanceMassRatio = 100.f;
 
-/// Substeps longer than this (s) get ceil(h / kMaxSweepSubstepS) sweeps of the distance
-/// constraints instead of one; the 2 ms of 100 Hz x 5 substeps, or 8 ms of 25 Hz x 5, get one.
-constexpr float kMaxSweepSubstepS = 0.01f;
-
 /// Distance constraints C_k = |x_a - x_b| - rest_k between (P, 2) vertex pairs, one shared
 /// compliance. Joins the Constraints phase: one XPBD iteration per substep.
 class DistanceEffect : public Effect {
@@ -38,9 +34,9 @@ public:
     unsigned phases() const override { return Constraints; }
     /// One Gauss-Seidel sweep over the colours in order, each colour in parallel (its
     /// constraints share no vertex), writing into state.x. Bitwise identical at any thread
-    /// count. A substep longer than kMaxSweepSubstepS gets several sweeps, the multipliers
-    /// carried between them (so a 40 ms substep holds the cloth like four 10 ms ones would
-    /// in the stretch, and the compliance keeps its meaning). A pair whose inverse masses differ by more than kMaxDistanceMassRatio is projected
+    /// count. Where the solver iterates the Constraints phase (a substep longer than
+    /// kMaxOneIterationSubstepS), the multipliers are carried between its iterations (XPBD
+    /// proper, so the compliance keeps its meaning). A pair whose inverse masses differ by more than kMaxDistanceMassRatio is projected
     /// as if the heavy end were only that much heavier (one iteration cannot carry a larger ratio:
     /// the light end would take every correction and the cloth around a heavy vertex would
     /// stretch without bound); momentum is then not conserved within that pair. Throws
