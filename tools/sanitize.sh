@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # The sanitizer and fuzz checks of issue 7. `tools/test.sh --all` (what CI runs) runs all three.
 #
-#   tools/sanitize.sh asan   ASan + UBSan (clang 14): build-san/, every test labelled unit, hard
-#                            or fuzz (the harnesses replaying their seeds and kept crash inputs),
-#                            not shared (the team-mesh bakes are minutes under ASan); any
-#                            sanitizer report fails the run
+#   tools/sanitize.sh asan   ASan + UBSan (clang 14): build-san/, every test labelled unit or
+#                            fuzz (the harnesses replaying their seeds and kept crash inputs),
+#                            not shared (the team-mesh bakes are minutes under ASan), nor the
+#                            accuracy bench's quick sweep (18 min under ASan, the same solver and
+#                            contact code the unit tests run); SANITIZE_LABELS='unit|hard|fuzz'
+#                            adds the stability suite (10 more minutes of 2 cores); any sanitizer
+#                            report fails the run
 #   tools/sanitize.sh fuzz   the libFuzzer harnesses of the same build-san/, FUZZ_SECONDS each
 #                            (default 30), tools/fuzz.sh; a crash, timeout or OOM fails the run
 #   tools/sanitize.sh tsan   TSan (GCC): build-tsan/, the tests that run the solver, contacts and
@@ -80,12 +83,14 @@ for mode in "${modes[@]}"; do
   t0=$(date +%s)
   case "$mode" in
     asan)
-      echo "sanitize: ASan + UBSan (clang 14), unit, hard and fuzz-replay suites (build-san)"
+      labels="${SANITIZE_LABELS:-unit|fuzz}"
+      echo "sanitize: ASan + UBSan (clang 14), suites '$labels' (build-san)"
       cmake --build build-san -j "$jobs"
       # detect_leaks=0: OpenVDB's and TBB's process-lifetime singletons are reported as leaks.
       ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-        ctest --test-dir build-san --output-on-failure --timeout 1800 -j 2 -L 'unit|hard|fuzz' -LE shared
+        ctest --test-dir build-san --output-on-failure --timeout 1800 -j 2 -L "$labels" -LE shared \
+          -E '^BenchAccuracy[.]QuickSweep'
       ;;
     fuzz)
       echo "sanitize: libFuzzer, ${FUZZ_SECONDS:-30} s per harness (build-san)"

@@ -5,7 +5,7 @@
 #                         hard (the stability suite), install, python, bench-smoke, and shared
 #                         (needs ../shared beside the checkout; skipped, and said so, when missing)
 #   tools/test.sh --all   then the checks of issue 7 as well (tools/sanitize.sh):
-#                           asan  the unit and hard suites under ASan + UBSan (clang 14, build-san/)
+#                           asan  the unit suite and the fuzz replays under ASan + UBSan (clang 14, build-san/)
 #                           fuzz  every libFuzzer harness for FUZZ_SECONDS (default 30) each, from
 #                                 the same build; any crash, timeout or out-of-memory fails
 #                           tsan  the threaded tests under TSan on a TSan-built TBB (build-tsan/)

@@ -197,7 +197,7 @@ openvdb::GridPtrVec everyKindOfGrid()
             const openvdb::Coord c(x, y, x * y % 17);
             d->tree().setValue(c, 0.5 * x);
             i32->tree().setValue(c, x * y);
-            i64->tree().setValue(c, std::int64_t(x) << 40);
+            i64->tree().setValue(c, std::int64_t(x) * (std::int64_t(1) << 40)); // x < 0: a shift would be UB
             v3s->tree().setValue(c, openvdb::Vec3s(float(x), 0.25f, -float(y)));
             v3d->tree().setValue(c, openvdb::Vec3d(x, y, 1e-9));
             v3i->tree().setValue(c, openvdb::Vec3i(x, y, 3));
