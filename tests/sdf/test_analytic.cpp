@@ -1,6 +1,8 @@
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/util/errors.h>
 
+#include "util/random_points.h"
+
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -8,17 +10,9 @@
 #include <vector>
 
 using namespace sdfcloth;
+using sdfcloth::test::randomPoints;
 
 namespace {
-
-std::vector<Vec3f> randomPoints(std::size_t n, float extent, unsigned seed)
-{
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(-extent, extent);
-    std::vector<Vec3f> p(n);
-    for (auto& x : p) x = {u(rng), u(rng), u(rng)};
-    return p;
-}
 
 /// Central-difference gradient check plus |grad| = 1, away from kinks (where the difference
 /// stencil straddles a medial surface the check is skipped: |fd| < 0.99).

@@ -5,6 +5,7 @@
 #include <sdfcloth/sdf/mesh_sdf.h>
 #include <sdfcloth/util/errors.h>
 
+#include "util/random_points.h"
 #include "util/test_paths.h"
 
 #include <gtest/gtest.h>
@@ -19,15 +20,6 @@ namespace {
 
 TriMesh boxMesh() { return loadMesh(sourceDir() + "/data/meshes/box.obj"); }
 const BoxSdf kBox(Vec3f{0, 0, 0}, Vec3f{0.4f, 0.3f, 0.2f});
-
-std::vector<Vec3f> randomPoints(std::size_t n, float extent, unsigned seed)
-{
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(-extent, extent);
-    std::vector<Vec3f> p(n);
-    for (auto& x : p) x = {u(rng), u(rng), u(rng)};
-    return p;
-}
 
 } // namespace
 

@@ -228,10 +228,18 @@ SDFCLOTH_INLINE void replaceSaturated(FarT* far, float (&v)[N], Offset&& offset)
 }
 
 /// Trilinear value and index-space gradient at index point x.
+/// A kernel's whole stencil lies in one tile: the field is flat there (phi = the tile's value,
+/// gradient 0) unless it is an interior tile that a far field answers instead.
+template <typename FarT>
+SDFCLOTH_INLINE bool flatTile(float tile, FarT* far)
+{
+    if constexpr (std::is_same_v<FarT, NoFar>) return true;
+    else return !(tile <= far->sat) || !far->ready();
+}
+
 template <typename Src, typename FarT>
 SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */, FarT* far)
 {
-    constexpr bool kFar = !std::is_same_v<FarT, NoFar>;
     const float fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
     const int i = int(fx), j = int(fy), k = int(fz);
     const float tx = x - fx, ty = y - fy, tz = z - fz;
@@ -246,9 +254,7 @@ SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /*
             v[0] = d[b], v[1] = d[b + 1], v[2] = d[b + 8], v[3] = d[b + 9];
             v[4] = d[b + 64], v[5] = d[b + 65], v[6] = d[b + 72], v[7] = d[b + 73];
         } else {
-            bool flat = true;
-            if constexpr (kFar) flat = !(tile <= far->sat) || !far->ready();
-            if (flat) {
+            if (flatTile(tile, far)) {
                 if (g) g[0] = g[1] = g[2] = 0.f;
                 return tile;
             }
@@ -299,7 +305,6 @@ inline void bsplineWeights(float t, float w[3], float dw[3])
 template <typename Src, typename FarT>
 SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g, FarT* far)
 {
-    constexpr bool kFar = !std::is_same_v<FarT, NoFar>;
     const float rx = std::nearbyint(x), ry = std::nearbyint(y), rz = std::nearbyint(z);
     const int i = int(rx), j = int(ry), k = int(rz);
     float wx[3], wy[3], wz[3], dx[3], dy[3], dz[3];
@@ -312,9 +317,7 @@ SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g
     const float* d = nullptr;
     bool filled = false;
     if (inner(i) && inner(j) && inner(k) && (d = src.leafValues(i, j, k, &tile)) == nullptr) {
-        bool flat = true;
-        if constexpr (kFar) flat = !(tile <= far->sat) || !far->ready();
-        if (flat) {
+        if (flatTile(tile, far)) {
             if (g) g[0] = g[1] = g[2] = 0.f;
             return tile;
         }
