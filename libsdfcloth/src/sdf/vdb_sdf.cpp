@@ -227,7 +227,6 @@ SDFCLOTH_INLINE void replaceSaturated(FarT* far, float (&v)[N], Offset&& offset)
     }
 }
 
-/// Trilinear value and index-space gradient at index point x.
 /// A kernel's whole stencil lies in one tile: the field is flat there (phi = the tile's value,
 /// gradient 0) unless it is an interior tile that a far field answers instead.
 template <typename FarT>
@@ -237,6 +236,7 @@ SDFCLOTH_INLINE bool flatTile(float tile, FarT* far)
     else return !(tile <= far->sat) || !far->ready();
 }
 
+/// Trilinear value and index-space gradient at index point x.
 template <typename Src, typename FarT>
 SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */, FarT* far)
 {
