@@ -657,4 +657,77 @@ TEST(ClosestPoint, QueriesAndTimePerCall)
     }
 }
 
+// ---- warm starts -----------------------------------------------------------------------------
+
+/// A cone whose tip pokes 1 cm up through a horizontal triangle (edges ~0.2 m) at barycentric
+/// (0.6, 0.3, 0.1), far from its corners and centroid: a few iterations from those stop short.
+struct TipUnderTriangle {
+    Vec3f x[3] = {{-0.1f, 0.f, -0.06f}, {0.12f, 0.f, -0.05f}, {0.f, 0.f, 0.13f}};
+    Vec3f tip = x[0] * 0.6f + x[1] * 0.3f + x[2] * 0.1f;
+    ConeSdf cone{tip - Vec3f{0.f, 0.3f, 0.f}, tip + Vec3f{0.f, 0.01f, 0.f}, 0.1f};
+};
+
+TEST(ClosestPointTriangle, WarmStartsAddUpOneIterationAtATime)
+{
+    // A contact's search goes on from where the last detection's ended: k searches of one
+    // iteration each get as far as one search of about k iterations.
+    const TipUnderTriangle t;
+    const float exact = t.cone.wsValue(t.tip); // the lowest phi on the triangle: at the tip
+    for (ContactOptimizer o : kOptimizers) {
+        ClosestPointSettings s = with(o);
+        s.iterations = 40;
+        const ClosestPoint converged = closestPointOnTriangle(t.cone, t.x[0], t.x[1], t.x[2], s);
+        EXPECT_NEAR(converged.phi, exact, 1e-4f) << toString(o);
+        s.iterations = 1;
+        const ClosestPoint cold = closestPointOnTriangle(t.cone, t.x[0], t.x[1], t.x[2], s);
+        EXPECT_GT(cold.phi, exact + 0.01f) << toString(o) << ": one cold iteration should stop short of the tip";
+        ClosestPoint warm = cold;
+        float previous = cold.phi;
+        for (int k = 0; k < 40; ++k) {
+            warm = closestPointOnTriangle(t.cone, t.x[0], t.x[1], t.x[2], s, warm.w);
+            EXPECT_LE(warm.phi, previous) << toString(o) << " search " << k; // never worse than where it was
+            previous = warm.phi;
+        }
+        EXPECT_NEAR(warm.phi, converged.phi, 1e-4f) << toString(o);
+        EXPECT_NEAR(length(warm.point - t.tip), 0.f, 2e-3f) << toString(o);
+        // Started at the minimum, zero iterations return it: the warm start wins over the
+        // corners and the centroid.
+        s.iterations = 0;
+        const ClosestPoint at = closestPointOnTriangle(t.cone, t.x[0], t.x[1], t.x[2], s, converged.w);
+        EXPECT_EQ(at.phi, t.cone.wsValue(converged.point)) << toString(o);
+    }
+    // On an edge too: the segment through the tip's shadow.
+    const Vec3f a = t.tip + Vec3f{-0.15f, 0.f, 0.02f}, b = t.tip + Vec3f{0.05f, 0.f, -0.00667f};
+    ClosestPointSettings s = with(ContactOptimizer::ProjectedGradient);
+    s.iterations = 0;
+    const ClosestPoint cold = closestPointOnEdge(t.cone, a, b, s);
+    const float w[2] = {0.25f, 0.75f}; // the tip's shadow on the segment
+    const ClosestPoint warm = closestPointOnEdge(t.cone, a, b, s, w);
+    EXPECT_LT(warm.phi, cold.phi);
+    EXPECT_EQ(warm.w[0], 0.25f);
+    EXPECT_EQ(warm.w[2], 0.f);
+}
+
+TEST(ClosestPointTriangle, WarmStartsThatAreNotBarycentricAreIgnored)
+{
+    const TipUnderTriangle t;
+    for (ContactOptimizer o : kOptimizers) {
+        ClosestPointSettings s = with(o);
+        s.iterations = 3;
+        const ClosestPoint cold = closestPointOnTriangle(t.cone, t.x[0], t.x[1], t.x[2], s);
+        const float nan = std::nanf("");
+        const float bad[][3] = {{nan, 0.5f, 0.5f}, {-0.5f, 1.f, 0.5f}, {1.f, 1.f, 0.f}, {0.1f, 0.1f, 0.1f},
+                                {INFINITY, 0.f, 0.f}};
+        for (const auto& w : bad) {
+            EXPECT_TRUE(sameBits(closestPointOnTriangle(t.cone, t.x[0], t.x[1], t.x[2], s, w), cold)) << w[0];
+            EXPECT_TRUE(sameBits(closestPointOnEdge(t.cone, t.x[0], t.x[1], s, w), closestPointOnEdge(t.cone, t.x[0], t.x[1], s)));
+        }
+        // A degenerate triangle is searched as its longest edge, without the warm start.
+        const float w[3] = {0.2f, 0.3f, 0.5f};
+        const Vec3f mid = (t.x[0] + t.x[1]) * 0.5f;
+        EXPECT_TRUE(sameBits(closestPointOnTriangle(t.cone, t.x[0], t.x[1], mid, s, w),
+                             closestPointOnTriangle(t.cone, t.x[0], t.x[1], mid, s)));
+    }
+}
+
 } // namespace

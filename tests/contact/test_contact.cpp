@@ -8,6 +8,8 @@
 #include <tbb/global_control.h>
 
 #include <cstring>
+#include <string>
+#include <vector>
 
 using namespace sdfcloth;
 
@@ -138,17 +140,80 @@ TEST(ContactDetector, SameBitsAtOneAndFourThreads)
     const SphereSdf sphere({0.1f, -0.35f, 0.05f}, 0.5f);
     ContactDetectSettings s;
     s.thickness = 0.01f;
-    ContactBuffer one, four;
-    {
-        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
-        one = detect(m, sphere, s);
-    }
-    {
-        tbb::global_control c(tbb::global_control::max_allowed_parallelism, 4);
-        four = detect(m, sphere, s);
-    }
+    // Three detections by one detector as the cloth sinks: the later ones warm-start from the
+    // earlier ones' points, which must not depend on the thread count either.
+    const auto run = [&](int threads) {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+        ContactDetector d(m, s);
+        ContactBuffer b;
+        std::vector<Vec3f> x = m.rest.positions;
+        for (int k = 0; k < 3; ++k) {
+            for (Vec3f& p : x) p.y -= 0.004f;
+            d.detect(m, sphere, x.data(), b);
+        }
+        return b;
+    };
+    const ContactBuffer one = run(1), four = run(4);
     EXPECT_GT(one.size(), 0u);
     EXPECT_TRUE(sameBits(one, four));
+}
+
+TEST(ContactDetector, WarmStartsFollowATipBetweenTheVertices)
+{
+    // A cone's tip pokes 1 cm up through the first triangle of a coarse cloth, off its centroid.
+    // With one search iteration per detection a cold detector never finds it (its corners and
+    // centroid are far from the tip); a warm one goes on from where it stopped and holds it
+    // after a few detections, as it would over a contact's first substeps.
+    const ClothModel m = coarseCloth(3, 0.4f, 0.f);
+    const Tri& t = m.rest.triangles[0];
+    const Vec3f* x = m.rest.positions.data();
+    const Vec3f tip = x[t[0]] * 0.6f + x[t[1]] * 0.3f + x[t[2]] * 0.1f;
+    const ConeSdf cone(tip - Vec3f{0.f, 0.3f, 0.f}, tip + Vec3f{0.f, 0.01f, 0.f}, 0.1f);
+    ContactDetectSettings s;
+    s.thickness = 0.005f;
+    s.search.iterations = 1;
+    s.warmStart = false;
+    ContactDetector cold(m, s);
+    s.warmStart = true;
+    ContactDetector warm(m, s);
+    EXPECT_TRUE(cold.saveWarmStart().empty()); // a cold detector keeps nothing
+    ContactBuffer bc, bw, first;
+    cold.detect(m, cone, x, bc);
+    warm.detect(m, cone, x, first);
+    EXPECT_TRUE(sameBits(bc, first)) << "the first detection has nothing to warm-start from";
+    EXPECT_EQ(bc.stats.faceContacts, 0u);
+    std::string saved;
+    for (int k = 0; k < 20; ++k) {
+        if (k == 3) saved = warm.saveWarmStart();
+        cold.detect(m, cone, x, bc);
+        warm.detect(m, cone, x, bw);
+    }
+    EXPECT_EQ(bc.stats.faceContacts, 0u) << "cold searches do not learn";
+    ASSERT_EQ(bw.stats.faceContacts, 1u);
+    const std::size_t f = bw.size() - 1;
+    EXPECT_EQ(bw.kind[f], ContactKind::Face);
+    EXPECT_NEAR(bw.phi[f], cone.wsValue(tip), 1e-4f);
+    EXPECT_NEAR(length(bw.point[f] - tip), 0.f, 2e-3f);
+
+    // Checkpoints: a detector given the saved state detects what the original did next.
+    ContactDetector a(m, s), b(m, s);
+    a.restoreWarmStart(saved);
+    b.restoreWarmStart(saved);
+    ContactBuffer ba, bb;
+    a.detect(m, cone, x, ba);
+    b.detect(m, cone, x, bb);
+    EXPECT_TRUE(sameBits(ba, bb));
+    EXPECT_EQ(a.saveWarmStart(), b.saveWarmStart());
+    // Forgotten, the next detection is a cold one again.
+    warm.resetWarmStart();
+    warm.detect(m, cone, x, bw);
+    EXPECT_TRUE(sameBits(bw, first));
+    // State for another model, or for a detector that keeps none, is refused.
+    ContactDetector other(coarseCloth(4, 0.4f, 0.f), s);
+    EXPECT_THROW(other.restoreWarmStart(saved), FormatError);
+    EXPECT_THROW(other.restoreWarmStart(saved.substr(0, 5)), FormatError);
+    EXPECT_THROW(cold.restoreWarmStart(saved), FormatError);
+    EXPECT_NO_THROW(cold.restoreWarmStart(""));
 }
 
 TEST(ContactDetector, RejectsBadSettings)

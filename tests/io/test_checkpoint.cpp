@@ -108,7 +108,7 @@ TEST(Checkpoint, EveryFlippedByteIsRefused)
     EXPECT_EQ(kindOf("not a checkpoint at all, just some text"), Kind::Corrupt);
     EXPECT_EQ(kindOf(bytes + "x"), Kind::Corrupt);
     std::string v = bytes;
-    v[8] = 2; // version 2
+    v[8] = char(kCheckpointVersion + 1); // another version
     EXPECT_EQ(kindOf(v), Kind::Version);
     std::string order = bytes;
     std::swap(order[12], order[15]);

@@ -283,7 +283,8 @@ TEST(SceneParse, ColliderContactKeys)
       "effects": {"colliders": [
         {"sdf": {"plane": {}}, "contacts": "vertex", "response": "pbd", "friction": 0.6, "dynamic_friction": 0.4,
          "margin": 0.002, "max_contacts": 1000,
-         "search": {"optimizer": "frank-wolfe", "iterations": 0, "step_size": 0.5, "tolerance": 0, "culling": false}},
+         "search": {"optimizer": "frank-wolfe", "iterations": 0, "step_size": 0.5, "tolerance": 0, "culling": false,
+                    "warm_start": false}},
         {"sdf": {"plane": {}}, "contacts": "vertex+edge", "response": "velocity", "static_friction": 0.1},
         {"sdf": {"plane": {}}, "contacts": "vertex+edge+face", "response": "split", "dynamic_friction": 0.9,
          "friction": 0.5, "search": {"iterations": 10000}}]}})");
@@ -298,6 +299,8 @@ TEST(SceneParse, ColliderContactKeys)
     EXPECT_EQ(c[0].search.optimizer, ContactOptimizer::FrankWolfe);
     EXPECT_EQ(c[0].search.iterations, 0);
     EXPECT_FLOAT_EQ(c[0].search.stepSize, 0.5f);
+    EXPECT_FALSE(c[0].search.warmStart);
+    EXPECT_TRUE(c[1].search.warmStart); // the default
     EXPECT_EQ(c[0].search.tolerance, 0.f);
     EXPECT_FALSE(c[0].search.culling);
 
@@ -320,7 +323,7 @@ TEST(SceneParse, ColliderContactKeys)
     EXPECT_NE(d.find("friction static 0.6 / dynamic 0.4, contacts vertex, response pbd, margin 0.002 m, max contacts 1000"),
               std::string::npos) << d;
     EXPECT_NE(d.find("contacts vertex+edge, response velocity, search pgd (20 iterations, step 1, tolerance 0.0001, "
-                     "culling on), margin 0 m, max contacts unlimited"),
+                     "culling on, warm start on), margin 0 m, max contacts unlimited"),
               std::string::npos) << d;
     EXPECT_NE(d.find("contacts vertex+edge+face, response split, search pgd (10000 iterations"), std::string::npos) << d;
 }
@@ -625,7 +628,7 @@ const std::vector<BadCase> kBadCases = {
     {"SearchNotAnObject", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": "pgd"}]})"), Kind::Format,
      "effects.colliders[0].search: must be an object, got a string"},
     {"SearchUnknownKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iters": 3}}]})"), Kind::Format,
-     "effects.colliders[0].search.iters: unknown key (allowed here: optimizer, iterations, step_size, tolerance, culling)"},
+     "effects.colliders[0].search.iters: unknown key (allowed here: optimizer, iterations, step_size, tolerance, culling, warm_start)"},
     {"BadOptimizer", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"optimizer": "newton"}}]})"), Kind::Value,
      "effects.colliders[0].search.optimizer: unknown value \"newton\" (expected one of \"pgd\", \"frank-wolfe\")"},
     {"NegativeIterations", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iterations": -1}}]})"), Kind::Value,

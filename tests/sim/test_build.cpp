@@ -222,7 +222,8 @@ TEST(BuildSimulation, CollidersAreListedInSceneOrderWithTheirSettings)
             { "sdf": { "plane": {} } },
             { "sdf": { "sphere": { "center": [0, 0.5, 0], "radius": 0.2 } }, "thickness": 0.01, "contacts": "vertex",
               "response": "pbd", "friction": 0.6, "dynamic_friction": 0.4, "margin": 0.003, "max_contacts": 77,
-              "search": { "optimizer": "frank-wolfe", "iterations": 7, "step_size": 0.5, "tolerance": 0.01, "culling": false },
+              "search": { "optimizer": "frank-wolfe", "iterations": 7, "step_size": 0.5, "tolerance": 0.01, "culling": false,
+                          "warm_start": false },
               "motion": { "keys": [ { "time": 0 }, { "time": 1, "translate": [2, 0, 0] } ] } },
             { "sdf": { "box": { "half_extents": [0.1, 0.1, 0.1] } }, "contacts": "vertex+edge", "response": "velocity",
               "static_friction": 0.1 }
@@ -295,6 +296,8 @@ TEST(BuildSimulation, CollidersAreListedInSceneOrderWithTheirSettings)
     // colliderSettings() is the mapping buildSimulation uses.
     const ColliderSettings mapped = colliderSettings(scene.effects.colliders[1]);
     EXPECT_EQ(mapped.search.iterations, 7);
+    EXPECT_FALSE(mapped.warmStart);
+    EXPECT_TRUE(colliderSettings(scene.effects.colliders[0]).warmStart); // the default
     EXPECT_EQ(mapped.maxContacts, 77u);
     EXPECT_FALSE(mapped.motion.has_value()); // buildSimulation adds motion and label
 

@@ -204,6 +204,35 @@ TEST(HardContacts, NarrowBandBakeStillCatchesThinSolids)
     }
 }
 
+TEST(HardContacts, WarmStartsHoldTheConeTipWithOneSearchIteration)
+{
+    // The cone tip under a face at 1 and 2 search iterations a detection: cold searches stop
+    // short of the tip and it gets through (bench accuracy measured 11 and 14 mm beyond the
+    // thickness); warm-started ones go on from the last substep's point and hold it.
+    const SceneDesc base = loadHard("hard-cone.json");
+    const SdfPtr exact = analyticSdf(base.effects.colliders[0].shape);
+    const float thickness = base.effects.colliders[0].thicknessM;
+    const float bound = thickness + 0.25f * thickness; // as hardScene: thickness + half a notional voxel
+    for (int iterations : {1, 2}) {
+        RunResult r[2];
+        for (int warm = 0; warm < 2; ++warm) {
+            SceneDesc s = base;
+            for (ColliderDesc& c : s.effects.colliders) {
+                c.search.iterations = iterations;
+                c.search.warmStart = warm != 0;
+            }
+            r[warm] = run(s, *exact, kFrames);
+        }
+        std::cout << "hard-cone, " << iterations << " search iteration(s): cold max " << mm(r[0].maxPen)
+                  << " mm, warm max " << mm(r[1].maxPen) << " mm (bound " << mm(bound) << " mm)\n";
+        ::testing::Test::RecordProperty("cone_i" + std::to_string(iterations) + "_cold_max_pen_mm", mm(r[0].maxPen));
+        ::testing::Test::RecordProperty("cone_i" + std::to_string(iterations) + "_warm_max_pen_mm", mm(r[1].maxPen));
+        EXPECT_GT(r[0].maxPen, bound) << iterations << " cold iteration(s) should let the tip through";
+        EXPECT_LE(r[1].maxPen, bound) << iterations;
+        EXPECT_GT(r[1].highest, -0.05f) << iterations;
+    }
+}
+
 // ---- determinism and boundedness over a long run --------------------------------------------
 
 namespace {

@@ -107,7 +107,7 @@ TEST(BenchAccuracy, QuickSweepWritesTheReportAndErrorFalls)
     }
     const std::string md = test::readFile(out + "/report.md");
     for (const std::string s : {"drape-sphere", "hard-box-edge", "hard-cone", "drag-plane"}) {
-        for (const char* knob : {"collider", "sampler", "read path", "band", "contacts", "optimizer", "iterations", "culling", "substeps",
+        for (const char* knob : {"collider", "sampler", "read path", "band", "contacts", "optimizer", "iterations", "culling", "warm start", "substeps",
                                  "response", "preset"}) {
             bool any = false;
             for (const auto& row : rows) any = any || (row.at("scene") == s && row.at("knob") == knob);

@@ -15,9 +15,9 @@ import sys
 
 # The rows README shows per scene: every value of each knob, except the iteration counts the
 # report's own table has in full and the combinations (report.md keeps those).
-KNOBS = ["reference", "collider", "sampler", "read path", "band", "contacts", "optimizer", "iterations", "culling",
+KNOBS = ["reference", "collider", "sampler", "read path", "band", "contacts", "optimizer", "iterations", "culling", "warm start",
          "substeps", "response", "preset"]
-SKIP = {("optimizer", "pgd"), ("culling", "on"), ("iterations", "2"), ("iterations", "20")}
+SKIP = {("optimizer", "pgd"), ("culling", "on"), ("warm start", "on"), ("iterations", "2"), ("iterations", "20")}
 
 
 def mm(v, digits=3):

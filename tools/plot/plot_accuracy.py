@@ -18,7 +18,8 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
 
-KNOBS = ["collider", "sampler", "read path", "band", "contacts", "optimizer", "iterations", "culling", "substeps", "response"]
+KNOBS = ["collider", "sampler", "read path", "band", "contacts", "optimizer", "iterations", "culling", "warm start",
+         "substeps", "response"]
 PRESET_STYLE = {"draft": ("tab:orange", "s"), "production": ("tab:blue", "D"), "hero": ("tab:purple", "*")}
 # Errors of exactly zero (the reference itself) cannot be drawn on a log axis: shown at this floor, mm.
 FLOOR_MM = 1e-4

@@ -46,6 +46,7 @@ struct Config {
     ContactOptimizer optimizer = ContactOptimizer::ProjectedGradient;
     int iterations = 20;
     bool culling = true;
+    bool warmStart = true;
     int substeps = 5;
     ContactResponse response = ContactResponse::Split;
     VdbReadPath readPath = VdbReadPath::NanoVdb;
@@ -58,13 +59,13 @@ struct Config {
     std::string key() const
     {
         // Vertex contacts never run the closest-point search nor cull elements: optimizer,
-        // iterations and culling change nothing there, so such runs are the same run (measured
+        // iterations, culling and warm starts change nothing there, so such runs are the same run (measured
         // once; two timings of identical work would differ only by the machine's noise).
         bool searched = contacts != ContactSet::Vertex;
         for (ContactSet c : colliderContacts) searched = searched || c != ContactSet::Vertex;
         std::ostringstream s;
         s << grid << '/' << int(sampler) << '/' << int(contacts) << '/';
-        if (searched) s << int(optimizer) << '/' << iterations << '/' << culling << '/';
+        if (searched) s << int(optimizer) << '/' << iterations << '/' << culling << '/' << warmStart << '/';
         s << substeps << '/' << int(response) << '/' << int(readPath) << '/' << band;
         for (ContactSet c : colliderContacts) s << '/' << int(c);
         return s.str();
@@ -143,6 +144,7 @@ public:
         mBase.optimizer = c0.search.optimizer;
         mBase.iterations = c0.search.iterations;
         mBase.culling = c0.search.culling;
+        mBase.warmStart = c0.search.warmStart;
         mBase.substeps = mScene.substeps;
         mBase.response = c0.response;
         mRegion = gridRegion();
@@ -217,6 +219,15 @@ public:
             Config c = mBase;
             c.culling = on;
             add("culling", on ? "on" : "off", c);
+        }
+        // Warm starts, alone and where they matter most: at few iterations.
+        for (int n : q ? std::vector<int>{0} : std::vector<int>{0, 1, 2}) {
+            for (bool on : {true, false}) {
+                Config c = mBase;
+                c.warmStart = on;
+                if (n) c.iterations = n;
+                add("warm start", std::string(on ? "on" : "off") + (n ? ", iterations " + std::to_string(n) : ""), c);
+            }
         }
         for (int n : q ? std::vector<int>{1, 5, 20} : std::vector<int>{1, 2, 5, 10, 20}) {
             Config c = mBase;
@@ -417,6 +428,7 @@ private:
             d.search.optimizer = c.optimizer;
             d.search.iterations = c.iterations;
             d.search.culling = c.culling;
+            d.search.warmStart = c.warmStart;
             d.response = c.response;
         }
         if (c.grid > 0) {
@@ -588,7 +600,7 @@ std::string configText(const Config& c)
         contacts += " (per collider)";
     }
     s += std::string(", ") + contacts + ", " + toString(c.optimizer) + " x" + std::to_string(c.iterations) +
-         (c.culling ? "" : ", no culling") + ", " + std::to_string(c.substeps) + " substeps, " + toString(c.response);
+         (c.culling ? "" : ", no culling") + (c.warmStart ? "" : ", cold starts") + ", " + std::to_string(c.substeps) + " substeps, " + toString(c.response);
     return s;
 }
 
@@ -715,7 +727,7 @@ int benchAccuracy(const AccuracyOptions& o, const std::function<void(const std::
     }
 
     std::string csv = "scene,knob,value,grid_cells,voxel_m,sampler,read_path,band_voxels,band_exterior_m,band_interior_m,"
-                      "contacts,optimizer,iterations,culling,substeps,response,ms_per_frame,detect_ms,respond_ms,"
+                      "contacts,optimizer,iterations,culling,warm_start,substeps,response,ms_per_frame,detect_ms,respond_ms,"
                       "solve_ms,bake_ms,sdf_rms_m,sdf_max_m,sdf_rms_voxels,sdf_max_voxels,pen_max_m,"
                       "pen_mean_m,pen_vertex_max_m,contact_rms_m,contact_max_m,solution_rms_m,jitter_rms_m,finite,valid,"
                       "on_front,frames\n";
@@ -743,12 +755,12 @@ int benchAccuracy(const AccuracyOptions& o, const std::function<void(const std::
             const double vox = m.voxelM > 0 ? m.voxelM : 0.0;
             char line[1024];
             std::snprintf(line, sizeof line,
-                          "%s,%s,\"%s\",%d,%.6g,%s,%s,%s,%.6g,%.6g,%s,%s,%d,%d,%d,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,"
+                          "%s,%s,\"%s\",%d,%.6g,%s,%s,%s,%.6g,%.6g,%s,%s,%d,%d,%d,%d,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,"
                           "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%d,%d\n",
                           b->name().c_str(), r.knob.c_str(), r.value.c_str(), c.grid, vox, samplerName(c.sampler),
                           c.grid ? readPathName(c.readPath) : "-", c.grid ? bandName(c.band).c_str() : "-",
                           m.bandOutM, m.bandInM, toString(c.contacts), toString(c.optimizer), c.iterations,
-                          int(c.culling), c.substeps, toString(c.response), m.msPerFrame, m.detectMs, m.respondMs,
+                          int(c.culling), int(c.warmStart), c.substeps, toString(c.response), m.msPerFrame, m.detectMs, m.respondMs,
                           m.solveMs, m.bakeMs, m.sdfRmsM, m.sdfMaxM,
                           vox > 0 ? m.sdfRmsM / vox : 0.0, vox > 0 ? m.sdfMaxM / vox : 0.0, m.penMaxM, m.penMeanM,
                           m.penVertexMaxM, m.contactRmsM, m.contactMaxM, m.solutionRmsM, m.jitterRmsM, int(m.finite), int(m.valid), int(m.onFront),

@@ -17,6 +17,8 @@
 //              inside) at grid 256 (--quick: auto, 0.5, 6 at 128)
 //   contacts   vertex, vertex+edge, vertex+edge+face; optimizer pgd, frank-wolfe;
 //   iterations 1, 2, 5, 10, 20, 40 (--quick 1, 5, 40); culling on, off;
+//   warm start on, off (closest-point searches that go on from the last detection's point), at
+//              the scene's iterations and at 1 and 2 (--quick: the scene's only);
 //   substeps   1, 2, 5, 10, 20 (--quick 1, 5, 20); response pbd, velocity, split
 // then a few combinations (substeps x iterations, grid x substeps; --quick: fewer, no grids) and the three quality
 // presets, which together give the Pareto front of time against solution error.

@@ -113,13 +113,20 @@ float maxWeightChange(const float* a, const float* b)
     return m;
 }
 
-/// Best of the centroid (first, so it wins ties) and the corners.
+/// Best of the warm start (first, so it wins ties: the point the last search settled on stays
+/// where nothing is lower), the centroid and the corners.
 template <int N>
-Iterate<N> bestStart(const Sdf& sdf, const Element<N>& e)
+Iterate<N> bestStart(const Sdf& sdf, const Element<N>& e, const float* warm)
 {
     Iterate<N> best;
     for (int i = 0; i < N; ++i) best.w[i] = 1.f / N;
     evaluate(sdf, e, &best);
+    if (warm) {
+        Iterate<N> it;
+        for (int i = 0; i < N; ++i) it.w[i] = warm[i];
+        evaluate(sdf, e, &it);
+        if (it.phi <= best.phi) best = it;
+    }
     for (int c = 0; c < N; ++c) {
         Iterate<N> it;
         for (int i = 0; i < N; ++i) it.w[i] = i == c ? 1.f : 0.f;
@@ -294,10 +301,22 @@ void restartOffFlat(const Sdf& sdf, const Element<N>& e, Iterate<N>* it)
     if (found) *it = best;
 }
 
+/// Weights usable as a start: finite, >= 0, summing to 1 within float round-off.
 template <int N>
-ClosestPoint search(const Sdf& sdf, const Element<N>& e, const ClosestPointSettings& s)
+bool validWeights(const float* w)
 {
-    Iterate<N> it = bestStart(sdf, e);
+    float sum = 0.f;
+    for (int i = 0; i < N; ++i) {
+        if (!(w[i] >= 0.f && w[i] <= 1.f)) return false;
+        sum += w[i];
+    }
+    return std::fabs(sum - 1.f) <= 1e-4f;
+}
+
+template <int N>
+ClosestPoint search(const Sdf& sdf, const Element<N>& e, const ClosestPointSettings& s, const float* warm)
+{
+    Iterate<N> it = bestStart(sdf, e, warm && validWeights<N>(warm) ? warm : nullptr);
     restartOffFlat(sdf, e, &it);
     ClosestPoint r;
     if (e.longest > 0.f && std::isfinite(e.longest)) {
@@ -378,14 +397,15 @@ void projectOntoTriangle(const Vec3f& pf, const Vec3f& x0, const Vec3f& x1, cons
     set(0, 1 - tbc, tbc);
 }
 
-ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings)
+ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
+                                const float* warmStart)
 {
     Element<2> e{{x0, x1}, length(x1 - x0), normalizedOrZero(x1 - x0)};
-    return search(sdf, e, settings);
+    return search(sdf, e, settings, warmStart);
 }
 
 ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
-                                    const ClosestPointSettings& settings)
+                                    const ClosestPointSettings& settings, const float* warmStart)
 {
     const Vec3f x[3] = {x0, x1, x2};
     // Edge i is opposite corner i: (1,2), (2,0), (0,1).
@@ -398,6 +418,7 @@ ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f
     if (!(area2 > kDegenerateArea * L * L)) {
         // Degenerate: the longest edge covers the whole element (up to kDegenerateArea * L).
         const int a = (li + 1) % 3, b = (li + 2) % 3;
+        // (A warm start's weights on the triangle do not map onto the edge: none is used.)
         const ClosestPoint ep = closestPointOnEdge(sdf, x[a], x[b], settings);
         ClosestPoint r = ep;
         r.w[0] = r.w[1] = r.w[2] = 0.f;
@@ -406,7 +427,7 @@ ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f
         return r;
     }
     Element<3> e{{x0, x1, x2}, L, normalizedOrZero(cross(x1 - x0, x2 - x0))};
-    return search(sdf, e, settings);
+    return search(sdf, e, settings, warmStart);
 }
 
 BoundingSphere boundingSphere(const Vec3f& x0, const Vec3f& x1, const Vec3f& x2)

@@ -1,6 +1,8 @@
 #include <sdfcloth/contact/contact.h>
 #include <sdfcloth/util/errors.h>
 
+#include "util/bytes.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -181,7 +183,39 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
         if (s.culling) mCenterPhi.resize(nel);
         mElementHit.resize(nel);
         mElementState.resize(nel);
+        if (s.warmStart) {
+            mWarmWeights.resize(nel);
+            mWarmValid.assign(nel, 0);
+        }
     }
+}
+
+void ContactDetector::resetWarmStart() { std::fill(mWarmValid.begin(), mWarmValid.end(), std::uint8_t(0)); }
+
+std::string ContactDetector::saveWarmStart() const
+{
+    if (mWarmValid.empty()) return {};
+    bytes::Writer w;
+    w.vec(mWarmWeights);
+    w.vec(mWarmValid);
+    return w.take();
+}
+
+void ContactDetector::restoreWarmStart(const std::string& state)
+{
+    if (mWarmValid.empty()) {
+        if (!state.empty()) throw FormatError("contact warm starts: saved, but this detector keeps none");
+        return;
+    }
+    bytes::Reader r(state, "contact warm starts");
+    std::vector<std::array<float, 3>> w = r.vec<std::array<float, 3>>();
+    std::vector<std::uint8_t> valid = r.vec<std::uint8_t>();
+    r.finish();
+    if (w.size() != mWarmWeights.size() || valid.size() != mWarmValid.size())
+        throw FormatError("contact warm starts: " + std::to_string(w.size()) + " elements saved, the model has " +
+                          std::to_string(mWarmWeights.size()));
+    mWarmWeights = std::move(w);
+    mWarmValid = std::move(valid);
 }
 
 void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out,
@@ -224,6 +258,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         });
         if (s.culling) sdf.wsSample(mCenters.data(), nel, mCenterPhi.data(), nullptr);
         const float interior = s.interiorWeight;
+        const bool warmStart = !mWarmValid.empty();
         const bool sweep = s.continuous && xStart != nullptr;
         const BBox3f solidBounds = sweep ? sdf.wsBounds() : BBox3f{};
         if (sweep) {
@@ -276,19 +311,24 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     continue;
                 }
                 ClosestPoint& hit = mElementHit[e];
+                const float* warm = warmStart && mWarmValid[e] ? mWarmWeights[e].data() : nullptr;
                 bool inside;
                 float interpolated; // phi interpolated from the corners at the found point
                 if (e < ne) {
                     const Edge& ed = edges[e];
-                    hit = closestPointOnEdge(sdf, x[ed[0]], x[ed[1]], s.search);
+                    hit = closestPointOnEdge(sdf, x[ed[0]], x[ed[1]], s.search, warm);
                     inside = hit.w[0] > interior && hit.w[1] > interior;
                     interpolated = hit.w[0] * mVertexPhi[ed[0]] + hit.w[1] * mVertexPhi[ed[1]];
                 } else {
                     const Tri& t = tris[e - ne];
-                    hit = closestPointOnTriangle(sdf, x[t[0]], x[t[1]], x[t[2]], s.search);
+                    hit = closestPointOnTriangle(sdf, x[t[0]], x[t[1]], x[t[2]], s.search, warm);
                     inside = hit.w[0] > interior && hit.w[1] > interior && hit.w[2] > interior;
                     interpolated = hit.w[0] * mVertexPhi[t[0]] + hit.w[1] * mVertexPhi[t[1]] +
                                    hit.w[2] * mVertexPhi[t[2]];
+                }
+                if (warmStart) {
+                    std::copy(hit.w, hit.w + 3, mWarmWeights[e].begin());
+                    mWarmValid[e] = 1;
                 }
                 // Where phi is linear over the element (a plane, a flat face) the corners' own
                 // contacts already hold it: an element contact only adds something where the

@@ -575,7 +575,7 @@ public:
 
     ColliderSearchDesc colliderSearch(const Json& v, const std::string& path) const
     {
-        checkKeys(v, path, {"optimizer", "iterations", "step_size", "tolerance", "culling"});
+        checkKeys(v, path, {"optimizer", "iterations", "step_size", "tolerance", "culling", "warm_start"});
         ColliderSearchDesc d;
         opt(v, path, "optimizer", [&](const Json& x, const std::string& p) {
             d.optimizer = enumValue<ContactOptimizer>(x, p, {{"pgd", ContactOptimizer::ProjectedGradient},
@@ -587,6 +587,7 @@ public:
         opt(v, path, "step_size", [&](const Json& x, const std::string& p) { d.stepSize = positive(x, p); });
         opt(v, path, "tolerance", [&](const Json& x, const std::string& p) { d.tolerance = nonNegative(x, p); });
         opt(v, path, "culling", [&](const Json& x, const std::string& p) { d.culling = boolean(x, p); });
+        opt(v, path, "warm_start", [&](const Json& x, const std::string& p) { d.warmStart = boolean(x, p); });
         return d;
     }
 
@@ -1027,7 +1028,7 @@ std::string describeScene(const SceneDesc& s)
         if (c.contacts != ContactSet::Vertex)
             o << ", search " << toString(c.search.optimizer) << " (" << c.search.iterations << " iterations, step "
               << fmt(c.search.stepSize) << ", tolerance " << fmt(c.search.tolerance) << ", culling "
-              << (c.search.culling ? "on" : "off") << ")";
+              << (c.search.culling ? "on" : "off") << ", warm start " << (c.search.warmStart ? "on" : "off") << ")";
         o << ", margin " << fmt(c.marginM) << " m, max contacts ";
         if (c.maxContacts) o << c.maxContacts;
         else o << "unlimited";

@@ -250,6 +250,7 @@ ColliderSettings colliderSettings(const ColliderDesc& c)
     cs.search.stepSize = c.search.stepSize;
     cs.search.tolerance = c.search.tolerance;
     cs.culling = c.search.culling;
+    cs.warmStart = c.search.warmStart;
     cs.margin = c.marginM;
     cs.maxContacts = c.maxContacts;
     cs.elementSlack = c.elementSlack;

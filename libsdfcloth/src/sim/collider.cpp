@@ -43,6 +43,7 @@ ContactDetectSettings detectSettings(const ColliderSettings& s)
     d.set = s.contacts;
     d.search = s.search;
     d.culling = s.culling;
+    d.warmStart = s.warmStart;
     d.thickness = s.thickness;
     d.elementSlack = s.elementSlack;
     // Position projection only acts below the shell: speculative candidates would be wasted.
@@ -115,9 +116,10 @@ public:
     RigidTransform transformAt(double t) const override { return mS.motion ? mS.motion->at(t) : RigidTransform{}; }
     ColliderStats stats() const override { return mStats; }
 
-    // The only thing a collider keeps between steps is its stats: the run totals
-    // (overflowTotal feeds metrics.csv's contact_overflow) and the last detection's figures.
-    // The contact buffer and the detector's scratch are rebuilt every substep before use.
+    // A collider keeps two things between steps: its stats (the run totals: overflowTotal
+    // feeds metrics.csv's contact_overflow; and the last detection's figures) and the
+    // detector's warm starts (where each element's search ended). The contact buffer and the
+    // rest of the detector's scratch are rebuilt every substep before use.
     std::string saveState() const override
     {
         static_assert(std::is_trivially_copyable_v<ColliderStats>);
@@ -125,12 +127,14 @@ public:
         st.detectSecondsTotal = st.respondSecondsTotal = 0.0; // timing differs run to run: keep checkpoints bitwise
         bytes::Writer w;
         w.pod(st);
+        w.str(mDetector.saveWarmStart());
         return w.take();
     }
     void restoreState(const std::string& state) override
     {
         bytes::Reader r(state, "collider '" + mS.label + "' state");
         const ColliderStats st = r.pod<ColliderStats>();
+        mDetector.restoreWarmStart(r.str());
         r.finish();
         const double detectS = mStats.detectSecondsTotal, respondS = mStats.respondSecondsTotal;
         mStats = st;

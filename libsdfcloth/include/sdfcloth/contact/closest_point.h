@@ -46,18 +46,24 @@ struct ClosestPoint {
     int iterations = 0;  ///< iterations run (<= settings.iterations)
 };
 
-/// Smallest phi over triangle (x0, x1, x2). Starts from the best of the centroid and the three
-/// corners (when all of them see a zero gradient, as beyond a grid's narrow band, from the
-/// lowest point of an 8-per-side barycentric lattice that sees one), then runs
-/// settings.optimizer. Deterministic: the same inputs give the same bits.
-/// A degenerate (zero-area) triangle is searched as its longest edge.
+/// Smallest phi over triangle (x0, x1, x2). Starts from the best of the warm start (if given),
+/// the centroid and the three corners (when all of them see a zero gradient, as beyond a grid's
+/// narrow band, from the lowest point of an 8-per-side barycentric lattice that sees one), then
+/// runs settings.optimizer. Deterministic: the same inputs give the same bits.
+/// warmStart (3 barycentric weights, optional): where an earlier search on this element ended
+/// (ClosestPoint::w). A cloth moves little between two detections, so the search goes on from
+/// there and a few iterations a detection add up to many over a contact's life: a tip under a
+/// face is found once and then followed. Weights that are not a valid barycentric point (< 0,
+/// non-finite, sum not 1) are ignored. A degenerate (zero-area) triangle is searched as its
+/// longest edge, without the warm start.
 ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
-                                    const ClosestPointSettings& settings = {});
+                                    const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
 
-/// Smallest phi over segment (x0, x1) (the 1-D case of eq. 1); starts from the best of the
-/// midpoint and the two ends (or of 9 points along it when those see no gradient). w[2] is 0.
+/// Smallest phi over segment (x0, x1) (the 1-D case of eq. 1); starts from the best of the warm
+/// start (2 weights, optional; see closestPointOnTriangle), the midpoint and the two ends (or
+/// of 9 points along it when those see no gradient). w[2] is 0.
 ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1,
-                                const ClosestPointSettings& settings = {});
+                                const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
 
 /// Euclidean projection of p onto triangle (x0, x1, x2): its barycentric weights (w >= 0, sum 1).
 void projectOntoTriangle(const Vec3f& p, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2, float w[3]);

@@ -26,6 +26,12 @@ struct ContactDetectSettings {
     ContactSet set = ContactSet::VertexEdgeFace;
     ClosestPointSettings search;
     bool culling = true;
+    /// Each edge's and face's search also starts from where its search ended at the previous
+    /// detection (closestPointOnTriangle's warmStart; the detector keeps 3 weights and a flag
+    /// per element). The cloth moves little between detections, so a search that stopped
+    /// short of a tip or an edge of the solid goes on from there and follows it; a cold search
+    /// starts again from the corners and centroid every time.
+    bool warmStart = true;
     /// m, >= 0: a contact is an element point with phi < thickness + margin.
     float thickness = 0.005f;
     float margin = 0.f;
@@ -107,6 +113,14 @@ public:
 
     const ContactDetectSettings& settings() const { return mSettings; }
 
+    /// The state one detection leaves for the next (settings.warmStart): per edge, then per
+    /// face, the weights of its last search, as bytes for a checkpoint; empty without warm
+    /// starts. restoreWarmStart() takes them back (FormatError for bytes from another model);
+    /// resetWarmStart() forgets them (the next searches start cold).
+    std::string saveWarmStart() const;
+    void restoreWarmStart(const std::string& state);
+    void resetWarmStart();
+
 private:
     ContactDetectSettings mSettings;
     // Per element: found a contact? And its data, before compaction into the buffer.
@@ -116,6 +130,9 @@ private:
     std::vector<float> mRadii;
     std::vector<float> mCenterPhi;
     std::vector<ClosestPoint> mElementHit;
+    // Warm starts: the weights the element's last search ended at, and whether it has one.
+    std::vector<std::array<float, 3>> mWarmWeights;
+    std::vector<std::uint8_t> mWarmValid;
     std::vector<std::uint8_t> mElementState; // see contact.cpp
     std::vector<std::uint8_t> mElementSwept; // continuous: 1 swept, 2 swept contact
     std::vector<std::uint8_t> mVertexFast;   // continuous: moved more than the thickness

@@ -3,7 +3,8 @@
 //
 // A checkpoint holds everything the rest of the run depends on, bitwise: the ClothState (x, v,
 // xPrev, time), the state every effect keeps between steps (Effect::saveState(): the
-// colliders' run totals; the other effects keep none), the metrics.csv text and the jitter
+// colliders' run totals and contact warm starts; the other effects keep none), the metrics.csv
+// text and the jitter
 // meter's history, plus what the run was started from (the scene file's content hash, the
 // hashes of the files it references, the command-line overrides) so a resume from a changed
 // input is refused.
@@ -32,7 +33,7 @@ namespace sdfcloth {
 struct SceneDesc;
 class Solver;
 
-constexpr std::uint32_t kCheckpointVersion = 1;
+constexpr std::uint32_t kCheckpointVersion = 2; // 2: colliders keep their warm starts
 
 /// A checkpoint file that cannot be used, and why.
 class CheckpointError : public FormatError {

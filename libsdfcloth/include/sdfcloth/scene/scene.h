@@ -195,6 +195,7 @@ struct ColliderSearchDesc {
     float stepSize = 1.f;    ///< > 0, dimensionless (times the element's longest edge)
     float tolerance = 1e-4f; ///< >= 0, dimensionless (largest barycentric weight change)
     bool culling = true;     ///< skip elements whose bounding sphere cannot reach the shell
+    bool warmStart = true;   ///< "warm_start": also start from the last detection's point
 };
 
 /// Which of a collider's quality knobs the scene file set itself (a quality preset changes only

@@ -47,6 +47,9 @@ struct ColliderSettings {
     bool continuous = true;
     /// Skip edges and faces whose bounding sphere cannot reach the thickness shell.
     bool culling = true;
+    /// Start each edge's and face's search also from where it ended at the previous detection
+    /// (ContactDetectSettings::warmStart); kept in checkpoints.
+    bool warmStart = true;
     /// Speculative distance, m (>= 0): elements within thickness + margin are contact
     /// candidates. Only the velocity responses use candidates above the shell (a point about to
     /// cross it this substep is slowed to land on it).
