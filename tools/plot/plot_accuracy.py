@@ -40,6 +40,12 @@ def read(path):
     return rows
 
 
+def axis_scale(values):
+    """"log" where the positive values span more than a factor of 5, else "linear"."""
+    v = [x for x in values if x > 0]
+    return "log" if v and max(v) > 5 * min(v) else "linear"
+
+
 def knob_figure(scene, rows, out):
     knobs = [k for k in KNOBS if any(r["knob"] == k for r in rows)]
     cols = 4
@@ -53,8 +59,10 @@ def knob_figure(scene, rows, out):
                        zorder=2)
             ax.annotate(r["value"], (r["t"], r["err"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
         ax.set_title(k)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
+        # Log axes only where the values span a range: within a factor of a few, matplotlib's
+        # log ticks label every minor tick and the labels overlap.
+        ax.set_xscale(axis_scale([r["t"] for r in pts]))
+        ax.set_yscale(axis_scale([r["err"] for r in pts]))
         ax.set_xlabel("ms / frame")
         ax.set_ylabel("solution RMS error (mm)")
         ax.grid(True, which="both", alpha=0.3)

@@ -50,7 +50,8 @@ QualityPreset qualityPresetFromString(const std::string& s)
 // The values come from the measured front (sdfcloth bench accuracy; README "What accuracy costs").
 // Solids with sharp features keep vertex+edge+face contacts: the only set that holds a tip under
 // a face (hard-cone) as well as an edge across one (hard-box-edge). The cone tip also needs the
-// search: under 10 iterations at 5 substeps, or at 2 substeps at any count, it pierces the cloth.
+// search: with warm starts 1 iteration holds it at 5 substeps (cold searches needed 10), at 2
+// substeps no count does. The presets keep 10: a new contact's first search starts cold.
 // Smooth solids get vertex contacts (qualityContacts). Substeps buy the rest of the accuracy.
 QualitySettings qualitySettings(QualityPreset q)
 {
