@@ -47,3 +47,16 @@ for f in over typo; do out=$('$<TARGET_FILE:sdfcloth_cli>' robustness \"$d/$f.js
 '$<TARGET_FILE:sdfcloth_cli>' robustness \"$d/over.json\" -o \"$d/out\" 2>&1 | grep -q 'over.json: cases\\[0\\].thresholds.drift_percent: overrides a default without a reason' && \
 '$<TARGET_FILE:sdfcloth_cli>' robustness \"$d/typo.json\" -o \"$d/out\" 2>&1 | grep -q 'typo.json: cases\\[0\\].windws: unknown key'")
 set_tests_properties(hard.runner_refuses_a_bad_case_file PROPERTIES LABELS hard TIMEOUT 60)
+
+# --doc is checked before any case runs: a page that cannot take the table (missing, or without
+# the markers) is refused at once, with its name, before the report folder is made (it used to fail
+# after the whole suite had run, losing the run).
+add_test(NAME hard.runner_checks_the_doc_page_first
+  COMMAND bash -c "d='${PROJECT_BINARY_DIR}/hard/bad-doc'; rm -rf \"$d\"; mkdir -p \"$d\"; echo 'no markers here' > \"$d/page.md\"; \
+out=$('$<TARGET_FILE:sdfcloth_cli>' robustness '${HARD_CASES}' --case single-triangle -o \"$d/out\" --quiet --doc \"$d/missing.md\" 2>&1); rc=$?; \
+echo \"missing: rc $rc: $out\"; test $rc -ne 0 && echo \"$out\" | grep -q 'missing.md: --doc: cannot read the page' || exit 1; \
+out=$('$<TARGET_FILE:sdfcloth_cli>' robustness '${HARD_CASES}' --case single-triangle -o \"$d/out\" --quiet --doc \"$d/page.md\" 2>&1); rc=$?; \
+echo \"no markers: rc $rc: $out\"; test $rc -ne 0 && echo \"$out\" | grep -q 'page.md: --doc: the page has no' || exit 1; \
+test ! -e \"$d/out\" || { echo 'a case ran: the report folder exists'; exit 1; }; \
+grep -qx 'no markers here' \"$d/page.md\"")
+set_tests_properties(hard.runner_checks_the_doc_page_first PROPERTIES LABELS hard TIMEOUT 60)

@@ -661,6 +661,23 @@ int robustness(const RobustnessOptions& o, const std::function<void(const std::s
         return kExitUsage;
     }
     checkOutput(o.output);
+    // --doc: the table between the markers of a Markdown page (docs/robustness.md), so the
+    // page's figures come from this one command. Read and checked before the cases run, so
+    // a page that cannot take the table does not cost the run.
+    const std::string docBegin = "<!-- robustness table: begin -->", docEnd = "<!-- robustness table: end -->";
+    std::string page;
+    std::size_t docB = 0, docE = 0;
+    if (!o.doc.empty()) {
+        std::ifstream in(o.doc, std::ios::binary);
+        if (!in) throw IoError(o.doc + ": --doc: cannot read the page");
+        std::stringstream ss;
+        ss << in.rdbuf();
+        page = ss.str();
+        docB = page.find(docBegin);
+        docE = page.find(docEnd);
+        if (docB == std::string::npos || docE == std::string::npos || docE < docB)
+            throw FormatError(o.doc + ": --doc: the page has no '" + docBegin + "' ... '" + docEnd + "' section");
+    }
     std::error_code ec;
     fs::create_directory(o.output, ec);
     if (ec && !fs::is_directory(o.output)) throw IoError(o.output + ": cannot create the report folder: " + ec.message());
@@ -686,26 +703,14 @@ int robustness(const RobustnessOptions& o, const std::function<void(const std::s
         if (!rel.empty() && rel.begin()->string() != "..") shown = rel.string();
     }
     const std::string md = markdown(results, shown);
+    writeFileAtomically((fs::path(o.output) / "robustness.csv").string(), csv(results));
+    writeFileAtomically((fs::path(o.output) / "robustness.md").string(), md);
     if (!o.doc.empty()) {
-        // --doc: the table between the markers of a Markdown page (docs/robustness.md), so the
-        // page's figures come from this one command.
-        const std::string begin = "<!-- robustness table: begin -->", end = "<!-- robustness table: end -->";
-        std::ifstream in(o.doc, std::ios::binary);
-        if (!in) throw IoError(o.doc + ": --doc: cannot read the page");
-        std::stringstream ss;
-        ss << in.rdbuf();
-        std::string page = ss.str();
-        const std::size_t b = page.find(begin), e = page.find(end);
-        if (b == std::string::npos || e == std::string::npos || e < b)
-            throw FormatError(o.doc + ": --doc: the page has no '" + begin + "' ... '" + end + "' section");
         std::string body = "\nProduced by `" + o.commandLine + "`";
         if (o.threads > 0) body += " (" + std::to_string(o.threads) + " threads)";
         body += ".\n\n" + md + "\n";
-        page = page.substr(0, b + begin.size()) + body + page.substr(e);
-        writeFileAtomically(o.doc, page);
+        writeFileAtomically(o.doc, page.substr(0, docB + docBegin.size()) + body + page.substr(docE));
     }
-    writeFileAtomically((fs::path(o.output) / "robustness.csv").string(), csv(results));
-    writeFileAtomically((fs::path(o.output) / "robustness.md").string(), md);
     bool all = true, allSkipped = true;
     for (const Result& r : results) {
         all = all && r.asExpected();
