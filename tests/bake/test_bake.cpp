@@ -44,7 +44,10 @@ std::vector<BandSample> bandSamples(const TriMesh& mesh, const openvdb::FloatGri
     std::vector<BandSample> out;
     while (out.size() < n) {
         const openvdb::Coord c = active[rng() % active.size()];
-        const openvdb::Vec3d w = grid.transform().indexToWorld(openvdb::Vec3d(c.x() + u(rng), c.y() + u(rng), c.z() + u(rng)));
+        // One draw per statement: the order of a call's arguments is unspecified, and GCC and
+        // clang would draw different points.
+        const double ox = u(rng), oy = u(rng), oz = u(rng);
+        const openvdb::Vec3d w = grid.transform().indexToWorld(openvdb::Vec3d(c.x() + ox, c.y() + oy, c.z() + oz));
         const Vec3f p(float(w.x()), float(w.y()), float(w.z()));
         const float d = dist.closest(p).distance;
         if (d > (bandVoxels - 1.f) * h) continue;

@@ -229,8 +229,11 @@ TEST(Dihedral, ConservesMomentumAndReducesC)
     const std::array<float, 4> w{1.f, 0.5f, 2.f, 0.25f};
     for (int t = 0; t < 50; ++t) {
         const double theta = 0.3 + 2.5 * double(rng() % 1000) / 1000.0;
-        const Hinge x = rigid(hingeAt(theta, 0.2f + float(rng() % 5) / 10.f), double(rng() % 100) / 10.0,
-                              randomVec(rng, 2));
+        // Draws sequenced (argument order is unspecified: GCC and clang would differ).
+        const float len = 0.2f + float(rng() % 5) / 10.f;
+        const double angle = double(rng() % 100) / 10.0;
+        const Vec3f shift = randomVec(rng, 2);
+        const Hinge x = rigid(hingeAt(theta, len), angle, shift);
         const double rest = theta + (double(rng() % 200) / 1000.0 - 0.1); // |C| <= 0.1 rad
         const Correction4 d = dihedralBendingCorrection(x, w, float(rest), 0.f, 0.01f);
         Hinge y = x;
@@ -288,9 +291,14 @@ TEST(Isometric, FlatHingesHaveZeroCAndGradient)
     std::mt19937 rng(9);
     for (int t = 0; t < 50; ++t) {
         // A random asymmetric flat hinge (theta = pi), randomly placed and oriented.
-        const Hinge rest = rigid(hingeAt(kPi, float(rng() % 100) / 50.f - 0.5f, float(rng() % 100) / 50.f - 0.5f,
-                                         0.2f + float(rng() % 100) / 100.f, 0.2f + float(rng() % 100) / 100.f),
-                                 double(rng() % 100) / 10.0, randomVec(rng, 3));
+        // Draws sequenced (argument order is unspecified: GCC and clang would differ).
+        const float z2 = float(rng() % 100) / 50.f - 0.5f;
+        const float z3 = float(rng() % 100) / 50.f - 0.5f;
+        const float d2 = 0.2f + float(rng() % 100) / 100.f;
+        const float d3 = 0.2f + float(rng() % 100) / 100.f;
+        const double angle = double(rng() % 100) / 10.0;
+        const Vec3f shift = randomVec(rng, 3);
+        const Hinge rest = rigid(hingeAt(kPi, z2, z3, d2, d3), angle, shift);
         const auto q = isometricBendingQ(rest);
         double qmax = 0;
         for (float v : q) qmax = std::max(qmax, double(std::fabs(v)));
@@ -341,8 +349,11 @@ TEST(Isometric, GradientMatchesFiniteDifferencesAndStepReducesC)
     std::mt19937 rng(13);
     const std::array<float, 4> w{1.f, 0.5f, 2.f, 0.25f};
     for (int t = 0; t < 30; ++t) {
-        const Hinge rest = hingeAt(kPi, float(rng() % 100) / 100.f, float(rng() % 100) / 100.f,
-                                   0.3f + float(rng() % 100) / 100.f, 0.3f + float(rng() % 100) / 100.f);
+        const float z2 = float(rng() % 100) / 100.f; // draws sequenced, as above
+        const float z3 = float(rng() % 100) / 100.f;
+        const float d2 = 0.3f + float(rng() % 100) / 100.f;
+        const float d3 = 0.3f + float(rng() % 100) / 100.f;
+        const Hinge rest = hingeAt(kPi, z2, z3, d2, d3);
         const auto q = isometricBendingQ(rest);
         Hinge x = rest;
         for (Vec3f& p : x) p += randomVec(rng, 0.15f);
