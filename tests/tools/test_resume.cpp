@@ -13,19 +13,14 @@
 
 #include <chrono>
 #include <csignal>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
 #include <set>
-#include <spawn.h>
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 using namespace sdfcloth;
@@ -66,45 +61,7 @@ bool isTempName(const std::string& name)
     return std::regex_match(name, temp);
 }
 
-/// A child process started with posix_spawn, output to /dev/null.
-struct Child {
-    pid_t pid = -1;
-    explicit Child(const std::vector<std::string>& argv)
-    {
-        posix_spawn_file_actions_t fa;
-        posix_spawn_file_actions_init(&fa);
-        posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-        posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-        posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-        std::vector<char*> args;
-        for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-        args.push_back(nullptr);
-        if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) pid = -1;
-        posix_spawn_file_actions_destroy(&fa);
-    }
-    /// True while it runs (reaps it when it has ended).
-    bool running()
-    {
-        if (pid < 0) return false;
-        int status = 0;
-        if (::waitpid(pid, &status, WNOHANG) == pid) {
-            pid = -1;
-            return false;
-        }
-        return true;
-    }
-    /// SIGKILL and reap; true when it was still running.
-    bool kill()
-    {
-        if (!running()) return false;
-        ::kill(pid, SIGKILL);
-        int status = 0;
-        ::waitpid(pid, &status, 0);
-        pid = -1;
-        return true;
-    }
-    ~Child() { kill(); }
-};
+using Child = test::ChildProcess;
 
 /// Polls `dir` until `ready(files)` holds (or `seconds` pass, or the child ends).
 template <class F>
@@ -216,7 +173,7 @@ TEST(Resume, KilledSimulateResumesToTheSameFramesBitwise)
     int kills = 0;
     {
         Child c({kSimExe, "simulate", scene, "-o", out, "--quiet"});
-        ASSERT_GT(c.pid, 0);
+        ASSERT_TRUE(c.started());
         const bool inWrite =
             waitFor(c, out, 60, [](const std::set<std::string>& n) { return frameCount(n) >= 6 && anyTemp(n); });
         kills += c.kill();
@@ -230,7 +187,7 @@ TEST(Resume, KilledSimulateResumesToTheSameFramesBitwise)
     expectNothingPartial(out, reference, "after kill 1");
     {
         Child c({kSimExe, "simulate", "--resume", out, "--quiet"});
-        ASSERT_GT(c.pid, 0);
+        ASSERT_TRUE(c.started());
         waitFor(c, out, 60, [](const std::set<std::string>& n) { return frameCount(n) >= 30; });
         kills += c.kill();
     }
@@ -280,10 +237,8 @@ TEST(Resume, InterruptedRunResumesFromItsLastFrame)
         Child c({kSimExe, "simulate", scene, "-o", out, "--quiet"});
         waitFor(c, out, 60, [](const std::set<std::string>& n) { return frameCount(n) >= 10; });
         ASSERT_TRUE(c.running()) << "the run ended before it could be interrupted";
-        ::kill(c.pid, SIGINT);
-        int status = 0;
-        ::waitpid(c.pid, &status, 0);
-        c.pid = -1;
+        c.signal(SIGINT);
+        const int status = c.wait(120);
         ASSERT_TRUE(WIFEXITED(status));
         EXPECT_EQ(WEXITSTATUS(status), 130);
     }
@@ -383,7 +338,7 @@ TEST(Resume, KilledBakeLeavesNoPartialVdb)
         fs::create_directories(sub);
         const std::string out = sub + "/out.vdb";
         Child c(argv(out));
-        ASSERT_GT(c.pid, 0);
+        ASSERT_TRUE(c.started());
         if (i < 4) {
             // Inside the write: as soon as the temp file appears.
             if (waitFor(c, sub, 60, [](const std::set<std::string>& n) { return anyTemp(n); })) ++duringWrite;
