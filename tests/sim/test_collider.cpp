@@ -36,6 +36,21 @@ Solver dropOn(SdfPtr sdf, const ColliderSettings& cs, float y = 1.2f, int n = 21
     return Solver(std::move(model), std::move(effects));
 }
 
+/// An n x n cloth of RectangleSettings' default size at height y (m), inextensible (stretch at
+/// zero compliance), under gravity, against `sdf` with every contact kind cs allows.
+Solver inextensibleDrop(SdfPtr sdf, const ColliderSettings& cs, int n, float y)
+{
+    RectangleSettings r;
+    r.columns = r.rows = n;
+    r.center = {0.f, y, 0.f};
+    ClothModel model = makeRectangleModel(r, 0.1f);
+    std::vector<std::unique_ptr<Effect>> effects;
+    effects.push_back(makeGravityEffect());
+    effects.push_back(makeStretchEffect(model, 0.f));
+    effects.push_back(makeColliderEffect(model, std::move(sdf), cs));
+    return Solver(std::move(model), std::move(effects));
+}
+
 /// Max over the cloth's triangles of the true-surface penetration max(0, -phi), sampled on a
 /// dense barycentric grid (not just at vertices).
 float densePenetration(const Sdf& sdf, const ClothModel& m, const ClothState& s, int samples = 12)
@@ -200,15 +215,7 @@ TEST(Collider, ACoarseClothOnARodHoldsOnlyWithEdgeAndFaceContacts)
         cs.thickness = 0.005f;
         cs.contacts = fullSet ? ContactSet::VertexEdgeFace : ContactSet::Vertex;
         cs.response = ContactResponse::Pbd;
-        RectangleSettings r;
-        r.columns = r.rows = 5;
-        r.center = {0.f, 0.05f, 0.f};
-        ClothModel model = makeRectangleModel(r, 0.1f);
-        std::vector<std::unique_ptr<Effect>> effects;
-        effects.push_back(makeGravityEffect());
-        effects.push_back(makeStretchEffect(model, 0.f));
-        effects.push_back(makeColliderEffect(model, rod, cs));
-        Solver solver(std::move(model), std::move(effects));
+        Solver solver = inextensibleDrop(rod, cs, 5, 0.05f);
         ClothState s = makeRestState(solver.model());
         float worst = 0.f;
         for (int i = 0; i < 30; ++i) {
@@ -267,15 +274,7 @@ TEST(Collider, AFastClothDoesNotTunnelThroughAThinPlate)
             cs.thickness = 0.005f;
             cs.continuous = continuous;
             cs.response = response;
-            RectangleSettings r;
-            r.columns = r.rows = 11;
-            r.center = {0.f, 0.3f, 0.f};
-            ClothModel model = makeRectangleModel(r, 0.1f);
-            std::vector<std::unique_ptr<Effect>> effects;
-            effects.push_back(makeGravityEffect());
-            effects.push_back(makeStretchEffect(model, 0.f));
-            effects.push_back(makeColliderEffect(model, plate, cs));
-            Solver solver(std::move(model), std::move(effects));
+            Solver solver = inextensibleDrop(plate, cs, 11, 0.3f);
             ClothState s = makeRestState(solver.model());
             for (Vec3f& v : s.v) v = {0.f, -30.f, 0.f};
             for (int i = 0; i < 20; ++i) solver.step(s, 0.01f);
@@ -310,15 +309,7 @@ ImpactRun coarseImpact(const SdfPtr& solid, float speed, bool continuous)
 {
     ColliderSettings cs;
     cs.continuous = continuous;
-    RectangleSettings r;
-    r.columns = r.rows = 4;
-    r.center = {0.f, 0.15f, 0.f};
-    ClothModel model = makeRectangleModel(r, 0.1f);
-    std::vector<std::unique_ptr<Effect>> effects;
-    effects.push_back(makeGravityEffect());
-    effects.push_back(makeStretchEffect(model, 0.f));
-    effects.push_back(makeColliderEffect(model, solid, cs));
-    Solver solver(std::move(model), std::move(effects));
+    Solver solver = inextensibleDrop(solid, cs, 4, 0.15f);
     const auto& collider = dynamic_cast<const ColliderEffect&>(*solver.effects().back());
     ImpactRun run;
     run.state = makeRestState(solver.model());
