@@ -35,32 +35,53 @@ summary=$build/fuzz-summary.md
   echo "| harness | seconds | executions | exec/s | corpus | crashes | timeouts | ooms |"
   echo "|---|---|---|---|---|---|---|---|"
 } >"$summary"
-found=0
-for h in "${harnesses[@]}"; do
+# One harness: runs it, writes its summary row to $build/artifacts/<h>.row, exits 1 on a finding.
+run_one() {
+  local h=$1
   mkdir -p $build/corpus/$h $build/artifacts/$h
-  log=$build/artifacts/$h.log
+  local log=$build/artifacts/$h.log t0 t1 rc execs crashes timeouts ooms corpus secs maxlen
   t0=$(date +%s)
-  set +e
   # -max_len: the largest seed, so the vdb harness can grow a whole file.
   maxlen=$(find fuzz/corpus/$h -type f -printf '%s\n' | sort -n | tail -1)
+  set +e
   $build/fuzz/$h $build/corpus/$h fuzz/corpus/$h -max_total_time="$seconds" -timeout=10 \
     -rss_limit_mb=2048 -max_len=$((maxlen > 4096 ? maxlen : 4096)) -print_final_stats=1 \
     -artifact_prefix=$build/artifacts/$h/ >"$log" 2>&1
   rc=$?
   set -e
   t1=$(date +%s)
-  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-  [ -n "$execs" ] || execs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
+  [ -n "$execs" ] || execs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#' || true)
   crashes=$(find $build/artifacts/$h -name 'crash-*' | wc -l)
   timeouts=$(find $build/artifacts/$h -name 'timeout-*' | wc -l)
   ooms=$(find $build/artifacts/$h -name 'oom-*' | wc -l)
   corpus=$(find $build/corpus/$h -type f | wc -l)
   secs=$((t1 - t0))
-  echo "| $h | $secs | ${execs:-0} | $(( ${execs:-0} / (secs > 0 ? secs : 1) )) | $corpus | $crashes | $timeouts | $ooms |" >>"$summary"
+  echo "| $h | $secs | ${execs:-0} | $(( ${execs:-0} / (secs > 0 ? secs : 1) )) | $corpus | $crashes | $timeouts | $ooms |" \
+    >$build/artifacts/$h.row
   if [ $rc -ne 0 ] || [ $((crashes + timeouts + ooms)) -gt 0 ]; then
-    found=1
     echo "fuzz: $h: exit $rc, see $log and $build/artifacts/$h/" >&2
+    return 1
   fi
+}
+
+# libFuzzer is single-threaded: FUZZ_PARALLEL harnesses (default: one per core) run at once,
+# each still for $seconds, so the whole run takes ceil(harnesses / cores) x $seconds.
+parallel=${FUZZ_PARALLEL:-$(nproc)}
+found=0
+pids=()
+for h in "${harnesses[@]}"; do
+  rm -f $build/artifacts/$h.row
+  run_one "$h" &
+  pids+=($!)
+  if [ ${#pids[@]} -ge "$parallel" ]; then
+    wait "${pids[0]}" || found=1
+    pids=("${pids[@]:1}")
+  fi
+done
+for p in "${pids[@]}"; do wait "$p" || found=1; done
+for h in "${harnesses[@]}"; do
+  cat $build/artifacts/$h.row >>"$summary" 2>/dev/null || { echo "| $h | - | - | - | - | - | - | - |" >>"$summary"; found=1; }
 done
 cat "$summary"
 exit $found
