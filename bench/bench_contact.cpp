@@ -194,6 +194,10 @@ ColliderSettings colliderSettings(ContactSet set, bool culling)
     cs.culling = culling;
     cs.response = ContactResponse::Split;
     cs.label = "sphere";
+    // Every iteration times the same fixed state: warm starts would carry one iteration's
+    // converged points into the next and time a search that has nothing left to do. (What
+    // they buy in a running simulation: `sdfcloth bench accuracy`, knob "warm start".)
+    cs.warmStart = false;
     return cs;
 }
 
@@ -205,6 +209,7 @@ ContactDetectSettings detectSettings(ContactSet set, bool culling)
     d.set = set;
     d.search = cs.search;
     d.culling = culling;
+    d.warmStart = cs.warmStart;
     d.thickness = cs.thickness;
     d.margin = cs.margin;
     d.elementSlack = cs.elementSlack;

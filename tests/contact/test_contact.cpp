@@ -37,7 +37,8 @@ bool sameBits(const ContactBuffer& a, const ContactBuffer& b)
 {
     if (a.size() != b.size() || a.overflow != b.overflow) return false;
     const auto eq = [](const auto& x, const auto& y) {
-        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+        // (memcmp must not see the null data() of an empty vector, even for 0 bytes.)
+        return x.size() == y.size() && (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0);
     };
     return eq(a.kind, b.kind) && eq(a.vertices, b.vertices) && eq(a.weights, b.weights) && eq(a.point, b.point) &&
            eq(a.normal, b.normal) && eq(a.phi, b.phi);
@@ -183,10 +184,12 @@ TEST(ContactDetector, WarmStartsFollowATipBetweenTheVertices)
     EXPECT_TRUE(sameBits(bc, first)) << "the first detection has nothing to warm-start from";
     EXPECT_EQ(bc.stats.faceContacts, 0u);
     std::string saved;
+    ContactBuffer afterSave; // what the original detected right after its state was saved
     for (int k = 0; k < 20; ++k) {
         if (k == 3) saved = warm.saveWarmStart();
         cold.detect(m, cone, x, bc);
         warm.detect(m, cone, x, bw);
+        if (k == 3) afterSave = bw;
     }
     EXPECT_EQ(bc.stats.faceContacts, 0u) << "cold searches do not learn";
     ASSERT_EQ(bw.stats.faceContacts, 1u);
@@ -202,6 +205,8 @@ TEST(ContactDetector, WarmStartsFollowATipBetweenTheVertices)
     ContactBuffer ba, bb;
     a.detect(m, cone, x, ba);
     b.detect(m, cone, x, bb);
+    EXPECT_TRUE(sameBits(ba, afterSave));
+    EXPECT_FALSE(sameBits(afterSave, first)) << "by then the warm state must matter (a cold detector finds `first`)";
     EXPECT_TRUE(sameBits(ba, bb));
     EXPECT_EQ(a.saveWarmStart(), b.saveWarmStart());
     // Forgotten, the next detection is a cold one again.

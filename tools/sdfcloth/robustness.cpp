@@ -633,6 +633,29 @@ std::string markdown(const std::vector<Result>& rows, const std::string& casesFi
     return o.str();
 }
 
+/// A --doc page and where its table goes: text[tableBegin, tableEnd) lies between the markers.
+struct DocPage {
+    std::string text;
+    std::size_t tableBegin = 0, tableEnd = 0;
+};
+
+DocPage readDocPage(const std::string& path)
+{
+    const std::string begin = "<!-- robustness table: begin -->", end = "<!-- robustness table: end -->";
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path + ": --doc: cannot read the page");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    DocPage p;
+    p.text = ss.str();
+    const std::size_t b = p.text.find(begin), e = p.text.find(end);
+    if (b == std::string::npos || e == std::string::npos || e < b)
+        throw FormatError(path + ": --doc: the page has no '" + begin + "' ... '" + end + "' section");
+    p.tableBegin = b + begin.size();
+    p.tableEnd = e;
+    return p;
+}
+
 } // namespace
 
 int robustness(const RobustnessOptions& o, const std::function<void(const std::string&)>& checkOutput)
@@ -662,22 +685,10 @@ int robustness(const RobustnessOptions& o, const std::function<void(const std::s
     }
     checkOutput(o.output);
     // --doc: the table between the markers of a Markdown page (docs/robustness.md), so the
-    // page's figures come from this one command. Read and checked before the cases run, so
-    // a page that cannot take the table does not cost the run.
-    const std::string docBegin = "<!-- robustness table: begin -->", docEnd = "<!-- robustness table: end -->";
-    std::string page;
-    std::size_t docB = 0, docE = 0;
-    if (!o.doc.empty()) {
-        std::ifstream in(o.doc, std::ios::binary);
-        if (!in) throw IoError(o.doc + ": --doc: cannot read the page");
-        std::stringstream ss;
-        ss << in.rdbuf();
-        page = ss.str();
-        docB = page.find(docBegin);
-        docE = page.find(docEnd);
-        if (docB == std::string::npos || docE == std::string::npos || docE < docB)
-            throw FormatError(o.doc + ": --doc: the page has no '" + docBegin + "' ... '" + docEnd + "' section");
-    }
+    // page's figures come from this one command. Checked before the cases run, so a page
+    // that cannot take the table does not cost the run; read again at the end, so edits made
+    // to it meanwhile are kept.
+    if (!o.doc.empty()) readDocPage(o.doc);
     std::error_code ec;
     fs::create_directory(o.output, ec);
     if (ec && !fs::is_directory(o.output)) throw IoError(o.output + ": cannot create the report folder: " + ec.message());
@@ -706,10 +717,11 @@ int robustness(const RobustnessOptions& o, const std::function<void(const std::s
     writeFileAtomically((fs::path(o.output) / "robustness.csv").string(), csv(results));
     writeFileAtomically((fs::path(o.output) / "robustness.md").string(), md);
     if (!o.doc.empty()) {
+        const DocPage page = readDocPage(o.doc);
         std::string body = "\nProduced by `" + o.commandLine + "`";
         if (o.threads > 0) body += " (" + std::to_string(o.threads) + " threads)";
         body += ".\n\n" + md + "\n";
-        writeFileAtomically(o.doc, page.substr(0, docB + docBegin.size()) + body + page.substr(docE));
+        writeFileAtomically(o.doc, page.text.substr(0, page.tableBegin) + body + page.text.substr(page.tableEnd));
     }
     bool all = true, allSkipped = true;
     for (const Result& r : results) {

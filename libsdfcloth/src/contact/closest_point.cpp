@@ -113,8 +113,8 @@ float maxWeightChange(const float* a, const float* b)
     return m;
 }
 
-/// Best of the warm start (first, so it wins ties: the point the last search settled on stays
-/// where nothing is lower), the centroid and the corners.
+/// Best of the centroid, the warm start (which wins a tie with it: the point the last search
+/// settled on stays where nothing is lower) and the corners (which win no tie).
 template <int N>
 Iterate<N> bestStart(const Sdf& sdf, const Element<N>& e, const float* warm)
 {
@@ -301,7 +301,10 @@ void restartOffFlat(const Sdf& sdf, const Element<N>& e, Iterate<N>* it)
     if (found) *it = best;
 }
 
-/// Weights usable as a start: finite, >= 0, summing to 1 within float round-off.
+/// Weights usable as a start: finite, >= 0, summing to 1 within float round-off. Not
+/// renormalised: both optimizers' weights come from a projection or a convex combination with
+/// a corner, which pulls the sum back towards 1, so round-off does not build up over a
+/// contact's life.
 template <int N>
 bool validWeights(const float* w)
 {

@@ -51,7 +51,8 @@ QualityPreset qualityPresetFromString(const std::string& s)
 // Solids with sharp features keep vertex+edge+face contacts: the only set that holds a tip under
 // a face (hard-cone) as well as an edge across one (hard-box-edge). The cone tip also needs the
 // search: with warm starts 1 iteration holds it at 5 substeps (cold searches needed 10), at 2
-// substeps no count does. The presets keep 10: a new contact's first search starts cold.
+// substeps no count does. The presets keep 10: an element culled until now (a cloth arriving
+// fast) and a swept contact search cold.
 // Smooth solids get vertex contacts (qualityContacts). Substeps buy the rest of the accuracy.
 QualitySettings qualitySettings(QualityPreset q)
 {
