@@ -1,5 +1,8 @@
 #include "util/test_paths.h"
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,7 +22,16 @@ std::string sharedMesh(const std::string& name)
 
 std::string scratchDir(const std::string& testName)
 {
-    const fs::path p = fs::path(SDFCLOTH_BINARY_DIR) / "test-scratch" / testName;
+    // ctest runs each TEST as its own process, in parallel: two TESTs asking for the same name
+    // must not share (and wipe) one folder, so the running TEST's full name comes first.
+    std::string owner;
+    if (const auto* info = ::testing::UnitTest::GetInstance()->current_test_info())
+        owner = std::string(info->test_suite_name()) + "." + info->name();
+    else
+        owner = "pid-" + std::to_string(::getpid());
+    for (char& c : owner)
+        if (c == '/' || c == ' ') c = '_';
+    const fs::path p = fs::path(SDFCLOTH_BINARY_DIR) / "test-scratch" / owner / testName;
     fs::remove_all(p);
     fs::create_directories(p);
     return p.string();

@@ -12,7 +12,8 @@ std::string sourceDir();
 std::string sharedMeshDir();
 /// sharedMeshDir()/name, or "" when the shared folder is missing.
 std::string sharedMesh(const std::string& name);
-/// A fresh, empty folder for this test's outputs (under the build tree), created on demand.
+/// A fresh, empty folder for this test's outputs, created on demand: under the build tree,
+/// in a folder of the running TEST's own (Suite.Name), so TESTs run in parallel never share one.
 std::string scratchDir(const std::string& testName);
 /// sourceDir()/data/scenes/name: a scene shipped with the repository.
 std::string shippedScene(const std::string& name);
