@@ -290,12 +290,32 @@ const ContactInfo& contactInfo(const std::string& sdf, ContactSet set, bool cull
     return it->second;
 }
 
-void BM_Detect(benchmark::State& state, std::string sdfName, ContactSet set, bool cull, int threads)
+/// An Sdf that answers every query through another one, but has no reader of its own (the
+/// default forwards each query): the detector over it reads a grid one query at a time, as it
+/// did before readers. The baseline of the "/per-query" Detect rows.
+class PerQuerySdf final : public Sdf {
+public:
+    explicit PerQuerySdf(SdfPtr inner) : mInner(std::move(inner)) {}
+    float wsValue(const Vec3f& p) const override { return mInner->wsValue(p); }
+    float wsValueAndGradient(const Vec3f& p, Vec3f* grad) const override { return mInner->wsValueAndGradient(p, grad); }
+    void wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const override
+    {
+        mInner->wsSample(points, n, phi, grad);
+    }
+    float gradientBound() const override { return mInner->gradientBound(); }
+    BBox3f wsBounds() const override { return mInner->wsBounds(); }
+    std::string describe() const override { return mInner->describe() + ", per-query reads"; }
+
+private:
+    SdfPtr mInner;
+};
+
+void BM_Detect(benchmark::State& state, std::string sdfName, ContactSet set, bool cull, int threads, bool perQuery)
 {
     const ContactInfo& info = contactInfo(sdfName, set, cull);
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     const Drape& d = drapeFor(sdfName);
-    const SdfPtr sdf = sdfByName(sdfName);
+    const SdfPtr sdf = perQuery ? std::make_shared<PerQuerySdf>(sdfByName(sdfName)) : sdfByName(sdfName);
     ContactDetector det(d.model, detectSettings(set, cull));
     ContactBuffer buf;
     for (auto _ : state) {
@@ -456,9 +476,15 @@ void setErrCounters(benchmark::State& state, const ErrStats& e, double meanItera
     state.counters["mean_iter"] = meanIterations;
 }
 
-void BM_ClosestPoint(benchmark::State& state, std::string shape, ContactOptimizer opt, int k)
+/// viaReader: every search through one SdfReader (Sdf::reader(), as the contact detector uses
+/// per block of elements) instead of the Sdf overload, which forwards each query on its own.
+void BM_ClosestPoint(benchmark::State& state, std::string shape, ContactOptimizer opt, int k, bool viaReader)
 {
     const TriSet& ts = triSet(shape);
+    const std::unique_ptr<SdfReader> rd = viaReader ? ts.sdf->reader() : nullptr;
+    const auto search = [&](const std::array<Vec3f, 3>& t, const ClosestPointSettings& cs) {
+        return rd ? closestPointOnTriangle(*rd, t[0], t[1], t[2], cs) : closestPointOnTriangle(*ts.sdf, t[0], t[1], t[2], cs);
+    };
     ClosestPointSettings s;
     s.optimizer = opt;
     s.iterations = k;
@@ -467,13 +493,13 @@ void BM_ClosestPoint(benchmark::State& state, std::string shape, ContactOptimize
     double iters = 0;
     for (std::size_t i = 0; i < ts.tris.size(); ++i) {
         const auto& t = ts.tris[i];
-        const ClosestPoint cp = closestPointOnTriangle(*ts.sdf, t[0], t[1], t[2], s);
+        const ClosestPoint cp = search(t, s);
         found[i] = cp.phi;
         iters += cp.iterations;
     }
     for (auto _ : state) {
         float acc = 0.f;
-        for (const auto& t : ts.tris) acc += closestPointOnTriangle(*ts.sdf, t[0], t[1], t[2], s).phi;
+        for (const auto& t : ts.tris) acc += search(t, s).phi;
         benchmark::DoNotOptimize(acc);
     }
     setErrCounters(state, errors(ts, found), iters / double(ts.tris.size()), ts.tris.size());
@@ -547,6 +573,21 @@ void summarize(const std::map<std::string, SummaryReporter::Result>& results, st
                 }
         }
 
+    out << "\nThe grid read through one SdfReader per block of elements (Sdf::reader(): its accessor and last "
+           "leaf kept from one query to the next) vs one query at a time (PerQuerySdf, the baseline): "
+           "ContactDetector::detect, culling on. x per-query = reader time / per-query time.\n\n"
+        << "| sdf | contacts | threads | detect ms, reader | detect ms, per-query | x per-query |\n"
+        << "|---|---|---|---|---|---|\n";
+    for (ContactSet set : {ContactSet::VertexEdge, ContactSet::VertexEdgeFace})
+        for (int t : {1, 2}) {
+            const auto* r = get(contactName("Detect", "vdb-sphere", set, true, t));
+            const auto* q = get(contactName("Detect", "vdb-sphere", set, true, t) + "/per-query");
+            if (!r || !q) continue;
+            out << "| vdb-sphere | " << setTag(set) << " | " << t << " | " << fmt("%.3f", r->bestSeconds() * 1e3)
+                << " | " << fmt("%.3f", q->bestSeconds() * 1e3) << " | "
+                << fmt("%.2fx", r->bestSeconds() / q->bestSeconds()) << " |\n";
+        }
+
     out << "\nClosest point on a triangle (closestPointOnTriangle, one thread, " << triangleCount()
         << " triangles per shape, tolerance 0). err = |phi_found - phi_ref| / longest edge; phi_ref = min of the "
            "brute lattice, PGD 400 and FW 400. x brute = brute time / time (speed-up); x pgd20 = time / PGD-20 "
@@ -570,9 +611,12 @@ void summarize(const std::map<std::string, SummaryReporter::Result>& results, st
         };
         row(brute, "brute lattice", "n" + std::to_string(bruteN()) + " (" +
                                         std::to_string((bruteN() + 1) * (bruteN() + 2) / 2) + " queries)");
-        for (const char* opt : {"pgd", "fw"})
+        for (const std::string opt : {"pgd", "fw", "pgd-reader", "fw-reader"})
             for (int k : kIterations)
-                row(get(cpName(shape, opt, k)), std::string(opt) == "pgd" ? "PGD" : "Frank-Wolfe", std::to_string(k));
+                row(get(cpName(shape, opt, k)),
+                    std::string(opt.rfind("pgd", 0) == 0 ? "PGD" : "Frank-Wolfe") +
+                        (opt.find("-reader") != std::string::npos ? ", one reader" : ""),
+                    std::to_string(k));
     }
     for (const auto& [name, r] : results)
         if (r.error) out << "ERROR " << name << ": " << r.errorMessage << "\n";
@@ -591,9 +635,14 @@ int main(int argc, char** argv)
                 if (set == ContactSet::Vertex && !cull) continue; // nothing to cull
                 for (int t : {1, 2}) {
                     benchmark::RegisterBenchmark(contactName("Detect", sdf, set, cull, t).c_str(), BM_Detect, sdf, set,
-                                                 cull, t)
+                                                 cull, t, false)
                         ->UseRealTime()
                         ->Unit(benchmark::kMillisecond);
+                    if (sdf == "vdb-sphere" && set != ContactSet::Vertex && cull)
+                        benchmark::RegisterBenchmark((contactName("Detect", sdf, set, cull, t) + "/per-query").c_str(),
+                                                     BM_Detect, sdf, set, cull, t, true)
+                            ->UseRealTime()
+                            ->Unit(benchmark::kMillisecond);
                     benchmark::RegisterBenchmark(contactName("Step", sdf, set, cull, t).c_str(), BM_Step, sdf, set,
                                                  cull, t)
                         ->UseRealTime()
@@ -605,14 +654,19 @@ int main(int argc, char** argv)
             ->UseRealTime()
             ->Unit(benchmark::kMillisecond);
         for (int k : kIterations) {
-            benchmark::RegisterBenchmark(cpName(shape, "pgd", k).c_str(), BM_ClosestPoint, shape,
-                                         ContactOptimizer::ProjectedGradient, k)
-                ->UseRealTime()
-                ->Unit(benchmark::kMicrosecond);
-            benchmark::RegisterBenchmark(cpName(shape, "fw", k).c_str(), BM_ClosestPoint, shape,
-                                         ContactOptimizer::FrankWolfe, k)
-                ->UseRealTime()
-                ->Unit(benchmark::kMicrosecond);
+            // The grid also through a reader: the Sdf overload (per-query reads) is its baseline.
+            for (bool viaReader : {false, true}) {
+                if (viaReader && shape != "vdb-sphere") continue;
+                const std::string suffix = viaReader ? "-reader" : "";
+                benchmark::RegisterBenchmark(cpName(shape, "pgd" + suffix, k).c_str(), BM_ClosestPoint, shape,
+                                             ContactOptimizer::ProjectedGradient, k, viaReader)
+                    ->UseRealTime()
+                    ->Unit(benchmark::kMicrosecond);
+                benchmark::RegisterBenchmark(cpName(shape, "fw" + suffix, k).c_str(), BM_ClosestPoint, shape,
+                                             ContactOptimizer::FrankWolfe, k, viaReader)
+                    ->UseRealTime()
+                    ->Unit(benchmark::kMicrosecond);
+            }
         }
     }
     SummaryReporter reporter(summarize, consoleOptions);

@@ -59,6 +59,10 @@ target_link_libraries(sdfcloth
   PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
   PRIVATE assimp::assimp PkgConfig::XXHASH nlohmann_json::nlohmann_json)
 target_compile_options(sdfcloth PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
+# GCC lets every function of a shared library be interposed, so calls between its own inline
+# functions (NanoVDB's and OpenVDB's accessors, our kernels) go through the PLT and are not
+# inlined; we never interpose them (clang assumes this already).
+target_compile_options(sdfcloth PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
 
 configure_file(include/sdfcloth/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/sdfcloth/version.h @ONLY)
 

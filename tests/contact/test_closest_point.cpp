@@ -731,3 +731,39 @@ TEST(ClosestPointTriangle, WarmStartsThatAreNotBarycentricAreIgnored)
 }
 
 } // namespace
+
+TEST(ClosestPoint, ReaderOverloadsGiveTheSdfOverloadsBits)
+{
+    // The detector searches through one SdfReader per block of elements (a grid's keeps its
+    // leaf between queries); the answer must be the Sdf overload's, warm start or not. The
+    // reader here is a stateful one that is not the Sdf's own forwarder.
+    struct CountingReader final : SdfReader {
+        explicit CountingReader(const Sdf& s) : sdf(s) {}
+        float wsValue(const Vec3f& p) override { return ++count, sdf.wsValue(p); }
+        float wsValueAndGradient(const Vec3f& p, Vec3f* g) override { return ++count, sdf.wsValueAndGradient(p, g); }
+        const Sdf& sdf;
+        long count = 0;
+    };
+    std::mt19937 g(21);
+    const SphereSdf sphere(Vec3f{0, 0, 0}, 0.5f);
+    CountingReader reader(sphere);
+    for (ContactOptimizer o : kOptimizers) {
+        const ClosestPointSettings s = with(o);
+        for (int n = 0; n < 64; ++n) {
+            const Vec3f u = randomUnit(g);
+            const Triangle t = translated(randomTriangle(g, u, 0.05f, Shape::General, 0.3f), u * 0.51f);
+            const float warm[3] = {0.2f, 0.3f, 0.5f};
+            const ClosestPoint viaReader = closestPointOnTriangle(reader, t.x[0], t.x[1], t.x[2], s, warm);
+            const ClosestPoint edgeViaReader = closestPointOnEdge(reader, t.x[0], t.x[1], s);
+            const ClosestPoint direct = closestPointOnTriangle(sphere, t.x[0], t.x[1], t.x[2], s, warm);
+            const ClosestPoint edgeDirect = closestPointOnEdge(sphere, t.x[0], t.x[1], s);
+            for (int k = 0; k < 3; ++k) ASSERT_EQ(viaReader.w[k], direct.w[k]);
+            ASSERT_EQ(viaReader.phi, direct.phi);
+            ASSERT_EQ(viaReader.gradient, direct.gradient);
+            ASSERT_EQ(viaReader.iterations, direct.iterations);
+            ASSERT_EQ(edgeViaReader.w[1], edgeDirect.w[1]);
+            ASSERT_EQ(edgeViaReader.phi, edgeDirect.phi);
+        }
+    }
+    EXPECT_GT(reader.count, 64 * 4) << "the searches did not query the reader";
+}

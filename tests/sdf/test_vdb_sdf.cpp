@@ -574,3 +574,40 @@ TEST(VdbSdf, FarFieldIsBuiltOnlyByTheFirstQueryDeeperThanTheBand)
     EXPECT_FALSE(off.prepareFarField().attempted);
     EXPECT_EQ(off.farField().note, "off");
 }
+
+TEST(VdbSdf, ReaderGivesTheSdfsOwnBitsOnEveryPathAndItsFarField)
+{
+    // A reader keeps its accessor and last leaf between queries: whatever order the queries
+    // come in (a coherent walk that stays in one leaf, random jumps across the grid, deep points
+    // that build the far field mid-run, points off the grid), every answer is the Sdf's own.
+    const BoxSdf box(kC, {0.8f, 0.6f, 0.5f});
+    const auto grid = sampled(box);
+    std::mt19937 rng(15);
+    std::uniform_real_distribution<float> u(-1.2f, 1.2f);
+    std::vector<Vec3f> pts;
+    Vec3f walk = kC + Vec3f{0.79f, 0.1f, 0.f};
+    for (int n = 0; n < 3000; ++n) {
+        walk += Vec3f{u(rng), u(rng), u(rng)} * (0.1f * kVoxel);
+        pts.push_back(walk);                                              // coherent
+        pts.push_back(kC + Vec3f{u(rng), u(rng), u(rng)});                // random, deep ones too
+        if (n % 500 == 0) pts.push_back(kC + Vec3f{40.f, -3.f, u(rng)}); // off the grid
+    }
+    for (const auto path : kPaths) {
+        for (const auto interp : kInterps) {
+            for (const bool farField : {true, false}) {
+                VdbSdfSettings s{interp, path};
+                s.farField = farField;
+                const VdbSdf sdf(grid, s);
+                const std::unique_ptr<SdfReader> rd = sdf.reader(); // made before the far field is
+                for (const Vec3f& p : pts) {
+                    Vec3f gr, gs;
+                    const float vr = rd->wsValueAndGradient(p, &gr);
+                    ASSERT_EQ(vr, sdf.wsValueAndGradient(p, &gs)) << int(interp) << " at " << p.x;
+                    ASSERT_EQ(gr, gs);
+                    ASSERT_EQ(rd->wsValue(p), sdf.wsValue(p));
+                }
+                EXPECT_EQ(sdf.farFieldBuilt(), farField) << "deep points were queried";
+            }
+        }
+    }
+}

@@ -99,7 +99,7 @@ struct Iterate {
 };
 
 template <int N>
-void evaluate(const Sdf& sdf, const Element<N>& e, Iterate<N>* it)
+void evaluate(SdfReader& sdf, const Element<N>& e, Iterate<N>* it)
 {
     it->p = e.point(it->w);
     it->phi = sdf.wsValueAndGradient(it->p, &it->grad);
@@ -116,7 +116,7 @@ float maxWeightChange(const float* a, const float* b)
 /// Best of the centroid, the warm start (which wins a tie with it: the point the last search
 /// settled on stays where nothing is lower) and the corners (which win no tie).
 template <int N>
-Iterate<N> bestStart(const Sdf& sdf, const Element<N>& e, const float* warm)
+Iterate<N> bestStart(SdfReader& sdf, const Element<N>& e, const float* warm)
 {
     Iterate<N> best;
     for (int i = 0; i < N; ++i) best.w[i] = 1.f / N;
@@ -160,7 +160,7 @@ bool noDirection(const Vec3f& g)
 ///   gradient steps zig-zag across the kink with ever shorter steps and stop short of the
 ///   minimum. Should that direction find no decrease, the plain gradient is tried.
 template <int N>
-void projectedGradient(const Sdf& sdf, const Element<N>& e, const ClosestPointSettings& s, Iterate<N>* cur,
+void projectedGradient(SdfReader& sdf, const Element<N>& e, const ClosestPointSettings& s, Iterate<N>* cur,
                        int* iterations)
 {
     const float maxStep = s.stepSize * e.longest;
@@ -236,7 +236,7 @@ void projectedGradient(const Sdf& sdf, const Element<N>& e, const ClosestPointSe
 /// Frank-Wolfe: the linear minimisation oracle over a simplex is the corner with the smallest
 /// grad . x_i; the step towards it starts at gamma = 1 and is halved until phi decreases.
 template <int N>
-void frankWolfe(const Sdf& sdf, const Element<N>& e, const ClosestPointSettings& s, Iterate<N>* cur,
+void frankWolfe(SdfReader& sdf, const Element<N>& e, const ClosestPointSettings& s, Iterate<N>* cur,
                 int* iterations)
 {
     for (int k = 0; k < s.iterations; ++k) {
@@ -277,7 +277,7 @@ constexpr int kFlatLattice = 8;
 /// thin solid may cross the element between them (a rod under a coarse cloth). Then scan a
 /// barycentric lattice for the lowest point that sees a gradient, and start there.
 template <int N>
-void restartOffFlat(const Sdf& sdf, const Element<N>& e, Iterate<N>* it)
+void restartOffFlat(SdfReader& sdf, const Element<N>& e, Iterate<N>* it)
 {
     if (lengthSq(it->grad) > 0.f) return;
     Iterate<N> best = *it, trial;
@@ -317,7 +317,7 @@ bool validWeights(const float* w)
 }
 
 template <int N>
-ClosestPoint search(const Sdf& sdf, const Element<N>& e, const ClosestPointSettings& s, const float* warm)
+ClosestPoint search(SdfReader& sdf, const Element<N>& e, const ClosestPointSettings& s, const float* warm)
 {
     Iterate<N> it = bestStart(sdf, e, warm && validWeights<N>(warm) ? warm : nullptr);
     restartOffFlat(sdf, e, &it);
@@ -400,14 +400,14 @@ void projectOntoTriangle(const Vec3f& pf, const Vec3f& x0, const Vec3f& x1, cons
     set(0, 1 - tbc, tbc);
 }
 
-ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
+ClosestPoint closestPointOnEdge(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
                                 const float* warmStart)
 {
     Element<2> e{{x0, x1}, length(x1 - x0), normalizedOrZero(x1 - x0)};
     return search(sdf, e, settings, warmStart);
 }
 
-ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
+ClosestPoint closestPointOnTriangle(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
                                     const ClosestPointSettings& settings, const float* warmStart)
 {
     const Vec3f x[3] = {x0, x1, x2};
@@ -431,6 +431,20 @@ ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f
     }
     Element<3> e{{x0, x1, x2}, L, normalizedOrZero(cross(x1 - x0, x2 - x0))};
     return search(sdf, e, settings, warmStart);
+}
+
+ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
+                                const float* warmStart)
+{
+    SdfForwardingReader r(sdf);
+    return closestPointOnEdge(r, x0, x1, settings, warmStart);
+}
+
+ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
+                                    const ClosestPointSettings& settings, const float* warmStart)
+{
+    SdfForwardingReader r(sdf);
+    return closestPointOnTriangle(r, x0, x1, x2, settings, warmStart);
 }
 
 BoundingSphere boundingSphere(const Vec3f& x0, const Vec3f& x1, const Vec3f& x2)

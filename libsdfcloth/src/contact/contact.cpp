@@ -44,7 +44,7 @@ Corners cornersAt(const Vec3f* a, const Vec3f* b, int count, float t)
     return c;
 }
 
-ClosestPoint closestPoint(const Sdf& sdf, const Corners& c, int count, const ClosestPointSettings& search)
+ClosestPoint closestPoint(SdfReader& sdf, const Corners& c, int count, const ClosestPointSettings& search)
 {
     return count == 2 ? closestPointOnEdge(sdf, c.p[0], c.p[1], search)
                       : closestPointOnTriangle(sdf, c.p[0], c.p[1], c.p[2], search);
@@ -56,7 +56,7 @@ ClosestPoint closestPoint(const Sdf& sdf, const Corners& c, int count, const Clo
 /// element: the vertex and edge contacts and sweeps hold those), or ends above the tangent
 /// plane there anyway. Else *out is the swept contact (see ContactDetector::detect).
 /// *swept says whether the search ran at all (fast and within reach).
-bool sweepElement(const Sdf& sdf, const BBox3f& solidBounds, const Vec3f* a, const Vec3f* b, int count, float limit,
+bool sweepElement(SdfReader& sdf, const BBox3f& solidBounds, const Vec3f* a, const Vec3f* b, int count, float limit,
                   float thickness, float interiorWeight, float gradientBound, const ClosestPointSettings& search,
                   ClosestPoint* out, bool* swept)
 {
@@ -270,6 +270,13 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             });
         }
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+            // One reader for the block (made by its first search): a search's iterates, and
+            // neighbouring elements, mostly read the same leaf of a grid.
+            std::unique_ptr<SdfReader> reader;
+            const auto rd = [&]() -> SdfReader& {
+                if (!reader) reader = sdf.reader();
+                return *reader;
+            };
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
                 if (sweep) mElementSwept[e] = kNotSwept;
                 if (mElementState[e] == kSkipped) continue;
@@ -294,7 +301,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     }
                     bool swept;
                     ClosestPoint hit;
-                    if (sweepElement(sdf, solidBounds, a, b, count, elementLimit, s.thickness, interior, gradientBound,
+                    if (sweepElement(rd(), solidBounds, a, b, count, elementLimit, s.thickness, interior, gradientBound,
                                      s.search, &hit, &swept)) {
                         if (!endContact || dot(hit.gradient, mElementHit[e].gradient) < 0.f) {
                             mElementHit[e] = hit;
@@ -316,12 +323,12 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 float interpolated; // phi interpolated from the corners at the found point
                 if (e < ne) {
                     const Edge& ed = edges[e];
-                    hit = closestPointOnEdge(sdf, x[ed[0]], x[ed[1]], s.search, warm);
+                    hit = closestPointOnEdge(rd(), x[ed[0]], x[ed[1]], s.search, warm);
                     inside = hit.w[0] > interior && hit.w[1] > interior;
                     interpolated = hit.w[0] * mVertexPhi[ed[0]] + hit.w[1] * mVertexPhi[ed[1]];
                 } else {
                     const Tri& t = tris[e - ne];
-                    hit = closestPointOnTriangle(sdf, x[t[0]], x[t[1]], x[t[2]], s.search, warm);
+                    hit = closestPointOnTriangle(rd(), x[t[0]], x[t[1]], x[t[2]], s.search, warm);
                     inside = hit.w[0] > interior && hit.w[1] > interior && hit.w[2] > interior;
                     interpolated = hit.w[0] * mVertexPhi[t[0]] + hit.w[1] * mVertexPhi[t[1]] +
                                    hit.w[2] * mVertexPhi[t[2]];

@@ -28,13 +28,15 @@ namespace {
 // A one-entry cache of the last 8^3 block makes coherent queries skip the tree entirely.
 constexpr int kLeafMask = ~7;
 
+#define SDFCLOTH_INLINE inline __attribute__((always_inline))
+
 constexpr const char* kFarNotYet = "not built yet: built on the first query deeper than the band";
 
 struct NanoSource {
     using Acc = nanovdb::FloatGrid::AccessorType;
     explicit NanoSource(const nanovdb::FloatGrid& g) : acc(g.getAccessor()) {}
 
-    const float* leafValues(int i, int j, int k, float* tileValue)
+    SDFCLOTH_INLINE const float* leafValues(int i, int j, int k, float* tileValue)
     {
         const int oi = i & kLeafMask, oj = j & kLeafMask, ok = k & kLeafMask;
         if (oi != ci || oj != cj || ok != ck || !cacheValid) {
@@ -72,7 +74,7 @@ struct OpenSource {
     using Acc = openvdb::FloatGrid::ConstUnsafeAccessor;
     explicit OpenSource(const openvdb::FloatGrid& g) : acc(g.getConstUnsafeAccessor()) {}
 
-    const float* leafValues(int i, int j, int k, float* tileValue)
+    SDFCLOTH_INLINE const float* leafValues(int i, int j, int k, float* tileValue)
     {
         const int oi = i & kLeafMask, oj = j & kLeafMask, ok = k & kLeafMask;
         if (oi != ci || oj != cj || ok != ck || !cacheValid) {
@@ -104,8 +106,6 @@ struct OpenSource {
 };
 
 inline int leafOffset(int i, int j, int k) { return ((i & 7) << 6) | ((j & 7) << 3) | (k & 7); }
-
-#define SDFCLOTH_INLINE inline __attribute__((always_inline))
 
 /// No far field: the kernels compile to what they were without one.
 struct NoFar {};
@@ -392,9 +392,11 @@ struct VdbSdf::Impl {
                 y = lm[3] * px + lm[4] * py + lm[5] * pz;
                 z = lm[6] * px + lm[7] * py + lm[8] * pz;
             }
-            x = std::fmin(std::fmax(x, -kFar), kFar);
-            y = std::fmin(std::fmax(y, -kFar), kFar);
-            z = std::fmin(std::fmax(z, -kFar), kFar);
+            // fmin(fmax(x, -kFar), kFar) as compares (maxss/minss, not libm calls): the same
+            // bits for every input, NaN included (it maps to -kFar both ways).
+            x = x > -kFar ? x : -kFar, x = x < kFar ? x : kFar;
+            y = y > -kFar ? y : -kFar, y = y < kFar ? y : kFar;
+            z = z > -kFar ? z : -kFar, z = z < kFar ? z : kFar;
             float g[3];
             const float v = Interp == SdfInterpolation::Trilinear ? trilinear(src, x, y, z, WantGrad ? g : nullptr, far)
                                                                   : triquadratic(src, x, y, z, WantGrad ? g : nullptr, far);
@@ -447,9 +449,7 @@ struct VdbSdf::Impl {
     template <typename F>
     auto withSource(F&& f) const
     {
-        // With a far field that may still come (pending, or built), the kernels read through
-        // Far; once a build found none (or there never could be one), they compile without.
-        const bool useFar = far.pending && (!far.done.load(std::memory_order_acquire) || far.info.built);
+        const bool useFar = readsFar();
         if (nano) {
             NanoSource src(*nano);
             if (useFar) {
@@ -465,6 +465,31 @@ struct VdbSdf::Impl {
         }
         return f(src, static_cast<NoFar*>(nullptr));
     }
+
+    /// With a far field that may still come (pending, or built), the kernels read through
+    /// Far; once a build found none (or there never could be one), they compile without.
+    bool readsFar() const
+    {
+        return far.pending && (!far.done.load(std::memory_order_acquire) || far.info.built);
+    }
+
+    /// VdbSdf::reader(): one source (and far-field source) kept across queries, so their
+    /// accessor caches and the last-leaf cache carry over from one query to the next.
+    template <typename Src, bool WithFar>
+    struct Reader final : SdfReader {
+        template <typename Grid>
+        Reader(const Impl& impl, const Grid& g) : d(impl), src(g), farSrc(&impl.far, impl.far.sat) {}
+        float wsValue(const Vec3f& p) override { return query(p, nullptr); }
+        float wsValueAndGradient(const Vec3f& p, Vec3f* grad) override { return query(p, grad); }
+        float query(const Vec3f& p, Vec3f* grad)
+        {
+            if constexpr (WithFar) return d.sampleOne(src, &farSrc, p, grad);
+            else return d.sampleOne(src, static_cast<NoFar*>(nullptr), p, grad);
+        }
+        const Impl& d;
+        Src src;
+        Far<Src> farSrc; ///< unused without a far field
+    };
 
     // The far field (VdbSdfSettings::farField), built lazily: the coarse grid, and its NanoVDB
     // copy on that read path. Mutable: built from const queries, once.
@@ -591,6 +616,18 @@ float VdbSdf::wsValue(const Vec3f& p) const
 float VdbSdf::wsValueAndGradient(const Vec3f& p, Vec3f* grad) const
 {
     return mImpl->withSource([&](auto& src, auto* far) { return mImpl->sampleOne(src, far, p, grad); });
+}
+
+std::unique_ptr<SdfReader> VdbSdf::reader() const
+{
+    const Impl& d = *mImpl;
+    const bool useFar = d.readsFar();
+    if (d.nano) {
+        if (useFar) return std::make_unique<Impl::Reader<NanoSource, true>>(d, *d.nano);
+        return std::make_unique<Impl::Reader<NanoSource, false>>(d, *d.nano);
+    }
+    if (useFar) return std::make_unique<Impl::Reader<OpenSource, true>>(d, *d.grid);
+    return std::make_unique<Impl::Reader<OpenSource, false>>(d, *d.grid);
 }
 
 void VdbSdf::wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const

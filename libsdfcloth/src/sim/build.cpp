@@ -110,6 +110,13 @@ public:
         }
         return best;
     }
+    /// phi = min of the members: it changes no faster than the fastest of them.
+    float gradientBound() const override
+    {
+        float b = 0.f;
+        for (const SdfPtr& m : mMembers) b = std::max(b, m->gradientBound());
+        return b;
+    }
     BBox3f wsBounds() const override
     {
         BBox3f b;

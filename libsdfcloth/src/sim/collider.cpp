@@ -373,13 +373,16 @@ private:
         const Friction friction{mS.staticFriction, mS.dynamicFriction};
         const Sdf& sdf = *mSdf;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.x.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+            std::unique_ptr<SdfReader> reader; // made by the block's first fast vertex
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 if (m.invMass[i] == 0.f) continue;
                 const Vec3f a = before.applyInverse(s.xPrev[i]);
                 const Vec3f motion = mLocal[i] - a;
                 const float len = length(motion);
                 if (!(len > thickness)) continue; // the discrete contacts see this one
-                float phi = sdf.wsValue(a);
+                if (!reader) reader = sdf.reader();
+                SdfReader& rd = *reader;
+                float phi = rd.wsValue(a);
                 if (!(phi >= thickness)) continue; // started in contact: discrete as well
                 float t = 0.f;
                 bool hit = false;
@@ -391,14 +394,14 @@ private:
                     }
                     t += gap / (bound * len);
                     if (t >= 1.f) break;
-                    phi = sdf.wsValue(a + motion * t);
+                    phi = rd.wsValue(a + motion * t);
                 }
                 if (!hit) continue;
                 // Stopped at the shell along the normal; the rest of the motion along the
                 // surface is kept (a grazing or sliding vertex must not stick).
                 const Vec3f p = a + motion * t;
                 Vec3f grad;
-                sdf.wsValueAndGradient(p, &grad);
+                rd.wsValueAndGradient(p, &grad);
                 const Vec3f n = normalizedOrZero(grad);
                 const Vec3f rest = motion * (1.f - t);
                 const float restNormal = dot(rest, n);

@@ -65,6 +65,14 @@ ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f
 ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1,
                                 const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
 
+/// The same searches through a reader (Sdf::reader()): a search's iterates lie close
+/// together, so a grid's reader skips most tree descents; one reader serves a whole block of
+/// searches on one thread. Same bits as the Sdf overloads (which forward each query).
+ClosestPoint closestPointOnTriangle(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
+                                    const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
+ClosestPoint closestPointOnEdge(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1,
+                                const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
+
 /// Euclidean projection of p onto triangle (x0, x1, x2): its barycentric weights (w >= 0, sum 1).
 void projectOntoTriangle(const Vec3f& p, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2, float w[3]);
 

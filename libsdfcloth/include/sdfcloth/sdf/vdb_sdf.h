@@ -80,6 +80,9 @@ public:
     /// Parallel over blocks of points; each block has its own accessor, so coherent (sorted,
     /// cloth-like) input is markedly faster than random input.
     void wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const override;
+    /// Keeps the read path's accessor and last leaf (and the far field's) between queries:
+    /// a run of nearby single queries skips the tree descent each would pay alone.
+    std::unique_ptr<SdfReader> reader() const override;
     /// World box of the active voxels (the narrow band).
     BBox3f wsBounds() const override;
     /// sqrt(3): per axis the interpolant's slope is at most one sample difference per voxel,
