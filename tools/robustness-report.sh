@@ -44,10 +44,10 @@ replace_between docs/robustness.md "fuzz table" "$fuzzlog.md" || rc=1
 
 sanlog=$(mktemp)
 {
-  echo "Produced at $commit by \`tools/robustness-report.sh\` (\`SANITIZE_LABELS='unit|hard|fuzz' tools/sanitize.sh asan tsan\`: the stability suite under ASan too):"
+  echo "Produced at $commit by \`tools/robustness-report.sh\` (\`SANITIZE_LABELS='unit|hard|fuzz' SANITIZE_EXCLUDE='^BenchAccuracy[.]QuickSweep' tools/sanitize.sh asan tsan\`: the stability suite under ASan too):"
   echo
   echo '```'
-  SANITIZE_LABELS='unit|hard|fuzz' bash tools/sanitize.sh asan tsan 2>&1 | grep -E '^sanitize:|tests passed|tests failed|SUMMARY' || true
+  SANITIZE_LABELS='unit|hard|fuzz' SANITIZE_EXCLUDE='^BenchAccuracy[.]QuickSweep' bash tools/sanitize.sh asan tsan 2>&1 | grep -E '^sanitize:|tests passed|tests failed|SUMMARY' || true
   echo '```'
 } >"$sanlog"
 grep -q 'sanitize: no findings' "$sanlog" || rc=1

@@ -4,10 +4,15 @@
 #   tools/sanitize.sh asan   ASan + UBSan (clang 14): build-san/, every test labelled unit or
 #                            fuzz (the harnesses replaying their seeds and kept crash inputs),
 #                            not shared (the team-mesh bakes are minutes under ASan), nor the
-#                            accuracy bench's quick sweep (18 min under ASan, the same solver and
-#                            contact code the unit tests run); SANITIZE_LABELS='unit|hard|fuzz'
-#                            adds the stability suite (10 more minutes of 2 cores); any sanitizer
-#                            report fails the run
+#                            tests whose cost under ASan is repetition of code shorter tests run
+#                            there too (SANITIZE_EXCLUDE, a ctest -E regex; '^$' runs them all):
+#                            the accuracy bench's quick sweep (18 min; the solver and contacts
+#                            of the unit tests), HardContactsLong (2000 steps of the scenes
+#                            HardContacts.* run for 150 frames: 70 s) and the kill-and-resume
+#                            loops Resume.Killed* (80 s each: the checkpoint and resume paths run
+#                            under ASan in Checkpoint.* and Resume.InterruptedRun...);
+#                            SANITIZE_LABELS='unit|hard|fuzz' adds the stability suite (10 more
+#                            minutes of 2 cores); any sanitizer report fails the run
 #   tools/sanitize.sh fuzz   the libFuzzer harnesses of the same build-san/, FUZZ_SECONDS each
 #                            (default 30), tools/fuzz.sh; a crash, timeout or OOM fails the run
 #   tools/sanitize.sh tsan   TSan (GCC): build-tsan/, the tests that run the solver, contacts and
@@ -84,13 +89,13 @@ for mode in "${modes[@]}"; do
   case "$mode" in
     asan)
       labels="${SANITIZE_LABELS:-unit|fuzz}"
-      echo "sanitize: ASan + UBSan (clang 14), suites '$labels' (build-san)"
+      exclude="${SANITIZE_EXCLUDE-^(BenchAccuracy[.]QuickSweep|HardContactsLong[.]|Resume[.]Killed)}"
+      echo "sanitize: ASan + UBSan (clang 14), suites '$labels', not '$exclude' (build-san)"
       cmake --build build-san -j "$jobs"
       # detect_leaks=0: OpenVDB's and TBB's process-lifetime singletons are reported as leaks.
       ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-        ctest --test-dir build-san --output-on-failure --timeout 1800 -j 2 -L "$labels" -LE shared \
-          -E '^BenchAccuracy[.]QuickSweep'
+        ctest --test-dir build-san --output-on-failure --timeout 1800 -j 2 -L "$labels" -LE shared -E "$exclude"
       ;;
     fuzz)
       echo "sanitize: libFuzzer, ${FUZZ_SECONDS:-30} s per harness (build-san)"
