@@ -9,8 +9,9 @@
 #                            the accuracy bench's quick sweep (18 min; the solver and contacts
 #                            of the unit tests), HardContactsLong (2000 steps of the scenes
 #                            HardContacts.* run for 150 frames: 70 s) and the kill-and-resume
-#                            loops Resume.Killed* (80 s each: the checkpoint and resume paths run
-#                            under ASan in Checkpoint.* and Resume.InterruptedRun...);
+#                            loops Resume.Killed* (75-85 s each: the checkpoint and resume paths
+#                            run under ASan in Checkpoint.* and Resume.InterruptedRun..., the
+#                            bake's atomic write in AtomicFile.* and SdfbakeCli.*);
 #                            SANITIZE_LABELS='unit|hard|fuzz' adds the stability suite (10 more
 #                            minutes of 2 cores); any sanitizer report fails the run
 #   tools/sanitize.sh fuzz   the libFuzzer harnesses of the same build-san/, FUZZ_SECONDS each
@@ -48,7 +49,8 @@ common=(-DSDFCLOTH_BUILD_BENCH=OFF -DSDFCLOTH_BUILD_PYTHON=OFF)
 
 # TSan: the tests that run our parallel code (solver, effects, contacts, batched queries) at
 # several thread counts, as <target>:<gtest filter>. Whole binaries where they are quick; the
-# long hard-contact runs only at their bitwise-determinism test. Tests that bake or build far
+# hard-contact scenes only at their 200-step bitwise-determinism test (not the 2000-step one:
+# minutes under TSan for the same threaded code). Tests that bake or build far
 # fields spend minutes matching OpenVDB's suppressed reports (tools/tsan.supp), so only the
 # batched-query tests of test_vdb_sdf run.
 tsan_runs=(
@@ -56,7 +58,7 @@ tsan_runs=(
   "test_stretch_bending:*"
   "test_contact:*"
   "test_collider:*"
-  "test_hard_contacts:*Bitwise*"
+  "test_hard_contacts:HardContacts.*Bitwise*"
   "test_build:*Bitwise*:*Thread*"
   "test_vdb_sdf:*Batch*:*Thread*"
 )

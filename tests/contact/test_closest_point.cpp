@@ -735,8 +735,8 @@ TEST(ClosestPointTriangle, WarmStartsThatAreNotBarycentricAreIgnored)
 TEST(ClosestPoint, ReaderOverloadsGiveTheSdfOverloadsBits)
 {
     // The detector searches through one SdfReader per block of elements (a grid's keeps its
-    // leaf between queries); the answer must be the Sdf overload's, warm start or not. The
-    // reader here is a stateful one that is not the Sdf's own forwarder.
+    // leaf between queries): the reader overloads (their own instantiation of the search) must
+    // answer what the Sdf overloads do, warm start or not.
     struct CountingReader final : SdfReader {
         explicit CountingReader(const Sdf& s) : sdf(s) {}
         float wsValue(const Vec3f& p) override { return ++count, sdf.wsValue(p); }
@@ -761,8 +761,11 @@ TEST(ClosestPoint, ReaderOverloadsGiveTheSdfOverloadsBits)
             ASSERT_EQ(viaReader.phi, direct.phi);
             ASSERT_EQ(viaReader.gradient, direct.gradient);
             ASSERT_EQ(viaReader.iterations, direct.iterations);
-            ASSERT_EQ(edgeViaReader.w[1], edgeDirect.w[1]);
+            for (int k = 0; k < 3; ++k) ASSERT_EQ(edgeViaReader.w[k], edgeDirect.w[k]);
             ASSERT_EQ(edgeViaReader.phi, edgeDirect.phi);
+            ASSERT_EQ(edgeViaReader.gradient, edgeDirect.gradient);
+            ASSERT_EQ(edgeViaReader.point, edgeDirect.point);
+            ASSERT_EQ(viaReader.point, direct.point);
         }
     }
     EXPECT_GT(reader.count, 64 * 4) << "the searches did not query the reader";

@@ -1,7 +1,10 @@
 // Contact detection: which elements touch, in what order, culling, overflow, determinism.
+#include <sdfcloth/bake/bake.h>
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/contact/contact.h>
+#include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/sdf/analytic.h>
+#include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/util/errors.h>
 
 #include <gtest/gtest.h>
@@ -233,4 +236,57 @@ TEST(ContactDetector, RejectsBadSettings)
     s = {};
     s.search.iterations = -1;
     EXPECT_THROW(ContactDetector(m, s), ValueError);
+}
+
+/// The grid through its own queries only: no reader (the detector then queries it one call at
+/// a time, as before readers).
+class PerQuerySdf final : public Sdf {
+public:
+    explicit PerQuerySdf(const Sdf& inner) : mInner(inner) {}
+    float wsValue(const Vec3f& p) const override { return mInner.wsValue(p); }
+    float wsValueAndGradient(const Vec3f& p, Vec3f* g) const override { return mInner.wsValueAndGradient(p, g); }
+    void wsSample(const Vec3f* p, std::size_t n, float* phi, Vec3f* g) const override { mInner.wsSample(p, n, phi, g); }
+    float gradientBound() const override { return mInner.gradientBound(); }
+    BBox3f wsBounds() const override { return mInner.wsBounds(); }
+    std::string describe() const override { return mInner.describe(); }
+
+private:
+    const Sdf& mInner;
+};
+
+TEST(ContactDetector, AGridReadThroughReadersGivesThePerQueryBits)
+{
+    // The detector reads a grid through one SdfReader per block of elements: the contacts,
+    // warm starts and sweeps must be those of reading it one query at a time. A cloth falls fast
+    // (sweeps) onto a sphere grid and on into it, deeper than the band (the far field, built
+    // lazily by the first deep read of each), over three detections (warm starts carried).
+    initializeOpenVdb();
+    const SphereSdf sphere({0.02f, -0.3f, 0.01f}, 0.3f);
+    const auto grid = sampleSdfLevelSet(sphere, sphere.wsBounds(), 0.01, 0.03, 0.03);
+    for (const auto interp : {SdfInterpolation::Trilinear, SdfInterpolation::TriquadraticBSpline}) {
+        const VdbSdf withReader(grid, {interp}), plain(grid, {interp});
+        ASSERT_NE(withReader.reader(), nullptr);
+        const PerQuerySdf perQuery(plain);
+        ASSERT_EQ(perQuery.reader(), nullptr);
+        const ClothModel m = coarseCloth(21, 0.8f, 0.02f);
+        ContactDetectSettings s;
+        s.set = ContactSet::VertexEdgeFace;
+        s.thickness = 0.01f;
+        s.continuous = true;
+        ContactDetector a(m, s), b(m, s);
+        ContactBuffer ba, bb;
+        std::vector<Vec3f> x = m.rest.positions, xStart = x;
+        for (int k = 0; k < 3; ++k) {
+            xStart = x;
+            for (Vec3f& p : x) p.y -= 0.05f;
+            a.detect(m, withReader, x.data(), ba, xStart.data());
+            b.detect(m, perQuery, x.data(), bb, xStart.data());
+            ASSERT_TRUE(sameBits(ba, bb)) << "detection " << k;
+            EXPECT_EQ(ba.stats.edgesSwept + ba.stats.facesSwept, bb.stats.edgesSwept + bb.stats.facesSwept);
+            EXPECT_EQ(a.saveWarmStart(), b.saveWarmStart());
+        }
+        EXPECT_GT(ba.stats.edgeContacts + ba.stats.faceContacts, 0u);
+        EXPECT_GT(ba.stats.edgesSwept + ba.stats.facesSwept, 0u) << "no element was swept";
+        EXPECT_TRUE(withReader.farFieldBuilt() && plain.farFieldBuilt()) << "no read went deeper than the band";
+    }
 }

@@ -585,26 +585,36 @@ TEST(VdbSdf, ReaderGivesTheSdfsOwnBitsOnEveryPathAndItsFarField)
     std::mt19937 rng(15);
     std::uniform_real_distribution<float> u(-1.2f, 1.2f);
     std::vector<Vec3f> pts;
+    // Runs of a coherent walk (steps of 0.1 voxel: mostly the last query's leaf), then random
+    // jumps (deep ones too), then a point off the grid, repeated.
     Vec3f walk = kC + Vec3f{0.79f, 0.1f, 0.f};
-    for (int n = 0; n < 3000; ++n) {
-        walk += Vec3f{u(rng), u(rng), u(rng)} * (0.1f * kVoxel);
-        pts.push_back(walk);                                              // coherent
-        pts.push_back(kC + Vec3f{u(rng), u(rng), u(rng)});                // random, deep ones too
-        if (n % 500 == 0) pts.push_back(kC + Vec3f{40.f, -3.f, u(rng)}); // off the grid
+    for (int run = 0; run < 6; ++run) {
+        for (int n = 0; n < 500; ++n) {
+            walk += Vec3f{u(rng), u(rng), u(rng)} * (0.1f * kVoxel);
+            pts.push_back(walk);
+        }
+        for (int n = 0; n < 500; ++n) pts.push_back(kC + Vec3f{u(rng), u(rng), u(rng)});
+        pts.push_back(kC + Vec3f{40.f, -3.f, u(rng)});
     }
     for (const auto path : kPaths) {
         for (const auto interp : kInterps) {
             for (const bool farField : {true, false}) {
                 VdbSdfSettings s{interp, path};
                 s.farField = farField;
-                const VdbSdf sdf(grid, s);
+                const VdbSdf sdf(grid, s), eager(grid, s);
+                eager.prepareFarField();
                 const std::unique_ptr<SdfReader> rd = sdf.reader(); // made before the far field is
+                const std::unique_ptr<SdfReader> after = eager.reader(); // and after
+                ASSERT_TRUE(rd && after);
                 for (const Vec3f& p : pts) {
                     Vec3f gr, gs;
                     const float vr = rd->wsValueAndGradient(p, &gr);
                     ASSERT_EQ(vr, sdf.wsValueAndGradient(p, &gs)) << int(interp) << " at " << p.x;
                     ASSERT_EQ(gr, gs);
                     ASSERT_EQ(rd->wsValue(p), sdf.wsValue(p));
+                    Vec3f ga;
+                    ASSERT_EQ(after->wsValueAndGradient(p, &ga), vr);
+                    ASSERT_EQ(ga, gr);
                 }
                 EXPECT_EQ(sdf.farFieldBuilt(), farField) << "deep points were queried";
             }

@@ -98,8 +98,8 @@ struct Iterate {
     Vec3f grad;
 };
 
-template <int N>
-void evaluate(SdfReader& sdf, const Element<N>& e, Iterate<N>* it)
+template <typename Q, int N>
+void evaluate(Q& sdf, const Element<N>& e, Iterate<N>* it)
 {
     it->p = e.point(it->w);
     it->phi = sdf.wsValueAndGradient(it->p, &it->grad);
@@ -115,8 +115,8 @@ float maxWeightChange(const float* a, const float* b)
 
 /// Best of the centroid, the warm start (which wins a tie with it: the point the last search
 /// settled on stays where nothing is lower) and the corners (which win no tie).
-template <int N>
-Iterate<N> bestStart(SdfReader& sdf, const Element<N>& e, const float* warm)
+template <typename Q, int N>
+Iterate<N> bestStart(Q& sdf, const Element<N>& e, const float* warm)
 {
     Iterate<N> best;
     for (int i = 0; i < N; ++i) best.w[i] = 1.f / N;
@@ -159,8 +159,8 @@ bool noDirection(const Vec3f& g)
 ///   lowers both sides of the kink at once and slides along it (a two-element bundle); plain
 ///   gradient steps zig-zag across the kink with ever shorter steps and stop short of the
 ///   minimum. Should that direction find no decrease, the plain gradient is tried.
-template <int N>
-void projectedGradient(SdfReader& sdf, const Element<N>& e, const ClosestPointSettings& s, Iterate<N>* cur,
+template <typename Q, int N>
+void projectedGradient(Q& sdf, const Element<N>& e, const ClosestPointSettings& s, Iterate<N>* cur,
                        int* iterations)
 {
     const float maxStep = s.stepSize * e.longest;
@@ -235,8 +235,8 @@ void projectedGradient(SdfReader& sdf, const Element<N>& e, const ClosestPointSe
 
 /// Frank-Wolfe: the linear minimisation oracle over a simplex is the corner with the smallest
 /// grad . x_i; the step towards it starts at gamma = 1 and is halved until phi decreases.
-template <int N>
-void frankWolfe(SdfReader& sdf, const Element<N>& e, const ClosestPointSettings& s, Iterate<N>* cur,
+template <typename Q, int N>
+void frankWolfe(Q& sdf, const Element<N>& e, const ClosestPointSettings& s, Iterate<N>* cur,
                 int* iterations)
 {
     for (int k = 0; k < s.iterations; ++k) {
@@ -276,8 +276,8 @@ constexpr int kFlatLattice = 8;
 /// band: phi clamped, gradient exactly zero), the search has no direction to go although a
 /// thin solid may cross the element between them (a rod under a coarse cloth). Then scan a
 /// barycentric lattice for the lowest point that sees a gradient, and start there.
-template <int N>
-void restartOffFlat(SdfReader& sdf, const Element<N>& e, Iterate<N>* it)
+template <typename Q, int N>
+void restartOffFlat(Q& sdf, const Element<N>& e, Iterate<N>* it)
 {
     if (lengthSq(it->grad) > 0.f) return;
     Iterate<N> best = *it, trial;
@@ -316,8 +316,8 @@ bool validWeights(const float* w)
     return std::fabs(sum - 1.f) <= 1e-4f;
 }
 
-template <int N>
-ClosestPoint search(SdfReader& sdf, const Element<N>& e, const ClosestPointSettings& s, const float* warm)
+template <typename Q, int N>
+ClosestPoint search(Q& sdf, const Element<N>& e, const ClosestPointSettings& s, const float* warm)
 {
     Iterate<N> it = bestStart(sdf, e, warm && validWeights<N>(warm) ? warm : nullptr);
     restartOffFlat(sdf, e, &it);
@@ -400,15 +400,21 @@ void projectOntoTriangle(const Vec3f& pf, const Vec3f& x0, const Vec3f& x1, cons
     set(0, 1 - tbc, tbc);
 }
 
-ClosestPoint closestPointOnEdge(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
-                                const float* warmStart)
+// The searches, over Q = const Sdf (each query a virtual call on the shape) or SdfReader (a
+// grid's reader keeps its leaf between the iterates): the same arithmetic either way.
+namespace {
+
+template <typename Q>
+ClosestPoint edgeSearch(Q& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
+                        const float* warmStart)
 {
     Element<2> e{{x0, x1}, length(x1 - x0), normalizedOrZero(x1 - x0)};
     return search(sdf, e, settings, warmStart);
 }
 
-ClosestPoint closestPointOnTriangle(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
-                                    const ClosestPointSettings& settings, const float* warmStart)
+template <typename Q>
+ClosestPoint triangleSearch(Q& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
+                            const ClosestPointSettings& settings, const float* warmStart)
 {
     const Vec3f x[3] = {x0, x1, x2};
     // Edge i is opposite corner i: (1,2), (2,0), (0,1).
@@ -422,7 +428,7 @@ ClosestPoint closestPointOnTriangle(SdfReader& sdf, const Vec3f& x0, const Vec3f
         // Degenerate: the longest edge covers the whole element (up to kDegenerateArea * L).
         const int a = (li + 1) % 3, b = (li + 2) % 3;
         // (A warm start's weights on the triangle do not map onto the edge: none is used.)
-        const ClosestPoint ep = closestPointOnEdge(sdf, x[a], x[b], settings);
+        const ClosestPoint ep = edgeSearch(sdf, x[a], x[b], settings, nullptr);
         ClosestPoint r = ep;
         r.w[0] = r.w[1] = r.w[2] = 0.f;
         r.w[a] = ep.w[0];
@@ -433,18 +439,27 @@ ClosestPoint closestPointOnTriangle(SdfReader& sdf, const Vec3f& x0, const Vec3f
     return search(sdf, e, settings, warmStart);
 }
 
+} // namespace
+
 ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
                                 const float* warmStart)
 {
-    SdfForwardingReader r(sdf);
-    return closestPointOnEdge(r, x0, x1, settings, warmStart);
+    return edgeSearch(sdf, x0, x1, settings, warmStart);
 }
-
+ClosestPoint closestPointOnEdge(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
+                                const float* warmStart)
+{
+    return edgeSearch(sdf, x0, x1, settings, warmStart);
+}
 ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
                                     const ClosestPointSettings& settings, const float* warmStart)
 {
-    SdfForwardingReader r(sdf);
-    return closestPointOnTriangle(r, x0, x1, x2, settings, warmStart);
+    return triangleSearch(sdf, x0, x1, x2, settings, warmStart);
+}
+ClosestPoint closestPointOnTriangle(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
+                                    const ClosestPointSettings& settings, const float* warmStart)
+{
+    return triangleSearch(sdf, x0, x1, x2, settings, warmStart);
 }
 
 BoundingSphere boundingSphere(const Vec3f& x0, const Vec3f& x1, const Vec3f& x2)

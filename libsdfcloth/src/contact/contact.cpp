@@ -44,7 +44,8 @@ Corners cornersAt(const Vec3f* a, const Vec3f* b, int count, float t)
     return c;
 }
 
-ClosestPoint closestPoint(SdfReader& sdf, const Corners& c, int count, const ClosestPointSettings& search)
+template <typename Q>
+ClosestPoint closestPoint(Q& sdf, const Corners& c, int count, const ClosestPointSettings& search)
 {
     return count == 2 ? closestPointOnEdge(sdf, c.p[0], c.p[1], search)
                       : closestPointOnTriangle(sdf, c.p[0], c.p[1], c.p[2], search);
@@ -56,7 +57,8 @@ ClosestPoint closestPoint(SdfReader& sdf, const Corners& c, int count, const Clo
 /// element: the vertex and edge contacts and sweeps hold those), or ends above the tangent
 /// plane there anyway. Else *out is the swept contact (see ContactDetector::detect).
 /// *swept says whether the search ran at all (fast and within reach).
-bool sweepElement(SdfReader& sdf, const BBox3f& solidBounds, const Vec3f* a, const Vec3f* b, int count, float limit,
+template <typename Q>
+bool sweepElement(Q& sdf, const BBox3f& solidBounds, const Vec3f* a, const Vec3f* b, int count, float limit,
                   float thickness, float interiorWeight, float gradientBound, const ClosestPointSettings& search,
                   ClosestPoint* out, bool* swept)
 {
@@ -270,12 +272,14 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             });
         }
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 64), [&](const tbb::blocked_range<std::size_t>& r) {
-            // One reader for the block (made by its first search): a search's iterates, and
-            // neighbouring elements, mostly read the same leaf of a grid.
+            // One reader for the block, asked for by its first search, if the shape has one (a
+            // grid: a search's iterates, and neighbouring elements, mostly read one leaf); the
+            // Sdf itself otherwise. f(queries) runs on whichever it is.
             std::unique_ptr<SdfReader> reader;
-            const auto rd = [&]() -> SdfReader& {
-                if (!reader) reader = sdf.reader();
-                return *reader;
+            bool asked = false;
+            const auto withQueries = [&](auto&& f) {
+                if (!asked) reader = sdf.reader(), asked = true;
+                return reader ? f(*reader) : f(sdf);
             };
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
                 if (sweep) mElementSwept[e] = kNotSwept;
@@ -301,8 +305,10 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     }
                     bool swept;
                     ClosestPoint hit;
-                    if (sweepElement(rd(), solidBounds, a, b, count, elementLimit, s.thickness, interior, gradientBound,
-                                     s.search, &hit, &swept)) {
+                    if (withQueries([&](auto& q) {
+                            return sweepElement(q, solidBounds, a, b, count, elementLimit, s.thickness, interior,
+                                                gradientBound, s.search, &hit, &swept);
+                        })) {
                         if (!endContact || dot(hit.gradient, mElementHit[e].gradient) < 0.f) {
                             mElementHit[e] = hit;
                             mElementState[e] = kContact;
@@ -323,12 +329,13 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 float interpolated; // phi interpolated from the corners at the found point
                 if (e < ne) {
                     const Edge& ed = edges[e];
-                    hit = closestPointOnEdge(rd(), x[ed[0]], x[ed[1]], s.search, warm);
+                    hit = withQueries([&](auto& q) { return closestPointOnEdge(q, x[ed[0]], x[ed[1]], s.search, warm); });
                     inside = hit.w[0] > interior && hit.w[1] > interior;
                     interpolated = hit.w[0] * mVertexPhi[ed[0]] + hit.w[1] * mVertexPhi[ed[1]];
                 } else {
                     const Tri& t = tris[e - ne];
-                    hit = closestPointOnTriangle(rd(), x[t[0]], x[t[1]], x[t[2]], s.search, warm);
+                    hit = withQueries(
+                        [&](auto& q) { return closestPointOnTriangle(q, x[t[0]], x[t[1]], x[t[2]], s.search, warm); });
                     inside = hit.w[0] > interior && hit.w[1] > interior && hit.w[2] > interior;
                     interpolated = hit.w[0] * mVertexPhi[t[0]] + hit.w[1] * mVertexPhi[t[1]] +
                                    hit.w[2] * mVertexPhi[t[2]];

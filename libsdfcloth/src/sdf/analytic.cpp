@@ -39,22 +39,18 @@ float Sdf::wsValue(const Vec3f& p) const
     return wsValueAndGradient(p, &g);
 }
 
-std::unique_ptr<SdfReader> Sdf::reader() const { return std::make_unique<SdfForwardingReader>(*this); }
-
-// The default batched path for shapes that have nothing faster: a TBB loop over single queries,
-// through one reader per block (a union of grids keeps its members' leaves between points).
+// The default batched path for shapes that have nothing faster: a TBB loop over single queries.
 // (Defined here rather than in sdf.h so that header does not pull in TBB.)
 void Sdf::wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const
 {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-                          const std::unique_ptr<SdfReader> rd = reader();
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
                               if (grad) {
-                                  const float v = rd->wsValueAndGradient(points[i], &grad[i]);
+                                  const float v = wsValueAndGradient(points[i], &grad[i]);
                                   if (phi) phi[i] = v;
                               } else if (phi) {
-                                  phi[i] = rd->wsValue(points[i]);
+                                  phi[i] = wsValue(points[i]);
                               }
                           }
                       });

@@ -37,6 +37,31 @@ constexpr float kSweepTolerance = 0.05f;
 /// A projected contact counts as on the shell when C <= this * thickness.
 constexpr float kOnShell = 1e-4f;
 
+/// One vertex's sweep from a by motion (|motion| = len > thickness) towards the shell
+/// phi = thickness, by conservative advancement (each step advances by (phi - thickness) /
+/// (bound * len) of the motion, which cannot skip past the shell). True when it arrives from
+/// outside: *t is the fraction of the motion taken and *grad the gradient there. Over Q = const
+/// Sdf or an SdfReader of it (the same arithmetic).
+template <typename Q>
+bool sweepToShell(Q& sdf, const Vec3f& a, const Vec3f& motion, float len, float thickness, float bound, float* t,
+                  Vec3f* grad)
+{
+    float phi = sdf.wsValue(a);
+    if (!(phi >= thickness)) return false; // started in contact: the discrete contacts hold it
+    *t = 0.f;
+    for (int k = 0; k < kSweepSteps; ++k) {
+        const float gap = phi - thickness;
+        if (gap <= kSweepTolerance * thickness) {
+            sdf.wsValueAndGradient(a + motion * *t, grad);
+            return true;
+        }
+        *t += gap / (bound * len);
+        if (*t >= 1.f) return false;
+        phi = sdf.wsValue(a + motion * *t);
+    }
+    return false;
+}
+
 ContactDetectSettings detectSettings(const ColliderSettings& s)
 {
     ContactDetectSettings d;
@@ -62,7 +87,8 @@ ContactDetectSettings detectSettings(const ColliderSettings& s)
 /// vertices with eq. 4's scales, and average what each vertex receives from all its contacts
 /// (Jacobi with constraint averaging: the vertices, edges and faces around one contact region
 /// all ask for about the same change, and summing them would push several times too far).
-/// Every array is sized once here; a step allocates nothing.
+/// Every array is sized once here; a step allocates nothing but, over a grid, the small
+/// SdfReaders of its parallel blocks (one per block of elements or vertices searched).
 class Collider final : public ColliderEffect {
 public:
     Collider(const ClothModel& model, SdfPtr sdf, ColliderSettings s)
@@ -373,35 +399,25 @@ private:
         const Friction friction{mS.staticFriction, mS.dynamicFriction};
         const Sdf& sdf = *mSdf;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.x.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
-            std::unique_ptr<SdfReader> reader; // made by the block's first fast vertex
+            // One reader for the block, asked for by its first fast vertex, if the shape has
+            // one (a grid keeps its leaf along a sweep); the Sdf itself otherwise.
+            std::unique_ptr<SdfReader> reader;
+            bool asked = false;
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 if (m.invMass[i] == 0.f) continue;
                 const Vec3f a = before.applyInverse(s.xPrev[i]);
                 const Vec3f motion = mLocal[i] - a;
                 const float len = length(motion);
                 if (!(len > thickness)) continue; // the discrete contacts see this one
-                if (!reader) reader = sdf.reader();
-                SdfReader& rd = *reader;
-                float phi = rd.wsValue(a);
-                if (!(phi >= thickness)) continue; // started in contact: discrete as well
-                float t = 0.f;
-                bool hit = false;
-                for (int k = 0; k < kSweepSteps; ++k) {
-                    const float gap = phi - thickness;
-                    if (gap <= kSweepTolerance * thickness) {
-                        hit = true;
-                        break;
-                    }
-                    t += gap / (bound * len);
-                    if (t >= 1.f) break;
-                    phi = rd.wsValue(a + motion * t);
-                }
+                if (!asked) reader = sdf.reader(), asked = true;
+                float t;
+                Vec3f grad;
+                const bool hit = reader ? sweepToShell(*reader, a, motion, len, thickness, bound, &t, &grad)
+                                        : sweepToShell(sdf, a, motion, len, thickness, bound, &t, &grad);
                 if (!hit) continue;
                 // Stopped at the shell along the normal; the rest of the motion along the
                 // surface is kept (a grazing or sliding vertex must not stick).
                 const Vec3f p = a + motion * t;
-                Vec3f grad;
-                rd.wsValueAndGradient(p, &grad);
                 const Vec3f n = normalizedOrZero(grad);
                 const Vec3f rest = motion * (1.f - t);
                 const float restNormal = dot(rest, n);

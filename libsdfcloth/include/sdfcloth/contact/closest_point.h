@@ -2,7 +2,8 @@
 // Optimization for Robust Signed Distance Field Collision"; method.md section 1), and the
 // bounding sphere that culls elements far from the solid.
 //
-// Stateless functions: positions and an Sdf in, a point and its barycentric weights out. All
+// Stateless functions: positions and an Sdf (or a reader of one, whose caches change but not
+// the answers) in, a point and its barycentric weights out. All
 // positions are in the Sdf's own frame (for a moving collider the caller transforms the
 // element into the collider's frame first).
 #pragma once

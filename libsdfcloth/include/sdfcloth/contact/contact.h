@@ -85,7 +85,8 @@ struct ContactBuffer {
 
     std::size_t size() const { return kind.size(); }
     /// Reserves room for `capacity` contacts, so that detections that find at most that many
-    /// allocate nothing.
+    /// allocate nothing for the buffer (over a grid, a detection still makes one small
+    /// SdfReader per block of elements it searches).
     void reserve(std::size_t capacity);
     int vertexCount(std::size_t c) const { return int(kind[c]) + 1; }
     void clear();

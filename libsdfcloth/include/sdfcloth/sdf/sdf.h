@@ -53,10 +53,11 @@ public:
     /// Implementations override this with a faster path than n single queries.
     virtual void wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* grad) const;
 
-    /// A reader for one thread's run of single queries (SdfReader). The default forwards to
-    /// wsValue() / wsValueAndGradient(); shapes that can reuse work between nearby queries
-    /// (a grid's tree path and leaf) return their own.
-    virtual std::unique_ptr<SdfReader> reader() const;
+    /// A reader for one thread's run of single queries (SdfReader), from shapes that can reuse
+    /// work between nearby queries (a grid's tree path and leaf); null (the default) from
+    /// shapes that keep nothing between queries: query the Sdf itself then. Loops over single
+    /// queries ask once per block of work and take whichever they get.
+    virtual std::unique_ptr<SdfReader> reader() const { return nullptr; }
 
     /// An upper bound of |grad phi| wherever phi > 0 (dimensionless). 1 for exact distances;
     /// an interpolated grid can exceed 1 (trilinear interpolation of distance samples has
@@ -79,25 +80,14 @@ using SdfPtr = std::shared_ptr<const Sdf>;
 /// grid's reader keeps its tree path and last leaf, so queries close together in space (the
 /// iterates of one closest-point search, neighbouring cloth elements) skip the tree descent.
 /// Results are the Sdf's own queries' bits. Not thread-safe: one per task (Sdf::reader()); it
-/// must not outlive its Sdf. Same conventions as Sdf (world units, phi < 0 inside).
+/// must not outlive its Sdf. Same conventions as Sdf (world units, phi < 0 inside). Small
+/// (a few hundred bytes), made on the heap: one per block of work, not per query.
 class SdfReader {
 public:
     virtual ~SdfReader() = default;
     virtual float wsValue(const Vec3f& p) = 0;
     /// phi at p and its world-space gradient in *grad (not null).
     virtual float wsValueAndGradient(const Vec3f& p, Vec3f* grad) = 0;
-};
-
-/// An SdfReader that forwards every query to its Sdf (nothing kept between queries): what
-/// Sdf::reader() returns by default, and cheap enough to make on the stack per call.
-class SdfForwardingReader final : public SdfReader {
-public:
-    explicit SdfForwardingReader(const Sdf& sdf) : mSdf(sdf) {}
-    float wsValue(const Vec3f& p) override { return mSdf.wsValue(p); }
-    float wsValueAndGradient(const Vec3f& p, Vec3f* grad) override { return mSdf.wsValueAndGradient(p, grad); }
-
-private:
-    const Sdf& mSdf;
 };
 
 } // namespace sdfcloth
