@@ -17,6 +17,7 @@ add_library(sdfcloth
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
   src/sdf/far_field.cpp
+  src/sdf/value_floor.cpp
   src/sdf/mesh_sdf.cpp
   src/contact/closest_point.cpp
   src/bake/bake.cpp

@@ -10,7 +10,9 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <cstdio>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -115,6 +117,47 @@ TEST(ContactDetector, CullingChangesNothingButTheWork)
         EXPECT_GT(culled.stats.facesCulled + culled.stats.edgesCulled, 0u);
         EXPECT_EQ(all.stats.facesCulled + all.stats.edgesCulled, 0u);
     }
+}
+
+TEST(ContactDetector, CullingOnANarrowBandGridSeesPastTheBand)
+{
+    // A crumpled cloth (vertices jittered by up to 6 cm) around a torus sampled into a 2-voxel
+    // band (saturated 8 mm out): elements are 2-5 cm across, so phi at a centre can never clear
+    // a bounding sphere; the grid's value floor must. Same bits as unculled detection, and at
+    // least 90% of the elements farther than their radius plus the thickness from the exact
+    // torus' count culled.
+    initializeOpenVdb();
+    const TorusSdf torus({0.f, 0.f, 0.f}, 0.4f, 0.1f);
+    const float voxel = 0.004f;
+    const VdbSdf grid(sampleSdfLevelSet(torus, torus.wsBounds(), voxel, 2 * voxel, 2 * voxel));
+    ClothModel m = coarseCloth(41, 1.2f, 0.08f);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-0.06f, 0.06f);
+    for (Vec3f& p : m.rest.positions) p += Vec3f{u(rng), u(rng), u(rng)};
+    ContactDetectSettings s;
+    s.thickness = 0.005f;
+    s.warmStart = false;
+    s.culling = false;
+    const ContactBuffer all = detect(m, grid, s);
+    s.culling = true;
+    const ContactBuffer culled = detect(m, grid, s);
+    EXPECT_GT(all.stats.faceContacts + all.stats.edgeContacts, 0u);
+    EXPECT_TRUE(sameBits(all, culled));
+    // Elements whose centre is farther from the exact torus than their radius plus the
+    // thickness: the detector reports counts, not which elements it culled, so the totals.
+    std::size_t far = 0;
+    for (const Edge& e : m.edges) {
+        const BoundingSphere b = boundingSphere(m.rest.positions[e[0]], m.rest.positions[e[1]]);
+        far += torus.wsValue(b.center) > b.radius + s.thickness;
+    }
+    for (const Tri& t : m.rest.triangles) {
+        const BoundingSphere b = boundingSphere(m.rest.positions[t[0]], m.rest.positions[t[1]], m.rest.positions[t[2]]);
+        far += torus.wsValue(b.center) > b.radius + s.thickness;
+    }
+    const std::size_t nCulled = culled.stats.edgesCulled + culled.stats.facesCulled;
+    std::printf("[ stats    ] narrow-band torus: %zu of %zu elements farther than radius + thickness, %zu culled\n", far,
+                m.edges.size() + m.rest.triangles.size(), nCulled);
+    EXPECT_GE(double(nCulled), 0.9 * double(far));
 }
 
 TEST(ContactDetector, OverflowKeepsTheFirstContactsAndCountsTheRest)
@@ -247,6 +290,7 @@ public:
     float wsValueAndGradient(const Vec3f& p, Vec3f* g) const override { return mInner.wsValueAndGradient(p, g); }
     void wsSample(const Vec3f* p, std::size_t n, float* phi, Vec3f* g) const override { mInner.wsSample(p, n, phi, g); }
     float gradientBound() const override { return mInner.gradientBound(); }
+    bool wsBoxAbove(const BBox3f& box, float level) const override { return mInner.wsBoxAbove(box, level); }
     BBox3f wsBounds() const override { return mInner.wsBounds(); }
     std::string describe() const override { return mInner.describe(); }
 

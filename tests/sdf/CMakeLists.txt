@@ -1,3 +1,4 @@
 sdfcloth_add_test(test_analytic test_analytic.cpp)
 sdfcloth_add_test(test_vdb_sdf test_vdb_sdf.cpp)
 sdfcloth_add_test(test_mesh_sdf test_mesh_sdf.cpp)
+sdfcloth_add_test(test_value_floor test_value_floor.cpp)

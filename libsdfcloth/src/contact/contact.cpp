@@ -259,6 +259,18 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             }
         });
         if (s.culling) sdf.wsSample(mCenters.data(), nel, mCenterPhi.data(), nullptr);
+        // The box of the element's corners (compares, not libm's fmin/fmax calls).
+        const auto elementBox = [&](std::size_t e) {
+            const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
+            const int count = e < ne ? 2 : 3;
+            BBox3f box{x[v[0]], x[v[0]]};
+            for (int k = 1; k < count; ++k) {
+                const Vec3f& p = x[v[k]];
+                box.min = {p.x < box.min.x ? p.x : box.min.x, p.y < box.min.y ? p.y : box.min.y, p.z < box.min.z ? p.z : box.min.z};
+                box.max = {p.x > box.max.x ? p.x : box.max.x, p.y > box.max.y ? p.y : box.max.y, p.z > box.max.z ? p.z : box.max.z};
+            }
+            return box;
+        };
         const float interior = s.interiorWeight;
         const bool warmStart = !mWarmValid.empty();
         const bool sweep = s.continuous && xStart != nullptr;
@@ -303,6 +315,11 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                         count = 3;
                         for (int k = 0; k < 3; ++k) a[k] = xStart[tris[e - ne][k]], b[k] = x[tris[e - ne][k]];
                     }
+                    // Nowhere on its way can the field fall to the shell (a grid's value floor,
+                    // which sees past its saturated band): no sweep.
+                    BBox3f motionBox;
+                    for (int k = 0; k < count; ++k) motionBox.expand(a[k]), motionBox.expand(b[k]);
+                    if (sdf.wsBoxAbove(motionBox, elementLimit)) return;
                     bool swept;
                     ClosestPoint hit;
                     if (withQueries([&](auto& q) {
@@ -318,7 +335,13 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     }
                     if (swept) mElementSwept[e] = kSwept;
                 };
-                if (s.culling && canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound)) {
+                // Culled where phi at the centre rules out the shell over the bounding sphere,
+                // or else where the shape bounds phi over the element's box from below (a grid
+                // whose band saturates before the sphere's radius: see Sdf::wsBoxAbove). Both
+                // are exact: a culled element has no point below the shell.
+                // (A centre already inside the shell rules the second test out.)
+                if (s.culling && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
+                                  (mCenterPhi[e] >= elementLimit && sdf.wsBoxAbove(elementBox(e), elementLimit)))) {
                     mElementState[e] = kCulled;
                     trySweep(false);
                     continue;

@@ -619,16 +619,18 @@ public:
             e.wind = w;
         });
         opt(v, path, "stretch", [&](const Json& x, const std::string& p) {
-            checkKeys(x, p, {"compliance"});
+            checkKeys(x, p, {"compliance", "iterations"});
             StretchDesc s{mat.stretchCompliance};
             opt(x, p, "compliance", [&](const Json& y, const std::string& q) { s.compliance = nonNegative(y, q); });
+            opt(x, p, "iterations", [&](const Json& y, const std::string& q) { s.iterations = int(integer(y, q, 1, kMaxStretchIterations)); });
             e.stretch = s;
         });
         opt(v, path, "shear", [&](const Json& x, const std::string& p) {
-            checkKeys(x, p, {"compliance"});
+            checkKeys(x, p, {"compliance", "iterations"});
             if (!cloth.rectangle) valueError(p, "needs a rectangle cloth (shear acts on the grid's quad diagonals)");
             ShearDesc s{mat.shearCompliance};
             opt(x, p, "compliance", [&](const Json& y, const std::string& q) { s.compliance = nonNegative(y, q); });
+            opt(x, p, "iterations", [&](const Json& y, const std::string& q) { s.iterations = int(integer(y, q, 1, kMaxStretchIterations)); });
             e.shear = s;
         });
         opt(v, path, "bending", [&](const Json& x, const std::string& p) {
@@ -998,8 +1000,9 @@ std::string describeScene(const SceneDesc& s)
     if (e.wind)
         o << "wind: " << v3(e.wind->velocityMPerS) << " m/s, drag " << fmt(e.wind->drag) << ", lift " << fmt(e.wind->lift)
           << ", air " << fmt(e.wind->airDensityKgPerM3) << " kg/m^3\n";
-    if (e.stretch) o << "stretch: compliance " << fmt(e.stretch->compliance) << " m/N\n";
-    if (e.shear) o << "shear: compliance " << fmt(e.shear->compliance) << " m/N\n";
+    if (e.stretch)
+        o << "stretch: compliance " << fmt(e.stretch->compliance) << " m/N, " << e.stretch->iterations << " iterations\n";
+    if (e.shear) o << "shear: compliance " << fmt(e.shear->compliance) << " m/N, " << e.shear->iterations << " iterations\n";
     if (e.bending) o << "bending: " << toString(e.bending->model) << ", compliance " << fmt(e.bending->compliance) << " 1/(N m)\n";
     for (const auto& p : e.pins) o << "pin: " << p.vertices.size() << " vertices\n";
     for (const auto& p : e.kinematicPins) o << "kinematic pin: " << p.vertices.size() << " vertices, " << keysText(p.keys, false) << "\n";

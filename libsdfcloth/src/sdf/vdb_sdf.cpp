@@ -2,6 +2,7 @@
 #include <sdfcloth/util/errors.h>
 
 #include "far_field.h"
+#include "value_floor.h"
 
 #include <nanovdb/NanoVDB.h>
 #include <nanovdb/util/GridHandle.h>
@@ -494,7 +495,15 @@ struct VdbSdf::Impl {
     // The far field (VdbSdfSettings::farField), built lazily: the coarse grid, and its NanoVDB
     // copy on that read path. Mutable: built from const queries, once.
     mutable LazyFarField far;
+    // The least voxel values per cell and block (wsBoxAbove).
+    detail::ValueFloor floor;
 };
+
+namespace {
+/// The value floor's dense cell box holds at most this many 8^3 cells (8 bytes each): 64 MB,
+/// a 2048^3 index box. Larger (a grid with tiles far from its band) gets none.
+constexpr std::size_t kFloorMaxCells = std::size_t(1) << 23;
+} // namespace
 
 VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings)
     : mImpl(std::make_unique<Impl>())
@@ -556,6 +565,8 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
             d.bounds.expand(Vec3f(float(w.x()), float(w.y()), float(w.z())));
         }
     }
+
+    d.floor = detail::ValueFloor(*grid, kFloorMaxCells);
 
     if (settings.readPath == VdbReadPath::NanoVdb) {
         d.nanoHandle = nanovdb::openToNanoVDB(*grid, nanovdb::StatsMode::BBox, nanovdb::ChecksumMode::Disable);
@@ -647,6 +658,38 @@ void VdbSdf::wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* gra
                       });
 }
 
+bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
+{
+    const Impl& d = *mImpl;
+    if (d.floor.empty() || !(wsBox.min.x <= wsBox.max.x && wsBox.min.y <= wsBox.max.y && wsBox.min.z <= wsBox.max.z))
+        return false;
+    // The far field lowers values at or below the saturation value: a level there is unsafe.
+    if (d.far.pending && !(level > d.far.sat)) return false;
+    // The index box of the world box (an affine map: centre mapped, half-extent through |M|),
+    // then every voxel a kernel reads for a point in it: trilinear floor(x) and floor(x) + 1,
+    // the B-spline round(x) - 1 .. round(x) + 1.
+    const float cw[3] = {0.5f * (wsBox.min.x + wsBox.max.x) - d.t[0], 0.5f * (wsBox.min.y + wsBox.max.y) - d.t[1],
+                         0.5f * (wsBox.min.z + wsBox.max.z) - d.t[2]};
+    const float ew[3] = {0.5f * (wsBox.max.x - wsBox.min.x), 0.5f * (wsBox.max.y - wsBox.min.y),
+                         0.5f * (wsBox.max.z - wsBox.min.z)};
+    constexpr float kFar = float(1 << 28);
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        const float* m = d.m + 3 * a;
+        const float c = m[0] * cw[0] + m[1] * cw[1] + m[2] * cw[2];
+        // Widened by a 1e-5 relative margin against the round-off of this map.
+        const float e = (std::fabs(m[0]) * ew[0] + std::fabs(m[1]) * ew[1] + std::fabs(m[2]) * ew[2]) * 1.00001f + 1e-4f;
+        const float l = c - e, u = c + e;
+        if (!(l > -kFar && u < kFar)) return false; // NaN, or beyond the index range
+        lo[a] = int(std::floor(l)) - 1;
+        hi[a] = int(std::floor(u)) + 2;
+    }
+    // Padded for the round-off of the kernels' weighted sums (relative 1e-7 of values that are
+    // a few voxels at most): the interpolant then cannot come out below level.
+    const float pad = 1e-5f * (std::fabs(level) + float(d.voxelSize));
+    return d.floor.allAtLeast(openvdb::Coord(lo[0], lo[1], lo[2]), openvdb::Coord(hi[0], hi[1], hi[2]), level + pad);
+}
+
 BBox3f VdbSdf::wsBounds() const { return mImpl->bounds; }
 
 std::string VdbSdf::describe() const
@@ -681,7 +724,7 @@ double VdbSdf::voxelSize() const { return mImpl->voxelSize; }
 float VdbSdf::background() const { return mImpl->grid->background(); }
 std::size_t VdbSdf::queryMemoryBytes() const
 {
-    return (mImpl->nano ? mImpl->nanoHandle.size() : 0) + farField().memoryBytes;
+    return (mImpl->nano ? mImpl->nanoHandle.size() : 0) + farField().memoryBytes + mImpl->floor.memoryBytes();
 }
 
 } // namespace sdfcloth

@@ -312,12 +312,12 @@ Simulation buildSimulation(const SceneDesc& scene)
     }
     if (fx.stretch) {
         effects.push_back(withKeyPath(scene, "effects.stretch", [&] {
-            return std::unique_ptr<Effect>(makeStretchEffect(model, fx.stretch->compliance));
+            return std::unique_ptr<Effect>(makeStretchEffect(model, fx.stretch->compliance, fx.stretch->iterations));
         }));
     }
     if (fx.shear) {
         effects.push_back(withKeyPath(scene, "effects.shear", [&] {
-            return std::unique_ptr<Effect>(makeShearEffect(model, fx.shear->compliance));
+            return std::unique_ptr<Effect>(makeShearEffect(model, fx.shear->compliance, fx.shear->iterations));
         }));
     }
     if (fx.bending) {

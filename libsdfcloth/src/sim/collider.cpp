@@ -409,6 +409,9 @@ private:
                 const Vec3f motion = mLocal[i] - a;
                 const float len = length(motion);
                 if (!(len > thickness)) continue; // the discrete contacts see this one
+                BBox3f path;
+                path.expand(a), path.expand(mLocal[i]);
+                if (sdf.wsBoxAbove(path, thickness)) continue; // nowhere near the shell on the way
                 if (!asked) reader = sdf.reader(), asked = true;
                 float t;
                 Vec3f grad;

@@ -48,11 +48,12 @@ std::vector<float> restLengthsOf(const ClothModel& model, const std::vector<Edge
 } // namespace
 
 DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs, std::vector<float> restLengths,
-                               float compliance, std::string name, std::string what)
+                               float compliance, std::string name, std::string what, int iterations)
     : mPairs(std::move(pairs)), mRest(std::move(restLengths)), mCompliance(compliance), mName(std::move(name)),
-      mWhat(std::move(what)), mVertexCount(model.vertexCount())
+      mWhat(std::move(what)), mVertexCount(model.vertexCount()), mIterations(iterations)
 {
     checkCompliance(mName.c_str(), compliance);
+    if (iterations < 1) throw ValueError(mName + ": iterations must be >= 1, got " + std::to_string(iterations));
     if (mRest.size() != mPairs.size())
         throw ValueError(mName + ": " + std::to_string(mPairs.size()) + " pairs but " +
                          std::to_string(mRest.size()) + " rest lengths");
@@ -79,9 +80,10 @@ DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs,
 
 std::string DistanceEffect::describe() const
 {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s: %zu %s, compliance %g m/N, %zu colours", mName.c_str(), mPairs.size(),
-                  mWhat.c_str(), double(mCompliance), mColoring.colorCount());
+    char buf[192];
+    std::snprintf(buf, sizeof buf, "%s: %zu %s, compliance %g m/N, %zu colours%s", mName.c_str(), mPairs.size(),
+                  mWhat.c_str(), double(mCompliance), mColoring.colorCount(),
+                  mIterations > 1 ? (", " + std::to_string(mIterations) + " iterations").c_str() : "");
     return buf;
 }
 
@@ -94,41 +96,45 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
     Vec3f* x = state.x.data();
     const float* w = model.invMass.data();
     const float alpha = mCompliance, h = ctx.h;
-    // Iterated within a substep (a long one): carry each pair's multiplier between the
-    // iterations (XPBD proper, so the compliance means the same). A single iteration starts
-    // every multiplier at 0, which gives the same bits without touching mLambda.
+    // Iterated within a substep (sweeps of its own, or the solver's iterations of a long
+    // substep): carry each pair's multiplier between the iterations (XPBD proper, so the
+    // compliance means the same). A single iteration starts every multiplier at 0, which gives
+    // the same bits without touching mLambda.
     float* lambda = nullptr;
-    if (ctx.iterations > 1) {
+    if (ctx.iterations > 1 || mIterations > 1) {
         if (ctx.iteration == 0) std::fill(mLambda.begin(), mLambda.end(), 0.f);
         lambda = mLambda.data();
     }
-    for (std::size_t c = 0; c < mColoring.colorCount(); ++c) {
-        // Within a colour no two constraints share a vertex, so each reads and writes only its
-        // own two positions: any split of the range gives the same bits.
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(mColoring.offsets[c], mColoring.offsets[c + 1], 256),
-                          [&](const tbb::blocked_range<std::size_t>& r) {
-                              for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                                  const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
-                                  float wa = w[a], wb = w[b];
-                                  clampMassRatio(wa, wb);
-                                  float none = 0.f;
-                                  const Correction2 d = distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i], alpha,
-                                                                           h, lambda ? lambda[i] : none);
-                                  x[a] += d.dx0;
-                                  x[b] += d.dx1;
-                              }
-                          });
+    for (int sweep = 0; sweep < mIterations; ++sweep) {
+        for (std::size_t c = 0; c < mColoring.colorCount(); ++c) {
+            // Within a colour no two constraints share a vertex, so each reads and writes only its
+            // own two positions: any split of the range gives the same bits.
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(mColoring.offsets[c], mColoring.offsets[c + 1], 256),
+                              [&](const tbb::blocked_range<std::size_t>& r) {
+                                  for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                                      const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+                                      float wa = w[a], wb = w[b];
+                                      clampMassRatio(wa, wb);
+                                      float none = 0.f;
+                                      const Correction2 d = distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i], alpha,
+                                                                               h, lambda ? lambda[i] : none);
+                                      x[a] += d.dx0;
+                                      x[b] += d.dx1;
+                                  }
+                              });
+        }
     }
 }
 
-std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance)
+std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance, int iterations)
 {
     checkCompliance("stretch", compliance);
     std::vector<float> rest = restLengthsOf(model, model.edges);
-    return std::make_unique<DistanceEffect>(model, model.edges, std::move(rest), compliance, "stretch", "edges");
+    return std::make_unique<DistanceEffect>(model, model.edges, std::move(rest), compliance, "stretch", "edges",
+                                            iterations);
 }
 
-std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance)
+std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance, int iterations)
 {
     checkCompliance("shear", compliance);
     const int rows = model.gridRows, cols = model.gridColumns;
@@ -156,7 +162,7 @@ std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float c
         }
     std::vector<float> rest = restLengthsOf(model, pairs);
     return std::make_unique<DistanceEffect>(model, std::move(pairs), std::move(rest), compliance, "shear",
-                                            "diagonals");
+                                            "diagonals", iterations);
 }
 
 } // namespace sdfcloth

@@ -91,11 +91,18 @@ struct WindDesc {
     float airDensityKgPerM3 = 1.2f;    ///< kg/m^3, > 0
 };
 
+/// Gauss-Seidel sweeps per substep of stretch and of shear (DistanceEffect), unless a scene
+/// says otherwise: see docs/method.md, "Stretch iterations".
+constexpr int kDefaultStretchIterations = 1;
+constexpr int kMaxStretchIterations = 100;
+
 struct StretchDesc {
     float compliance = 0.f; ///< m/N, >= 0 (from material.stretch_compliance unless given)
+    int iterations = kDefaultStretchIterations; ///< sweeps per substep, 1 .. kMaxStretchIterations
 };
 struct ShearDesc {
     float compliance = 0.f; ///< m/N, >= 0 (from material.shear_compliance unless given)
+    int iterations = kDefaultStretchIterations; ///< sweeps per substep, 1 .. kMaxStretchIterations
 };
 struct BendingDesc {
     float compliance = 0.f;                      ///< 1/(N m), >= 0

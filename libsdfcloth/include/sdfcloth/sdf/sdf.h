@@ -66,6 +66,17 @@ public:
     /// phi <= thickness from above, so the bound is not needed inside).
     virtual float gradientBound() const { return 1.f; }
 
+    /// True only if phi >= level at every point of the world box: an element inside the box
+    /// cannot touch the shell phi < level. Conservative: false says nothing. The default knows
+    /// no bound (false); culling first tries phi at the element's centre with gradientBound(),
+    /// which holds for exact distances, so only shapes whose values saturate need this (VdbSdf:
+    /// beyond the narrow band phi is a constant that no centre test can see past).
+    virtual bool wsBoxAbove(const BBox3f& wsBox, float level) const
+    {
+        (void)wsBox, (void)level;
+        return false;
+    }
+
     /// World box outside which the field is only known to be "far outside" (positive). Infinite
     /// for analytic shapes that extend everywhere.
     virtual BBox3f wsBounds() const = 0;

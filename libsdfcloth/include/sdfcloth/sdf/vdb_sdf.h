@@ -83,6 +83,12 @@ public:
     /// Keeps the read path's accessor and last leaf (and the far field's) between queries:
     /// a run of nearby single queries skips the tree descent each would pay alone.
     std::unique_ptr<SdfReader> reader() const override;
+    /// From the voxel values themselves (a floor: per 8^3 cell and per 2^3 block of every leaf,
+    /// the least value there, built on construction in one pass over the leaves, 1/8 of the
+    /// grid's leaf memory): true when no voxel the interpolant reads over the box is below
+    /// level, whatever the band's width. Exact for culling: the interpolant is a convex
+    /// combination of those voxels.
+    bool wsBoxAbove(const BBox3f& wsBox, float level) const override;
     /// World box of the active voxels (the narrow band).
     BBox3f wsBounds() const override;
     /// sqrt(3): per axis the interpolant's slope is at most one sample difference per voxel,
@@ -102,8 +108,8 @@ public:
     double voxelSize() const;
     /// The grid's background value (world units): what the value saturates to outside.
     float background() const;
-    /// Bytes held by the query structures (the NanoVDB copy, if any, and the far field), not
-    /// the OpenVDB grid.
+    /// Bytes held by the query structures (the NanoVDB copy, if any, the far field and the
+    /// value floor of wsBoxAbove()), not the OpenVDB grid.
     std::size_t queryMemoryBytes() const;
     /// A snapshot of the far field's state (thread-safe: a build may be running).
     VdbFarFieldInfo farField() const;

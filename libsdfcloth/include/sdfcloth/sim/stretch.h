@@ -25,16 +25,17 @@ public:
     /// finite and >= 0; compliance: m/N (0 = inextensible), finite and >= 0. name: what
     /// name() returns ("stretch", "shear"); `what` names the pairs in describe() ("edges").
     /// Throws ValueError on any of these being out of range or inconsistent.
+    /// iterations (>= 1): Gauss-Seidel sweeps per projection (see project()).
     DistanceEffect(const ClothModel& model, std::vector<Edge> pairs, std::vector<float> restLengths,
-                   float compliance, std::string name = "distance", std::string what = "pairs");
+                   float compliance, std::string name = "distance", std::string what = "pairs", int iterations = 1);
 
     std::string name() const override { return mName; }
     /// e.g. "stretch: 840 edges, compliance 0 m/N, 7 colours".
     std::string describe() const override;
     unsigned phases() const override { return Constraints; }
-    /// One Gauss-Seidel sweep over the colours in order, each colour in parallel (its
-    /// constraints share no vertex), writing into state.x. Bitwise identical at any thread
-    /// count. Where the solver iterates the Constraints phase (a substep longer than
+    /// `iterations` Gauss-Seidel sweeps over the colours in order, each colour in parallel (its
+    /// constraints share no vertex), writing into state.x, the multipliers carried from sweep
+    /// to sweep (XPBD proper). Bitwise identical at any thread count. Where the solver iterates the Constraints phase (a substep longer than
     /// kMaxOneIterationSubstepS), the multipliers are carried between its iterations (XPBD
     /// proper, so the compliance keeps its meaning). A pair whose inverse masses differ by more than kMaxDistanceMassRatio is projected
     /// as if the heavy end were only that much heavier (one iteration cannot carry a larger ratio:
@@ -46,6 +47,7 @@ public:
     const std::vector<Edge>& pairs() const { return mPairs; }
     const std::vector<float>& restLengths() const { return mRest; }
     float compliance() const { return mCompliance; }
+    int iterations() const { return mIterations; }
     const Coloring& coloring() const { return mColoring; }
 
 private:
@@ -54,6 +56,7 @@ private:
     float mCompliance;
     std::string mName, mWhat;
     std::size_t mVertexCount;
+    int mIterations;
     Coloring mColoring;
     // The pairs and rest lengths again, in colour order (mColoring.order): a colour's sweep
     // then streams through memory instead of gathering from all of it, which on a 1M-vertex
@@ -65,7 +68,7 @@ private:
 
 /// Stretch: one distance constraint per model edge (model.edges), rest lengths from
 /// model.rest. compliance in m/N. Throws ValueError for compliance < 0 or non-finite.
-std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance);
+std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance, int iterations = 1);
 
 /// Shear: distance constraints along the diagonals of a grid model's quads (vertex
 /// r * gridColumns + c) that are not already edges. makeRectangleMesh splits each quad along one
@@ -73,6 +76,6 @@ std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float
 /// (gridRows - 1) * (gridColumns - 1) constraints. compliance in m/N.
 /// Throws ValueError for a model without a grid (gridRows or gridColumns < 2, or
 /// gridRows * gridColumns != vertexCount) or a compliance < 0 or non-finite.
-std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance);
+std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance, int iterations = 1);
 
 } // namespace sdfcloth
