@@ -47,6 +47,7 @@ add_subdirectory(fuzz)
 if(SDFCLOTH_BUILD_TOOLS)
   add_subdirectory(tools)
   add_subdirectory(hard) # the stability suite runs the sdfcloth tool
+  add_subdirectory(character) # so does the character suite
 endif()
 
 # The installed CMake package works for a pipeline: install, then build tests/consumer against it.

@@ -185,14 +185,31 @@ TEST(SceneShipped, VdbSceneParsesOnceBaked)
 
 // ---- defaults, optional effects, paths --------------------------------------------------
 
+TEST(SceneParse, UnsetSubstepsKeepTheSubstepAtMostHalfAMillisecond)
+{
+    // The default follows the frame time (kDefaultSubstepS), so a 24 fps scene gets the same
+    // substep as a 100 Hz one; a file's own count is kept, and a preset's fills an unset one.
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "frame_rate": 24})").substeps, 84);
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "frame_rate": 30})").substeps, 67);
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "frame_rate": 2000})").substeps, 1);
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "frame_rate": 4000})").substeps, 1);
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "frame_rate": 24, "substeps": 3})").substeps, 3);
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "quality": "draft"})").substeps, 5);
+    for (const double hz : {24.0, 25.0, 30.0, 48.0, 60.0, 100.0, 120.0, 333.0}) {
+        const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "frame_rate": )" + std::to_string(hz) + "}");
+        EXPECT_LE(s.substepDtS(), kDefaultSubstepS * (1 + 1e-9)) << hz;
+        EXPECT_GT(s.substepDtS() * (1 + 1e-9), kDefaultSubstepS * double(s.substeps - 1) / double(s.substeps)) << hz;
+    }
+}
+
 TEST(SceneParse, MinimalSceneHasEveryDefaultAndNoEffects)
 {
     const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}})");
     EXPECT_EQ(s.sourceName, "t.json");
     EXPECT_EQ(s.frameRateHz, 100.0);
     EXPECT_EQ(s.frames, 100);
-    EXPECT_EQ(s.substeps, 5);
-    EXPECT_DOUBLE_EQ(s.substepDtS(), 0.002);
+    EXPECT_EQ(s.substeps, 20); // ceil(frame time / kDefaultSubstepS)
+    EXPECT_DOUBLE_EQ(s.substepDtS(), 0.0005);
     EXPECT_DOUBLE_EQ(s.durationS(), 1.0);
     ASSERT_TRUE(s.cloth.rectangle);
     const RectangleSettings r;

@@ -162,7 +162,7 @@ TEST(BuildSimulation, OnlyTheNamedEffectsAreBuilt)
     const Simulation sim = buildSimulation(scene);
     EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch"}));
     EXPECT_EQ(sim.solver->model().vertexCount(), 20u);
-    EXPECT_EQ(sim.solver->settings().substeps, 5);
+    EXPECT_EQ(sim.solver->settings().substeps, 20);
     EXPECT_EQ(sim.frameDt, 0.01f);
 
     const SceneDesc none = parseScene(R"({ "cloth": { "rectangle": {} } })", "", "none.json");
@@ -552,7 +552,7 @@ TEST(BuildSimulation, DrapeOnASphereComesToRestWithoutSinkingIn)
     const std::string json = readText(scenePath("drape-sphere.json"));
     const SceneDesc shipped = parseScene(json, "", "drape-sphere.json");
     // The shipped scene damps at 0.1 1/s, so its free-hanging corners still sway after 2 s; the
-    // same scene at 3 1/s settles within the test's time.
+    // same scene at 3 1/s comes to rest by 5 s (the character suite's bound: 1 cm/s).
     const SceneDesc damped = parseScene(replaced(json, R"("coefficient": 0.1)", R"("coefficient": 3.0)"), "",
                                         "drape-sphere-damped.json");
     ASSERT_EQ(damped.effects.damping->coefficientPerS, 3.f);
@@ -560,9 +560,9 @@ TEST(BuildSimulation, DrapeOnASphereComesToRestWithoutSinkingIn)
     const float thickness = shipped.effects.colliders[0].thicknessM;
     const float tol = 0.01f * radius;
 
-    const DrapeResult a = runDrape(shipped, 2.0), b = runDrape(damped, 3.0);
+    const DrapeResult a = runDrape(shipped, 2.0), b = runDrape(damped, 5.0);
     for (const auto& [name, r] : {std::pair<const char*, const DrapeResult&>("shipped, 2 s", a),
-                                  std::pair<const char*, const DrapeResult&>("damping 3 1/s, 3 s", b)}) {
+                                  std::pair<const char*, const DrapeResult&>("damping 3 1/s, 5 s", b)}) {
         SCOPED_TRACE(name);
         std::printf("drape-sphere (%s): max speed %.3g m/s (touching the sphere %.3g m/s), kinetic energy "
                     "%.3g J (peak %.3g J), min phi %.5g m at the end, %.5g m over the run (thickness %.3g m, "
@@ -580,7 +580,7 @@ TEST(BuildSimulation, DrapeOnASphereComesToRestWithoutSinkingIn)
         EXPECT_LT(r.finalKinetic, 0.01 * r.peakKinetic);
     }
     // The damped drape has come to rest.
-    EXPECT_LT(b.maxSpeed, 0.03f);
+    EXPECT_LT(b.maxSpeed, 0.01f);
     EXPECT_LT(b.contactSpeed, 0.01f);
 }
 
@@ -641,21 +641,24 @@ TEST(BuildSimulation, UndampedSwingingClothDoesNotGainEnergy)
     const ClothModel& m = sim.solver->model();
     const double g = 9.81, datum = 2.0 - 1.0;
     const double e0 = energy(m, sim.state, g, datum);
-    double eMax = e0, eMin = e0;
+    double eMax = e0, eMin = e0, kMax = 0.0;
     for (int step = 0; step < 1000; ++step) {
         sim.solver->step(sim.state, sim.frameDt);
         const double e = energy(m, sim.state, g, datum);
         eMax = std::max(eMax, e);
         eMin = std::min(eMin, e);
+        double k = 0.0;
+        for (std::size_t i = 0; i < m.vertexCount(); ++i) k += 0.5 * double(m.mass[i]) * double(lengthSq(sim.state.v[i]));
+        kMax = std::max(kMax, k);
     }
     ASSERT_TRUE(allFinite(sim.state));
     const double eEnd = energy(m, sim.state, g, datum);
-    std::printf("undamped swing over 1000 steps: E0 %.6g J, max %.6g J (%+.3f%%), min %.6g J, end %.6g J\n", e0,
-                eMax, 100.0 * (eMax - e0) / e0, eMin, eEnd);
+    std::printf("undamped swing over 1000 steps: E0 %.6g J, max %.6g J (%+.3f%%), min %.6g J, end %.6g J, kinetic max "
+                "%.6g J\n", e0, eMax, 100.0 * (eMax - e0) / e0, eMin, eEnd, kMax);
     EXPECT_GT(e0, 0.0);
     EXPECT_LE(eMax, 1.01 * e0);
-    // It did swing: at some point most of the potential energy had turned into motion or been lost.
-    EXPECT_LT(eMin, 0.9 * e0);
+    // It did swing: at some point a good part of the potential energy had turned into motion.
+    EXPECT_GT(kMax, 0.3 * e0);
 }
 
 namespace {

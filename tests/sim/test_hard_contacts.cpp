@@ -168,9 +168,11 @@ void hardScene(const char* name)
     EXPECT_GT(baked[0].maxPen, bound) << table.str();
     // Vertices alone never go below the surface: what gets through passes between them.
     EXPECT_LE(analytic[0].maxVertexPen, 0.5f * notionalVoxel) << table.str();
-    // And the full set holds the cloth on the solid (rod, box top, cone tip: all at y = 0).
-    EXPECT_GT(analytic[2].highest, -0.05f) << table.str();
-    EXPECT_GT(baked[2].highest, -0.05f) << table.str();
+    // And the full set holds the cloth on the solid (rod, box top, cone tip: all at y = 0): the
+    // rod lies 6.25 cm from the nearest row of vertices, so a cloth folded over it hangs them at
+    // most that far below it; one that slipped off lies on the floor, 0.6 m down.
+    EXPECT_GT(analytic[2].highest, -0.07f) << table.str();
+    EXPECT_GT(baked[2].highest, -0.07f) << table.str();
 }
 
 } // namespace

@@ -245,7 +245,7 @@ TEST(QualityPreset, SceneKeyFillsOnlyWhatTheFileLeavesOut)
         {"sdf": {"plane": {}}, "search": {"iterations": 7}}]}})";
     SceneDesc plain = parseScene(base, "", "s.json");
     EXPECT_FALSE(plain.quality);
-    EXPECT_EQ(plain.substeps, 5);
+    EXPECT_EQ(plain.substeps, 20);
 
     const auto with = [&](const std::string& extra) {
         return parseScene("{" + extra + base.substr(1), "", "s.json");

@@ -468,6 +468,8 @@ int main(int argc, char** argv)
     rob->add_option("--threads", ro.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
     rob->add_flag("-q,--quiet", ro.quiet, "No progress, no table (the files are still written)");
     rob->add_option("--doc", ro.doc, "Also write the table into this page's marked section (docs/robustness.md)");
+    rob->add_option("--doc-section", ro.docSection,
+                    "The --doc page's section: between <!-- NAME: begin --> and <!-- NAME: end --> (default: robustness table)");
     try {
         app.parse(argc, argv);
         if (sim->parsed() && !o.resume.empty()) {

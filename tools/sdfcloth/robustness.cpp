@@ -47,6 +47,13 @@ constexpr double kPenetrationExtraVoxels = 0.5; // bound = thickness + this many
 constexpr double kDriftPercent = 1.0;           // energy gained over the rest window, % of M g H
 constexpr double kJitterThicknessFraction = 0.1; // RMS normal motion per frame, x thickness
 constexpr double kJitterGrowth = 1.1;           // late window jitter <= early window x this
+// Asserted for the kinds that model a shot (drape, sweep): cloth does not stretch like rubber,
+// gains no energy it was not given, and settles when damped.
+constexpr double kStrainP99 = 0.05;             // per-frame 99th percentile of edge strain, max over frames
+constexpr double kStrainMax = 0.15;             // largest edge strain of the run
+constexpr double kEnergyGainPercent = 1.0;      // max_t E(t) - E(0), % of E(0) (static colliders only)
+constexpr double kSettleSpeedMPerS = 0.01;      // fastest vertex after windows.settle (damped scenes)
+constexpr double kMinLag1 = -0.2;               // contact normal motion's lag-1 correlation, rest window
 constexpr int kSkipped = 77;                    // ctest SKIP_RETURN_CODE
 
 struct Thresholds {
@@ -55,7 +62,14 @@ struct Thresholds {
     double jitterThicknessFraction = kJitterThicknessFraction;
     double jitterGrowth = kJitterGrowth;
     std::optional<double> minYM; ///< m: every vertex must stay above (no default: per scene)
+    double strainP99 = kStrainP99, strainMax = kStrainMax;
+    double energyGainPercent = kEnergyGainPercent;
+    double settleSpeedMPerS = kSettleSpeedMPerS;
+    double minLag1 = kMinLag1;
 };
+
+/// Kinds whose strain, energy, settling and lag-1 bounds are asserted (the others report them).
+bool shotKind(const std::string& kind) { return kind == "drape" || kind == "sweep"; }
 
 struct Bake {
     std::size_t collider = 0;
@@ -69,7 +83,8 @@ struct Bake {
 struct Case {
     std::string name, what, scene, kind;
     std::optional<Bake> bake;
-    std::optional<double> restS, penetrationFromS;
+    std::optional<double> restS, penetrationFromS, strainFromS, settleS;
+    std::optional<QualityPreset> quality;
     std::optional<std::pair<double, double>> early, late;
     std::size_t jitterCollider = 0;
     int samplesPerEdge = 8, measureEvery = 1;
@@ -133,7 +148,7 @@ struct CaseParser {
     Case parseCase(const Json& c, const std::string& p) const
     {
         keys(c, p, {"name", "what", "scene", "kind", "bake", "windows", "jitter_collider", "measure", "thresholds",
-                    "threshold_reasons", "labels", "expect", "reason"});
+                    "threshold_reasons", "labels", "expect", "reason", "quality"});
         Case k;
         for (const char* req : {"name", "what", "scene", "kind"})
             if (!c.contains(req)) fail(p + "." + req, "missing required key");
@@ -143,8 +158,17 @@ struct CaseParser {
         k.what = str(c["what"], p + ".what");
         k.scene = path(c["scene"], p + ".scene");
         k.kind = str(c["kind"], p + ".kind");
-        static const std::set<std::string> kinds = {"resting", "impact", "recovery", "squeeze", "long", "stability"};
-        if (!kinds.count(k.kind)) fail(p + ".kind", "must be resting, impact, recovery, squeeze, long or stability, got '" + k.kind + "'");
+        static const std::set<std::string> kinds = {"resting", "impact", "recovery", "squeeze", "long", "stability", "drape", "sweep"};
+        if (!kinds.count(k.kind))
+            fail(p + ".kind", "must be resting, impact, recovery, squeeze, long, stability, drape or sweep, got '" + k.kind + "'");
+        if (c.contains("quality")) {
+            const std::string q = str(c["quality"], p + ".quality");
+            try {
+                k.quality = qualityPresetFromString(q);
+            } catch (const Error&) {
+                fail(p + ".quality", "must be draft, production or hero, got '" + q + "'");
+            }
+        }
         if (c.contains("bake")) {
             const Json& b = c["bake"];
             const std::string q = p + ".bake";
@@ -168,8 +192,10 @@ struct CaseParser {
         if (c.contains("windows")) {
             const Json& w = c["windows"];
             const std::string q = p + ".windows";
-            keys(w, q, {"rest", "penetration", "early", "late"});
+            keys(w, q, {"rest", "penetration", "early", "late", "strain", "settle"});
             if (w.contains("rest")) k.restS = num(w["rest"], q + ".rest", 0, 1e9);
+            if (w.contains("strain")) k.strainFromS = num(w["strain"], q + ".strain", 0, 1e9);
+            if (w.contains("settle")) k.settleS = num(w["settle"], q + ".settle", 0, 1e9);
             if (w.contains("penetration")) k.penetrationFromS = num(w["penetration"], q + ".penetration", 0, 1e9);
             if (w.contains("early")) k.early = window(w["early"], q + ".early");
             if (w.contains("late")) k.late = window(w["late"], q + ".late");
@@ -186,7 +212,8 @@ struct CaseParser {
         if (c.contains("thresholds")) {
             const Json& t = c["thresholds"];
             const std::string q = p + ".thresholds";
-            keys(t, q, {"penetration_extra_voxels", "drift_percent", "jitter_thickness_fraction", "jitter_growth", "min_y_m"});
+            keys(t, q, {"penetration_extra_voxels", "drift_percent", "jitter_thickness_fraction", "jitter_growth", "min_y_m",
+                        "strain_p99", "strain_max", "energy_gain_percent", "settle_speed", "min_lag1"});
             Thresholds& h = k.thresholds;
             for (auto it = t.begin(); it != t.end(); ++it) overridden.insert(it.key());
             if (t.contains("penetration_extra_voxels")) h.penetrationExtraVoxels = num(t["penetration_extra_voxels"], q + ".penetration_extra_voxels", 0, 1e6);
@@ -194,6 +221,11 @@ struct CaseParser {
             if (t.contains("jitter_thickness_fraction")) h.jitterThicknessFraction = num(t["jitter_thickness_fraction"], q + ".jitter_thickness_fraction", 0, 1e6);
             if (t.contains("jitter_growth")) h.jitterGrowth = num(t["jitter_growth"], q + ".jitter_growth", 1, 1e6);
             if (t.contains("min_y_m")) h.minYM = num(t["min_y_m"], q + ".min_y_m", -1e9, 1e9);
+            if (t.contains("strain_p99")) h.strainP99 = num(t["strain_p99"], q + ".strain_p99", 0, 1e6);
+            if (t.contains("strain_max")) h.strainMax = num(t["strain_max"], q + ".strain_max", 0, 1e6);
+            if (t.contains("energy_gain_percent")) h.energyGainPercent = num(t["energy_gain_percent"], q + ".energy_gain_percent", 0, 1e6);
+            if (t.contains("settle_speed")) h.settleSpeedMPerS = num(t["settle_speed"], q + ".settle_speed", 0, 1e6);
+            if (t.contains("min_lag1")) h.minLag1 = num(t["min_lag1"], q + ".min_lag1", -1, 1);
         }
         overridden.erase("min_y_m"); // a scene's own geometry, not a loosened default
         std::set<std::string> reasons;
@@ -213,7 +245,8 @@ struct CaseParser {
             if (!l.is_array()) fail(p + ".labels", "must be an array of strings");
             for (std::size_t i = 0; i < l.size(); ++i) {
                 const std::string s = str(l[i], p + ".labels[" + std::to_string(i) + "]");
-                if (s != "shared") fail(p + ".labels[" + std::to_string(i) + "]", "unknown label '" + s + "' (shared)");
+                if (s != "shared" && s != "slice")
+                    fail(p + ".labels[" + std::to_string(i) + "]", "unknown label '" + s + "' (shared, slice)");
                 k.labels.push_back(s);
             }
         }
@@ -321,6 +354,17 @@ struct Result {
     std::optional<double> jitterEarlyM, jitterLateM;
     // Lag-1 correlation of the normal motion (sim/jitter.h): < 0 it reverses (jitter), > 0 creep.
     std::optional<double> jitterLag1, jitterEarlyLag1, jitterLateLag1;
+    // Strain of the model's edges from the positions, every frame: the largest per-frame 99th
+    // percentile (from windows.strain on) and the largest single strain of the run.
+    double strainP99 = 0.0, strainMax = 0.0;
+    // Mechanical energy (kinetic from the solver's velocities, gravitational from y = 0):
+    // the most it rose above its start, as a % of the start; not asserted with drivers.
+    std::optional<double> energyGainPercent;
+    bool driven = false;
+    // Fastest vertex from the written positions (|x_k - x_{k-1}| / dt), and free fall from the
+    // cloth's highest start point to its lowest point of the run.
+    double maxSpeedMPerS = 0.0, freeFallMPerS = 0.0;
+    std::optional<double> settleSpeedMPerS; ///< fastest vertex from windows.settle on
     double wallS = 0.0, bakeS = 0.0;
     std::vector<std::string> failures;
     bool passed() const { return failures.empty(); }
@@ -380,6 +424,7 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         r.bakeS = seconds(t0);
     }
     SceneDesc scene = caseScene(c, vdbPath);
+    if (c.quality) applyQualityPreset(scene, *c.quality, true);
     r.frames = std::max(1, int(std::lround(scene.frames * framesScale)));
     scene.frames = r.frames;
     const double ts = framesScale; // window times scale with the run
@@ -429,6 +474,19 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         jitter->observe(sim.state, 0);
     }
     const double penFrom = c.penetrationFromS.value_or(0.0) * ts;
+    const double strainFrom = c.strainFromS.value_or(0.0) * ts;
+    // Energy is only bounded by its start where nothing drives the cloth.
+    for (const ColliderDesc& cd : scene.effects.colliders) r.driven = r.driven || cd.motion.size() > 1;
+    r.driven = r.driven || !scene.effects.kinematicPins.empty() || scene.effects.wind.has_value();
+    std::vector<float> restLength(model.edges.size()), strains(model.edges.size());
+    for (std::size_t e = 0; e < model.edges.size(); ++e)
+        restLength[e] = length(model.rest.positions[model.edges[e][0]] - model.rest.positions[model.edges[e][1]]);
+    std::vector<Vec3f> xLast = sim.state.x;
+    float yTop = -INFINITY, yLow = INFINITY;
+    for (const Vec3f& x : sim.state.x) yTop = std::max(yTop, x.y);
+    const FrameMetrics m0 = measureFrame(model, sim.state, g);
+    const double e0 = m0.kineticEnergy + m0.potentialEnergy;
+    double eMax = e0;
     std::optional<double> eStart;
     double eEnd = 0.0;
     std::vector<double> penMax(exact.size(), 0.0);
@@ -460,6 +518,29 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
             break;
         }
         const double e = m.kineticEnergy + m.potentialEnergy;
+        eMax = std::max(eMax, e);
+        // Strain and speed from the positions.
+        std::size_t counted = 0;
+        for (std::size_t ed = 0; ed < model.edges.size(); ++ed) {
+            if (!(restLength[ed] > 0.f)) continue;
+            const float st = length(sim.state.x[model.edges[ed][0]] - sim.state.x[model.edges[ed][1]]) / restLength[ed] - 1.f;
+            strains[counted++] = st;
+            r.strainMax = std::max(r.strainMax, double(st));
+        }
+        if (counted && sim.state.time >= strainFrom - 0.5 * dt) {
+            const std::size_t q = std::min(counted - 1, std::size_t(std::ceil(0.99 * double(counted))) - 1);
+            std::nth_element(strains.begin(), strains.begin() + std::ptrdiff_t(q), strains.begin() + std::ptrdiff_t(counted));
+            r.strainP99 = std::max(r.strainP99, double(strains[q]));
+        }
+        double fastest = 0.0;
+        for (std::size_t v = 0; v < nv; ++v) {
+            fastest = std::max(fastest, double(length(sim.state.x[v] - xLast[v])) / dt);
+            yLow = std::min(yLow, sim.state.x[v].y);
+        }
+        xLast = sim.state.x;
+        r.maxSpeedMPerS = std::max(r.maxSpeedMPerS, fastest);
+        if (c.settleS && sim.state.time >= *c.settleS * ts - 0.5 * dt)
+            r.settleSpeedMPerS = std::max(r.settleSpeedMPerS.value_or(0.0), fastest);
         if (c.restS && !eStart && sim.state.time >= *c.restS * ts - 0.5 * dt) eStart = e;
         eEnd = e;
         if (jitter) jitter->observe(sim.state, k);
@@ -477,6 +558,10 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         }
     }
     r.wallS = seconds(t0);
+    r.freeFallMPerS = gMag > 0.0 && yTop > yLow ? std::sqrt(2.0 * gMag * double(yTop - yLow)) : 0.0;
+    // Against the start, or M g H where the start is near zero (a cloth starting at y = 0).
+    const double eRef = std::max(std::fabs(e0), M * gMag * H);
+    if (eRef > 0.0) r.energyGainPercent = 100.0 * (eMax - e0) / eRef;
 
     // Verdicts.
     if (r.nonFinite) r.failures.push_back(std::to_string(r.nonFinite) + " non-finite vertices at frame " + std::to_string(r.firstBadFrame));
@@ -497,6 +582,18 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
                                  " mm (collider " + std::to_string(i) + ")");
     }
     if (r.through) r.failures.push_back(std::to_string(r.through) + " vertices below min_y_m " + num(*c.thresholds.minYM) + " m (through the solid)");
+    if (shotKind(c.kind) && !r.nonFinite) {
+        const Thresholds& t = c.thresholds;
+        if (r.strainP99 > t.strainP99)
+            r.failures.push_back("edge strain p99 " + num(100 * r.strainP99) + "% > " + num(100 * t.strainP99) + "%");
+        if (r.strainMax > t.strainMax)
+            r.failures.push_back("edge strain max " + num(100 * r.strainMax) + "% > " + num(100 * t.strainMax) + "%");
+        if (!r.driven && r.energyGainPercent && *r.energyGainPercent > t.energyGainPercent)
+            r.failures.push_back("energy rose " + num(*r.energyGainPercent) + "% above its start (> " + num(t.energyGainPercent) + "%)");
+        if (r.settleSpeedMPerS && *r.settleSpeedMPerS > t.settleSpeedMPerS)
+            r.failures.push_back("fastest vertex " + num(*r.settleSpeedMPerS * 1e3) + " mm/s after " + num(*c.settleS) +
+                                 " s (> " + num(t.settleSpeedMPerS * 1e3) + " mm/s)");
+    }
     if (c.restS && !r.nonFinite) {
         if (!eStart) r.failures.push_back("the rest window starts after the run ends");
         else if (M > 0.0 && gMag > 0.0 && H > 0.0) {
@@ -514,6 +611,11 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
             if (!r.jitterM) r.failures.push_back("no contact vertices in the rest window");
             else if (*r.jitterM > *r.jitterBoundM)
                 r.failures.push_back("resting jitter " + num(*r.jitterM * 1e3) + " mm > " + num(*r.jitterBoundM * 1e3) + " mm");
+            // Chatter: contact vertices that reverse their normal motion frame after frame (a
+            // cloth settling or creeping keeps its direction). Only where they move at all.
+            if (shotKind(c.kind) && r.jitterM && *r.jitterM > 1e-5 && r.jitterLag1 && *r.jitterLag1 < c.thresholds.minLag1)
+                r.failures.push_back("contact chatter: lag-1 correlation " + num(*r.jitterLag1, "%+.2f") + " < " +
+                                     num(c.thresholds.minLag1, "%+.2f") + " at " + num(*r.jitterM * 1e3) + " mm/frame");
         }
         if (c.early) {
             const auto lag = [](const std::optional<double>& v) { return v ? num(*v, "%+.2f") : std::string("-"); };
@@ -563,7 +665,8 @@ std::string csv(const std::vector<Result>& rows)
     std::ostringstream o;
     o << "case,kind,what,verdict,expect,frames,frames_run,non_finite,penetration_m,penetration_voxels,bound_m,voxel_m,"
          "through,drift_percent,jitter_m,jitter_bound_m,jitter_early_m,jitter_late_m,jitter_lag1,jitter_early_lag1,"
-         "jitter_late_lag1,wall_s,bake_s,failures\n";
+         "jitter_late_lag1,strain_p99,strain_max,energy_gain_percent,driven,max_speed_m_per_s,free_fall_m_per_s,"
+         "settle_speed_m_per_s,wall_s,bake_s,failures\n";
     for (const Result& r : rows) {
         const Case& c = *r.c;
         std::string fails;
@@ -582,40 +685,27 @@ std::string csv(const std::vector<Result>& rows)
           << (r.jitterEarlyM ? num(*r.jitterEarlyM, "%.4g") : "") << ',' << (r.jitterLateM ? num(*r.jitterLateM, "%.4g") : "")
           << ',' << (r.jitterLag1 ? num(*r.jitterLag1, "%.3f") : "") << ','
           << (r.jitterEarlyLag1 ? num(*r.jitterEarlyLag1, "%.3f") : "") << ','
-          << (r.jitterLateLag1 ? num(*r.jitterLateLag1, "%.3f") : "") << ',' << num(r.wallS, "%.2f") << ',' << num(r.bakeS, "%.2f") << ',' << csvField(fails) << '\n';
+          << (r.jitterLateLag1 ? num(*r.jitterLateLag1, "%.3f") : "") << ',' << num(r.strainP99, "%.4f") << ','
+          << num(r.strainMax, "%.4f") << ',' << (r.energyGainPercent ? num(*r.energyGainPercent, "%.4g") : "") << ','
+          << (r.driven ? "yes" : "no") << ',' << num(r.maxSpeedMPerS, "%.4g") << ',' << num(r.freeFallMPerS, "%.4g") << ','
+          << (r.settleSpeedMPerS ? num(*r.settleSpeedMPerS, "%.4g") : "") << ',' << num(r.wallS, "%.2f") << ',' << num(r.bakeS, "%.2f") << ',' << csvField(fails) << '\n';
     }
     return o.str();
 }
 
-std::string markdown(const std::vector<Result>& rows, const std::string& casesFile)
+/// "max mm (voxels) / bound mm", or n/a.
+std::string penetrationCell(const Result& r)
+{
+    if (!r.penMeasured) return "n/a";
+    std::string out = num(r.penM * 1e3, "%.2f");
+    if (r.voxelM > 0) out += " (" + num(r.penM / r.voxelM, "%.2f") + ")";
+    return out + " / " + num(r.boundM * 1e3, "%.2f");
+}
+
+/// The "Notes:" list under a table: why each case failed, was skipped or is expected to fail.
+std::string notesSection(const std::vector<Result>& rows)
 {
     std::ostringstream o;
-    o << "| case | what it tests | penetration mm (voxels) / bound mm | through | NaN | drift % | jitter mm/frame (bound) | frames | wall s | result |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const Result& r : rows) {
-        const Case& c = *r.c;
-        o << "| `" << c.name << "` | " << mdEscape(c.what) << " | ";
-        if (r.skipped) {
-            o << "- | - | - | - | - | - | - | SKIP |\n";
-            continue;
-        }
-        if (r.penMeasured) {
-            o << num(r.penM * 1e3, "%.2f");
-            if (r.voxelM > 0) o << " (" << num(r.penM / r.voxelM, "%.2f") << ")";
-            o << " / " << num(r.boundM * 1e3, "%.2f");
-        } else {
-            o << "n/a";
-        }
-        o << " | " << (c.thresholds.minYM ? std::to_string(r.through) : std::string("-")) << " | " << r.nonFinite << " | "
-          << (r.driftPercent ? num(*r.driftPercent, "%+.3f") : std::string("-")) << " | ";
-        if (r.jitterM) o << num(*r.jitterM * 1e3, "%.3g") << " (" << num(*r.jitterBoundM * 1e3, "%.2g") << ")";
-        if (r.jitterEarlyM && r.jitterLateM)
-            o << (r.jitterM ? "; " : "") << "early " << num(*r.jitterEarlyM * 1e3, "%.3g") << ", late "
-              << num(*r.jitterLateM * 1e3, "%.3g");
-        if (!r.jitterM && !r.jitterEarlyM) o << "-";
-        o << " | " << r.framesRun << (r.framesRun < r.frames ? "/" + std::to_string(r.frames) : "") << " | "
-          << num(r.wallS, "%.1f") << " | **" << verdict(r) << "** |\n";
-    }
     bool notes = false;
     for (const Result& r : rows) {
         if (r.failures.empty() && !r.c->expectFail && !r.skipped) continue;
@@ -627,6 +717,70 @@ std::string markdown(const std::vector<Result>& rows, const std::string& casesFi
         if (r.c->expectFail) o << (r.failures.empty() ? "" : ". ") << "Expected to fail: " << r.c->reason;
         o << "\n";
     }
+    return o.str();
+}
+
+/// The table of the shot kinds (drape, sweep): the physical bounds from the written state.
+std::string shotMarkdown(const std::vector<Result>& rows, const std::string& casesFile)
+{
+    std::ostringstream o;
+    o << "| case | what it tests | penetration mm (voxels) / bound | strain p99 / max % | energy gain % | fastest m/s (free fall) "
+         "| settled mm/s | lag-1 | frames | wall s | result |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Result& r : rows) {
+        const Case& c = *r.c;
+        o << "| `" << c.name << "` | " << mdEscape(c.what) << " | ";
+        if (r.skipped) {
+            o << "- | - | - | - | - | - | - | - | SKIP |\n";
+            continue;
+        }
+        o << penetrationCell(r);
+        o << " | " << num(100 * r.strainP99, "%.1f") << " / " << num(100 * r.strainMax, "%.1f") << " | "
+          << (r.energyGainPercent ? num(*r.energyGainPercent, "%+.2f") : std::string("-")) << (r.driven ? " (driven)" : "")
+          << " | " << num(r.maxSpeedMPerS, "%.2f") << " (" << num(r.freeFallMPerS, "%.2f") << ") | "
+          << (r.settleSpeedMPerS ? num(*r.settleSpeedMPerS * 1e3, "%.2g") : std::string("-")) << " | "
+          << (r.jitterLag1 ? num(*r.jitterLag1, "%+.2f") : std::string("-")) << " | " << r.framesRun
+          << (r.framesRun < r.frames ? "/" + std::to_string(r.frames) : "") << " | " << num(r.wallS, "%.1f") << " | **"
+          << verdict(r) << "** |\n";
+    }
+    o << notesSection(rows);
+    o << "\nCases: `" << casesFile << "`. Penetration: depth below the exact surface (the mesh itself for baked "
+         "colliders), sampled densely over the triangles; bound thickness + 0.5 voxel. strain: |x_a - x_b| / rest - 1 of "
+         "every edge from the positions, p99 the largest per-frame 99th percentile (from windows.strain), max the "
+         "largest single value (bounds 5% and 15% unless the case says). energy gain: how far kinetic (the solver's "
+         "velocities) plus gravitational energy (from y = 0) rose above its start, % of the start (bound 1%; not "
+         "asserted where colliders, pins or wind drive the cloth). fastest: from the positions, |dx| / frame time; "
+         "free fall from the cloth's highest start point to its lowest point. settled: fastest vertex after "
+         "windows.settle (bound 10 mm/s). lag-1: the contact vertices' normal motion over the rest window (bound >= "
+         "-0.2 where it moves).\n";
+    return o.str();
+}
+
+std::string markdown(const std::vector<Result>& rows, const std::string& casesFile)
+{
+    if (!rows.empty() && shotKind(rows.front().c->kind)) return shotMarkdown(rows, casesFile);
+    std::ostringstream o;
+    o << "| case | what it tests | penetration mm (voxels) / bound mm | through | NaN | drift % | jitter mm/frame (bound) | frames | wall s | result |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Result& r : rows) {
+        const Case& c = *r.c;
+        o << "| `" << c.name << "` | " << mdEscape(c.what) << " | ";
+        if (r.skipped) {
+            o << "- | - | - | - | - | - | - | SKIP |\n";
+            continue;
+        }
+        o << penetrationCell(r);
+        o << " | " << (c.thresholds.minYM ? std::to_string(r.through) : std::string("-")) << " | " << r.nonFinite << " | "
+          << (r.driftPercent ? num(*r.driftPercent, "%+.3f") : std::string("-")) << " | ";
+        if (r.jitterM) o << num(*r.jitterM * 1e3, "%.3g") << " (" << num(*r.jitterBoundM * 1e3, "%.2g") << ")";
+        if (r.jitterEarlyM && r.jitterLateM)
+            o << (r.jitterM ? "; " : "") << "early " << num(*r.jitterEarlyM * 1e3, "%.3g") << ", late "
+              << num(*r.jitterLateM * 1e3, "%.3g");
+        if (!r.jitterM && !r.jitterEarlyM) o << "-";
+        o << " | " << r.framesRun << (r.framesRun < r.frames ? "/" + std::to_string(r.frames) : "") << " | "
+          << num(r.wallS, "%.1f") << " | **" << verdict(r) << "** |\n";
+    }
+    o << notesSection(rows);
     o << "\nCases: `" << casesFile << "`. Penetration: depth below the exact surface, sampled densely over the "
          "triangles; bound thickness + 0.5 voxel. through: vertices below the case's min_y_m. drift: 100 (E_end - "
          "E_start) / (M |g| H) over the rest window. jitter: RMS normal motion of contact vertices per frame.\n";
@@ -639,9 +793,9 @@ struct DocPage {
     std::size_t tableBegin = 0, tableEnd = 0;
 };
 
-DocPage readDocPage(const std::string& path)
+DocPage readDocPage(const std::string& path, const std::string& section)
 {
-    const std::string begin = "<!-- robustness table: begin -->", end = "<!-- robustness table: end -->";
+    const std::string begin = "<!-- " + section + ": begin -->", end = "<!-- " + section + ": end -->";
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError(path + ": --doc: cannot read the page");
     std::stringstream ss;
@@ -688,7 +842,7 @@ int robustness(const RobustnessOptions& o, const std::function<void(const std::s
     // page's figures come from this one command. Checked before the cases run, so a page
     // that cannot take the table does not cost the run; read again at the end, so edits made
     // to it meanwhile are kept.
-    if (!o.doc.empty()) readDocPage(o.doc);
+    if (!o.doc.empty()) readDocPage(o.doc, o.docSection);
     std::error_code ec;
     fs::create_directory(o.output, ec);
     if (ec && !fs::is_directory(o.output)) throw IoError(o.output + ": cannot create the report folder: " + ec.message());
@@ -717,7 +871,7 @@ int robustness(const RobustnessOptions& o, const std::function<void(const std::s
     writeFileAtomically((fs::path(o.output) / "robustness.csv").string(), csv(results));
     writeFileAtomically((fs::path(o.output) / "robustness.md").string(), md);
     if (!o.doc.empty()) {
-        const DocPage page = readDocPage(o.doc);
+        const DocPage page = readDocPage(o.doc, o.docSection);
         std::string body = "\nProduced by `" + o.commandLine + "`";
         if (o.threads > 0) body += " (" + std::to_string(o.threads) + " threads)";
         body += ".\n\n" + md + "\n";

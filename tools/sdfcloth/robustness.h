@@ -42,6 +42,8 @@ struct RobustnessOptions {
     int threads = 0;
     bool quiet = false;
     std::string doc;         ///< --doc page.md: also rewrite its table section (docs/robustness.md)
+    /// --doc-section: the section's markers are "<!-- NAME: begin -->" ... "<!-- NAME: end -->".
+    std::string docSection = "robustness table";
     std::string commandLine; ///< recorded with the table
 };
 

@@ -365,11 +365,18 @@ public:
         return enumValue<BendingModel>(v, path, {{"dihedral", BendingModel::Dihedral}, {"isometric", BendingModel::Isometric}});
     }
 
+    /// The bending model a cloth gets unless its material names one (MaterialDesc::bending).
+    static BendingModel defaultBending(const ClothDesc& cloth)
+    {
+        return cloth.rectangle ? BendingModel::Isometric : BendingModel::Dihedral;
+    }
+
     MaterialDesc material(const Json& v, const std::string& path, const ClothDesc& cloth) const
     {
         checkKeys(v, path, {"density", "stretch_compliance", "shear_compliance", "bend_compliance", "bending",
                             "damping", "thickness", "friction", "point_masses"});
         MaterialDesc m;
+        m.bending = defaultBending(cloth);
         opt(v, path, "density", [&](const Json& x, const std::string& p) { m.densityKgPerM2 = positive(x, p); });
         opt(v, path, "stretch_compliance", [&](const Json& x, const std::string& p) { m.stretchCompliance = nonNegative(x, p); });
         opt(v, path, "shear_compliance", [&](const Json& x, const std::string& p) { m.shearCompliance = nonNegative(x, p); });
@@ -833,7 +840,10 @@ public:
         opt(root, "", "frames", [&](const Json& x, const std::string& p) { s.frames = int(integer(x, p, 1, kMaxFrames)); });
         opt(root, "", "substeps", [&](const Json& x, const std::string& p) { s.substeps = int(integer(x, p, 1, kMaxSubsteps)); });
         s.substepsGiven = root.contains("substeps");
+        if (!s.substepsGiven)
+            s.substeps = int(std::min<double>(kMaxSubsteps, std::max(1.0, std::ceil(s.frameDtS() / kDefaultSubstepS - 1e-9))));
         s.cloth = cloth(require(root, "", "cloth"), "cloth");
+        s.material.bending = defaultBending(s.cloth);
         opt(root, "", "material", [&](const Json& x, const std::string& p) { s.material = material(x, p, s.cloth); });
         opt(root, "", "effects", [&](const Json& x, const std::string& p) { s.effects = effects(x, p, s.cloth, s.material); });
         opt(root, "", "output", [&](const Json& x, const std::string& p) { s.output = output(x, p); });

@@ -66,6 +66,9 @@ struct MaterialDesc {
     float stretchCompliance = 1e-8f; ///< m/N, >= 0 (0: inextensible)
     float shearCompliance = 1e-6f;   ///< m/N, >= 0
     float bendCompliance = 1e-2f;    ///< 1/(N m), >= 0
+    /// Unset in the file: isometric for a rectangle cloth (flat at rest, where Bergou's constant
+    /// matrix holds; conservative and cheaper), dihedral for a mesh cloth (any rest shape).
+    /// docs/method.md, "Bending".
     BendingModel bending = BendingModel::Dihedral;
     float dampingPerS = 0.f;         ///< 1/s, >= 0: default of effects.damping.coefficient
     float thicknessM = 0.005f;       ///< m, > 0: default contact distance of colliders
@@ -91,9 +94,14 @@ struct WindDesc {
     float airDensityKgPerM3 = 1.2f;    ///< kg/m^3, > 0
 };
 
-/// Gauss-Seidel sweeps per substep of stretch and of shear (DistanceEffect), unless a scene
-/// says otherwise: see docs/method.md, "Stretch iterations".
-constexpr int kDefaultStretchIterations = 1;
+/// The longest substep a scene gets when it does not set "substeps", s: substeps =
+/// ceil(frame time / this), 20 at 100 Hz, 84 at 24 Hz (docs/method.md, "Substeps": one XPBD
+/// iteration per substep leaves a hanging cloth stretched by ~h^2).
+constexpr double kDefaultSubstepS = 1.0 / 2000.0;
+
+/// Gauss-Seidel sweeps per substep of stretch and of shear (DistanceEffect) unless the scene
+/// sets "iterations" (docs/method.md, "Substeps").
+constexpr int kDefaultStretchIterations = 2;
 constexpr int kMaxStretchIterations = 100;
 
 struct StretchDesc {
@@ -316,7 +324,7 @@ struct SceneDesc {
     std::string description; ///< free text, "" when absent
     double frameRateHz = 100.0; ///< > 0; one frame step is 1 / frameRateHz seconds
     int frames = 100;           ///< >= 1
-    int substeps = 5;           ///< >= 1, per frame
+    int substeps = 20;          ///< >= 1, per frame (unset in the file: ceil(frame time / kDefaultSubstepS))
     ClothDesc cloth;
     MaterialDesc material;
     EffectsDesc effects;
