@@ -175,6 +175,7 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
     const std::size_t nt = s.set == ContactSet::VertexEdgeFace ? model.rest.triangles.size() : 0;
     const std::size_t nel = ne + nt;
     mBlockOffset.resize((nv + nel + kCompactBlock - 1) / kCompactBlock + 1);
+    mBlockStats.resize(mBlockOffset.size());
     if (nel) {
         if (s.continuous) {
             mElementSwept.resize(nel);
@@ -387,11 +388,33 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         if (i < nv) return invMass[i] > 0.f && mVertexPhi[i] < limit && usable(mVertexGrad[i]);
         return mElementState[i - nv] == kContact;
     };
+    // The same pass counts each block's contacts by kind and its elements by state (integers:
+    // their sum does not depend on the order), so no serial pass over the elements remains.
+    const bool sweptStats = s.continuous && xStart && nel;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t b = r.begin(); b != r.end(); ++b) {
             std::uint32_t n = 0;
-            for (std::size_t i = b * kCompactBlock, end = std::min(items, i + kCompactBlock); i < end; ++i)
-                n += isContact(i) ? 1u : 0u;
+            ContactDetectStats& bs = mBlockStats[b];
+            bs = {};
+            for (std::size_t i = b * kCompactBlock, end = std::min(items, i + kCompactBlock); i < end; ++i) {
+                const bool contact = isContact(i);
+                n += contact ? 1u : 0u;
+                if (i < nv) {
+                    bs.vertexContacts += contact;
+                    continue;
+                }
+                const std::size_t e = i - nv;
+                const bool isEdge = e < ne;
+                (isEdge ? bs.edgeContacts : bs.faceContacts) += contact;
+                const std::uint8_t state = mElementState[e];
+                if (state == kCulled) ++(isEdge ? bs.edgesCulled : bs.facesCulled);
+                else if (state != kSkipped) ++(isEdge ? bs.edgesSearched : bs.facesSearched);
+                if (sweptStats) {
+                    const std::uint8_t swept = mElementSwept[e];
+                    if (swept != kNotSwept) ++(isEdge ? bs.edgesSwept : bs.facesSwept);
+                    if (swept == kSweptContact) ++bs.sweptContacts;
+                }
+            }
             mBlockOffset[b] = n;
         }
     });
@@ -444,26 +467,25 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             }
         }
     });
-    // Counts: kept contacts per kind (the buffer is ordered by kind), searched and culled.
+    // Counts, from the blocks': found contacts per kind cut to the kept ones (the buffer is
+    // ordered by kind), searched, culled and swept elements.
     ContactDetectStats& st = out.stats;
-    for (std::size_t c = 0; c < kept; ++c) {
-        if (out.kind[c] == ContactKind::Vertex) ++st.vertexContacts;
-        else if (out.kind[c] == ContactKind::Edge) ++st.edgeContacts;
-        else ++st.faceContacts;
+    for (std::size_t b = 0; b < blocks; ++b) {
+        const ContactDetectStats& bs = mBlockStats[b];
+        st.vertexContacts += bs.vertexContacts;
+        st.edgeContacts += bs.edgeContacts;
+        st.faceContacts += bs.faceContacts;
+        st.edgesSearched += bs.edgesSearched;
+        st.edgesCulled += bs.edgesCulled;
+        st.facesSearched += bs.facesSearched;
+        st.facesCulled += bs.facesCulled;
+        st.edgesSwept += bs.edgesSwept;
+        st.facesSwept += bs.facesSwept;
+        st.sweptContacts += bs.sweptContacts;
     }
-    for (std::size_t e = 0; e < nel; ++e) {
-        const std::uint8_t state = mElementState[e];
-        const bool isEdge = e < ne;
-        if (state == kCulled) ++(isEdge ? st.edgesCulled : st.facesCulled);
-        else if (state != kSkipped) ++(isEdge ? st.edgesSearched : st.facesSearched);
-    }
-    if (s.continuous && xStart && nel) {
-        for (std::size_t e = 0; e < nel; ++e) {
-            const std::uint8_t swept = mElementSwept[e];
-            if (swept != kNotSwept) ++(e < ne ? st.edgesSwept : st.facesSwept);
-            if (swept == kSweptContact) ++st.sweptContacts;
-        }
-    }
+    st.vertexContacts = std::min(st.vertexContacts, kept);
+    st.edgeContacts = std::min(st.edgeContacts, kept - st.vertexContacts);
+    st.faceContacts = kept - st.vertexContacts - st.edgeContacts;
 }
 
 } // namespace sdfcloth

@@ -138,6 +138,7 @@ private:
     std::vector<std::uint8_t> mElementSwept; // continuous: 1 swept, 2 swept contact
     std::vector<std::uint8_t> mVertexFast;   // continuous: moved more than the thickness
     std::vector<std::uint32_t> mBlockOffset; // compaction: contacts before each block of items
+    std::vector<ContactDetectStats> mBlockStats; // compaction: each block's counts
 };
 
 } // namespace sdfcloth

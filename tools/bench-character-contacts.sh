@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# What contacts cost on baked characters, side by side in one run: the 61 x 61 drop of the
+# character suite (tests/character/scenes/drop-<mesh>.json) on team meshes baked by `sdfbake`
+# with its defaults (256^3, 3 + 3 voxel band), simulated with
+#   defaults       the scene as written: vertex+edge+face contacts, split response
+#   vertex-pbd     the baseline: vertex contacts, pbd response, everything else the same
+#   no-culling     the defaults with culling off (what culling buys)
+# at 1 and 2 threads, interleaved, best of N runs (other processes only slow a run down).
+# Prints ms/frame (median of the frames' step times, so a one-off far-field build does not
+# count) and each variant's ratio to the baseline; writes the table to OUT/contacts.md.
+#
+# usage: tools/bench-character-contacts.sh [-n RUNS] [-f FRAMES] [-o OUT] [mesh ...]
+#   defaults: 3 runs, 60 frames, OUT build/bench-character, meshes ogre spot stanford-bunny
+# Needs ../shared/data/meshes and a Release build in build/ (tools/build.sh).
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+runs=3 frames=60 out="$root/build/bench-character"
+while getopts "n:f:o:" opt; do
+  case $opt in
+    n) runs=$OPTARG ;; f) frames=$OPTARG ;; o) out=$OPTARG ;;
+    *) echo "usage: $0 [-n RUNS] [-f FRAMES] [-o OUT] [mesh ...]" >&2; exit 2 ;;
+  esac
+done
+shift $((OPTIND - 1))
+meshes=("$@")
+[ ${#meshes[@]} -gt 0 ] || meshes=(ogre spot stanford-bunny)
+shared="$root/../shared/data/meshes"
+[ -d "$shared" ] || { echo "bench-character-contacts: $shared not found (the team meshes)" >&2; exit 1; }
+sdfbake="$root/build/tools/sdfbake/sdfbake" sdfcloth="$root/build/tools/sdfcloth/sdfcloth"
+for t in "$sdfbake" "$sdfcloth"; do [ -x "$t" ] || { echo "bench-character-contacts: $t missing: run tools/build.sh" >&2; exit 1; }; done
+mkdir -p "$out"
+py=/usr/bin/python3
+for m in "${meshes[@]}"; do
+  # The mesh as the suite places it (tests/character/make_cases.py's FIT), then baked.
+  "$py" - "$root" "$shared/$m.obj" "$out/$m.obj" "$m" <<'EOF'
+import importlib.util, sys
+root, src, dst, name = sys.argv[1:5]
+spec = importlib.util.spec_from_file_location("mc", root + "/tests/character/make_cases.py")
+text = open(spec.origin).read()
+fit = {}
+exec(text[text.index("FIT = {"):text.index("RESOLUTIONS")], {}, fit)
+scale, t, _ = fit["FIT"][name]
+with open(dst, "w") as o:
+    for line in open(src):
+        if line.startswith("v "):
+            x, y, z = (float(v) for v in line.split()[1:4])
+            o.write("v %.7g %.7g %.7g\n" % (x * scale + t[0], y * scale + t[1], z * scale + t[2]))
+        elif line.startswith("f "):
+            o.write("f " + " ".join(v.split("/")[0] for v in line.split()[1:]) + "\n")
+EOF
+  "$sdfbake" "$out/$m.obj" -o "$out/$m.vdb" --quiet
+  for v in defaults vertex-pbd no-culling; do
+    "$py" - "$root/tests/character/scenes/drop-$m.json" "$out/$m-$v.json" "$out/$m.vdb" "$v" "$frames" <<'EOF'
+import json, sys
+src, dst, vdb, variant, frames = sys.argv[1:6]
+s = json.load(open(src))
+s["frames"] = int(frames)
+s["output"] = {"format": "obj", "every": 100000}
+c = s["effects"]["colliders"][0]
+c["sdf"] = {"vdb": vdb}
+if variant == "vertex-pbd":
+    for col in s["effects"]["colliders"]:
+        col["contacts"], col["response"] = "vertex", "pbd"
+if variant == "no-culling":
+    for col in s["effects"]["colliders"]:
+        col["search"] = {"culling": False}
+json.dump(s, open(dst, "w"))
+EOF
+  done
+done
+results="$out/times.csv"
+echo "mesh,variant,threads,run,ms_per_frame" > "$results"
+for r in $(seq 1 "$runs"); do
+  for m in "${meshes[@]}"; do
+    for t in 1 2; do
+      for v in vertex-pbd defaults no-culling; do
+        d="$out/run-$m-$v-$t"
+        "$sdfcloth" simulate "$out/$m-$v.json" -o "$d" --threads "$t" > /dev/null
+        ms=$("$py" -c "import csv,statistics,sys; r=[float(x['step_seconds']) for x in csv.DictReader(open(sys.argv[1]))][1:]; print('%.2f' % (1e3*statistics.median(r)))" "$d/metrics.csv")
+        echo "$m,$v,$t,$r,$ms" >> "$results"
+        echo "run $r/$runs: $m $v, $t thread(s): $ms ms/frame" >&2
+      done
+    done
+  done
+done
+"$py" - "$results" "$out/contacts.md" "$runs" "$frames" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+best = {}
+for r in rows:
+    k = (r["mesh"], r["variant"], r["threads"])
+    best[k] = min(best.get(k, 1e30), float(r["ms_per_frame"]))
+meshes = sorted({r["mesh"] for r in rows}, key=[r["mesh"] for r in rows].index)
+out = ["| mesh (256^3) | threads | vertex + pbd (baseline) ms/frame | defaults ms/frame | defaults / baseline | culling off ms/frame | culling off / defaults |",
+       "|---|---|---|---|---|---|---|"]
+for m in meshes:
+    for t in ("1", "2"):
+        b, d, n = best[(m, "vertex-pbd", t)], best[(m, "defaults", t)], best[(m, "no-culling", t)]
+        out.append("| %s | %s | %.2f | %.2f | %.2fx | %.2f | %.2fx |" % (m, t, b, d, d / b, n, n / d))
+text = "\n".join(out) + "\n\nBest of %s interleaved runs, %s frames each, median frame; defaults: 20 substeps per 10 ms.\n" % (sys.argv[3], sys.argv[4])
+open(sys.argv[2], "w").write(text)
+print(text)
+EOF
