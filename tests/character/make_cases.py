@@ -146,7 +146,7 @@ for v in [5, 10, 20]:
                   "scene": path, "kind": "sweep",
                   "windows": {"strain": round(t0 + dist / v + 0.3, 3)},
                   "thresholds": {"strain_max": 0.5},
-                  "threshold_reasons": {"strain_max": "the issue's bound while the collider passes: a sphere faster than the cloth's waves drags it"},
+                  "threshold_reasons": {"strain_max": "a collider faster than the cloth's waves drags it while it passes (docs/robustness.md, Characters: max <= 50% while it moves, p99 <= 5% after)"},
                   "labels": ["slice"] if v == 10 else []})
 
 # A fast tilted cloth onto a thin plate's edge (sampled at 1 and 2 voxels through its thickness).
@@ -189,7 +189,7 @@ path = write("rotating-box", s)
 cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a draped cloth",
               "scene": path, "kind": "sweep", "windows": {"strain": 2.0},
               "thresholds": {"strain_max": 0.5},
-              "threshold_reasons": {"strain_max": "the issue's bound while the collider moves"},
+              "threshold_reasons": {"strain_max": "the collider drags the cloth while it turns (docs/robustness.md, Characters: max <= 50% while it moves)"},
               "labels": ["slice"]})
 
 # Slice cases that fail their bounds at the defaults today, with what they show (measured
