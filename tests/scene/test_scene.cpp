@@ -202,6 +202,29 @@ TEST(SceneParse, UnsetSubstepsKeepTheSubstepAtMostHalfAMillisecond)
     }
 }
 
+TEST(SceneParse, StretchAndShearIterationsDefaultAndRange)
+{
+    const SceneDesc d = parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {}, "shear": {}}})");
+    EXPECT_EQ(d.effects.stretch->iterations, kDefaultStretchIterations);
+    EXPECT_EQ(d.effects.shear->iterations, kDefaultStretchIterations);
+    const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"iterations": 5}, "shear": {"iterations": 1}}})");
+    EXPECT_EQ(s.effects.stretch->iterations, 5);
+    EXPECT_EQ(s.effects.shear->iterations, 1);
+    // The default bending model follows the cloth: flat rectangles isometric, meshes dihedral.
+    EXPECT_EQ(d.material.bending, BendingModel::Isometric);
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "material": {"bending": "dihedral"}})").material.bending,
+              BendingModel::Dihedral);
+    for (const char* bad : {R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"iterations": 0}}})",
+                            R"({"cloth": {"rectangle": {}}, "effects": {"shear": {"iterations": 101}}})"}) {
+        try {
+            parse(bad);
+            ADD_FAILURE() << "accepted " << bad;
+        } catch (const ValueError& e) {
+            EXPECT_NE(std::string(e.what()).find("iterations"), std::string::npos) << e.what();
+        }
+    }
+}
+
 TEST(SceneParse, MinimalSceneHasEveryDefaultAndNoEffects)
 {
     const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}})");

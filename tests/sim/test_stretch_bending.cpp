@@ -208,6 +208,29 @@ TEST(Stretch, StretchedRectangleRelaxesToRestLengths)
     EXPECT_LT(previous, 1e-3);
 }
 
+TEST(Stretch, IterationsAreThatManySweepsInOneProjection)
+{
+    // k sweeps in one projection are k single sweeps in a row (rigid: no multiplier to carry),
+    // to the bit; and they leave less stretch than one.
+    const ClothModel m = grid(25, 25);
+    const auto one = makeStretchEffect(m, 0.f), four = makeStretchEffect(m, 0.f, 4);
+    EXPECT_EQ(four->iterations(), 4);
+    EXPECT_NE(four->describe().find("4 iterations"), std::string::npos) << four->describe();
+    ClothState a = makeRestState(m);
+    for (Vec3f& p : a.x) p = Vec3f{1.3f * p.x, p.y, 1.2f * p.z};
+    ClothState b = a;
+    for (int k = 0; k < 4; ++k) one->project(m, a, {1.f / 300.f, 0.0, 0});
+    four->project(m, b, {1.f / 300.f, 0.0, 0});
+    ASSERT_EQ(a.x.size(), b.x.size());
+    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3f)), 0);
+    ClothState c = makeRestState(m);
+    for (Vec3f& p : c.x) p = Vec3f{1.3f * p.x, p.y, 1.2f * p.z};
+    one->project(m, c, {1.f / 300.f, 0.0, 0});
+    EXPECT_LT(maxRelativeStretch(*four, b), maxRelativeStretch(*one, c));
+    EXPECT_THROW(makeStretchEffect(m, 0.f, 0), ValueError);
+    EXPECT_THROW(makeShearEffect(m, 0.f, 0), ValueError);
+}
+
 TEST(Stretch, XpbdHangingChainIsSubstepInvariantWhenComplianceDominates)
 {
     // One XPBD iteration per substep leaves a Gauss-Seidel residual of relative size about
