@@ -34,6 +34,44 @@ function(sdfcloth_add_test name)
   endif()
 endfunction()
 
+# sdfcloth_add_robustness_cases(<suite> <cases.json> TIMEOUT <s> [ONLY <label>]
+#                                [LONG <regex> LONG_TIMEOUT <s>])
+# One ctest test per case of a `sdfcloth robustness` case file: `<suite>.<case>`, running
+# `sdfcloth robustness <cases.json> --case <case>` into <build>/<suite>/<case>, label <suite>
+# (plus "shared" for the cases that bake a team mesh: they exit 77, reported as skipped, when
+# ../shared/data/meshes is missing). ONLY: just the cases that carry that label; LONG: cases
+# whose name matches get LONG_TIMEOUT instead of TIMEOUT.
+function(sdfcloth_add_robustness_cases suite cases)
+  cmake_parse_arguments(R "" "TIMEOUT;ONLY;LONG;LONG_TIMEOUT" "" ${ARGN})
+  # The runner writes into <build>/<suite>/<case> and refuses a missing parent folder.
+  file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/${suite})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${cases})
+  file(READ ${cases} _json)
+  string(JSON _n LENGTH ${_json} cases)
+  math(EXPR _last "${_n} - 1")
+  foreach(i RANGE ${_last})
+    string(JSON _name GET ${_json} cases ${i} name)
+    string(JSON _case_labels ERROR_VARIABLE _no_labels GET ${_json} cases ${i} labels)
+    if(_no_labels)
+      set(_case_labels "")
+    endif()
+    if(R_ONLY AND NOT _case_labels MATCHES "${R_ONLY}")
+      continue()
+    endif()
+    set(_labels ${suite})
+    if(_case_labels MATCHES "shared")
+      list(APPEND _labels shared)
+    endif()
+    add_test(NAME ${suite}.${_name}
+      COMMAND $<TARGET_FILE:sdfcloth_cli> robustness ${cases} --case ${_name} -o ${PROJECT_BINARY_DIR}/${suite}/${_name} --quiet)
+    set(_timeout ${R_TIMEOUT})
+    if(R_LONG AND _name MATCHES "${R_LONG}")
+      set(_timeout ${R_LONG_TIMEOUT})
+    endif()
+    set_tests_properties(${suite}.${_name} PROPERTIES LABELS "${_labels}" SKIP_RETURN_CODE 77 TIMEOUT ${_timeout})
+  endforeach()
+endfunction()
+
 add_subdirectory(util)
 add_subdirectory(mesh)
 add_subdirectory(io)

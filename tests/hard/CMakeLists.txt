@@ -1,31 +1,10 @@
-# The stability suite (issue 7, item 1; docs/robustness.md): one ctest test per case of
+# The stability suite (docs/robustness.md): one ctest test per case of
 # cases.json, each `sdfcloth robustness cases.json --case NAME`, label "hard" (plus "shared"
 # for the cases that bake a team mesh: they exit 77, reported as skipped, when
 # ../shared/data/meshes is missing). Reports go to <build>/hard/<case>/robustness.md.
 set(HARD_CASES ${CMAKE_CURRENT_SOURCE_DIR}/cases.json)
-# The runner writes into <build>/hard/<case> and refuses a missing parent folder.
-file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/hard)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HARD_CASES})
-file(READ ${HARD_CASES} _hard_json)
-string(JSON _hard_n LENGTH ${_hard_json} cases)
-math(EXPR _hard_last "${_hard_n} - 1")
-foreach(i RANGE ${_hard_last})
-  string(JSON _name GET ${_hard_json} cases ${i} name)
-  set(_labels hard)
-  string(JSON _case_labels ERROR_VARIABLE _no_labels GET ${_hard_json} cases ${i} labels)
-  if(NOT _no_labels AND _case_labels MATCHES "shared")
-    list(APPEND _labels shared)
-  endif()
-  add_test(NAME hard.${_name}
-    COMMAND $<TARGET_FILE:sdfcloth_cli> robustness ${HARD_CASES} --case ${_name} -o ${PROJECT_BINARY_DIR}/hard/${_name} --quiet)
-  # The long run is the one case allowed past ~15 s (docs/robustness.md gives its time).
-  if(_name MATCHES "long")
-    set(_timeout 1800)
-  else()
-    set(_timeout 300)
-  endif()
-  set_tests_properties(hard.${_name} PROPERTIES LABELS "${_labels}" SKIP_RETURN_CODE 77 TIMEOUT ${_timeout})
-endforeach()
+# The long run is the one case allowed past ~15 s (docs/robustness.md gives its time).
+sdfcloth_add_robustness_cases(hard ${HARD_CASES} TIMEOUT 300 LONG "long" LONG_TIMEOUT 1800)
 
 # The suite cannot pass silently: two cases built to fail (the velocity response, which has no
 # continuous sweep, at 50 m/s onto a 2 mm plate: tunneling; a cone tip against vertex contacts

@@ -260,16 +260,11 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             }
         });
         if (s.culling) sdf.wsSample(mCenters.data(), nel, mCenterPhi.data(), nullptr);
-        // The box of the element's corners (compares, not libm's fmin/fmax calls).
+        // The box of the element's corners.
         const auto elementBox = [&](std::size_t e) {
             const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
-            const int count = e < ne ? 2 : 3;
-            BBox3f box{x[v[0]], x[v[0]]};
-            for (int k = 1; k < count; ++k) {
-                const Vec3f& p = x[v[k]];
-                box.min = {p.x < box.min.x ? p.x : box.min.x, p.y < box.min.y ? p.y : box.min.y, p.z < box.min.z ? p.z : box.min.z};
-                box.max = {p.x > box.max.x ? p.x : box.max.x, p.y > box.max.y ? p.y : box.max.y, p.z > box.max.z ? p.z : box.max.z};
-            }
+            BBox3f box;
+            for (int k = 0, count = e < ne ? 2 : 3; k < count; ++k) box.expand(x[v[k]]);
             return box;
         };
         const float interior = s.interiorWeight;

@@ -40,8 +40,6 @@ public:
     /// below level.
     bool allAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, float level) const;
     std::size_t memoryBytes() const;
-    /// Cells of the dense box (for tests and describe()).
-    std::size_t cellCount() const { return mCellMin.size(); }
 
 private:
     openvdb::Coord mOrigin; ///< cell coordinates (index >> 3) of cell (0, 0, 0)

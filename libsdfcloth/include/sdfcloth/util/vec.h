@@ -61,10 +61,13 @@ struct BBox3f {
     Vec3f max{-INFINITY, -INFINITY, -INFINITY};
 
     bool empty() const { return min.x > max.x || min.y > max.y || min.z > max.z; }
+    /// Grows the box to hold p. A NaN coordinate is ignored (as std::fmin/fmax would: min and
+    /// max are never NaN), written as compares so that it compiles to minss/maxss, not libm
+    /// calls (it runs per element per substep in contact detection).
     void expand(const Vec3f& p)
     {
-        min = {std::fmin(min.x, p.x), std::fmin(min.y, p.y), std::fmin(min.z, p.z)};
-        max = {std::fmax(max.x, p.x), std::fmax(max.y, p.y), std::fmax(max.z, p.z)};
+        min = {p.x < min.x ? p.x : min.x, p.y < min.y ? p.y : min.y, p.z < min.z ? p.z : min.z};
+        max = {p.x > max.x ? p.x : max.x, p.y > max.y ? p.y : max.y, p.z > max.z ? p.z : max.z};
     }
     Vec3f extent() const { return empty() ? Vec3f{} : max - min; }
     Vec3f center() const { return (min + max) * 0.5f; }
