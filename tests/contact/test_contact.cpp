@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -158,6 +159,70 @@ TEST(ContactDetector, CullingOnANarrowBandGridSeesPastTheBand)
     std::printf("[ stats    ] narrow-band torus: %zu of %zu elements farther than radius + thickness, %zu culled\n", far,
                 m.edges.size() + m.rest.triangles.size(), nCulled);
     EXPECT_GE(double(nCulled), 0.9 * double(far));
+}
+
+TEST(ContactDetector, CulledElementsReuseTheirClearBoxesAndNoContactIsMissed)
+{
+    // The crumpled cloth of the last test drifts onto the narrow-band torus over 40 detections
+    // (0.5 mm a detection, with 0.2 mm of noise, and one 3 cm jump): a detector that culls,
+    // carried over all of them, gives the same bits as an unculled one every time, and, once
+    // it has found its elements' clear boxes, asks the grid about far fewer boxes than it
+    // tests elements.
+    initializeOpenVdb();
+    const TorusSdf torus({0.f, 0.f, 0.f}, 0.4f, 0.1f);
+    const float voxel = 0.004f;
+    const VdbSdf grid(sampleSdfLevelSet(torus, torus.wsBounds(), voxel, 2 * voxel, 2 * voxel));
+    struct CountingSdf final : public Sdf {
+        explicit CountingSdf(const Sdf& inner) : inner(inner) {}
+        float wsValue(const Vec3f& p) const override { return inner.wsValue(p); }
+        float wsValueAndGradient(const Vec3f& p, Vec3f* g) const override { return inner.wsValueAndGradient(p, g); }
+        void wsSample(const Vec3f* p, std::size_t n, float* phi, Vec3f* g) const override { inner.wsSample(p, n, phi, g); }
+        float gradientBound() const override { return inner.gradientBound(); }
+        bool wsBoxAbove(const BBox3f& box, float level) const override
+        {
+            ++boxQueries;
+            return inner.wsBoxAbove(box, level);
+        }
+        BBox3f wsBounds() const override { return inner.wsBounds(); }
+        std::string describe() const override { return inner.describe(); }
+        const Sdf& inner;
+        mutable std::atomic<std::size_t> boxQueries{0};
+    } counting(grid);
+    ClothModel m = coarseCloth(41, 1.2f, 0.14f);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> crumple(-0.06f, 0.06f), noise(-0.0002f, 0.0002f);
+    for (Vec3f& p : m.rest.positions) p += Vec3f{crumple(rng), crumple(rng), crumple(rng)};
+    ContactDetectSettings s;
+    s.set = ContactSet::VertexEdgeFace;
+    s.thickness = 0.005f;
+    s.warmStart = false; // a culled element keeps its last search's point: the unculled would move on
+    ContactDetector culled(m, s);
+    s.culling = false;
+    ContactDetector all(m, s);
+    std::vector<Vec3f> x = m.rest.positions;
+    ContactBuffer a, b;
+    std::size_t culledLater = 0, searchedLater = 0, queriesLater = 0, contacts = 0;
+    for (int k = 0; k < 40; ++k) {
+        for (Vec3f& p : x) p += Vec3f{noise(rng), -0.0005f + noise(rng), noise(rng)};
+        if (k == 20)
+            for (Vec3f& p : x) p.x += 0.03f;
+        all.detect(m, grid, x.data(), b);
+        const std::size_t before = counting.boxQueries;
+        culled.detect(m, counting, x.data(), a);
+        ASSERT_TRUE(sameBits(a, b)) << "detection " << k;
+        contacts += a.stats.edgeContacts + a.stats.faceContacts;
+        if (k >= 5 && k != 20) {
+            culledLater += a.stats.edgesCulled + a.stats.facesCulled;
+            searchedLater += a.stats.edgesSearched + a.stats.facesSearched;
+            queriesLater += counting.boxQueries - before;
+        }
+    }
+    EXPECT_GT(contacts, 0u);
+    std::printf("[ stats    ] drifting cloth: %zu elements culled, %zu searched, %zu box queries\n", culledLater,
+                searchedLater, queriesLater);
+    // Without reuse nearly every element here reaches the box test (centres cannot clear
+    // their spheres) and asks once: 0.98 of the sum when measured, against 0.36 with it.
+    EXPECT_LT(double(queriesLater), 0.5 * double(culledLater + searchedLater));
 }
 
 TEST(ContactDetector, OverflowKeepsTheFirstContactsAndCountsTheRest)

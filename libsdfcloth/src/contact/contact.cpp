@@ -17,6 +17,13 @@ enum : std::uint8_t { kSkipped = 0, kCulled = 1, kSearched = 2, kContact = 3 };
 
 bool usable(const Vec3f& grad) { return lengthSq(grad) > 1e-12f; }
 
+/// p within box, faces included (false for a NaN coordinate).
+bool inBox(const BBox3f& box, const Vec3f& p)
+{
+    return p.x >= box.min.x && p.x <= box.max.x && p.y >= box.min.y && p.y <= box.max.y && p.z >= box.min.z &&
+           p.z <= box.max.z;
+}
+
 /// An element point counts as below its corners' linear interpolation of phi only by more than
 /// this times the element's radius (float round-off on a plane is ~1e-7 of it).
 constexpr float kLinearTolerance = 1e-5f;
@@ -29,6 +36,17 @@ constexpr std::size_t kCompactBlock = 4096;
 /// the collider's vertex sweep.
 constexpr int kSweepSteps = 64;
 constexpr float kSweepTolerance = 0.05f;
+
+/// Culling reuse. An element that the box test culls is tested over its corners' box grown by
+/// the larger of the thickness and this times its radius, each side; while its corners stay in
+/// that box (shrunk by 1% of the growth: a margin over the round-off of Sdf::wsBoxAbove's index
+/// map, so the tight box's test would pass too) it is culled with no query. An element whose
+/// grown box fails is tested on its tight box alone for the next kClearRetry detections. So the
+/// culled set is the same as testing every element's tight box every time.
+constexpr float kClearGrowthOfRadius = 0.25f;
+constexpr std::uint8_t kClearRetry = 8;
+// mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections.
+enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
 
 // mElementSwept values.
 enum : std::uint8_t { kNotSwept = 0, kSwept = 1, kSweptContact = 2 };
@@ -183,7 +201,11 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
         }
         mCenters.resize(nel);
         mRadii.resize(nel);
-        if (s.culling) mCenterPhi.resize(nel);
+        if (s.culling) {
+            mCenterPhi.resize(nel);
+            mClearBox.resize(nel);
+            mClearState.assign(nel, kClearNone);
+        }
         mElementHit.resize(nel);
         mElementState.resize(nel);
         if (s.warmStart) {
@@ -240,32 +262,80 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
     sdf.wsSample(x, nv, mVertexPhi.data(), mVertexGrad.data());
 
     if (nel) {
-        // Bounding spheres; an element none of whose vertices can move makes no contact.
+        // A clear box holds only for the field it was found on (an Sdf never changes).
+        const bool reuse = s.culling && !mClearState.empty();
+        if (reuse && mClearSdf != &sdf) {
+            std::fill(mClearState.begin(), mClearState.end(), kClearNone);
+            mClearSdf = &sdf;
+        }
+        // Bounding spheres; an element none of whose vertices can move makes no contact, and
+        // one whose corners are still in its clear box none either.
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
-                BoundingSphere b;
-                bool movable;
-                if (e < ne) {
-                    const Edge& ed = edges[e];
-                    b = boundingSphere(x[ed[0]], x[ed[1]]);
-                    movable = invMass[ed[0]] > 0.f || invMass[ed[1]] > 0.f;
-                } else {
-                    const Tri& t = tris[e - ne];
-                    b = boundingSphere(x[t[0]], x[t[1]], x[t[2]]);
-                    movable = invMass[t[0]] > 0.f || invMass[t[1]] > 0.f || invMass[t[2]] > 0.f;
+                const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
+                const int count = e < ne ? 2 : 3;
+                bool movable = false;
+                for (int k = 0; k < count; ++k) movable = movable || invMass[v[k]] > 0.f;
+                if (!movable) {
+                    mElementState[e] = kSkipped;
+                    continue;
                 }
+                if (reuse && mClearState[e] == kClearHeld) {
+                    bool inside = true;
+                    for (int k = 0; k < count; ++k) inside = inside && inBox(mClearBox[e], x[v[k]]);
+                    if (inside) {
+                        mElementState[e] = kCulled;
+                        continue;
+                    }
+                    mClearState[e] = kClearNone;
+                }
+                const BoundingSphere b = count == 2 ? boundingSphere(x[v[0]], x[v[1]]) : boundingSphere(x[v[0]], x[v[1]], x[v[2]]);
                 mCenters[e] = b.center;
                 mRadii[e] = b.radius;
-                mElementState[e] = movable ? kSearched : kSkipped;
+                mElementState[e] = kSearched;
             }
         });
-        if (s.culling) sdf.wsSample(mCenters.data(), nel, mCenterPhi.data(), nullptr);
+        if (s.culling) {
+            // phi at the centres of the elements still to test (in element order, serially:
+            // a gather, cheap next to the sampling).
+            mCenterIndex.clear();
+            for (std::size_t e = 0; e < nel; ++e)
+                if (mElementState[e] == kSearched) mCenterIndex.push_back(std::uint32_t(e));
+            const std::size_t n = mCenterIndex.size();
+            mCenterPoint.resize(n);
+            mCenterSampled.resize(n);
+            for (std::size_t i = 0; i < n; ++i) mCenterPoint[i] = mCenters[mCenterIndex[i]];
+            sdf.wsSample(mCenterPoint.data(), n, mCenterSampled.data(), nullptr);
+            for (std::size_t i = 0; i < n; ++i) mCenterPhi[mCenterIndex[i]] = mCenterSampled[i];
+        }
         // The box of the element's corners.
         const auto elementBox = [&](std::size_t e) {
             const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
             BBox3f box;
             for (int k = 0, count = e < ne ? 2 : 3; k < count; ++k) box.expand(x[v[k]]);
             return box;
+        };
+        // The box test of culling: phi >= the shell over the element's box. Tries the grown
+        // box first where it may (kClearGrowthOfRadius), and keeps it when it holds.
+        const auto boxClear = [&](std::size_t e) {
+            const BBox3f box = elementBox(e);
+            if (reuse) {
+                std::uint8_t& state = mClearState[e];
+                if (state == kClearNone) {
+                    const float grow = std::max(s.thickness, kClearGrowthOfRadius * mRadii[e]);
+                    const Vec3f g{grow, grow, grow};
+                    if (sdf.wsBoxAbove(BBox3f{box.min - g, box.max + g}, elementLimit)) {
+                        const Vec3f kept = g * 0.99f;
+                        mClearBox[e] = BBox3f{box.min - kept, box.max + kept};
+                        state = kClearHeld;
+                        return true;
+                    }
+                    state = kClearWait + kClearRetry - 1;
+                } else {
+                    state = state == kClearWait ? kClearNone : std::uint8_t(state - 1);
+                }
+            }
+            return sdf.wsBoxAbove(box, elementLimit);
         };
         const float interior = s.interiorWeight;
         const bool warmStart = !mWarmValid.empty();
@@ -292,6 +362,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
                 if (sweep) mElementSwept[e] = kNotSwept;
                 if (mElementState[e] == kSkipped) continue;
+                const bool heldClear = mElementState[e] == kCulled; // still in its clear box
                 // A fast element may have crossed the shell on the way (continuous collision):
                 // swept, it either makes the contact that the end positions miss, or corrects one
                 // they make on the far side (the element went past the middle of a thin solid,
@@ -336,8 +407,9 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // whose band saturates before the sphere's radius: see Sdf::wsBoxAbove). Both
                 // are exact: a culled element has no point below the shell.
                 // (A centre already inside the shell rules the second test out.)
-                if (s.culling && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
-                                  (mCenterPhi[e] >= elementLimit && sdf.wsBoxAbove(elementBox(e), elementLimit)))) {
+                if (heldClear ||
+                    (s.culling && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
+                                   (mCenterPhi[e] >= elementLimit && boxClear(e))))) {
                     mElementState[e] = kCulled;
                     trySweep(false);
                     continue;

@@ -135,6 +135,15 @@ private:
     std::vector<std::array<float, 3>> mWarmWeights;
     std::vector<std::uint8_t> mWarmValid;
     std::vector<std::uint8_t> mElementState; // see contact.cpp
+    // Culling reuse (see contact.cpp): per element, a box around its corners where the field
+    // was shown to stay above the shell, and whether it holds one (or waits to try again).
+    // Only which elements are searched depends on it, never the contacts found.
+    std::vector<BBox3f> mClearBox;
+    std::vector<std::uint8_t> mClearState;
+    const Sdf* mClearSdf = nullptr;
+    std::vector<std::uint32_t> mCenterIndex; // culling: elements whose centre is sampled
+    std::vector<Vec3f> mCenterPoint;
+    std::vector<float> mCenterSampled;
     std::vector<std::uint8_t> mElementSwept; // continuous: 1 swept, 2 swept contact
     std::vector<std::uint8_t> mVertexFast;   // continuous: moved more than the thickness
     std::vector<std::uint32_t> mBlockOffset; // compaction: contacts before each block of items
