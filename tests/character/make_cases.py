@@ -196,14 +196,13 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 # numbers: docs/robustness.md). ctest passes them only while they fail, so a fix must update
 # this list.
 EXPECTED_FAIL = {
-    "drop-spot-256": "one edge over a horn tip stretches to 18.6% at impact (bound 15%); p99 4.2%",
-    "drop-cow-256": "one edge stretches to 16.1% at impact (bound 15%); p99 3.4%",
-    "drop-stanford-bunny-256": "edges over the ears stretch to 20.1% at impact (bound 15%); p99 3.2%",
-    "drop-fandisk-256": "one edge over a sharp corner stretches to 15.2% at impact (bound 15%); p99 3.0%",
-    "mannequin-arm-256": "one edge stretches to 24.1% where the cloth falls past the shoulder (bound 15%); p99 4.0%",
-    "drape-ogre-256": "still sliding after 5 s with damping 1/s: fastest vertex 62 mm/s (bound 10 mm/s; lag-1 +0.66, creep)",
-    "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 8.8% (bound 5%)",
-    "plate-edge-1vox": "edges across the plate's edge: p99 6.5% (bound 5%)",
+    "drop-spot-256": "one edge over a horn tip stretches to 16.1% for a frame (bound 15%); p99 2.4%",
+    "drop-cow-256": "one edge stretches to 16.9% for a frame (bound 15%); p99 2.1%",
+    "drop-stanford-bunny-256": "edges over the ears stretch to 20.6% for a frame (bound 15%); p99 2.3%",
+    "drop-fandisk-256": "one edge sliding over a crease stretches to 21.8% for a frame (bound 15%); p99 2.1%",
+    "mannequin-arm-256": "one edge stretches to 17.9% where the cloth falls past the shoulder (bound 15%); p99 2.5%",
+    "drape-ogre-256": "still sliding after 5 s with damping 1/s: fastest vertex 88 mm/s (bound 10 mm/s; lag-1 +0.76, creep)",
+    "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
 }
 for c in cases:
     if c["name"] in EXPECTED_FAIL:

@@ -208,9 +208,10 @@ TEST(HardContacts, NarrowBandBakeStillCatchesThinSolids)
 
 TEST(HardContacts, WarmStartsHoldTheConeTipWithOneSearchIteration)
 {
-    // The cone tip under a face at 1 and 2 search iterations a detection: cold searches stop
-    // short of the tip and it gets through (bench accuracy measured 11 and 14 mm beyond the
-    // thickness); warm-started ones go on from the last substep's point and hold it.
+    // The cone tip under a face at 1 and 2 search iterations a detection: a cold search of 1
+    // iteration stops short of the tip and lets it through (19.9 mm deep at the defaults; at 2
+    // cold iterations it reached 5.6 mm, inside the bound); warm-started ones go on from the
+    // last substep's point and hold it at both.
     const SceneDesc base = loadHard("hard-cone.json");
     const SdfPtr exact = analyticSdf(base.effects.colliders[0].shape);
     const float thickness = base.effects.colliders[0].thicknessM;
@@ -229,7 +230,7 @@ TEST(HardContacts, WarmStartsHoldTheConeTipWithOneSearchIteration)
                   << " mm, warm max " << mm(r[1].maxPen) << " mm (bound " << mm(bound) << " mm)\n";
         ::testing::Test::RecordProperty("cone_i" + std::to_string(iterations) + "_cold_max_pen_mm", mm(r[0].maxPen));
         ::testing::Test::RecordProperty("cone_i" + std::to_string(iterations) + "_warm_max_pen_mm", mm(r[1].maxPen));
-        EXPECT_GT(r[0].maxPen, bound) << iterations << " cold iteration(s) should let the tip through";
+        if (iterations == 1) EXPECT_GT(r[0].maxPen, bound) << "a cold iteration should let the tip through";
         EXPECT_LE(r[1].maxPen, bound) << iterations;
         EXPECT_GT(r[1].highest, -0.05f) << iterations;
     }

@@ -101,7 +101,7 @@ constexpr double kDefaultSubstepS = 1.0 / 2000.0;
 
 /// Gauss-Seidel sweeps per substep of stretch and of shear (DistanceEffect) unless the scene
 /// sets "iterations" (docs/method.md, "Substeps").
-constexpr int kDefaultStretchIterations = 2;
+constexpr int kDefaultStretchIterations = 4;
 constexpr int kMaxStretchIterations = 100;
 
 struct StretchDesc {
