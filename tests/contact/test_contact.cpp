@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
-#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -165,29 +164,12 @@ TEST(ContactDetector, CulledElementsReuseTheirClearBoxesAndNoContactIsMissed)
 {
     // The crumpled cloth of the last test drifts onto the narrow-band torus over 40 detections
     // (0.5 mm a detection, with 0.2 mm of noise, and one 3 cm jump): a detector that culls,
-    // carried over all of them, gives the same bits as an unculled one every time, and, once
-    // it has found its elements' clear boxes, asks the grid about far fewer boxes than it
-    // tests elements.
+    // carried over all of them, gives the same bits as an unculled one every time, and most of
+    // what it culls it culls from the clear boxes earlier detections found, asking nothing.
     initializeOpenVdb();
     const TorusSdf torus({0.f, 0.f, 0.f}, 0.4f, 0.1f);
     const float voxel = 0.004f;
     const VdbSdf grid(sampleSdfLevelSet(torus, torus.wsBounds(), voxel, 2 * voxel, 2 * voxel));
-    struct CountingSdf final : public Sdf {
-        explicit CountingSdf(const Sdf& inner) : inner(inner) {}
-        float wsValue(const Vec3f& p) const override { return inner.wsValue(p); }
-        float wsValueAndGradient(const Vec3f& p, Vec3f* g) const override { return inner.wsValueAndGradient(p, g); }
-        void wsSample(const Vec3f* p, std::size_t n, float* phi, Vec3f* g) const override { inner.wsSample(p, n, phi, g); }
-        float gradientBound() const override { return inner.gradientBound(); }
-        bool wsBoxAbove(const BBox3f& box, float level) const override
-        {
-            ++boxQueries;
-            return inner.wsBoxAbove(box, level);
-        }
-        BBox3f wsBounds() const override { return inner.wsBounds(); }
-        std::string describe() const override { return inner.describe(); }
-        const Sdf& inner;
-        mutable std::atomic<std::size_t> boxQueries{0};
-    } counting(grid);
     ClothModel m = coarseCloth(41, 1.2f, 0.14f);
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> crumple(-0.06f, 0.06f), noise(-0.0002f, 0.0002f);
@@ -201,28 +183,64 @@ TEST(ContactDetector, CulledElementsReuseTheirClearBoxesAndNoContactIsMissed)
     ContactDetector all(m, s);
     std::vector<Vec3f> x = m.rest.positions;
     ContactBuffer a, b;
-    std::size_t culledLater = 0, searchedLater = 0, queriesLater = 0, contacts = 0;
+    std::size_t culledLater = 0, heldLater = 0, heldAtJump = 0, contacts = 0;
     for (int k = 0; k < 40; ++k) {
         for (Vec3f& p : x) p += Vec3f{noise(rng), -0.0005f + noise(rng), noise(rng)};
         if (k == 20)
             for (Vec3f& p : x) p.x += 0.03f;
         all.detect(m, grid, x.data(), b);
-        const std::size_t before = counting.boxQueries;
-        culled.detect(m, counting, x.data(), a);
+        culled.detect(m, grid, x.data(), a);
         ASSERT_TRUE(sameBits(a, b)) << "detection " << k;
+        ASSERT_LE(a.stats.elementsHeldClear, a.stats.edgesCulled + a.stats.facesCulled);
         contacts += a.stats.edgeContacts + a.stats.faceContacts;
+        if (k == 0) EXPECT_EQ(a.stats.elementsHeldClear, 0u);
+        if (k == 20) heldAtJump = a.stats.elementsHeldClear;
         if (k >= 5 && k != 20) {
             culledLater += a.stats.edgesCulled + a.stats.facesCulled;
-            searchedLater += a.stats.edgesSearched + a.stats.facesSearched;
-            queriesLater += counting.boxQueries - before;
+            heldLater += a.stats.elementsHeldClear;
         }
     }
     EXPECT_GT(contacts, 0u);
-    std::printf("[ stats    ] drifting cloth: %zu elements culled, %zu searched, %zu box queries\n", culledLater,
-                searchedLater, queriesLater);
-    // Without reuse nearly every element here reaches the box test (centres cannot clear
-    // their spheres) and asks once: 0.98 of the sum when measured, against 0.36 with it.
-    EXPECT_LT(double(queriesLater), 0.5 * double(culledLater + searchedLater));
+    EXPECT_EQ(heldAtJump, 0u) << "a 3 cm jump leaves every clear box";
+    std::printf("[ stats    ] drifting cloth: %zu elements culled, %zu of them held clear\n", culledLater, heldLater);
+    EXPECT_GT(double(heldLater), 0.5 * double(culledLater));
+}
+
+TEST(ContactDetector, AnElementWhoseBoxReachesTheSolidIsCulledByItsParts)
+{
+    // One face, 20 voxels across, slanted at 45 degrees on the plane x + y = offset over a
+    // sphere (r 0.3) sampled into a 3-voxel band: at offset 0.55 it is 8.9 cm from the surface,
+    // but its box holds a stretch of it; the boxes of its parts do not. Culled, with the same
+    // bits as unculled detection; and at 0.42 (3 mm inside the sphere) it is not.
+    initializeOpenVdb();
+    const SphereSdf sphere({0.f, 0.f, 0.f}, 0.3f);
+    const float voxel = 0.01f;
+    const VdbSdf grid(sampleSdfLevelSet(sphere, sphere.wsBounds(), voxel, 3 * voxel, 3 * voxel));
+    for (const float offset : {0.55f, 0.42f}) {
+        TriMesh mesh;
+        const float c = 0.5f * offset; // the face's centre (c, c, 0) is the plane's closest point
+        mesh.positions = {{c + 0.1f, c - 0.1f, -0.05f}, {c - 0.1f, c + 0.1f, -0.05f}, {c, c, 0.1f}};
+        mesh.triangles = {{0, 1, 2}};
+        const ClothModel m = makeClothModel(mesh, 0.1f);
+        ContactDetectSettings s;
+        s.set = ContactSet::VertexEdgeFace;
+        s.thickness = 0.005f;
+        s.warmStart = false;
+        BBox3f box;
+        for (const Vec3f& p : mesh.positions) box.expand(p);
+        ASSERT_FALSE(grid.wsBoxAbove(box, s.thickness)) << "the face's box must reach the shell";
+        const ContactBuffer culled = detect(m, grid, s);
+        s.culling = false;
+        const ContactBuffer all = detect(m, grid, s);
+        EXPECT_TRUE(sameBits(culled, all)) << offset;
+        if (offset > 0.45f) {
+            EXPECT_EQ(culled.stats.facesCulled, 1u);
+            EXPECT_EQ(all.size(), 0u);
+        } else {
+            EXPECT_EQ(culled.stats.facesCulled, 0u);
+            EXPECT_GT(all.stats.faceContacts, 0u);
+        }
+    }
 }
 
 TEST(ContactDetector, OverflowKeepsTheFirstContactsAndCountsTheRest)

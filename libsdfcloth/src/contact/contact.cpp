@@ -13,7 +13,7 @@ namespace sdfcloth {
 namespace {
 
 // mElementState values.
-enum : std::uint8_t { kSkipped = 0, kCulled = 1, kSearched = 2, kContact = 3 };
+enum : std::uint8_t { kSkipped = 0, kCulled = 1, kSearched = 2, kContact = 3, kHeldClear = 4 };
 
 bool usable(const Vec3f& grad) { return lengthSq(grad) > 1e-12f; }
 
@@ -41,12 +41,41 @@ constexpr float kSweepTolerance = 0.05f;
 /// the larger of the thickness and this times its radius, each side; while its corners stay in
 /// that box (shrunk by 1% of the growth: a margin over the round-off of Sdf::wsBoxAbove's index
 /// map, so the tight box's test would pass too) it is culled with no query. An element whose
-/// grown box fails is tested on its tight box alone for the next kClearRetry detections. So the
-/// culled set is the same as testing every element's tight box every time.
+/// grown box fails is tested on its tight box (and parts) alone for the next kClearRetry
+/// detections. So the culled set is the same as testing every element's own box every time.
 constexpr float kClearGrowthOfRadius = 0.25f;
 constexpr std::uint8_t kClearRetry = 8;
 // mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections.
 enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
+
+/// Where an element's box reaches the shell, the boxes of its parts may not: an edge is split
+/// in halves, a face in quarters by its edge midpoints, this many times at most, only where a
+/// part's box fails.
+constexpr int kSplitDepth = 3;
+
+/// True only if phi >= level at every point of the element with corners p[0..count) (2: an
+/// edge, 3: a face) below its own box, which the caller has tested: every one of its parts'
+/// boxes (kSplitDepth) is above level (Sdf::wsBoxAbove). The parts cover the element (their
+/// corners are the element's and float midpoints; wsBoxAbove's padding exceeds their
+/// round-off by orders of magnitude).
+bool partsAbove(const Sdf& sdf, const Vec3f* p, int count, float level, int depth)
+{
+    const auto above = [&](const Vec3f* q) {
+        BBox3f box;
+        for (int k = 0; k < count; ++k) box.expand(q[k]);
+        return sdf.wsBoxAbove(box, level) || (depth > 1 && partsAbove(sdf, q, count, level, depth - 1));
+    };
+    if (count == 2) {
+        const Vec3f m = (p[0] + p[1]) * 0.5f;
+        const Vec3f a[2] = {p[0], m}, b[2] = {m, p[1]};
+        return above(a) && above(b);
+    }
+    const Vec3f m01 = (p[0] + p[1]) * 0.5f, m12 = (p[1] + p[2]) * 0.5f, m20 = (p[2] + p[0]) * 0.5f;
+    const Vec3f parts[4][3] = {{p[0], m01, m20}, {m01, p[1], m12}, {m20, m12, p[2]}, {m01, m12, m20}};
+    for (const auto& q : parts)
+        if (!above(q)) return false;
+    return true;
+}
 
 // mElementSwept values.
 enum : std::uint8_t { kNotSwept = 0, kSwept = 1, kSweptContact = 2 };
@@ -284,7 +313,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     bool inside = true;
                     for (int k = 0; k < count; ++k) inside = inside && inBox(mClearBox[e], x[v[k]]);
                     if (inside) {
-                        mElementState[e] = kCulled;
+                        mElementState[e] = kHeldClear;
                         continue;
                     }
                     mClearState[e] = kClearNone;
@@ -335,7 +364,12 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     state = state == kClearWait ? kClearNone : std::uint8_t(state - 1);
                 }
             }
-            return sdf.wsBoxAbove(box, elementLimit);
+            if (sdf.wsBoxAbove(box, elementLimit)) return true;
+            const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
+            const int count = e < ne ? 2 : 3;
+            Vec3f p[3];
+            for (int k = 0; k < count; ++k) p[k] = x[v[k]];
+            return partsAbove(sdf, p, count, elementLimit, kSplitDepth);
         };
         const float interior = s.interiorWeight;
         const bool warmStart = !mWarmValid.empty();
@@ -362,7 +396,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             for (std::size_t e = r.begin(); e != r.end(); ++e) {
                 if (sweep) mElementSwept[e] = kNotSwept;
                 if (mElementState[e] == kSkipped) continue;
-                const bool heldClear = mElementState[e] == kCulled; // still in its clear box
+                const bool heldClear = mElementState[e] == kHeldClear; // still in its clear box
                 // A fast element may have crossed the shell on the way (continuous collision):
                 // swept, it either makes the contact that the end positions miss, or corrects one
                 // they make on the far side (the element went past the middle of a thin solid,
@@ -410,7 +444,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 if (heldClear ||
                     (s.culling && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
                                    (mCenterPhi[e] >= elementLimit && boxClear(e))))) {
-                    mElementState[e] = kCulled;
+                    if (!heldClear) mElementState[e] = kCulled;
                     trySweep(false);
                     continue;
                 }
@@ -474,7 +508,8 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 const bool isEdge = e < ne;
                 (isEdge ? bs.edgeContacts : bs.faceContacts) += contact;
                 const std::uint8_t state = mElementState[e];
-                if (state == kCulled) ++(isEdge ? bs.edgesCulled : bs.facesCulled);
+                bs.elementsHeldClear += state == kHeldClear;
+                if (state == kCulled || state == kHeldClear) ++(isEdge ? bs.edgesCulled : bs.facesCulled);
                 else if (state != kSkipped) ++(isEdge ? bs.edgesSearched : bs.facesSearched);
                 if (sweptStats) {
                     const std::uint8_t swept = mElementSwept[e];
@@ -546,6 +581,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         st.edgesCulled += bs.edgesCulled;
         st.facesSearched += bs.facesSearched;
         st.facesCulled += bs.facesCulled;
+        st.elementsHeldClear += bs.elementsHeldClear;
         st.edgesSwept += bs.edgesSwept;
         st.facesSwept += bs.facesSwept;
         st.sweptContacts += bs.sweptContacts;

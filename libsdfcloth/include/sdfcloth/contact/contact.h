@@ -62,6 +62,9 @@ struct ContactDetectStats {
     std::size_t vertexContacts = 0, edgeContacts = 0, faceContacts = 0; ///< kept contacts
     std::size_t edgesSearched = 0, edgesCulled = 0; ///< edges whose closest point was searched / skipped
     std::size_t facesSearched = 0, facesCulled = 0;
+    /// Of the culled edges and faces, those still inside the clear box an earlier detection
+    /// found for them: culled with no query of the field.
+    std::size_t elementsHeldClear = 0;
     /// Elements swept (continuous: fast and within reach of the shell over their motion), and
     /// the edge and face contacts found by a sweep rather than at the end positions (counted
     /// before maxContacts).
