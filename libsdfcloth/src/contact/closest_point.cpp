@@ -116,7 +116,7 @@ float maxWeightChange(const float* a, const float* b)
 /// Best of the centroid, the warm start (which wins a tie with it: the point the last search
 /// settled on stays where nothing is lower) and the corners (which win no tie).
 template <typename Q, int N>
-Iterate<N> bestStart(Q& sdf, const Element<N>& e, const float* warm)
+Iterate<N> bestStart(Q& sdf, const Element<N>& e, const float* warm, const CornerSamples* corners)
 {
     Iterate<N> best;
     for (int i = 0; i < N; ++i) best.w[i] = 1.f / N;
@@ -130,7 +130,13 @@ Iterate<N> bestStart(Q& sdf, const Element<N>& e, const float* warm)
     for (int c = 0; c < N; ++c) {
         Iterate<N> it;
         for (int i = 0; i < N; ++i) it.w[i] = i == c ? 1.f : 0.f;
-        evaluate(sdf, e, &it);
+        if (corners) {
+            it.p = e.point(it.w);
+            it.phi = corners->phi[c];
+            it.grad = corners->grad[c];
+        } else {
+            evaluate(sdf, e, &it);
+        }
         if (it.phi < best.phi) best = it;
     }
     return best;
@@ -317,9 +323,10 @@ bool validWeights(const float* w)
 }
 
 template <typename Q, int N>
-ClosestPoint search(Q& sdf, const Element<N>& e, const ClosestPointSettings& s, const float* warm)
+ClosestPoint search(Q& sdf, const Element<N>& e, const ClosestPointSettings& s, const float* warm,
+                    const CornerSamples* corners)
 {
-    Iterate<N> it = bestStart(sdf, e, warm && validWeights<N>(warm) ? warm : nullptr);
+    Iterate<N> it = bestStart(sdf, e, warm && validWeights<N>(warm) ? warm : nullptr, corners);
     restartOffFlat(sdf, e, &it);
     ClosestPoint r;
     if (e.longest > 0.f && std::isfinite(e.longest)) {
@@ -406,15 +413,16 @@ namespace {
 
 template <typename Q>
 ClosestPoint edgeSearch(Q& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
-                        const float* warmStart)
+                        const float* warmStart, const CornerSamples* corners)
 {
     Element<2> e{{x0, x1}, length(x1 - x0), normalizedOrZero(x1 - x0)};
-    return search(sdf, e, settings, warmStart);
+    return search(sdf, e, settings, warmStart, corners);
 }
 
 template <typename Q>
 ClosestPoint triangleSearch(Q& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
-                            const ClosestPointSettings& settings, const float* warmStart)
+                            const ClosestPointSettings& settings, const float* warmStart,
+                            const CornerSamples* corners)
 {
     const Vec3f x[3] = {x0, x1, x2};
     // Edge i is opposite corner i: (1,2), (2,0), (0,1).
@@ -428,7 +436,12 @@ ClosestPoint triangleSearch(Q& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3
         // Degenerate: the longest edge covers the whole element (up to kDegenerateArea * L).
         const int a = (li + 1) % 3, b = (li + 2) % 3;
         // (A warm start's weights on the triangle do not map onto the edge: none is used.)
-        const ClosestPoint ep = edgeSearch(sdf, x[a], x[b], settings, nullptr);
+        CornerSamples ends;
+        if (corners) {
+            ends.phi[0] = corners->phi[a], ends.grad[0] = corners->grad[a];
+            ends.phi[1] = corners->phi[b], ends.grad[1] = corners->grad[b];
+        }
+        const ClosestPoint ep = edgeSearch(sdf, x[a], x[b], settings, nullptr, corners ? &ends : nullptr);
         ClosestPoint r = ep;
         r.w[0] = r.w[1] = r.w[2] = 0.f;
         r.w[a] = ep.w[0];
@@ -436,30 +449,30 @@ ClosestPoint triangleSearch(Q& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3
         return r;
     }
     Element<3> e{{x0, x1, x2}, L, normalizedOrZero(cross(x1 - x0, x2 - x0))};
-    return search(sdf, e, settings, warmStart);
+    return search(sdf, e, settings, warmStart, corners);
 }
 
 } // namespace
 
 ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
-                                const float* warmStart)
+                                const float* warmStart, const CornerSamples* corners)
 {
-    return edgeSearch(sdf, x0, x1, settings, warmStart);
+    return edgeSearch(sdf, x0, x1, settings, warmStart, corners);
 }
 ClosestPoint closestPointOnEdge(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const ClosestPointSettings& settings,
-                                const float* warmStart)
+                                const float* warmStart, const CornerSamples* corners)
 {
-    return edgeSearch(sdf, x0, x1, settings, warmStart);
+    return edgeSearch(sdf, x0, x1, settings, warmStart, corners);
 }
 ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
-                                    const ClosestPointSettings& settings, const float* warmStart)
+                                    const ClosestPointSettings& settings, const float* warmStart, const CornerSamples* corners)
 {
-    return triangleSearch(sdf, x0, x1, x2, settings, warmStart);
+    return triangleSearch(sdf, x0, x1, x2, settings, warmStart, corners);
 }
 ClosestPoint closestPointOnTriangle(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
-                                    const ClosestPointSettings& settings, const float* warmStart)
+                                    const ClosestPointSettings& settings, const float* warmStart, const CornerSamples* corners)
 {
-    return triangleSearch(sdf, x0, x1, x2, settings, warmStart);
+    return triangleSearch(sdf, x0, x1, x2, settings, warmStart, corners);
 }
 
 BoundingSphere boundingSphere(const Vec3f& x0, const Vec3f& x1, const Vec3f& x2)

@@ -454,13 +454,19 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 float interpolated; // phi interpolated from the corners at the found point
                 if (e < ne) {
                     const Edge& ed = edges[e];
-                    hit = withQueries([&](auto& q) { return closestPointOnEdge(q, x[ed[0]], x[ed[1]], s.search, warm); });
+                    CornerSamples corners; // the vertices' own samples: no second query
+                    for (int k = 0; k < 2; ++k) corners.phi[k] = mVertexPhi[ed[k]], corners.grad[k] = mVertexGrad[ed[k]];
+                    hit = withQueries(
+                        [&](auto& q) { return closestPointOnEdge(q, x[ed[0]], x[ed[1]], s.search, warm, &corners); });
                     inside = hit.w[0] > interior && hit.w[1] > interior;
                     interpolated = hit.w[0] * mVertexPhi[ed[0]] + hit.w[1] * mVertexPhi[ed[1]];
                 } else {
                     const Tri& t = tris[e - ne];
-                    hit = withQueries(
-                        [&](auto& q) { return closestPointOnTriangle(q, x[t[0]], x[t[1]], x[t[2]], s.search, warm); });
+                    CornerSamples corners;
+                    for (int k = 0; k < 3; ++k) corners.phi[k] = mVertexPhi[t[k]], corners.grad[k] = mVertexGrad[t[k]];
+                    hit = withQueries([&](auto& q) {
+                        return closestPointOnTriangle(q, x[t[0]], x[t[1]], x[t[2]], s.search, warm, &corners);
+                    });
                     inside = hit.w[0] > interior && hit.w[1] > interior && hit.w[2] > interior;
                     interpolated = hit.w[0] * mVertexPhi[t[0]] + hit.w[1] * mVertexPhi[t[1]] +
                                    hit.w[2] * mVertexPhi[t[2]];

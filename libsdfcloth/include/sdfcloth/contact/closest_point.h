@@ -47,6 +47,14 @@ struct ClosestPoint {
     int iterations = 0;  ///< iterations run (<= settings.iterations)
 };
 
+/// phi and grad phi at an element's corners (x0, x1[, x2]) as the Sdf gives them, for a
+/// caller that has them already (a batch wsSample gives the bits of wsValueAndGradient): the
+/// searches below then take them instead of querying the corners again. Same results.
+struct CornerSamples {
+    float phi[3] = {0.f, 0.f, 0.f};
+    Vec3f grad[3]{};
+};
+
 /// Smallest phi over triangle (x0, x1, x2). Starts from the best of the warm start (if given),
 /// the centroid and the three corners (when all of them see a zero gradient, as beyond a grid's
 /// narrow band, from the lowest point of an 8-per-side barycentric lattice that sees one), then
@@ -56,23 +64,27 @@ struct ClosestPoint {
 /// there and a few iterations a detection add up to many over a contact's life: a tip under a
 /// face is found once and then followed. Weights that are not a valid barycentric point (< 0,
 /// non-finite, sum not 1) are ignored. A degenerate (zero-area) triangle is searched as its
-/// longest edge, without the warm start.
+/// longest edge, without the warm start. corners (optional): see CornerSamples.
 ClosestPoint closestPointOnTriangle(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
-                                    const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
+                                    const ClosestPointSettings& settings = {}, const float* warmStart = nullptr,
+                                    const CornerSamples* corners = nullptr);
 
 /// Smallest phi over segment (x0, x1) (the 1-D case of eq. 1); starts from the best of the warm
 /// start (2 weights, optional; see closestPointOnTriangle), the midpoint and the two ends (or
 /// of 9 points along it when those see no gradient). w[2] is 0.
 ClosestPoint closestPointOnEdge(const Sdf& sdf, const Vec3f& x0, const Vec3f& x1,
-                                const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
+                                const ClosestPointSettings& settings = {}, const float* warmStart = nullptr,
+                                const CornerSamples* corners = nullptr);
 
 /// The same searches through a reader (Sdf::reader()): a search's iterates lie close
 /// together, so a grid's reader skips most tree descents; one reader serves a whole block of
 /// searches on one thread. Same bits as the Sdf overloads (which forward each query).
 ClosestPoint closestPointOnTriangle(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2,
-                                    const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
+                                    const ClosestPointSettings& settings = {}, const float* warmStart = nullptr,
+                                    const CornerSamples* corners = nullptr);
 ClosestPoint closestPointOnEdge(SdfReader& sdf, const Vec3f& x0, const Vec3f& x1,
-                                const ClosestPointSettings& settings = {}, const float* warmStart = nullptr);
+                                const ClosestPointSettings& settings = {}, const float* warmStart = nullptr,
+                                const CornerSamples* corners = nullptr);
 
 /// Euclidean projection of p onto triangle (x0, x1, x2): its barycentric weights (w >= 0, sum 1).
 void projectOntoTriangle(const Vec3f& p, const Vec3f& x0, const Vec3f& x1, const Vec3f& x2, float w[3]);
