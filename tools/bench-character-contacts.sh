@@ -31,24 +31,7 @@ for t in "$sdfbake" "$sdfcloth"; do [ -x "$t" ] || { echo "bench-character-conta
 mkdir -p "$out"
 py=/usr/bin/python3
 for m in "${meshes[@]}"; do
-  # The mesh as the suite places it (tests/character/make_cases.py's FIT), then baked.
-  "$py" - "$root" "$shared/$m.obj" "$out/$m.obj" "$m" <<'EOF'
-import importlib.util, sys
-root, src, dst, name = sys.argv[1:5]
-spec = importlib.util.spec_from_file_location("mc", root + "/tests/character/make_cases.py")
-text = open(spec.origin).read()
-fit = {}
-exec(text[text.index("FIT = {"):text.index("RESOLUTIONS")], {}, fit)
-scale, t, _ = fit["FIT"][name]
-with open(dst, "w") as o:
-    for line in open(src):
-        if line.startswith("v "):
-            x, y, z = (float(v) for v in line.split()[1:4])
-            o.write("v %.7g %.7g %.7g\n" % (x * scale + t[0], y * scale + t[1], z * scale + t[2]))
-        elif line.startswith("f "):
-            o.write("f " + " ".join(v.split("/")[0] for v in line.split()[1:]) + "\n")
-EOF
-  "$sdfbake" "$out/$m.obj" -o "$out/$m.vdb" --quiet
+  "$root/tools/bake-character.sh" "$m" "$out" # placed as the suite places it, then baked
   for v in defaults vertex-pbd no-culling; do
     "$py" - "$root/tests/character/scenes/drop-$m.json" "$out/$m-$v.json" "$out/$m.vdb" "$v" "$frames" <<'EOF'
 import json, sys

@@ -25,6 +25,7 @@ using namespace sdfcloth;
 namespace {
 
 constexpr float kThickness = 0.005f;
+constexpr float kSaturatedBand = 0.007f; // a baked band's reach, under the contact distance
 
 ClothModel smallCloth(int n = 3)
 {
@@ -188,6 +189,38 @@ TEST(JitterMeter, VerticesOutOfContactAreIgnored)
     }
     EXPECT_EQ(meter.summary().rmsNormalMotionM, 0.0);
     EXPECT_EQ(meter.summary().rmsPhiSecondDiffM, 0.0);
+}
+
+TEST(JitterMeter, ASaturatedNarrowBandIsNotContact)
+{
+    // A baked grid's values stop at its band (3 voxels: often under the contact distance, 2 x
+    // thickness) with a zero gradient beyond it: a vertex out there is far from the solid,
+    // whatever phi reads. Here a plane saturated at 7 mm; vertex 0 swings about 0.3-0.5 m up.
+    struct SaturatedPlane final : public Sdf {
+        float wsValue(const Vec3f& p) const override { return std::min(p.y, kSaturatedBand); }
+        float wsValueAndGradient(const Vec3f& p, Vec3f* g) const override
+        {
+            *g = p.y < kSaturatedBand ? Vec3f{0.f, 1.f, 0.f} : Vec3f{};
+            return wsValue(p);
+        }
+        BBox3f wsBounds() const override { return {{-1.f, -1.f, -1.f}, {1.f, kSaturatedBand, 1.f}}; }
+        std::string describe() const override { return "plane saturated at 7 mm"; }
+    };
+    const ClothModel model = smallCloth();
+    ColliderSettings cs;
+    cs.thickness = kThickness;
+    const auto collider = makeColliderEffect(model, std::make_shared<SaturatedPlane>(), cs);
+    JitterMeter meter(model.vertexCount(), *collider);
+    ASSERT_GT(meter.summary().contactThresholdM, kSaturatedBand);
+    ClothState s = makeRestState(model);
+    for (int k = 0; k <= 4; ++k) {
+        s.time = 0.01 * k;
+        for (std::size_t i = 0; i < s.x.size(); ++i) s.x[i].y = kThickness;
+        s.x[0].y = (k % 2) ? 0.5f : 0.3f;
+        const JitterStep& st = meter.observe(s, k);
+        EXPECT_EQ(st.contactVertices, model.vertexCount() - 1);
+        if (k >= 1) EXPECT_EQ(st.rmsNormalMotionM, 0.0);
+    }
 }
 
 TEST(JitterMeter, SmoothSlidingOverASphereIsNotJitter)

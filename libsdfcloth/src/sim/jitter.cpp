@@ -103,7 +103,9 @@ const JitterStep& JitterMeter::observe(const ClothState& state, int frame)
         const Vec3f normal = (std::isfinite(gl) && gl > 1e-12f) ? g / gl : Vec3f{};
         const bool finite = std::isfinite(phi) && std::isfinite(mScratchLocal[i].x) &&
                             std::isfinite(mScratchLocal[i].y) && std::isfinite(mScratchLocal[i].z);
-        const bool contact = finite && phi < mThreshold;
+        // A zero gradient is a grid's saturated far field (beyond its narrow band, which may
+        // end below the threshold): far from the solid, not in contact.
+        const bool contact = finite && phi < mThreshold && lengthSq(normal) > 0.f;
         if (finite && phi < 0.f) maxPen = std::max(maxPen, -phi);
         if (contact) ++s.contactVertices;
 

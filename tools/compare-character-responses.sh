@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The contact responses side by side on curved baked surfaces: the character suite's damped
+# drape (tests/character/scenes/drape-ogre.json: the 61 x 61 cloth, damping 1/s) on team meshes
+# baked by `sdfbake` with its defaults (tools/bake-character.sh), run by `sdfcloth compare` once
+# per response (pbd, velocity, split) for 4 s, jitter measured over 2-4 s at the contact
+# vertices of the bake. Prints one table (RMS normal motion of contact vertices per step and
+# the ratios to split) and writes it to OUT/responses.md; each mesh's full comparison is in
+# OUT/<mesh>/compare.md (.png).
+#
+# usage: tools/compare-character-responses.sh [-o OUT] [-t THREADS] [mesh ...]
+#   defaults: OUT build/compare-character, 2 threads, meshes ogre spot
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+out="$root/build/compare-character" threads=2
+while getopts "o:t:" opt; do
+  case $opt in
+    o) out=$OPTARG ;; t) threads=$OPTARG ;;
+    *) echo "usage: $0 [-o OUT] [-t THREADS] [mesh ...]" >&2; exit 2 ;;
+  esac
+done
+shift $((OPTIND - 1))
+meshes=("$@")
+[ ${#meshes[@]} -gt 0 ] || meshes=(ogre spot)
+sdfcloth="$root/build/tools/sdfcloth/sdfcloth"
+[ -x "$sdfcloth" ] || { echo "compare-character-responses: $sdfcloth missing: run tools/build.sh" >&2; exit 1; }
+py=/usr/bin/python3
+[ -x "$py" ] || py=python3
+mkdir -p "$out"
+for m in "${meshes[@]}"; do
+  "$root/tools/bake-character.sh" "$m" "$out"
+  "$py" - "$root/tests/character/scenes/drape-ogre.json" "$out/drape-$m.json" "$out/$m.vdb" "$m" <<'PY'
+import json, sys
+src, dst, vdb, name = sys.argv[1:5]
+s = json.load(open(src))
+s["description"] = ("Damped drape (1/s) of the character suite's 61 x 61 cloth on %s baked by sdfbake's "
+                    "defaults; jitter of the contact vertices from 2 s to 4 s." % name)
+s["frames"] = 400
+s["effects"]["colliders"][0]["sdf"] = {"vdb": vdb}
+s["metrics"] = {"jitter": {"collider": 0, "vertex": {"grid_row": 30, "grid_column": 30}, "start": 2.0}}
+s["output"] = {"format": "obj", "every": 100}
+json.dump(s, open(dst, "w"), indent=1)
+PY
+  echo "compare-character-responses: $m" >&2
+  "$sdfcloth" compare "$out/drape-$m.json" -o "$out/$m" --threads "$threads" -q
+done
+"$py" - "$out" "${meshes[@]}" <<'PY' | tee "$out/responses.md"
+import csv, sys
+out, meshes = sys.argv[1], sys.argv[2:]
+print("| mesh (256^3) | response | RMS normal motion (m/step) | vs split | mean tangential motion (m/step) | ms/frame |")
+print("|---|---|---|---|---|---|")
+for m in meshes:
+    rows = {r["response"]: r for r in csv.DictReader(open("%s/%s/compare.csv" % (out, m)))}
+    split = float(rows["split"]["rms_normal_motion_m"])
+    for name in ("pbd", "velocity", "split"):
+        r = rows[name]
+        rms = float(r["rms_normal_motion_m"])
+        print("| %s | %s | %.3e | %.2fx | %.3e | %.1f |" % (m, name, rms, rms / split if split > 0 else float("nan"),
+              float(r["mean_tangential_motion_m"]), float(r["ms_per_frame"])))
+PY
