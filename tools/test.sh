@@ -4,7 +4,7 @@
 #   tools/test.sh         build everything in build/ (Release) and run every ctest suite: unit,
 #                         hard (the stability suite), install, python, bench-smoke, and shared
 #                         (needs ../shared beside the checkout; skipped, and said so, when missing)
-#   tools/test.sh --all   then the checks of issue 7 as well (tools/sanitize.sh):
+#   tools/test.sh --all   then the sanitizer and fuzz checks as well (tools/sanitize.sh):
 #                           asan  the unit suite and the fuzz replays under ASan + UBSan (clang 14, build-san/)
 #                           fuzz  every libFuzzer harness for FUZZ_SECONDS (default 30) each, from
 #                                 the same build; any crash, timeout or out-of-memory fails
