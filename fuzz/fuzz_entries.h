@@ -1,4 +1,4 @@
-// The fuzz harnesses' bodies (issue 7, item 2), shared by the libFuzzer binaries (fuzz/*.cpp,
+// The fuzz harnesses' bodies, shared by the libFuzzer binaries (fuzz/*.cpp,
 // -DSDFCLOTH_BUILD_FUZZERS=ON) and by the plain GoogleTest that replays fuzz/regressions/ and
 // fuzz/corpus/ in every build (tests/fuzz/), so a crash once found stays fixed without libFuzzer.
 //

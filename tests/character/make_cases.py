@@ -201,7 +201,7 @@ EXPECTED_FAIL = {
     "drop-stanford-bunny-256": "edges over the ears stretch to 20.6% for a frame (bound 15%); p99 2.3%",
     "drop-fandisk-256": "one edge sliding over a crease stretches to 21.8% for a frame (bound 15%); p99 2.1%",
     "mannequin-arm-256": "one edge stretches to 17.9% where the cloth falls past the shoulder (bound 15%); p99 2.5%",
-    "drape-ogre-256": "still sliding after 5 s with damping 1/s: fastest vertex 88 mm/s (bound 10 mm/s; lag-1 +0.76, creep)",
+    "drape-ogre-256": "still sliding after 5 s with damping 1/s: fastest vertex 88 mm/s (bound 10 mm/s; lag-1 +0.75, creep)",
     "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
 }
 for c in cases:

@@ -1,4 +1,4 @@
-// Degenerate but legal cloth meshes (issue 7), built in code: each is a 9 x 9 grid over 1 m
+// Degenerate but legal cloth meshes, built in code: each is a 9 x 9 grid over 1 m
 // (horizontal, y = 1, vertex r * 9 + c) with one kind of degeneracy added, or a single
 // triangle. Shared by the model tests (tests/cloth/test_model.cpp) and the runs that step them
 // (tests/sim/test_extreme.cpp).

@@ -1,4 +1,4 @@
-// The model builder on degenerate but legal meshes (issue 7): zero-area, collapsed and sliver
+// The model builder on degenerate but legal meshes: zero-area, collapsed and sliver
 // triangles, coincident, duplicate and unused vertices, a single triangle. None may throw;
 // every mass and inverse mass must be finite and positive, every edge must join two vertices and
 // every hinge must have a rest angle, and the model says what it dropped. Only what is truly

@@ -119,6 +119,31 @@ TEST(ContactDetector, CullingChangesNothingButTheWork)
     }
 }
 
+namespace {
+
+/// The culling tests' solid: a torus about y (R 0.4 m, r 0.1 m).
+TorusSdf cullingTorus() { return TorusSdf({0.f, 0.f, 0.f}, 0.4f, 0.1f); }
+
+/// `sdf` sampled into a 2-voxel band of 4 mm voxels (saturated 8 mm out).
+openvdb::FloatGrid::Ptr narrowBand(const Sdf& sdf)
+{
+    initializeOpenVdb();
+    const float voxel = 0.004f;
+    return sampleSdfLevelSet(sdf, sdf.wsBounds(), voxel, 2 * voxel, 2 * voxel);
+}
+
+/// A 41 x 41, 1.2 m cloth at height y, each vertex moved by up to 6 cm along each axis (drawn
+/// from rng in vertex order, x then y then z).
+ClothModel crumpledCloth(float y, std::mt19937& rng)
+{
+    ClothModel m = coarseCloth(41, 1.2f, y);
+    std::uniform_real_distribution<float> u(-0.06f, 0.06f);
+    for (Vec3f& p : m.rest.positions) p += Vec3f{u(rng), u(rng), u(rng)};
+    return m;
+}
+
+} // namespace
+
 TEST(ContactDetector, CullingOnANarrowBandGridSeesPastTheBand)
 {
     // A crumpled cloth (vertices jittered by up to 6 cm) around a torus sampled into a 2-voxel
@@ -126,14 +151,10 @@ TEST(ContactDetector, CullingOnANarrowBandGridSeesPastTheBand)
     // a bounding sphere; the grid's value floor must. Same bits as unculled detection, and at
     // least 90% of the elements farther than their radius plus the thickness from the exact
     // torus' count culled.
-    initializeOpenVdb();
-    const TorusSdf torus({0.f, 0.f, 0.f}, 0.4f, 0.1f);
-    const float voxel = 0.004f;
-    const VdbSdf grid(sampleSdfLevelSet(torus, torus.wsBounds(), voxel, 2 * voxel, 2 * voxel));
-    ClothModel m = coarseCloth(41, 1.2f, 0.08f);
+    const TorusSdf torus = cullingTorus();
+    const VdbSdf grid(narrowBand(torus));
     std::mt19937 rng(7);
-    std::uniform_real_distribution<float> u(-0.06f, 0.06f);
-    for (Vec3f& p : m.rest.positions) p += Vec3f{u(rng), u(rng), u(rng)};
+    const ClothModel m = crumpledCloth(0.08f, rng);
     ContactDetectSettings s;
     s.thickness = 0.005f;
     s.warmStart = false;
@@ -166,14 +187,11 @@ TEST(ContactDetector, CulledElementsReuseTheirClearBoxesAndNoContactIsMissed)
     // (0.5 mm a detection, with 0.2 mm of noise, and one 3 cm jump): a detector that culls,
     // carried over all of them, gives the same bits as an unculled one every time, and most of
     // what it culls it culls from the clear boxes earlier detections found, asking nothing.
-    initializeOpenVdb();
-    const TorusSdf torus({0.f, 0.f, 0.f}, 0.4f, 0.1f);
-    const float voxel = 0.004f;
-    const VdbSdf grid(sampleSdfLevelSet(torus, torus.wsBounds(), voxel, 2 * voxel, 2 * voxel));
-    ClothModel m = coarseCloth(41, 1.2f, 0.14f);
+    const TorusSdf torus = cullingTorus();
+    const VdbSdf grid(narrowBand(torus));
     std::mt19937 rng(11);
-    std::uniform_real_distribution<float> crumple(-0.06f, 0.06f), noise(-0.0002f, 0.0002f);
-    for (Vec3f& p : m.rest.positions) p += Vec3f{crumple(rng), crumple(rng), crumple(rng)};
+    const ClothModel m = crumpledCloth(0.14f, rng);
+    std::uniform_real_distribution<float> noise(-0.0002f, 0.0002f);
     ContactDetectSettings s;
     s.set = ContactSet::VertexEdgeFace;
     s.thickness = 0.005f;

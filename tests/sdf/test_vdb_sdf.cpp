@@ -169,7 +169,7 @@ TEST(VdbSdf, SaturatesOutsideTheBandWithZeroGradientAndNeverNaN)
             EXPECT_FLOAT_EQ(bg, 3 * kVoxel);
             Vec3f g{1, 1, 1};
             if (!far) {
-                // Without a far field deep inside is as flat as outside: what issue 7 fixes.
+                // Without a far field deep inside is as flat as outside: what the far field fixes.
                 EXPECT_EQ(sdf.wsValueAndGradient({0.1f, -0.2f, 0.05f}, &g), -bg);
                 EXPECT_EQ(g, Vec3f(0, 0, 0));
             }
@@ -264,7 +264,7 @@ TEST(VdbSdf, BoundsCoverTheBand)
     EXPECT_LE(b.max.z, 0.05f + 1.f + 5 * kVoxel);
 }
 
-// ---- the far field (issue 7: recovery from deeper inside than the band) ----------------------
+// ---- the far field (recovery from deeper inside than the band) -------------------------------
 
 namespace {
 

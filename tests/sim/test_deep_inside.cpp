@@ -1,4 +1,4 @@
-// Recovery from deep inside a grid collider (issue 7): a cloth that starts deeper inside a
+// Recovery from deep inside a grid collider: a cloth that starts deeper inside a
 // narrow-band grid than the band sees phi = -background and no direction, and without a far
 // field it stays there. With the far field (VdbSdfSettings::farField, scene key "far_field",
 // on by default) every vertex gets a distance and an outward normal and is pushed out.

@@ -1,4 +1,4 @@
-// Hard cases the solver must survive (issue 7): degenerate mesh cloths (tests/cloth/
+// Hard cases the solver must survive: degenerate mesh cloths (tests/cloth/
 // degenerate_meshes.h, stepped with the effects buildSimulation would build) and extreme
 // parameters from scene JSON (a vertex 1e4 times heavier than the rest through
 // material.point_masses, zero compliance, compliance 1 m/N, dt 0.04 s in one substep), each on a

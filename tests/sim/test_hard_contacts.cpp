@@ -1,4 +1,4 @@
-// Where vertex contacts fail (issue 4 item 4): coarse cloths (9 x 9 vertices over 1 m) falling
+// Where vertex contacts fail: coarse cloths (9 x 9 vertices over 1 m) falling
 // onto a thin rod, a sharp box edge and a cone tip (data/scenes/hard-*.json). Each scene is run
 // with contacts "vertex", "vertex+edge" and "vertex+edge+face", and after every frame the
 // cloth's triangles are sampled densely against the exact analytic solid

@@ -111,7 +111,7 @@ inline int leafOffset(int i, int j, int k) { return ((i & 7) << 6) | ((j & 7) <<
 /// No far field: the kernels compile to what they were without one.
 struct NoFar {};
 
-/// The far field, built on the first query that reads a saturated voxel (issue 7: a scene pays
+/// The far field, built on the first query that reads a saturated voxel (a scene pays
 /// only for what it uses; most never go deeper than the band). The build runs once, under
 /// tbb::collaborative_call_once: threads arriving meanwhile join its parallel work instead of
 /// blocking, and it runs isolated, so a worker waiting inside it never steals an outer query

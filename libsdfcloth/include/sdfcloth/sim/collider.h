@@ -124,7 +124,7 @@ public:
 /// or an out-of-range setting.
 std::unique_ptr<ColliderEffect> makeColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& settings);
 
-/// The collider of issue 3: vertex contacts and the "pbd" response (position projection along
+/// The collider: vertex contacts and the "pbd" response (position projection along
 /// the normalised gradient, position-level friction). Same as makeColliderEffect with
 /// contacts = Vertex, response = Pbd.
 std::unique_ptr<ColliderEffect> makeVertexColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& settings);
