@@ -59,7 +59,7 @@ for r in $(seq 1 "$runs"); do
       for v in vertex-pbd defaults no-culling; do
         d="$out/run-$m-$v-$t"
         "$sdfcloth" simulate "$out/$m-$v.json" -o "$d" --threads "$t" > /dev/null
-        ms=$("$py" -c "import csv,statistics,sys; r=[float(x['step_seconds']) for x in csv.DictReader(open(sys.argv[1]))][1:]; print('%.2f' % (1e3*statistics.median(r)))" "$d/metrics.csv")
+        ms=$("$root/tools/median-step-ms.sh" "$d/metrics.csv")
         echo "$m,$v,$t,$r,$ms" >> "$results"
         echo "run $r/$runs: $m $v, $t thread(s): $ms ms/frame" >&2
       done

@@ -19,7 +19,7 @@
 #   DRIVER (or env PBD_DRIVER): the built pbd_cloth_collision; without one this prints how to
 #   build it and exits 0. PBD_MODELS: the peer's data/models, if not the one compiled in.
 #   defaults: 3 runs, 400 frames (2 s: landing on the torus at ~0.55 s, draping after),
-#   threads "1 2", OUT a fresh temporary folder (kept; the table is also OUT/peer-pbd.md).
+#   threads "1 2", OUT build/bench-peer (the table is also OUT/peer-pbd.md).
 #   SDFCLOTH / SDFBAKE override build/tools/{sdfcloth,sdfbake}/.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -52,7 +52,7 @@ done
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 scene="$root/data/scenes/peer-cloth-collision.json"
-[ -n "$out" ] || out=$(mktemp -d /tmp/bench-peer-pbd.XXXXXX)
+[ -n "$out" ] || out="$root/build/bench-peer"
 mkdir -p "$out"
 models_arg=()
 [ -z "${PBD_MODELS:-}" ] || models_arg=(--models "$PBD_MODELS")
@@ -88,11 +88,6 @@ declare -A label=([peer]="peer (PBD, double, vertex)" [ours-vertex]="ours, analy
                   [ours-vef]="ours, analytic torus, vertex+edge+face"
                   [ours-vef-grid]="ours, baked torus grid, vertex+edge+face")
 
-median_step_ms() { # metrics.csv -> median of step_seconds over frames >= 1, in ms
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "step_seconds") c = i; next }
-           $1 >= 1 { print $c * 1000 }' "$1" | sort -g |
-    awk '{ v[NR] = $1 } END { if (NR == 0) exit 1; printf "%.4f\n", NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'
-}
 
 declare -A best
 keep_best() { # key value
@@ -109,7 +104,7 @@ for ((run = 1; run <= runs; run++)); do
     for v in "${variants[@]}"; do
       dir="$out/$v-t$th-r$run"
       "$sdfcloth" simulate -q "$out/$v.json" -o "$dir" --frames "$frames" --threads "$th"
-      ms=$(median_step_ms "$dir/metrics.csv")
+      ms=$("$root/tools/median-step-ms.sh" "$dir/metrics.csv")
       keep_best "$v/$th" "$ms"
     done
     echo "bench-peer-pbd: run $run/$runs, $th thread(s): peer ${best[peer/$th]} ms/step best so far" >&2

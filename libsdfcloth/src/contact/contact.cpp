@@ -337,17 +337,15 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             sdf.wsSample(mCenterPoint.data(), n, mCenterSampled.data(), nullptr);
             for (std::size_t i = 0; i < n; ++i) mCenterPhi[mCenterIndex[i]] = mCenterSampled[i];
         }
-        // The box of the element's corners.
-        const auto elementBox = [&](std::size_t e) {
-            const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
-            BBox3f box;
-            for (int k = 0, count = e < ne ? 2 : 3; k < count; ++k) box.expand(x[v[k]]);
-            return box;
-        };
-        // The box test of culling: phi >= the shell over the element's box. Tries the grown
-        // box first where it may (kClearGrowthOfRadius), and keeps it when it holds.
+        // The box test of culling: phi >= the shell over the box of the element's corners, or
+        // else over its parts'. Tries the grown box first where it may (kClearGrowthOfRadius),
+        // and keeps it when it holds.
         const auto boxClear = [&](std::size_t e) {
-            const BBox3f box = elementBox(e);
+            const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
+            const int count = e < ne ? 2 : 3;
+            Vec3f p[3];
+            BBox3f box;
+            for (int k = 0; k < count; ++k) p[k] = x[v[k]], box.expand(p[k]);
             if (reuse) {
                 std::uint8_t& state = mClearState[e];
                 if (state == kClearNone) {
@@ -364,12 +362,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     state = state == kClearWait ? kClearNone : std::uint8_t(state - 1);
                 }
             }
-            if (sdf.wsBoxAbove(box, elementLimit)) return true;
-            const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
-            const int count = e < ne ? 2 : 3;
-            Vec3f p[3];
-            for (int k = 0; k < count; ++k) p[k] = x[v[k]];
-            return partsAbove(sdf, p, count, elementLimit, kSplitDepth);
+            return sdf.wsBoxAbove(box, elementLimit) || partsAbove(sdf, p, count, elementLimit, kSplitDepth);
         };
         const float interior = s.interiorWeight;
         const bool warmStart = !mWarmValid.empty();
