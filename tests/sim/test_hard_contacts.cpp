@@ -10,7 +10,7 @@
 // into an OpenVDB narrow band, trilinear). Vertex contacts alone must exceed the bound: the
 // scene is hard.
 //
-// The numbers are printed (and recorded as test properties) for README.md "Where vertex
+// The numbers are printed (and recorded as test properties) for docs/robustness.md, "Where vertex
 // contacts fail": build/tests/sim/test_hard_contacts --gtest_filter='HardContacts.*'
 #include "util/test_paths.h"
 

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Prints the README's "What accuracy costs" tables from a `sdfcloth bench accuracy` report, so
-the numbers README shows are the report's, not retyped: per scene the knobs swept alone
-(selected rows), then one table of every scene's presets against its Pareto front.
+"""Prints the "What accuracy costs" tables of docs/benchmarks.md from a `sdfcloth bench accuracy`
+report, so the numbers docs/benchmarks.md shows are the report's, not retyped: per scene the
+knobs swept alone (selected rows), then one table of every scene's presets against its Pareto
+front.
 
 usage: accuracy_tables.py REPORT [--scene NAME]
 
@@ -13,7 +14,7 @@ import csv
 import os
 import sys
 
-# The rows README shows per scene: every value of each knob, except the iteration counts the
+# The rows docs/benchmarks.md shows per scene: every value of each knob, except the iteration counts the
 # report's own table has in full and the combinations (report.md keeps those).
 KNOBS = ["reference", "collider", "sampler", "read path", "band", "contacts", "optimizer", "iterations", "culling", "warm start",
          "substeps", "response", "preset"]

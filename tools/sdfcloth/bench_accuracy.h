@@ -1,5 +1,5 @@
 // sdfcloth bench accuracy: what each accuracy knob buys and costs, measured on a scene
-// (README "What accuracy costs").
+// (docs/benchmarks.md, "What accuracy costs").
 //
 //   sdfcloth bench accuracy [scene.json ...] -o report/ [--quick] [--repeats N] [--frames N] [--threads N]
 //                           [--meshes [--mesh-dir DIR]]

@@ -47,7 +47,7 @@ QualityPreset qualityPresetFromString(const std::string& s)
     throw ValueError("unknown quality preset '" + s + "' (draft, production, hero)");
 }
 
-// The values come from the measured front (sdfcloth bench accuracy; README "What accuracy costs").
+// The values come from the measured front (sdfcloth bench accuracy; docs/benchmarks.md, "What accuracy costs").
 // Solids with sharp features keep vertex+edge+face contacts: the only set that holds a tip under
 // a face (hard-cone) as well as an edge across one (hard-box-edge). The cone tip also needs the
 // search: with warm starts 1 iteration holds it at 5 substeps (cold searches needed 10), at 2

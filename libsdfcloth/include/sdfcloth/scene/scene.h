@@ -283,7 +283,7 @@ struct MetricsDesc {
 
 /// Quality presets ("quality" key, `sdfcloth simulate --quality`): the solver and contact knobs
 /// set together, chosen from the measured accuracy-vs-time front (`sdfcloth bench accuracy`,
-/// README "What accuracy costs"). A preset never changes a knob the scene file sets itself.
+/// docs/benchmarks.md, "What accuracy costs"). A preset never changes a knob the scene file sets itself.
 enum class QualityPreset { Draft, Production, Hero };
 /// "draft", "production", "hero".
 const char* toString(QualityPreset q);
@@ -314,8 +314,8 @@ float qualityElementSagitta(const SceneDesc& scene, const ColliderDesc& c);
 
 /// The contact set preset `qs` gives collider `c`: vertex contacts where the solid is smooth at
 /// the cloth's scale (qualityElementSagitta <= thickness / 4: vertices alone keep the cloth at
-/// least 3/4 of the thickness off it, and edge and face contacts cost time for nothing, README
-/// "What accuracy costs"), else qs.contacts.
+/// least 3/4 of the thickness off it, and edge and face contacts cost time for nothing:
+/// docs/benchmarks.md "What accuracy costs", docs/method.md "Quality presets"), else qs.contacts.
 ContactSet qualityContacts(const SceneDesc& scene, const ColliderDesc& c, const QualitySettings& qs);
 
 struct SceneDesc {
