@@ -396,3 +396,29 @@ TEST(Isometric, DegenerateRestGivesZeroQ)
     const auto good = isometricBendingQ(hingeAt(kPi));
     for (const Vec3f& v : isometricBendingCorrection(point, kUnit, good, 0.f, 0.01f).dx) EXPECT_EQ(v, Vec3f{});
 }
+
+TEST(Isometric, TheFactorReproducesQAndGivesTheSameCorrectionBitwise)
+{
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.2f, 1.5f);
+    for (int n = 0; n < 200; ++n) {
+        const Hinge rest = hingeAt(kPi, u(rng) - 0.5f, u(rng), u(rng), u(rng));
+        const auto q = isometricBendingQ(rest);
+        const auto k = isometricBendingFactor(q);
+        // Q = k k^T, to the float rounding of Q's entries.
+        double qmax = 0;
+        for (float v : q) qmax = std::max(qmax, double(std::fabs(v)));
+        for (int i = 0, m = 0; i < 4; ++i)
+            for (int j = i; j < 4; ++j, ++m) EXPECT_NEAR(k[i] * k[j], q[m], 1e-6 * qmax) << i << j;
+        Hinge x = rest;
+        for (auto& p : x) p += randomVec(rng, 0.2f);
+        const std::array<float, 4> w{u(rng), u(rng), 0.f, u(rng)};
+        for (float compliance : {0.f, 1e-4f}) {
+            const Correction4 a = isometricBendingCorrection(x, w, q, compliance, 0.005f);
+            const Correction4 b = isometricBendingCorrection(x, w, k, compliance, 0.005f);
+            for (int i = 0; i < 4; ++i) EXPECT_EQ(a.dx[i], b.dx[i]) << n << " vertex " << i;
+        }
+    }
+    const Hinge bad{Vec3f{0, 0, 0}, Vec3f{0, 0, 1}, Vec3f{0, 0, 0.5f}, Vec3f{1, 0, 0.5f}};
+    for (double v : isometricBendingFactor(isometricBendingQ(bad))) EXPECT_EQ(v, 0.0);
+}

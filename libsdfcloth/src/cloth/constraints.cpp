@@ -17,31 +17,7 @@ namespace sdfcloth {
 
 namespace {
 
-struct D3 {
-    double x = 0, y = 0, z = 0;
-};
-inline D3 toD(const Vec3f& v) { return {v.x, v.y, v.z}; }
-inline Vec3f toF(const D3& v) { return {float(v.x), float(v.y), float(v.z)}; }
-inline D3 operator+(const D3& a, const D3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline D3 operator-(const D3& a, const D3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline D3 operator-(const D3& a) { return {-a.x, -a.y, -a.z}; }
-inline D3 operator*(const D3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-inline D3 operator*(double s, const D3& a) { return a * s; }
-inline double dot(const D3& a, const D3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline D3 cross(const D3& a, const D3& b)
-{
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-inline double norm2(const D3& a) { return dot(a, a); }
-
-/// alpha~ = alpha / h^2, the compliance of one substep. A zero compliance stays exactly zero
-/// (so h = 0 cannot make 0/0); h <= 0 with a positive compliance means "infinitely soft".
-inline double alphaTilde(float compliance, float h)
-{
-    if (!(compliance > 0.f)) return 0.0;
-    if (!(h > 0.f)) return INFINITY;
-    return double(compliance) / (double(h) * double(h));
-}
+using namespace detail;
 
 /// Below this sine of a triangle's angle at the shared edge, a hinge is treated as degenerate
 /// (zero area or collinear): its normal, and so its angle and gradients, are undefined.
@@ -92,20 +68,6 @@ bool signedHingeAngle(const std::array<Vec3f, 4>& xf, double& phi, std::array<D3
     return true;
 }
 
-Correction4 applyXpbd(const std::array<D3, 4>& grad, const std::array<float, 4>& w, double c, float compliance,
-                      float h)
-{
-    Correction4 out{};
-    double denom = alphaTilde(compliance, h);
-    for (int i = 0; i < 4; ++i) denom += double(w[i]) * norm2(grad[i]);
-    if (!(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(c)) return out;
-    const double dLambda = -c / denom;
-    for (int i = 0; i < 4; ++i) out.dx[i] = toF(grad[i] * (double(w[i]) * dLambda));
-    for (int i = 0; i < 4; ++i)
-        if (!isFinite(out.dx[i])) return Correction4{};
-    return out;
-}
-
 /// cot of the angle between u and v (both from the same corner); false for a zero-area corner.
 bool cotangent(const D3& u, const D3& v, double& cot)
 {
@@ -124,43 +86,10 @@ static_assert(qIndex(0, 0) == 0 && qIndex(0, 3) == 3 && qIndex(1, 1) == 4 && qIn
 
 } // namespace
 
-Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float compliance,
-                               float h)
-{
-    const D3 d = toD(x0) - toD(x1);
-    const double len = std::sqrt(norm2(d));
-    const double wSum = double(w0) + double(w1);
-    const double denom = wSum + alphaTilde(compliance, h);
-    // Coincident points have no direction to push along; a later substep (or another
-    // constraint) separates them.
-    if (!(len > 0.0) || !(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(len)) return {};
-    const D3 n = d * (1.0 / len); // grad_0 C = n, grad_1 C = -n
-    const double dLambda = -(len - double(rest)) / denom;
-    Correction2 out{toF(n * (double(w0) * dLambda)), toF(n * (-double(w1) * dLambda))};
-    if (!isFinite(out.dx0) || !isFinite(out.dx1)) return {};
-    return out;
-}
-
 bool isDegenerateHinge(const std::array<Vec3f, 4>& x)
 {
     double phi = 0.0;
     return !signedHingeAngle(x, phi, nullptr);
-}
-
-Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float compliance,
-                               float h, float& lambda)
-{
-    const D3 d = toD(x0) - toD(x1);
-    const double len = std::sqrt(norm2(d));
-    const double at = alphaTilde(compliance, h);
-    const double denom = double(w0) + double(w1) + at;
-    if (!(len > 0.0) || !(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(len)) return {};
-    const D3 n = d * (1.0 / len);
-    const double dLambda = (-(len - double(rest)) - at * double(lambda)) / denom;
-    Correction2 out{toF(n * (double(w0) * dLambda)), toF(n * (-double(w1) * dLambda))};
-    if (!isFinite(out.dx0) || !isFinite(out.dx1)) return {};
-    lambda = float(double(lambda) + dLambda);
-    return out;
 }
 
 float dihedralAngle(const std::array<Vec3f, 4>& x)
@@ -215,6 +144,19 @@ std::array<float, 10> isometricBendingQ(const std::array<Vec3f, 4>& restF)
     return q;
 }
 
+std::array<double, 4> isometricBendingFactor(const std::array<float, 10>& q)
+{
+    int j = 0;
+    for (int i = 1; i < 4; ++i)
+        if (q[qIndex(i, i)] > q[qIndex(j, j)]) j = i;
+    const double qjj = q[qIndex(j, j)];
+    if (!(qjj > 0.0) || !std::isfinite(qjj)) return {};
+    const double inv = 1.0 / std::sqrt(qjj);
+    std::array<double, 4> k;
+    for (int i = 0; i < 4; ++i) k[i] = double(q[qIndex(i, j)]) * inv; // column j / sqrt(Q_jj)
+    return k;
+}
+
 Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, const std::array<float, 4>& w,
                                        const std::array<float, 10>& q, float compliance, float h)
 {
@@ -224,23 +166,9 @@ Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, const std
     // the rank-one structure: x^T Q x of the rounded matrix is neither zero at flat nor
     // non-negative, and the step C grad C / |grad C|^2 of that noise is as long as the hinge.
     // Through the factor the noise in sum_j k_j x_j stays ~1e-7 |k| |x|, and so does the step.
-    int j = 0;
-    for (int i = 1; i < 4; ++i)
-        if (q[qIndex(i, i)] > q[qIndex(j, j)]) j = i;
-    const double qjj = q[qIndex(j, j)];
-    if (!(qjj > 0.0) || !std::isfinite(qjj)) return Correction4{};
-    const double inv = 1.0 / std::sqrt(qjj);
-    double k[4];
-    for (int i = 0; i < 4; ++i) k[i] = double(q[qIndex(i, j)]) * inv; // column j / sqrt(Q_jj)
-    // sum_i k_i = 0 up to rounding (Q annihilates translations); positions relative to x0 keep
-    // that rounding from growing with the distance to the origin.
-    const D3 x0 = toD(xf[0]);
-    D3 v{};
-    for (int i = 1; i < 4; ++i) v = v + (toD(xf[i]) - x0) * k[i];
-    const double c = 0.5 * norm2(v);
-    std::array<D3, 4> grad;
-    for (int i = 0; i < 4; ++i) grad[i] = v * k[i];
-    return applyXpbd(grad, w, c, compliance, h);
+    const std::array<double, 4> k = isometricBendingFactor(q);
+    if (!(k[0] != 0.0 || k[1] != 0.0 || k[2] != 0.0 || k[3] != 0.0)) return Correction4{};
+    return isometricBendingCorrection(xf, w, k, compliance, h);
 }
 
 } // namespace sdfcloth

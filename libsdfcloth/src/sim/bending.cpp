@@ -32,7 +32,7 @@ BendingEffect::BendingEffect(const ClothModel& model, float compliance, BendingM
     for (const std::uint32_t k : mColoring.order) {
         mColoredHinges.push_back(mHinges[k]);
         if (kind == BendingModel::Dihedral) mColoredRestAngles.push_back(mRestAngles[k]);
-        else mColoredQ.push_back(mQ[k]);
+        else mColoredK.push_back(isometricBendingFactor(mQ[k]));
     }
 }
 
@@ -68,7 +68,7 @@ void BendingEffect::project(const ClothModel& model, ClothState& state, const Su
                                   const std::array<float, 4> ws{w[hg[0]], w[hg[1]], w[hg[2]], w[hg[3]]};
                                   const Correction4 d =
                                       dihedral ? dihedralBendingCorrection(xs, ws, mColoredRestAngles[i], alpha, h)
-                                               : isometricBendingCorrection(xs, ws, mColoredQ[i], alpha, h);
+                                               : isometricBendingCorrection(xs, ws, mColoredK[i], alpha, h);
                                   for (int j = 0; j < 4; ++j) x[hg[j]] += d.dx[j];
                               }
                           });

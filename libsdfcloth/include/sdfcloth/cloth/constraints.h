@@ -10,6 +10,7 @@
 #include <sdfcloth/util/vec.h>
 
 #include <array>
+#include <cmath>
 
 namespace sdfcloth {
 
@@ -24,14 +25,14 @@ struct Correction4 {
 
 /// Distance C = |x0 - x1| - rest (metres); compliance in m/N; h in s.
 /// Zero corrections when both inverse masses are zero or the points coincide.
-Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float compliance,
-                               float h);
+inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
+                                      float compliance, float h);
 
 /// The same with the multiplier carried over several iterations of one substep (XPBD proper):
 /// delta-lambda = (-C - alpha~ lambda) / (w0 + w1 + alpha~), and `lambda` (N s^2, start each
 /// substep at 0) is advanced by it. The first iteration from lambda = 0 equals the function above.
-Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float compliance,
-                               float h, float& lambda);
+inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
+                                      float compliance, float h, float& lambda);
 
 /// Dihedral-angle bending over a hinge (x0, x1: the shared edge; x2, x3: the opposite
 /// corners), C = dihedralAngle(x) - restAngle (radians); compliance in rad^2/(N m) (the
@@ -67,5 +68,117 @@ std::array<float, 10> isometricBendingQ(const std::array<Vec3f, 4>& rest);
 /// correction of a flat hinge zero despite the float rounding of the 10 entries.
 Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& x, const std::array<float, 4>& w,
                                        const std::array<float, 10>& q, float compliance, float h);
+
+/// The factor k (1/m) of an isometricBendingQ matrix, Q = k k^T: column j of Q over
+/// sqrt(Q_jj), for the largest diagonal entry Q_jj (the column least hurt by the entries' float
+/// rounding). All zeros for a degenerate hinge (q all zeros). A hinge's factor is constant:
+/// computed once, it spares every correction a square root and a division.
+std::array<double, 4> isometricBendingFactor(const std::array<float, 10>& q);
+
+/// The correction above through the factor: C = 1/2 |sum_i k_i (x_i - x_0)|^2,
+/// grad_i C = k_i sum_j k_j (x_j - x_0). Bitwise the same as the correction from q when
+/// k = isometricBendingFactor(q).
+inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& x, const std::array<float, 4>& w,
+                                              const std::array<double, 4>& k, float compliance, float h);
+
+// ---- Inline definitions: the kernels a solver sweep calls per constraint -------------------
+
+namespace detail {
+
+/// Double-precision 3-vectors for the kernels (see constraints.cpp for why double).
+struct D3 {
+    double x = 0, y = 0, z = 0;
+};
+inline D3 toD(const Vec3f& v) { return {v.x, v.y, v.z}; }
+inline Vec3f toF(const D3& v) { return {float(v.x), float(v.y), float(v.z)}; }
+inline D3 operator+(const D3& a, const D3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline D3 operator-(const D3& a, const D3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline D3 operator-(const D3& a) { return {-a.x, -a.y, -a.z}; }
+inline D3 operator*(const D3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+inline D3 operator*(double s, const D3& a) { return a * s; }
+inline double dot(const D3& a, const D3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline D3 cross(const D3& a, const D3& b)
+{
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double norm2(const D3& a) { return dot(a, a); }
+
+/// alpha~ = alpha / h^2, the compliance of one substep. A zero compliance stays exactly zero
+/// (so h = 0 cannot make 0/0); h <= 0 with a positive compliance means "infinitely soft".
+inline double alphaTilde(float compliance, float h)
+{
+    if (!(compliance > 0.f)) return 0.0;
+    if (!(h > 0.f)) return INFINITY;
+    return double(compliance) / (double(h) * double(h));
+}
+
+/// The XPBD step of a four-vertex constraint of value c and gradients grad (no multiplier
+/// carried): dx_i = -w_i grad_i c / (sum_j w_j |grad_j|^2 + alpha~). Zero on a non-finite input
+/// or output.
+inline Correction4 applyXpbd(const std::array<D3, 4>& grad, const std::array<float, 4>& w, double c, float compliance,
+                             float h)
+{
+    Correction4 out{};
+    double denom = alphaTilde(compliance, h);
+    for (int i = 0; i < 4; ++i) denom += double(w[i]) * norm2(grad[i]);
+    if (!(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(c)) return out;
+    const double dLambda = -c / denom;
+    for (int i = 0; i < 4; ++i) out.dx[i] = toF(grad[i] * (double(w[i]) * dLambda));
+    for (int i = 0; i < 4; ++i)
+        if (!isFinite(out.dx[i])) return Correction4{};
+    return out;
+}
+
+} // namespace detail
+
+inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
+                                      float compliance, float h)
+{
+    using namespace detail;
+    const D3 d = toD(x0) - toD(x1);
+    const double len = std::sqrt(norm2(d));
+    const double wSum = double(w0) + double(w1);
+    const double denom = wSum + alphaTilde(compliance, h);
+    // Coincident points have no direction to push along; a later substep (or another
+    // constraint) separates them.
+    if (!(len > 0.0) || !(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(len)) return {};
+    const D3 n = d * (1.0 / len); // grad_0 C = n, grad_1 C = -n
+    const double dLambda = -(len - double(rest)) / denom;
+    Correction2 out{toF(n * (double(w0) * dLambda)), toF(n * (-double(w1) * dLambda))};
+    if (!isFinite(out.dx0) || !isFinite(out.dx1)) return {};
+    return out;
+}
+
+inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
+                                      float compliance, float h, float& lambda)
+{
+    using namespace detail;
+    const D3 d = toD(x0) - toD(x1);
+    const double len = std::sqrt(norm2(d));
+    const double at = alphaTilde(compliance, h);
+    const double denom = double(w0) + double(w1) + at;
+    if (!(len > 0.0) || !(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(len)) return {};
+    const D3 n = d * (1.0 / len);
+    const double dLambda = (-(len - double(rest)) - at * double(lambda)) / denom;
+    Correction2 out{toF(n * (double(w0) * dLambda)), toF(n * (-double(w1) * dLambda))};
+    if (!isFinite(out.dx0) || !isFinite(out.dx1)) return {};
+    lambda = float(double(lambda) + dLambda);
+    return out;
+}
+
+inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, const std::array<float, 4>& w,
+                                              const std::array<double, 4>& k, float compliance, float h)
+{
+    using namespace detail;
+    // sum_i k_i = 0 up to rounding (Q annihilates translations); positions relative to x0 keep
+    // that rounding from growing with the distance to the origin.
+    const D3 x0 = toD(xf[0]);
+    D3 v{};
+    for (int i = 1; i < 4; ++i) v = v + (toD(xf[i]) - x0) * k[i];
+    const double c = 0.5 * norm2(v);
+    std::array<D3, 4> grad;
+    for (int i = 0; i < 4; ++i) grad[i] = v * k[i];
+    return applyXpbd(grad, w, c, compliance, h);
+}
 
 } // namespace sdfcloth

@@ -54,7 +54,7 @@ private:
     // The same, in colour order (mColoring.order), so a colour's sweep streams through memory.
     std::vector<std::array<std::uint32_t, 4>> mColoredHinges;
     std::vector<float> mColoredRestAngles;
-    std::vector<std::array<float, 10>> mColoredQ;
+    std::vector<std::array<double, 4>> mColoredK; // isometricBendingFactor of mQ
     Coloring mColoring;
 };
 
