@@ -1,5 +1,5 @@
 // bench_contact: what contact detection and response cost per substep for each contact set, and
-// what the closest-point search costs against the error it leaves (issue 4: the first
+// what the closest-point search costs against the error it leaves (the first
 // accuracy-vs-time table).
 //
 // Part 1, contacts on a draped cloth. A 316x316 (100k vertices) makeRectangleModel cloth

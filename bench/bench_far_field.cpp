@@ -1,4 +1,4 @@
-// bench_far_field: what VdbSdf's far field costs, and when (issue 7: a scene pays only for the
+// bench_far_field: what VdbSdf's far field costs, and when (a scene pays only for the
 // effects it asks for). The grid: data/scenes/box.vdb (sdfbake of data/meshes/box.obj), or an
 // analytic sphere level set in smoke mode (SDFCLOTH_BENCH_SMOKE=1).
 //   Load/off     readVdb + VdbSdf construction, far field off

@@ -334,7 +334,7 @@ void summarize(const std::map<std::string, SummaryReporter::Result>& results, st
     }
     for (const auto& [name, r] : results)
         if (r.error) out << "ERROR " << name << ": " << r.errorMessage << "\n";
-    out << "targets (issue 3): ours(1 thread) >= serial per core; ours(2 threads) >= 1.6x serial on the 100k cloth\n";
+    out << "targets: ours(1 thread) >= serial per core; ours(2 threads) >= 1.6x serial on the 100k cloth\n";
 }
 
 } // namespace

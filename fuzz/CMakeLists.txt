@@ -1,4 +1,4 @@
-# libFuzzer harnesses (issue 7, item 2), built with -DSDFCLOTH_BUILD_FUZZERS=ON (clang 14 only,
+# libFuzzer harnesses, built with -DSDFCLOTH_BUILD_FUZZERS=ON (clang 14 only,
 # fuzzing.cmake). tools/fuzz.sh builds them into build-fuzz/ and runs each for a bounded time.
 # The harness bodies live in fuzz_entries.cpp, which tests/fuzz/ also compiles into a plain
 # GoogleTest that replays corpus/ and regressions/ in every build.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Rewrites docs/robustness.md's measured parts in one go (issue 7):
+# Rewrites docs/robustness.md's measured parts in one go:
 #   1. the hard-case table: `sdfcloth robustness tests/hard/cases.json --doc docs/robustness.md`
 #      (build/ must hold a current sdfcloth: tools/build.sh);
 #   2. the fuzz table: tools/fuzz.sh for SECONDS per harness (default 60) in build-san/, its
@@ -14,7 +14,6 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 rc=0
-commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
 build/tools/sdfcloth/sdfcloth robustness tests/hard/cases.json -o build/robustness --doc docs/robustness.md -q || rc=1
 
 replace_between() { # file, marker name, content file
@@ -36,7 +35,7 @@ PY
 fuzzlog=$(mktemp)
 FUZZ_BUILD=build-san bash tools/fuzz.sh "$seconds" >/dev/null 2>"$fuzzlog" || rc=1
 {
-  echo "Produced at $commit by \`tools/robustness-report.sh $seconds\` (\`tools/fuzz.sh $seconds\`, build-san, $(nproc) cores):"
+  echo "Produced by \`tools/robustness-report.sh $seconds\` (\`tools/fuzz.sh $seconds\`, build-san, $(nproc) cores):"
   echo
   tail -n +3 build-san/fuzz-summary.md
 } >"$fuzzlog.md"
@@ -44,7 +43,7 @@ replace_between docs/robustness.md "fuzz table" "$fuzzlog.md" || rc=1
 
 sanlog=$(mktemp)
 {
-  echo "Produced at $commit by \`tools/robustness-report.sh\` (\`SANITIZE_LABELS='unit|hard|fuzz' SANITIZE_EXCLUDE='^BenchAccuracy[.]QuickSweep' tools/sanitize.sh asan tsan\`: the stability suite under ASan too):"
+  echo "Produced by \`tools/robustness-report.sh\` (\`SANITIZE_LABELS='unit|hard|fuzz' SANITIZE_EXCLUDE='^BenchAccuracy[.]QuickSweep' tools/sanitize.sh asan tsan\`: the stability suite under ASan too):"
   echo
   echo '```'
   SANITIZE_LABELS='unit|hard|fuzz' SANITIZE_EXCLUDE='^BenchAccuracy[.]QuickSweep' bash tools/sanitize.sh asan tsan 2>&1 | grep -E '^sanitize:|tests passed|tests failed|SUMMARY' || true

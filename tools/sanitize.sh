@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The sanitizer and fuzz checks of issue 7. `tools/test.sh --all` (what CI runs) runs all three.
+# The sanitizer and fuzz checks. `tools/test.sh --all` (what CI runs) runs all three.
 #
 #   tools/sanitize.sh asan   ASan + UBSan (clang 14): build-san/, every test labelled unit or
 #                            fuzz (the harnesses replaying their seeds and kept crash inputs),

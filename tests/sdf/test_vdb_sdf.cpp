@@ -494,7 +494,7 @@ TEST(VdbSdf, FarFieldIsBitwiseTheSameAtAnyThreadCount)
 
 TEST(VdbSdf, FarFieldIsBuiltOnlyByTheFirstQueryDeeperThanTheBand)
 {
-    // Lazy (issue 7: a scene pays only for what it uses): queries outside and through the band
+    // Lazy (a scene pays only for what it uses): queries outside and through the band
     // never build it; the first one that reads a saturated-inside value does, and from then on
     // every answer is bitwise the one of a far field built up front (prepareFarField()), deep
     // and shallow alike. Off: never built, however deep the query.

@@ -18,7 +18,7 @@ endif()
 sdfcloth_add_test(test_sdfcloth_compare test_sdfcloth_compare.cpp)
 target_compile_definitions(test_sdfcloth_compare PRIVATE SDFCLOTH_EXE="$<TARGET_FILE:sdfcloth_cli>")
 add_dependencies(test_sdfcloth_compare sdfcloth_cli)
-# Issue 7 item 4: SIGKILL mid-write, `simulate --resume` bitwise, refused resumes.
+# SIGKILL mid-write, `simulate --resume` bitwise, refused resumes.
 sdfcloth_add_test(test_resume test_resume.cpp)
 target_compile_definitions(test_resume PRIVATE SDFCLOTH_EXE="$<TARGET_FILE:sdfcloth_cli>" SDFBAKE_EXE="$<TARGET_FILE:sdfbake>")
 add_dependencies(test_resume sdfcloth_cli sdfbake)

@@ -1,4 +1,4 @@
-// "Nothing lost" (issue 7, item 4): `sdfcloth simulate` and `sdfbake` killed with SIGKILL
+// "Nothing lost": `sdfcloth simulate` and `sdfbake` killed with SIGKILL
 // mid-write leave no partial file under a final name, and `sdfcloth simulate --resume out/`
 // continues from out/checkpoint.bin to the same frames, byte for byte, as an uninterrupted run
 // (metrics.csv too but for its wall-clock step_seconds column; jitter.csv exactly). A resume

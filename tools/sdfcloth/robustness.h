@@ -1,4 +1,4 @@
-// sdfcloth robustness: the stability suite (issue 7, item 1; docs/robustness.md).
+// sdfcloth robustness: the stability suite (docs/robustness.md).
 //
 //   sdfcloth robustness [cases.json] [--case NAME]... [--frames-scale f] [-o outdir] [--threads N]
 //                       [--doc docs/robustness.md]
