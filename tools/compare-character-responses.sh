@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The contact responses side by side on curved baked surfaces: the character suite's damped
-# drape (tests/character/scenes/drape-ogre.json: the 61 x 61 cloth, damping 1/s) on team meshes
+# drape (tests/character/scenes/drape-ogre.json: the 61 x 61 cloth, here at damping 1/s) on team meshes
 # baked by `sdfbake` with its defaults (tools/bake-character.sh), run by `sdfcloth compare` once
 # per response (pbd, velocity, split) for 4 s, jitter measured over 2-4 s at the contact
 # vertices of the bake. Prints one table (RMS normal motion of contact vertices per step and
@@ -35,6 +35,9 @@ s = json.load(open(src))
 s["description"] = ("Damped drape (1/s) of the character suite's 61 x 61 cloth on %s baked by sdfbake's "
                     "defaults; jitter of the contact vertices from 2 s to 4 s." % name)
 s["frames"] = 400
+# Damping 1/s, lighter than the suite's drape (which must come to rest by 5 s): the contact
+# vertices still move between 2 s and 4 s, which is what the responses are compared on.
+s["material"]["damping"] = 1.0
 s["effects"]["colliders"][0]["sdf"] = {"vdb": vdb}
 s["metrics"] = {"jitter": {"collider": 0, "vertex": {"grid_row": 30, "grid_column": 30}, "start": 2.0}}
 s["output"] = {"format": "obj", "every": 100}

@@ -31,6 +31,10 @@ FIT = {
 }
 RESOLUTIONS = [128, 256, 512]
 SLICE_RES = 256
+# The meshes whose drop is in the slice: a character (thin limbs, a face), a smooth organic
+# shape, a part with holes and a CAD part with sharp creases. The other three repeat those
+# shapes; they run in the whole suite.
+SLICE_MESHES = ["ogre", "spot", "rocker-arm", "fandisk"]
 SETTINGS = [None, "draft", "production", "hero"]
 
 FLOOR = {"sdf": {"plane": {}}}
@@ -78,7 +82,7 @@ for mesh in FIT:
                  "bake": {"mesh": MESHES + "/" + mesh + ".obj", "scale": scale, "translate": translate,
                           "voxel_size": round(0.6 / res, 9)},
                  "measure": {"every": 10},
-                 "labels": ["shared"] + (["slice"] if res == SLICE_RES and q is None else [])}
+                 "labels": ["shared"] + (["slice"] if res == SLICE_RES and q is None and mesh in SLICE_MESHES else [])}
             if q: c["quality"] = q
             cases.append(c)
 
@@ -115,10 +119,15 @@ for res in RESOLUTIONS:
         cases.append({"name": "mannequin-%s-%d" % (where, res),
                       "what": "cloth dropped on a mannequin's %s (narrow gaps, thin limbs), sampled at %d^3" % (where, res),
                       "scene": path, "kind": "drape", "measure": {"every": 10},
-                      "labels": ["slice"] if res == SLICE_RES else []})
+                      # the arm's gap in the slice: the shoulders are the same shape, less the gap
+                      "labels": ["slice"] if res == SLICE_RES and where == "arm" else []})
 
-# A damped drape that must come to rest and not chatter.
-path = write("drape-ogre", drop_scene("ogre", damping=1.0, seconds=6.0))
+# A damped drape that must come to rest and not chatter. Damping v <- v exp(-c h) leaves an
+# underdamped swing (a flap hanging off the shoulders) decaying as exp(-c t / 2): to take a
+# 1 m/s swing below the 1 cm/s bound by 5 s needs c >= 2 ln(100) / 5 = 1.84/s. At c = 1/s the
+# corners still swung at 23-81 mm/s at 5-6 s (decaying, at about 1.2/s: faster than the 0.5/s
+# of the damping alone, so the solver added nothing); at 2.5/s they rest below 2 mm/s by 4 s.
+path = write("drape-ogre", drop_scene("ogre", damping=2.5, seconds=6.0))
 scale, translate, h = FIT["ogre"]
 cases.append({"name": "drape-ogre-256", "what": "damped drape on ogre at 256^3, defaults: rests by 5 s, no chatter",
               "scene": path, "kind": "drape",
@@ -201,7 +210,6 @@ EXPECTED_FAIL = {
     "drop-stanford-bunny-256": "edges over the ears stretch to 20.6% for a frame (bound 15%); p99 2.3%",
     "drop-fandisk-256": "one edge sliding over a crease stretches to 21.8% for a frame (bound 15%); p99 2.1%",
     "mannequin-arm-256": "one edge stretches to 17.9% where the cloth falls past the shoulder (bound 15%); p99 2.5%",
-    "drape-ogre-256": "still sliding after 5 s with damping 1/s: fastest vertex 88 mm/s (bound 10 mm/s; lag-1 +0.75, creep)",
     "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
 }
 for c in cases:
