@@ -11,7 +11,14 @@
 #                            HardContacts.* run for 150 frames: 70 s) and the kill-and-resume
 #                            loops Resume.Killed* (75-85 s each: the checkpoint and resume paths
 #                            run under ASan in Checkpoint.* and Resume.InterruptedRun..., the
-#                            bake's atomic write in AtomicFile.* and SdfbakeCli.*);
+#                            bake's atomic write in AtomicFile.* and SdfbakeCli.*), and the
+#                            long drapes of the solver and contact tests (100-215 s each under
+#                            ASan on 2 cores: BuildSimulation.DrapeOnASphere... and
+#                            .UndampedSwinging..., HardContacts.ThinRod, .SharpBoxEdge and the
+#                            200-step bitwise run; the same solver, contact and response code
+#                            runs under ASan in HardContacts.ConeTip, .WarmStarts..., DeepInside.*,
+#                            ExtremeParameters.* and the short BuildSimulation.* tests, and the
+#                            threaded determinism under TSan);
 #                            SANITIZE_LABELS='unit|hard|fuzz' adds the stability suite (10 more
 #                            minutes of 2 cores); any sanitizer report fails the run
 #   tools/sanitize.sh fuzz   the libFuzzer harnesses of the same build-san/, FUZZ_SECONDS each
@@ -91,7 +98,7 @@ for mode in "${modes[@]}"; do
   case "$mode" in
     asan)
       labels="${SANITIZE_LABELS:-unit|fuzz}"
-      exclude="${SANITIZE_EXCLUDE-^(BenchAccuracy[.]QuickSweep|HardContactsLong[.]|Resume[.]Killed)}"
+      exclude="${SANITIZE_EXCLUDE-^(BenchAccuracy[.]QuickSweep|HardContactsLong[.]|Resume[.]Killed|BuildSimulation[.](DrapeOnASphere|UndampedSwinging)|HardContacts[.](ThinRod|SharpBoxEdge|EveryHardSceneIsBitwise))}"
       echo "sanitize: ASan + UBSan (clang 14), suites '$labels', not '$exclude' (build-san)"
       cmake --build build-san -j "$jobs"
       # detect_leaks=0: OpenVDB's and TBB's process-lifetime singletons are reported as leaks.

@@ -120,6 +120,80 @@ TEST(ValueFloor, RotatedTransformsAndTilesInsideAreHonoured)
     EXPECT_FALSE(sdf.wsBoxAbove(boxAt({NAN, 0.f, 0.f}, 0.1f), 0.f));
 }
 
+TEST(ValueFloor, APointIsTestedOverEveryVoxelItsKernelReads)
+{
+    // The index box is the kernel's own stencil, no wider: a box that is a single point p must
+    // not say "above" a level just over phi(p), wherever p lies in its cell, on a cell face
+    // (integer index) or where the B-spline's rounding turns (half-integer), on axis-aligned
+    // and rotated grids, through both read paths.
+    initializeOpenVdb();
+    openvdb::FloatGrid::Ptr aligned =
+        openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, openvdb::Vec3f(0.f), kVoxel, 2.f);
+    openvdb::FloatGrid::Ptr rotated = aligned->deepCopy();
+    openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(kVoxel);
+    xf->preRotate(0.4, openvdb::math::Z_AXIS);
+    xf->postTranslate(openvdb::Vec3d(0.013, -0.007, 0.021));
+    rotated->setTransform(xf);
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<float> u(-0.36f, 0.36f);
+    const float snaps[] = {0.f, 0.5f, 1e-6f, 0.5f - 1e-6f, 0.5f + 1e-6f, 1.f - 1e-6f};
+    for (const openvdb::FloatGrid::Ptr& grid : {aligned, rotated})
+        for (const SdfInterpolation interp : kInterps)
+            for (const VdbReadPath path : kPaths) {
+                const VdbSdf sdf(grid, VdbSdfSettings{interp, path});
+                int tested = 0, tight = 0;
+                for (int n = 0; n < 4000; ++n) {
+                    // In the outer band of the sphere (r 0.3, 2 voxels wide).
+                    Vec3f p(u(rng), u(rng), u(rng));
+                    p = p * ((0.3f + 0.018f * (0.5f + u(rng) / 0.72f)) / std::max(1e-3f, length(p)));
+                    if (grid == aligned) {
+                        // Put the point's index coordinates on a face or a rounding tie.
+                        const float f = snaps[n % 6];
+                        p = Vec3f((std::floor(p.x / kVoxel) + f) * kVoxel, (std::floor(p.y / kVoxel) + f) * kVoxel,
+                                  (std::floor(p.z / kVoxel) + (n % 3 ? f : 0.25f)) * kVoxel);
+                    }
+                    const float phi = sdf.wsValue(p);
+                    if (!(phi > 0.f) || phi >= 0.95f * float(sdf.background())) continue; // in the outer band
+                    ++tested;
+                    const float level = phi + 1e-4f * kVoxel;
+                    BBox3f point;
+                    point.expand(p);
+                    ASSERT_FALSE(sdf.wsBoxAbove(point, level))
+                        << "phi " << phi << " at " << p.x << " " << p.y << " " << p.z << ", level " << level;
+                    // And no wider: it says "above" a level just under the least voxel of that
+                    // stencil (floor(x) .. floor(x) + 1 trilinear, nearbyint(x) -/+ 1 B-spline),
+                    // widened to the floor's 2^3 blocks.
+                    const openvdb::Vec3d x = grid->transform().worldToIndex(openvdb::Vec3d(p.x, p.y, p.z));
+                    const bool lin = interp == SdfInterpolation::Trilinear;
+                    openvdb::Coord c0, c1;
+                    for (int a = 0; a < 3; ++a) {
+                        c0[a] = lin ? int(std::floor(x[a])) : int(std::nearbyint(x[a])) - 1;
+                        c1[a] = lin ? c0[a] + 1 : c0[a] + 2;
+                        // The floor keeps minima of 2^3 blocks: its answer is that fine.
+                        c0[a] &= ~1;
+                        c1[a] |= 1;
+                    }
+                    const auto acc = grid->getConstAccessor();
+                    float least = INFINITY;
+                    for (int i = c0.x(); i <= c1.x(); ++i)
+                        for (int j = c0.y(); j <= c1.y(); ++j)
+                            for (int k = c0.z(); k <= c1.z(); ++k) least = std::min(least, acc.getValue({i, j, k}));
+                    // (Index coordinates within 1e-3 of a stencil boundary may round either way.)
+                    bool nearTie = false;
+                    for (int a = 0; a < 3; ++a) {
+                        const double f = lin ? x[a] - std::floor(x[a]) : x[a] + 0.5 - std::floor(x[a] + 0.5);
+                        nearTie = nearTie || f < 1e-3 || f > 1.0 - 1e-3;
+                    }
+                    if (least > 0.01f * kVoxel && !nearTie) {
+                        ++tight;
+                        EXPECT_TRUE(sdf.wsBoxAbove(point, 0.999f * least)) << "least " << least << " at " << p.x << " " << p.y << " " << p.z;
+                    }
+                }
+                EXPECT_GT(tested, 300);
+                EXPECT_GT(tight, 100);
+            }
+}
+
 TEST(ValueFloor, AnalyticShapesKnowNoBound)
 {
     const SphereSdf s({0.f, 0.f, 0.f}, 0.3f);

@@ -666,8 +666,10 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
     // The far field lowers values at or below the saturation value: a level there is unsafe.
     if (d.far.pending && !(level > d.far.sat)) return false;
     // The index box of the world box (an affine map: centre mapped, half-extent through |M|),
-    // then every voxel a kernel reads for a point in it: trilinear floor(x) and floor(x) + 1,
-    // the B-spline round(x) - 1 .. round(x) + 1.
+    // then every voxel the kernel reads for a point in it: trilinear floor(x) and floor(x) + 1,
+    // the B-spline nearbyint(x) - 1 .. nearbyint(x) + 1. No wider: one
+    // voxel more on each side turns the box of a 5-voxel element into one 40% larger per axis,
+    // and near the surface that is the difference between culled and searched.
     const float cw[3] = {0.5f * (wsBox.min.x + wsBox.max.x) - d.t[0], 0.5f * (wsBox.min.y + wsBox.max.y) - d.t[1],
                          0.5f * (wsBox.min.z + wsBox.max.z) - d.t[2]};
     const float ew[3] = {0.5f * (wsBox.max.x - wsBox.min.x), 0.5f * (wsBox.max.y - wsBox.min.y),
@@ -677,12 +679,20 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
     for (int a = 0; a < 3; ++a) {
         const float* m = d.m + 3 * a;
         const float c = m[0] * cw[0] + m[1] * cw[1] + m[2] * cw[2];
-        // Widened by a 1e-5 relative margin against the round-off of this map.
-        const float e = (std::fabs(m[0]) * ew[0] + std::fabs(m[1]) * ew[1] + std::fabs(m[2]) * ew[2]) * 1.00001f + 1e-4f;
+        // Widened against the round-off of this map and of the kernels' own (a few ulps of the
+        // index, 1e-6 |c|, and 1e-5 of the half-extent): the box then holds every index a point
+        // of the world box can map to.
+        const float e = (std::fabs(m[0]) * ew[0] + std::fabs(m[1]) * ew[1] + std::fabs(m[2]) * ew[2]) * 1.00001f +
+                        1e-4f + 1e-6f * std::fabs(c);
         const float l = c - e, u = c + e;
         if (!(l > -kFar && u < kFar)) return false; // NaN, or beyond the index range
-        lo[a] = int(std::floor(l)) - 1;
-        hi[a] = int(std::floor(u)) + 2;
+        if (d.settings.interpolation == SdfInterpolation::Trilinear) {
+            lo[a] = int(std::floor(l));
+            hi[a] = int(std::floor(u)) + 1;
+        } else {
+            lo[a] = int(std::nearbyint(l)) - 1; // the kernel's own rounding (monotone)
+            hi[a] = int(std::nearbyint(u)) + 1;
+        }
     }
     // Padded for the round-off of the kernels' weighted sums (relative 1e-7 of values that are
     // a few voxels at most): the interpolant then cannot come out below level.
