@@ -161,17 +161,16 @@ TEST(ValueFloor, APointIsTestedOverEveryVoxelItsKernelReads)
                     ASSERT_FALSE(sdf.wsBoxAbove(point, level))
                         << "phi " << phi << " at " << p.x << " " << p.y << " " << p.z << ", level " << level;
                     // And no wider: it says "above" a level just under the least voxel of that
-                    // stencil (floor(x) .. floor(x) + 1 trilinear, nearbyint(x) -/+ 1 B-spline),
-                    // widened to the floor's 2^3 blocks.
+                    // stencil (floor(x) .. floor(x) + 1 trilinear, nearbyint(x) -/+ 1 B-spline).
                     const openvdb::Vec3d x = grid->transform().worldToIndex(openvdb::Vec3d(p.x, p.y, p.z));
                     const bool lin = interp == SdfInterpolation::Trilinear;
                     openvdb::Coord c0, c1;
                     for (int a = 0; a < 3; ++a) {
                         c0[a] = lin ? int(std::floor(x[a])) : int(std::nearbyint(x[a])) - 1;
                         c1[a] = lin ? c0[a] + 1 : c0[a] + 2;
-                        // The floor keeps minima of 2^3 blocks: its answer is that fine.
-                        c0[a] &= ~1;
-                        c1[a] |= 1;
+                        // Through NanoVDB a box this small is read voxel by voxel; otherwise the
+                        // floor's minima of 2^3 blocks are as fine as the answer gets.
+                        if (path != VdbReadPath::NanoVdb) c0[a] &= ~1, c1[a] |= 1;
                     }
                     const auto acc = grid->getConstAccessor();
                     float least = INFINITY;

@@ -31,6 +31,10 @@ constexpr int kLeafMask = ~7;
 
 #define SDFCLOTH_INLINE inline __attribute__((always_inline))
 
+/// Index boxes of at most this many voxels that the value floor cannot clear are read voxel by
+/// voxel (wsBoxAbove): 4^3, the stencil of a part a voxel or two wide.
+constexpr long kExactBoxVoxels = 64;
+
 constexpr const char* kFarNotYet = "not built yet: built on the first query deeper than the band";
 
 struct NanoSource {
@@ -697,7 +701,24 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
     // Padded for the round-off of the kernels' weighted sums (relative 1e-7 of values that are
     // a few voxels at most): the interpolant then cannot come out below level.
     const float pad = 1e-5f * (std::fabs(level) + float(d.voxelSize));
-    return d.floor.allAtLeast(openvdb::Coord(lo[0], lo[1], lo[2]), openvdb::Coord(hi[0], hi[1], hi[2]), level + pad);
+    if (d.floor.allAtLeast(openvdb::Coord(lo[0], lo[1], lo[2]), openvdb::Coord(hi[0], hi[1], hi[2]), level + pad))
+        return true;
+    // The floor holds minima of 2^3 blocks; a box of a few voxels (a small part of an element
+    // near the surface) is read voxel by voxel instead, which settles the boxes whose blocks
+    // reach below the level only outside the stencil. Raw values: the far field lowers only
+    // values at or below its saturation value, which are below any level that gets here.
+    if (!d.nano) return false;
+    const long n = long(hi[0] - lo[0] + 1) * long(hi[1] - lo[1] + 1) * long(hi[2] - lo[2] + 1);
+    if (n > kExactBoxVoxels) return false;
+    NanoSource src(*d.nano);
+    for (int i = lo[0]; i <= hi[0]; ++i)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+            for (int k = lo[2]; k <= hi[2]; ++k) {
+                float tile;
+                const float* v = src.leafValues(i, j, k, &tile);
+                if (!((v ? v[leafOffset(i, j, k)] : tile) >= level + pad)) return false;
+            }
+    return true;
 }
 
 BBox3f VdbSdf::wsBounds() const { return mImpl->bounds; }
