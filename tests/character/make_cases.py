@@ -205,7 +205,6 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 # numbers: docs/robustness.md). ctest passes them only while they fail, so a fix must update
 # this list.
 EXPECTED_FAIL = {
-    "drop-spot-256": "one edge over a horn tip stretches to 16.1% for a frame (bound 15%); p99 2.4%",
     "drop-cow-256": "one edge stretches to 16.9% for a frame (bound 15%); p99 2.1%",
     "drop-stanford-bunny-256": "edges over the ears stretch to 20.6% for a frame (bound 15%); p99 2.3%",
     "drop-fandisk-256": "one edge sliding over a crease stretches to 21.8% for a frame (bound 15%); p99 2.1%",
