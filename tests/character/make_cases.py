@@ -207,8 +207,8 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 EXPECTED_FAIL = {
     "drop-cow-256": "one edge stretches to 16.9% for a frame (bound 15%); p99 2.1%",
     "drop-stanford-bunny-256": "edges over the ears stretch to 20.6% for a frame (bound 15%); p99 2.3%",
-    "drop-fandisk-256": "one edge sliding over a crease stretches to 21.8% for a frame (bound 15%); p99 2.1%",
-    "mannequin-arm-256": "one edge stretches to 17.9% where the cloth falls past the shoulder (bound 15%); p99 2.5%",
+    "drop-fandisk-256": "one edge sliding over a crease stretches to 22.3% for a frame (bound 15%); p99 2.0%",
+    "mannequin-arm-256": "one edge stretches to 18.5% where the cloth falls past the shoulder (bound 15%); p99 2.5%",
     "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
 }
 for c in cases:
