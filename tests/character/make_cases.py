@@ -205,8 +205,8 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 # numbers: docs/robustness.md). ctest passes them only while they fail, so a fix must update
 # this list.
 EXPECTED_FAIL = {
-    "drop-cow-256": "one edge stretches to 16.9% for a frame (bound 15%); p99 2.1%",
-    "drop-stanford-bunny-256": "edges over the ears stretch to 20.6% for a frame (bound 15%); p99 2.3%",
+    "drop-cow-256": "one edge stretches to 20.1% for a frame (bound 15%); p99 2.1%",
+    "drop-stanford-bunny-256": "edges over the ears stretch to 17.7% for a frame (bound 15%); p99 2.2%",
     "drop-fandisk-256": "one edge sliding over a crease stretches to 22.3% for a frame (bound 15%); p99 2.0%",
     "mannequin-arm-256": "one edge stretches to 18.5% where the cloth falls past the shoulder (bound 15%); p99 2.5%",
     "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
