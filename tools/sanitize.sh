@@ -12,8 +12,8 @@
 #                            loops Resume.Killed* (75-85 s each: the checkpoint and resume paths
 #                            run under ASan in Checkpoint.* and Resume.InterruptedRun..., the
 #                            bake's atomic write in AtomicFile.* and SdfbakeCli.*), and the
-#                            long drapes of the solver and contact tests (100-215 s each under
-#                            ASan on 2 cores: BuildSimulation.DrapeOnASphere... and
+#                            long drapes of the solver and contact tests (100-215 s each in an
+#                            ASan run on the 2-core VM while it also did other work: BuildSimulation.DrapeOnASphere... and
 #                            .UndampedSwinging..., HardContacts.ThinRod, .SharpBoxEdge and the
 #                            200-step bitwise run; the same solver, contact and response code
 #                            runs under ASan in HardContacts.ConeTip, .WarmStarts..., DeepInside.*,

@@ -126,7 +126,8 @@ for res in RESOLUTIONS:
 # underdamped swing (a flap hanging off the shoulders) decaying as exp(-c t / 2): to take a
 # 1 m/s swing below the 1 cm/s bound by 5 s needs c >= 2 ln(100) / 5 = 1.84/s. At c = 1/s the
 # corners still swung at 23-81 mm/s at 5-6 s (decaying, at about 1.2/s: faster than the 0.5/s
-# of the damping alone, so the solver added nothing); at 2.5/s they rest below 2 mm/s by 4 s.
+# of the damping alone, so the solver added nothing); at 2.5/s the fastest vertex after 5 s
+# moves 9.2 mm/s (docs/robustness.md, Characters).
 path = write("drape-ogre", drop_scene("ogre", damping=2.5, seconds=6.0))
 scale, translate, h = FIT["ogre"]
 cases.append({"name": "drape-ogre-256", "what": "damped drape on ogre at 256^3, defaults: rests by 5 s, no chatter",
@@ -201,9 +202,9 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
               "threshold_reasons": {"strain_max": "the collider drags the cloth while it turns (docs/robustness.md, Characters: max <= 50% while it moves)"},
               "labels": ["slice"]})
 
-# Slice cases that fail their bounds at the defaults today, with what they show (measured
-# numbers: docs/robustness.md). ctest passes them only while they fail, so a fix must update
-# this list.
+# The 256^3 cases at the defaults that fail their bounds, with what they show (measured
+# numbers: docs/robustness.md). ctest passes the slice's among them only while they fail, so a
+# fix must update this list.
 EXPECTED_FAIL = {
     "drop-cow-256": "one edge stretches to 20.1% for a frame (bound 15%); p99 2.1%",
     "drop-stanford-bunny-256": "edges over the ears stretch to 17.7% for a frame (bound 15%); p99 2.2%",

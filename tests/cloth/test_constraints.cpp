@@ -397,12 +397,14 @@ TEST(Isometric, DegenerateRestGivesZeroQ)
     for (const Vec3f& v : isometricBendingCorrection(point, kUnit, good, 0.f, 0.01f).dx) EXPECT_EQ(v, Vec3f{});
 }
 
-TEST(Isometric, TheFactorReproducesQAndGivesTheSameCorrectionBitwise)
+TEST(Isometric, TheFactorReproducesQAndItsCorrectionIsQs)
 {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(0.2f, 1.5f);
     for (int n = 0; n < 200; ++n) {
-        const Hinge rest = hingeAt(kPi, u(rng) - 0.5f, u(rng), u(rng), u(rng));
+        const float z2 = u(rng) - 0.5f, z3 = u(rng), d2 = u(rng), d3 = u(rng);
+        // Flat and folded rest hinges (Q depends on the rest edge lengths only).
+        const Hinge rest = hingeAt(n % 2 ? kPi : 1.0 + 0.01 * n, z2, z3, d2, d3);
         const auto q = isometricBendingQ(rest);
         const auto k = isometricBendingFactor(q);
         // Q = k k^T, to the float rounding of Q's entries.
@@ -413,10 +415,27 @@ TEST(Isometric, TheFactorReproducesQAndGivesTheSameCorrectionBitwise)
         Hinge x = rest;
         for (auto& p : x) p += randomVec(rng, 0.2f);
         const std::array<float, 4> w{u(rng), u(rng), 0.f, u(rng)};
+        // The XPBD step of C = 1/2 sum_ij Q_ij x_i . x_j, grad_i C = sum_j Q_ij x_j, straight
+        // from the 10 entries (in double, positions relative to x0 as the kernel takes them).
+        double xd[4][3], g[4][3] = {}, c = 0.0;
+        for (int i = 0; i < 4; ++i)
+            for (int a = 0; a < 3; ++a) xd[i][a] = double(x[i][a]) - double(x[0][a]);
+        const auto Q = [&](int i, int j) { return double(q[i <= j ? i * 4 - i * (i - 1) / 2 + (j - i) : j * 4 - j * (j - 1) / 2 + (i - j)]); };
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j)
+                for (int a = 0; a < 3; ++a) g[i][a] += Q(i, j) * xd[j][a], c += 0.5 * Q(i, j) * xd[i][a] * xd[j][a];
         for (float compliance : {0.f, 1e-4f}) {
-            const Correction4 a = isometricBendingCorrection(x, w, q, compliance, 0.005f);
-            const Correction4 b = isometricBendingCorrection(x, w, k, compliance, 0.005f);
-            for (int i = 0; i < 4; ++i) EXPECT_EQ(a.dx[i], b.dx[i]) << n << " vertex " << i;
+            const float h = 0.005f;
+            double denom = double(compliance) / (double(h) * h), gmax = 0.0;
+            for (int i = 0; i < 4; ++i)
+                for (int a = 0; a < 3; ++a) denom += double(w[i]) * g[i][a] * g[i][a], gmax = std::max(gmax, std::fabs(g[i][a]));
+            const Correction4 b = isometricBendingCorrection(x, w, k, compliance, h);
+            for (int i = 0; i < 4; ++i)
+                for (int a = 0; a < 3; ++a) {
+                    const double ref = -c / denom * double(w[i]) * g[i][a];
+                    // Q's float entries against k's: their rounding, times the step's scale.
+                    EXPECT_NEAR(b.dx[i][a], ref, 1e-4 * (std::fabs(c) / denom * gmax * 2.0) + 1e-9) << n << " vertex " << i;
+                }
         }
     }
     const Hinge bad{Vec3f{0, 0, 0}, Vec3f{0, 0, 1}, Vec3f{0, 0, 0.5f}, Vec3f{1, 0, 0.5f}};

@@ -1,5 +1,7 @@
-// Links the *installed* libsdfcloth: bakes a cube built in code and queries it.
+// Links the *installed* libsdfcloth: bakes a cube built in code and queries it, and runs an
+// inline constraint kernel of the installed headers.
 #include <sdfcloth/bake/bake.h>
+#include <sdfcloth/cloth/constraints.h>
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/version.h>
@@ -26,5 +28,9 @@ int main()
     const Vec3f p{0.1f, 0.55f, -0.2f}; // 1.6 voxels out: inside the 3-voxel band
     const float a = sdf.wsValue(p), b = exact.wsValue(p);
     std::printf("sdfcloth %s consumer: sign %s, phi %.5f (exact %.5f)\n", SDFCLOTH_VERSION_STRING, toString(r.signUsed), a, b);
-    return (r.signUsed == SignMethod::FloodFill && std::fabs(a - b) < 0.1f * float(r.voxelSize)) ? 0 : 1;
+    // The inline constraint kernels compile and link from the installed header: a pair 10%
+    // too long, both ends free, meets halfway.
+    const Correction2 d = distanceCorrection({0, 0, 0}, {1.1f, 0, 0}, 1.f, 1.f, 1.f, 0.f, 0.01f);
+    const bool kernelOk = std::fabs(d.dx0.x - 0.05f) < 1e-6f && std::fabs(d.dx1.x + 0.05f) < 1e-6f;
+    return (r.signUsed == SignMethod::FloodFill && std::fabs(a - b) < 0.1f * float(r.voxelSize) && kernelOk) ? 0 : 1;
 }

@@ -134,18 +134,32 @@ TEST(ValueFloor, APointIsTestedOverEveryVoxelItsKernelReads)
     xf->preRotate(0.4, openvdb::math::Z_AXIS);
     xf->postTranslate(openvdb::Vec3d(0.013, -0.007, 0.021));
     rotated->setTransform(xf);
+    // Far from the origin, rotated: indices near 2000 and world coordinates near 20 m, where a
+    // rotated map's round-off is many times that of the index.
+    const openvdb::Vec3f farCentre(20.f, -15.f, 12.f);
+    openvdb::FloatGrid::Ptr distant = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, farCentre, kVoxel, 2.f);
+    openvdb::math::Transform::Ptr farXf = openvdb::math::Transform::createLinearTransform(kVoxel);
+    farXf->preRotate(0.7, openvdb::math::Y_AXIS);
+    farXf->preRotate(0.2, openvdb::math::X_AXIS);
+    farXf->postTranslate(openvdb::Vec3d(3.1, -2.7, 5.3));
+    distant->setTransform(farXf);
     std::mt19937 rng(17);
     std::uniform_real_distribution<float> u(-0.36f, 0.36f);
     const float snaps[] = {0.f, 0.5f, 1e-6f, 0.5f - 1e-6f, 0.5f + 1e-6f, 1.f - 1e-6f};
-    for (const openvdb::FloatGrid::Ptr& grid : {aligned, rotated})
+    for (const openvdb::FloatGrid::Ptr& grid : {aligned, rotated, distant})
         for (const SdfInterpolation interp : kInterps)
             for (const VdbReadPath path : kPaths) {
                 const VdbSdf sdf(grid, VdbSdfSettings{interp, path});
+                const openvdb::Vec3d c = grid->transform().indexToWorld(
+                    grid == distant ? openvdb::Vec3d(farCentre) / double(kVoxel) : openvdb::Vec3d(0.0));
+                const Vec3f centre(float(c.x()), float(c.y()), float(c.z()));
                 int tested = 0, tight = 0;
                 for (int n = 0; n < 4000; ++n) {
-                    // In the outer band of the sphere (r 0.3, 2 voxels wide).
-                    Vec3f p(u(rng), u(rng), u(rng));
-                    p = p * ((0.3f + 0.018f * (0.5f + u(rng) / 0.72f)) / std::max(1e-3f, length(p)));
+                    // In the outer band of the sphere (r 0.3, 2 voxels wide). (One draw per
+                    // statement: the order of a constructor's arguments is unspecified.)
+                    const float dx = u(rng), dy = u(rng), dz = u(rng), dr = u(rng);
+                    Vec3f p(dx, dy, dz);
+                    p = centre + p * ((0.3f + 0.018f * (0.5f + dr / 0.72f)) / std::max(1e-3f, length(p)));
                     if (grid == aligned) {
                         // Put the point's index coordinates on a face or a rounding tie.
                         const float f = snaps[n % 6];
@@ -168,28 +182,30 @@ TEST(ValueFloor, APointIsTestedOverEveryVoxelItsKernelReads)
                     for (int a = 0; a < 3; ++a) {
                         c0[a] = lin ? int(std::floor(x[a])) : int(std::nearbyint(x[a])) - 1;
                         c1[a] = lin ? c0[a] + 1 : c0[a] + 2;
-                        // Through NanoVDB a box this small is read voxel by voxel; otherwise the
-                        // floor's minima of 2^3 blocks are as fine as the answer gets.
-                        if (path != VdbReadPath::NanoVdb) c0[a] &= ~1, c1[a] |= 1;
+                        // (A box this small is read voxel by voxel, through either read path.)
                     }
                     const auto acc = grid->getConstAccessor();
                     float least = INFINITY;
                     for (int i = c0.x(); i <= c1.x(); ++i)
                         for (int j = c0.y(); j <= c1.y(); ++j)
                             for (int k = c0.z(); k <= c1.z(); ++k) least = std::min(least, acc.getValue({i, j, k}));
-                    // (Index coordinates within 1e-3 of a stencil boundary may round either way.)
+                    // (Index coordinates within 1e-2 of a stencil boundary may round either way:
+                    // the box is widened by a few ulps of the map's terms, 7e-3 voxel on the
+                    // distant grid.)
                     bool nearTie = false;
                     for (int a = 0; a < 3; ++a) {
                         const double f = lin ? x[a] - std::floor(x[a]) : x[a] + 0.5 - std::floor(x[a] + 0.5);
-                        nearTie = nearTie || f < 1e-3 || f > 1.0 - 1e-3;
+                        nearTie = nearTie || f < 1e-2 || f > 1.0 - 1e-2;
                     }
-                    if (least > 0.01f * kVoxel && !nearTie) {
+                    // (Above 0.05 voxel the padding of the level, 1e-5 of it and of the voxel,
+                    // stays inside the 0.1 % margin.)
+                    if (least > 0.05f * kVoxel && !nearTie) {
                         ++tight;
                         EXPECT_TRUE(sdf.wsBoxAbove(point, 0.999f * least)) << "least " << least << " at " << p.x << " " << p.y << " " << p.z;
                     }
                 }
                 EXPECT_GT(tested, 300);
-                EXPECT_GT(tight, 100);
+                EXPECT_GT(tight, 50);
             }
 }
 

@@ -17,7 +17,7 @@ namespace sdfcloth {
 
 namespace {
 
-using namespace detail;
+using namespace constraints_detail;
 
 /// Below this sine of a triangle's angle at the shared edge, a hinge is treated as degenerate
 /// (zero area or collinear): its normal, and so its angle and gradients, are undefined.

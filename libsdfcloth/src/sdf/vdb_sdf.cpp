@@ -683,11 +683,16 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
     for (int a = 0; a < 3; ++a) {
         const float* m = d.m + 3 * a;
         const float c = m[0] * cw[0] + m[1] * cw[1] + m[2] * cw[2];
-        // Widened against the round-off of this map and of the kernels' own (a few ulps of the
-        // index, 1e-6 |c|, and 1e-5 of the half-extent): the box then holds every index a point
-        // of the world box can map to.
+        // Widened against the round-off of this map and of the kernels' own, which is a few
+        // ulps of what they sum and subtract (a rotated map's terms and the coordinates of the
+        // box, the point and t can be far larger than the index itself): 1e-6 of those
+        // magnitudes, and 1e-5 of the half-extent. The box then holds every index a point of
+        // the world box can map to.
+        const float terms = std::fabs(m[0]) * (std::fabs(cw[0]) + std::fabs(d.t[0]) + std::fabs(wsBox.max.x) + std::fabs(wsBox.min.x)) +
+                            std::fabs(m[1]) * (std::fabs(cw[1]) + std::fabs(d.t[1]) + std::fabs(wsBox.max.y) + std::fabs(wsBox.min.y)) +
+                            std::fabs(m[2]) * (std::fabs(cw[2]) + std::fabs(d.t[2]) + std::fabs(wsBox.max.z) + std::fabs(wsBox.min.z));
         const float e = (std::fabs(m[0]) * ew[0] + std::fabs(m[1]) * ew[1] + std::fabs(m[2]) * ew[2]) * 1.00001f +
-                        1e-4f + 1e-6f * std::fabs(c);
+                        1e-4f + 1e-6f * (terms + std::fabs(m[0] * ew[0]) + std::fabs(m[1] * ew[1]) + std::fabs(m[2] * ew[2]));
         const float l = c - e, u = c + e;
         if (!(l > -kFar && u < kFar)) return false; // NaN, or beyond the index range
         if (d.settings.interpolation == SdfInterpolation::Trilinear) {
@@ -706,19 +711,23 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
     // The floor holds minima of 2^3 blocks; a box of a few voxels (a small part of an element
     // near the surface) is read voxel by voxel instead, which settles the boxes whose blocks
     // reach below the level only outside the stencil. Raw values: the far field lowers only
-    // values at or below its saturation value, which are below any level that gets here.
-    if (!d.nano) return false;
+    // values at or below its saturation value, which are below any level that gets here. Both
+    // read paths hold the same values, so they answer alike.
+    for (int a = 0; a < 3; ++a)
+        if (hi[a] - lo[a] >= 4) return false; // (per axis first: the product of huge boxes overflows)
     const long n = long(hi[0] - lo[0] + 1) * long(hi[1] - lo[1] + 1) * long(hi[2] - lo[2] + 1);
     if (n > kExactBoxVoxels) return false;
-    NanoSource src(*d.nano);
-    for (int i = lo[0]; i <= hi[0]; ++i)
-        for (int j = lo[1]; j <= hi[1]; ++j)
-            for (int k = lo[2]; k <= hi[2]; ++k) {
-                float tile;
-                const float* v = src.leafValues(i, j, k, &tile);
-                if (!((v ? v[leafOffset(i, j, k)] : tile) >= level + pad)) return false;
-            }
-    return true;
+    const auto allVoxelsAtLeast = [&](auto&& src) {
+        for (int i = lo[0]; i <= hi[0]; ++i)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int k = lo[2]; k <= hi[2]; ++k) {
+                    float tile;
+                    const float* v = src.leafValues(i, j, k, &tile);
+                    if (!((v ? v[leafOffset(i, j, k)] : tile) >= level + pad)) return false;
+                }
+        return true;
+    };
+    return d.nano ? allVoxelsAtLeast(NanoSource(*d.nano)) : allVoxelsAtLeast(OpenSource(*d.grid));
 }
 
 BBox3f VdbSdf::wsBounds() const { return mImpl->bounds; }

@@ -83,7 +83,7 @@ inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& x, con
 
 // ---- Inline definitions: the kernels a solver sweep calls per constraint -------------------
 
-namespace detail {
+namespace constraints_detail {
 
 /// Double-precision 3-vectors for the kernels (see constraints.cpp for why double).
 struct D3 {
@@ -129,12 +129,12 @@ inline Correction4 applyXpbd(const std::array<D3, 4>& grad, const std::array<flo
     return out;
 }
 
-} // namespace detail
+} // namespace constraints_detail
 
 inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
                                       float compliance, float h)
 {
-    using namespace detail;
+    using namespace constraints_detail;
     const D3 d = toD(x0) - toD(x1);
     const double len = std::sqrt(norm2(d));
     const double wSum = double(w0) + double(w1);
@@ -152,7 +152,7 @@ inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0
 inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
                                       float compliance, float h, float& lambda)
 {
-    using namespace detail;
+    using namespace constraints_detail;
     const D3 d = toD(x0) - toD(x1);
     const double len = std::sqrt(norm2(d));
     const double at = alphaTilde(compliance, h);
@@ -169,7 +169,7 @@ inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0
 inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, const std::array<float, 4>& w,
                                               const std::array<double, 4>& k, float compliance, float h)
 {
-    using namespace detail;
+    using namespace constraints_detail;
     // sum_i k_i = 0 up to rounding (Q annihilates translations); positions relative to x0 keep
     // that rounding from growing with the distance to the origin.
     const D3 x0 = toD(xf[0]);
