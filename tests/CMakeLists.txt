@@ -21,16 +21,22 @@ target_compile_definitions(sdfcloth_testutil PRIVATE
 # the whole executable is "shared". Otherwise the executable is discovered twice with
 # complementary filters, because gtest_discover_tests flattens list-valued properties
 # (LABELS "unit;shared" would arrive as two arguments).
+# COST <n>: ctest's scheduling weight for every test of the executable (about its seconds), so a
+# parallel run starts the long ones first instead of ending on one of them alone.
 function(sdfcloth_add_test name)
-  cmake_parse_arguments(T "" "" "LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "COST" "LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE sdfcloth_testutil GTest::gtest_main)
+  set(_cost 0)
+  if(T_COST)
+    set(_cost ${T_COST})
+  endif()
   if("shared" IN_LIST T_LABELS)
-    gtest_discover_tests(${name} PROPERTIES LABELS shared DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} PROPERTIES LABELS shared COST ${_cost} DISCOVERY_TIMEOUT 60)
   else()
-    gtest_discover_tests(${name} TEST_FILTER "-*Shared.*" PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} TEST_FILTER "-*Shared.*" PROPERTIES LABELS unit COST ${_cost} DISCOVERY_TIMEOUT 60)
     gtest_discover_tests(${name} TEST_FILTER "*Shared.*" TEST_LIST ${name}_shared_TESTS
-                         PROPERTIES LABELS shared DISCOVERY_TIMEOUT 60)
+                         PROPERTIES LABELS shared COST ${_cost} DISCOVERY_TIMEOUT 60)
   endif()
 endfunction()
 
@@ -68,7 +74,10 @@ function(sdfcloth_add_robustness_cases suite cases)
     if(R_LONG AND _name MATCHES "${R_LONG}")
       set(_timeout ${R_LONG_TIMEOUT})
     endif()
-    set_tests_properties(${suite}.${_name} PROPERTIES LABELS "${_labels}" SKIP_RETURN_CODE 77 TIMEOUT ${_timeout})
+    # Started before the short unit tests (COST: about their seconds), so a parallel ctest does
+    # not end on one of them alone.
+    set_tests_properties(${suite}.${_name} PROPERTIES LABELS "${_labels}" SKIP_RETURN_CODE 77 TIMEOUT ${_timeout}
+                                                      COST 30)
   endforeach()
 endfunction()
 

@@ -22,6 +22,6 @@ add_dependencies(test_sdfcloth_compare sdfcloth_cli)
 sdfcloth_add_test(test_resume test_resume.cpp)
 target_compile_definitions(test_resume PRIVATE SDFCLOTH_EXE="$<TARGET_FILE:sdfcloth_cli>" SDFBAKE_EXE="$<TARGET_FILE:sdfbake>")
 add_dependencies(test_resume sdfcloth_cli sdfbake)
-sdfcloth_add_test(test_bench_accuracy test_bench_accuracy.cpp)
+sdfcloth_add_test(test_bench_accuracy test_bench_accuracy.cpp COST 150) # the quick sweep: minutes
 target_compile_definitions(test_bench_accuracy PRIVATE SDFCLOTH_EXE="$<TARGET_FILE:sdfcloth_cli>")
 add_dependencies(test_bench_accuracy sdfcloth_cli)
