@@ -31,9 +31,9 @@ constexpr int kLeafMask = ~7;
 
 #define SDFCLOTH_INLINE inline __attribute__((always_inline))
 
-/// Index boxes of at most this many voxels that the value floor cannot clear are read voxel by
-/// voxel (wsBoxAbove): 4^3, the stencil of a part a voxel or two wide.
-constexpr long kExactBoxVoxels = 64;
+/// Index boxes of at most this many voxels per axis that the value floor cannot clear are read
+/// voxel by voxel (wsBoxAbove): 4^3, the stencil of a part a voxel or two wide.
+constexpr int kExactBoxSide = 4;
 
 constexpr const char* kFarNotYet = "not built yet: built on the first query deeper than the band";
 
@@ -714,9 +714,7 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
     // values at or below its saturation value, which are below any level that gets here. Both
     // read paths hold the same values, so they answer alike.
     for (int a = 0; a < 3; ++a)
-        if (hi[a] - lo[a] >= 4) return false; // (per axis first: the product of huge boxes overflows)
-    const long n = long(hi[0] - lo[0] + 1) * long(hi[1] - lo[1] + 1) * long(hi[2] - lo[2] + 1);
-    if (n > kExactBoxVoxels) return false;
+        if (hi[a] - lo[a] >= kExactBoxSide) return false;
     const auto allVoxelsAtLeast = [&](auto&& src) {
         for (int i = lo[0]; i <= hi[0]; ++i)
             for (int j = lo[1]; j <= hi[1]; ++j)

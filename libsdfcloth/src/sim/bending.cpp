@@ -21,18 +21,19 @@ BendingEffect::BendingEffect(const ClothModel& model, float compliance, BendingM
     // Range-checks every index before the rest data below reads positions.
     mColoring = colorConstraints(mHinges.empty() ? nullptr : mHinges.front().data(), mHinges.size(), 4, mVertexCount);
     const auto& p = model.rest.positions;
+    std::vector<std::array<float, 10>> q; // Isometric: the hinges' Q, for their factors below
     if (kind == BendingModel::Dihedral) mRestAngles.reserve(mHinges.size());
-    else mQ.reserve(mHinges.size());
+    else q.reserve(mHinges.size());
     for (const auto& hg : mHinges) {
         const std::array<Vec3f, 4> x{p[hg[0]], p[hg[1]], p[hg[2]], p[hg[3]]};
         if (kind == BendingModel::Dihedral) mRestAngles.push_back(dihedralAngle(x));
-        else mQ.push_back(isometricBendingQ(x));
+        else q.push_back(isometricBendingQ(x));
     }
     mColoredHinges.reserve(mHinges.size());
     for (const std::uint32_t k : mColoring.order) {
         mColoredHinges.push_back(mHinges[k]);
         if (kind == BendingModel::Dihedral) mColoredRestAngles.push_back(mRestAngles[k]);
-        else mColoredK.push_back(isometricBendingFactor(mQ[k]));
+        else mColoredK.push_back(isometricBendingFactor(q[k]));
     }
 }
 

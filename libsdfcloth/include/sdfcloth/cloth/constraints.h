@@ -132,24 +132,6 @@ inline Correction4 applyXpbd(const std::array<D3, 4>& grad, const std::array<flo
 } // namespace constraints_detail
 
 inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
-                                      float compliance, float h)
-{
-    using namespace constraints_detail;
-    const D3 d = toD(x0) - toD(x1);
-    const double len = std::sqrt(norm2(d));
-    const double wSum = double(w0) + double(w1);
-    const double denom = wSum + alphaTilde(compliance, h);
-    // Coincident points have no direction to push along; a later substep (or another
-    // constraint) separates them.
-    if (!(len > 0.0) || !(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(len)) return {};
-    const D3 n = d * (1.0 / len); // grad_0 C = n, grad_1 C = -n
-    const double dLambda = -(len - double(rest)) / denom;
-    Correction2 out{toF(n * (double(w0) * dLambda)), toF(n * (-double(w1) * dLambda))};
-    if (!isFinite(out.dx0) || !isFinite(out.dx1)) return {};
-    return out;
-}
-
-inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
                                       float compliance, float h, float& lambda)
 {
     using namespace constraints_detail;
@@ -157,13 +139,22 @@ inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0
     const double len = std::sqrt(norm2(d));
     const double at = alphaTilde(compliance, h);
     const double denom = double(w0) + double(w1) + at;
+    // Coincident points have no direction to push along; a later substep (or another
+    // constraint) separates them.
     if (!(len > 0.0) || !(denom > 0.0) || !std::isfinite(denom) || !std::isfinite(len)) return {};
-    const D3 n = d * (1.0 / len);
+    const D3 n = d * (1.0 / len); // grad_0 C = n, grad_1 C = -n
     const double dLambda = (-(len - double(rest)) - at * double(lambda)) / denom;
     Correction2 out{toF(n * (double(w0) * dLambda)), toF(n * (-double(w1) * dLambda))};
     if (!isFinite(out.dx0) || !isFinite(out.dx1)) return {};
     lambda = float(double(lambda) + dLambda);
     return out;
+}
+
+inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
+                                      float compliance, float h)
+{
+    float lambda = 0.f; // a single iteration: the multiplier starts, and ends, here
+    return distanceCorrection(x0, x1, w0, w1, rest, compliance, h, lambda);
 }
 
 inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, const std::array<float, 4>& w,

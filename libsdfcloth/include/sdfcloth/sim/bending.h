@@ -50,11 +50,10 @@ private:
     std::size_t mVertexCount;
     std::vector<std::array<std::uint32_t, 4>> mHinges;
     std::vector<float> mRestAngles;          // Dihedral
-    std::vector<std::array<float, 10>> mQ;   // Isometric
     // The same, in colour order (mColoring.order), so a colour's sweep streams through memory.
     std::vector<std::array<std::uint32_t, 4>> mColoredHinges;
     std::vector<float> mColoredRestAngles;
-    std::vector<std::array<double, 4>> mColoredK; // isometricBendingFactor of mQ
+    std::vector<std::array<double, 4>> mColoredK; // Isometric: isometricBendingFactor of each Q
     Coloring mColoring;
 };
 
