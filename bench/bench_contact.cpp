@@ -303,7 +303,7 @@ public:
         mInner->wsSample(points, n, phi, grad);
     }
     float gradientBound() const override { return mInner->gradientBound(); }
-    bool wsBoxAbove(const BBox3f& box, float level) const override { return mInner->wsBoxAbove(box, level); }
+    float wsBoxFloor(const BBox3f& box, float level) const override { return mInner->wsBoxFloor(box, level); }
     BBox3f wsBounds() const override { return mInner->wsBounds(); }
     std::string describe() const override { return mInner->describe() + ", per-query reads"; }
 

@@ -224,6 +224,62 @@ TEST(ContactDetector, CulledElementsReuseTheirClearBoxesAndNoContactIsMissed)
     EXPECT_GT(double(heldLater), 0.5 * double(culledLater));
 }
 
+TEST(ContactDetector, AnElementClearedNearTheShellIsHeldWhileItsCornersStayClose)
+{
+    // A cloth hovering 2.5 mm above the 5 mm shell of a narrow-band box's top face, where every
+    // grown clear box reaches the shell but the element's own parts clear it with a floor above
+    // the shell, jitters by up to 0.02 mm a detection: after the first detection its elements
+    // are held with no test, as long as no corner strays farther than that floor allows; the
+    // contacts have the bits of unculled detection throughout. Dropped 3 mm onto the shell,
+    // every hold ends.
+    const BoxSdf box({0.f, 0.f, 0.f}, {0.3f, 0.1f, 0.3f});
+    const VdbSdf grid(narrowBand(box));
+    const float thickness = 0.005f;
+    const ClothModel m = coarseCloth(21, 0.4f, 0.1f + thickness + 0.0025f);
+    ContactDetectSettings s;
+    s.set = ContactSet::VertexEdgeFace;
+    s.thickness = thickness;
+    s.warmStart = false;
+    const ContactDetectSettings culling = s;
+    ContactDetector culled(m, s);
+    s.culling = false;
+    ContactDetector all(m, s);
+    const std::size_t elements = m.edges.size() + m.rest.triangles.size();
+    std::string saved; // the holds, as a checkpoint keeps them
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> jitter(-0.00002f, 0.00002f);
+    std::vector<Vec3f> x = m.rest.positions;
+    ContactBuffer a, b;
+    for (int k = 0; k < 30; ++k) {
+        for (Vec3f& p : x) {
+            const float dx = jitter(rng), dy = jitter(rng), dz = jitter(rng);
+            p += Vec3f{dx, dy, dz};
+        }
+        all.detect(m, grid, x.data(), b);
+        culled.detect(m, grid, x.data(), a);
+        ASSERT_TRUE(sameBits(a, b)) << "detection " << k;
+        ASSERT_EQ(a.stats.edgesCulled + a.stats.facesCulled, elements) << "detection " << k;
+        if (k == 0) EXPECT_EQ(a.stats.elementsHeldClear, 0u);
+        else EXPECT_EQ(a.stats.elementsHeldClear, elements) << "detection " << k;
+        if (k == 10) saved = culled.saveState();
+        if (k == 11) {
+            // A detector restored from the state saved after the last detection holds the same.
+            ContactDetector resumed(m, culling);
+            resumed.restoreState(saved);
+            ContactBuffer r;
+            resumed.detect(m, grid, x.data(), r);
+            EXPECT_TRUE(sameBits(r, a));
+            EXPECT_EQ(r.stats.elementsHeldClear, elements);
+        }
+    }
+    for (Vec3f& p : x) p.y -= 0.003f;
+    all.detect(m, grid, x.data(), b);
+    culled.detect(m, grid, x.data(), a);
+    EXPECT_TRUE(sameBits(a, b));
+    EXPECT_GT(a.stats.vertexContacts, 0u);
+    EXPECT_EQ(a.stats.elementsHeldClear, 0u) << "3 mm is past every corner's allowance";
+}
+
 TEST(ContactDetector, AnElementWhoseBoxReachesTheSolidIsCulledByItsParts)
 {
     // One face, 20 voxels across, slanted at 45 degrees on the plane x + y = offset over a
@@ -324,7 +380,12 @@ TEST(ContactDetector, WarmStartsFollowATipBetweenTheVertices)
     ContactDetector cold(m, s);
     s.warmStart = true;
     ContactDetector warm(m, s);
-    EXPECT_TRUE(cold.saveWarmStart().empty()); // a cold detector keeps nothing
+    {
+        ContactDetectSettings none = s;
+        none.warmStart = false;
+        none.culling = false;
+        EXPECT_TRUE(ContactDetector(m, none).saveState().empty()); // no warm starts, no culling: nothing kept
+    }
     ContactBuffer bc, bw, first;
     cold.detect(m, cone, x, bc);
     warm.detect(m, cone, x, first);
@@ -333,7 +394,7 @@ TEST(ContactDetector, WarmStartsFollowATipBetweenTheVertices)
     std::string saved;
     ContactBuffer afterSave; // what the original detected right after its state was saved
     for (int k = 0; k < 20; ++k) {
-        if (k == 3) saved = warm.saveWarmStart();
+        if (k == 3) saved = warm.saveState();
         cold.detect(m, cone, x, bc);
         warm.detect(m, cone, x, bw);
         if (k == 3) afterSave = bw;
@@ -347,25 +408,30 @@ TEST(ContactDetector, WarmStartsFollowATipBetweenTheVertices)
 
     // Checkpoints: a detector given the saved state detects what the original did next.
     ContactDetector a(m, s), b(m, s);
-    a.restoreWarmStart(saved);
-    b.restoreWarmStart(saved);
+    a.restoreState(saved);
+    b.restoreState(saved);
     ContactBuffer ba, bb;
     a.detect(m, cone, x, ba);
     b.detect(m, cone, x, bb);
     EXPECT_TRUE(sameBits(ba, afterSave));
     EXPECT_FALSE(sameBits(afterSave, first)) << "by then the warm state must matter (a cold detector finds `first`)";
     EXPECT_TRUE(sameBits(ba, bb));
-    EXPECT_EQ(a.saveWarmStart(), b.saveWarmStart());
+    EXPECT_EQ(a.saveState(), b.saveState());
     // Forgotten, the next detection is a cold one again.
     warm.resetWarmStart();
     warm.detect(m, cone, x, bw);
     EXPECT_TRUE(sameBits(bw, first));
     // State for another model, or for a detector that keeps none, is refused.
     ContactDetector other(coarseCloth(4, 0.4f, 0.f), s);
-    EXPECT_THROW(other.restoreWarmStart(saved), FormatError);
-    EXPECT_THROW(other.restoreWarmStart(saved.substr(0, 5)), FormatError);
-    EXPECT_THROW(cold.restoreWarmStart(saved), FormatError);
-    EXPECT_NO_THROW(cold.restoreWarmStart(""));
+    EXPECT_THROW(other.restoreState(saved), FormatError);
+    EXPECT_THROW(other.restoreState(saved.substr(0, 5)), FormatError);
+    EXPECT_THROW(cold.restoreState(saved), FormatError);
+    ContactDetectSettings none = s;
+    none.warmStart = false;
+    none.culling = false;
+    ContactDetector keepsNothing(m, none);
+    EXPECT_NO_THROW(keepsNothing.restoreState(""));
+    EXPECT_THROW(keepsNothing.restoreState(saved), FormatError);
 }
 
 TEST(ContactDetector, RejectsBadSettings)
@@ -391,7 +457,7 @@ public:
     float wsValueAndGradient(const Vec3f& p, Vec3f* g) const override { return mInner.wsValueAndGradient(p, g); }
     void wsSample(const Vec3f* p, std::size_t n, float* phi, Vec3f* g) const override { mInner.wsSample(p, n, phi, g); }
     float gradientBound() const override { return mInner.gradientBound(); }
-    bool wsBoxAbove(const BBox3f& box, float level) const override { return mInner.wsBoxAbove(box, level); }
+    float wsBoxFloor(const BBox3f& box, float level) const override { return mInner.wsBoxFloor(box, level); }
     BBox3f wsBounds() const override { return mInner.wsBounds(); }
     std::string describe() const override { return mInner.describe(); }
 
@@ -428,7 +494,7 @@ TEST(ContactDetector, AGridReadThroughReadersGivesThePerQueryBits)
             b.detect(m, perQuery, x.data(), bb, xStart.data());
             ASSERT_TRUE(sameBits(ba, bb)) << "detection " << k;
             EXPECT_EQ(ba.stats.edgesSwept + ba.stats.facesSwept, bb.stats.edgesSwept + bb.stats.facesSwept);
-            EXPECT_EQ(a.saveWarmStart(), b.saveWarmStart());
+            EXPECT_EQ(a.saveState(), b.saveState());
         }
         EXPECT_GT(ba.stats.edgeContacts + ba.stats.faceContacts, 0u);
         EXPECT_GT(ba.stats.edgesSwept + ba.stats.facesSwept, 0u) << "no element was swept";

@@ -1,5 +1,5 @@
-// VdbSdf::wsBoxAbove (src/sdf/value_floor.*): a lower bound of phi over boxes that sees past a
-// saturated narrow band. It must never say "above" where some point of the box is below the
+// VdbSdf::wsBoxFloor (src/sdf/value_floor.*, vdb_sdf.cpp): a lower bound of phi over boxes that
+// sees past a saturated narrow band, and over small boxes is the least of the interpolant. It must never say "above" where some point of the box is below the
 // level (checked by dense sampling, every read path and interpolation, rotated transforms), and
 // it must say so for boxes well clear of the surface that a centre-phi test cannot cull.
 #include <sdfcloth/bake/bake.h>
@@ -207,6 +207,64 @@ TEST(ValueFloor, APointIsTestedOverEveryVoxelItsKernelReads)
                 EXPECT_GT(tested, 300);
                 EXPECT_GT(tight, 50);
             }
+}
+
+TEST(ValueFloor, ASmallTrilinearBoxIsBoundedByTheInterpolantOverItNotByItsVoxels)
+{
+    // Over a box of a few voxels the trilinear floor is the least of the interpolant over the
+    // box itself (multilinear in each cell, so least at a corner of the box's part in a cell:
+    // per axis the box's ends and the integers between), not the least voxel its stencil
+    // reads, which lies up to a voxel beyond the box. Checked against phi at those points and
+    // a dense lattice, through both read paths; most of these boxes, a voxel or so above the
+    // surface, have a stencil voxel below the level that their floor clears.
+    initializeOpenVdb();
+    const openvdb::FloatGrid::Ptr grid =
+        openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, openvdb::Vec3f(0.f), kVoxel, 3.f);
+    for (const VdbReadPath path : kPaths) {
+        const VdbSdf sdf(grid, VdbSdfSettings{SdfInterpolation::Trilinear, path});
+        std::mt19937 rng(23);
+        std::uniform_real_distribution<float> u(-1.f, 1.f), half(0.05f * kVoxel, 0.95f * kVoxel);
+        const auto acc = grid->getConstAccessor();
+        int tested = 0, stencilBelow = 0;
+        for (int n = 0; n < 3000; ++n) {
+            const float dx = u(rng), dy = u(rng), dz = u(rng), dr = u(rng);
+            Vec3f c(dx, dy, dz);
+            c = c * ((0.3f + kVoxel * (1.5f + dr)) / std::max(1e-3f, length(c))); // 0.5 - 2.5 voxels out
+            const float hx = half(rng), hy = half(rng), hz = half(rng);
+            const BBox3f b{c - Vec3f(hx, hy, hz), c + Vec3f(hx, hy, hz)};
+            // The corners of the box's parts in the cells, per axis (index = world / voxel).
+            float axes[3][4];
+            int counts[3];
+            for (int a = 0; a < 3; ++a) {
+                const float lo = b.min[a], hi = b.max[a];
+                int m = 0;
+                axes[a][m++] = lo;
+                for (float i = std::floor(lo / kVoxel) + 1.f; i * kVoxel < hi && m < 3; i += 1.f) axes[a][m++] = i * kVoxel;
+                axes[a][m++] = hi;
+                counts[a] = m;
+            }
+            float exact = INFINITY;
+            for (int i = 0; i < counts[0]; ++i)
+                for (int j = 0; j < counts[1]; ++j)
+                    for (int k = 0; k < counts[2]; ++k)
+                        exact = std::min(exact, sdf.wsValue(Vec3f(axes[0][i], axes[1][j], axes[2][k])));
+            if (!(exact > 0.1f * kVoxel)) continue;
+            ++tested;
+            const float level = exact - 0.01f * kVoxel;
+            const float floor = sdf.wsBoxFloor(b, level);
+            ASSERT_GE(floor, level) << "a level just under phi's least over the box at " << c.x << " " << c.y << " " << c.z;
+            ASSERT_LE(floor, exact + 1e-4f * kVoxel);
+            ASSERT_LE(floor, sampledMin(sdf, b, 6));
+            float stencil = INFINITY;
+            for (int i = int(std::floor(b.min.x / kVoxel)); i <= int(std::floor(b.max.x / kVoxel)) + 1; ++i)
+                for (int j = int(std::floor(b.min.y / kVoxel)); j <= int(std::floor(b.max.y / kVoxel)) + 1; ++j)
+                    for (int k = int(std::floor(b.min.z / kVoxel)); k <= int(std::floor(b.max.z / kVoxel)) + 1; ++k)
+                        stencil = std::min(stencil, acc.getValue({i, j, k}));
+            stencilBelow += stencil < level;
+        }
+        EXPECT_GT(tested, 1000);
+        EXPECT_GT(stencilBelow, tested / 2);
+    }
 }
 
 TEST(ValueFloor, AnalyticShapesKnowNoBound)

@@ -37,44 +37,56 @@ constexpr std::size_t kCompactBlock = 4096;
 constexpr int kSweepSteps = 64;
 constexpr float kSweepTolerance = 0.05f;
 
-/// Culling reuse. An element that the box test culls is tested over its corners' box grown by
+/// Culling holds. An element that the box test culls is tested over its corners' box grown by
 /// the larger of the thickness and this times its radius, each side; while its corners stay in
-/// that box (shrunk by 1% of the growth: a margin over the round-off of Sdf::wsBoxAbove's index
+/// that box (shrunk by 1% of the growth: a margin over the round-off of Sdf::wsBoxFloor's index
 /// map, so the tight box's test would pass too) it is culled with no query. An element whose
 /// grown box fails is tested on its tight box (and parts) alone for the next kClearRetry
-/// detections. So the culled set is the same as testing every element's own box every time.
+/// detections; when those clear it with a floor f above the shell, it is culled with no query
+/// while each corner stays within kNearShare (f - shell) / gradientBound of where it was
+/// (every point of the element then moves at most that far, and phi falls at most
+/// gradientBound per unit moved while it is positive). Either way a held element has no point
+/// below the shell.
 constexpr float kClearGrowthOfRadius = 0.25f;
 constexpr std::uint8_t kClearRetry = 8;
+/// A margin over the round-off of the corners' distances.
+constexpr float kNearShare = 0.99f;
 // mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections.
 enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
 
 /// Where an element's box reaches the shell, the boxes of its parts may not: an edge is split
 /// in halves, a face in quarters by its edge midpoints, this many times at most, only where a
 /// part's box fails.
-constexpr int kSplitDepth = 3;
+constexpr int kSplitDepth = 2;
 
-/// True only if phi >= level at every point of the element with corners p[0..count) (2: an
-/// edge, 3: a face) below its own box, which the caller has tested: every one of its parts'
-/// boxes (kSplitDepth) is above level (Sdf::wsBoxAbove). The parts cover the element (their
-/// corners are the element's and float midpoints; wsBoxAbove's padding exceeds their
+/// A lower bound (>= level) of phi over the element with corners p[0..count) (2: an edge, 3: a
+/// face) when every one of its parts' boxes shows one (Sdf::wsBoxFloor), split this many times
+/// more where a part's box does not; else -infinity. The parts cover the element (their
+/// corners are the element's and float midpoints; wsBoxFloor's padding exceeds their
 /// round-off by orders of magnitude).
-bool partsAbove(const Sdf& sdf, const Vec3f* p, int count, float level, int depth)
+float partsFloor(const Sdf& sdf, const Vec3f* p, int count, float level, int depth)
 {
-    const auto above = [&](const Vec3f* q) {
+    constexpr float kNone = -std::numeric_limits<float>::infinity();
+    const auto floorOf = [&](const Vec3f* q) {
         BBox3f box;
         for (int k = 0; k < count; ++k) box.expand(q[k]);
-        return sdf.wsBoxAbove(box, level) || (depth > 1 && partsAbove(sdf, q, count, level, depth - 1));
+        const float f = sdf.wsBoxFloor(box, level);
+        return f >= level || depth <= 1 ? f : partsFloor(sdf, q, count, level, depth - 1);
     };
     if (count == 2) {
         const Vec3f m = (p[0] + p[1]) * 0.5f;
         const Vec3f a[2] = {p[0], m}, b[2] = {m, p[1]};
-        return above(a) && above(b);
+        const float fa = floorOf(a);
+        return fa >= level ? std::min(fa, floorOf(b)) : kNone;
     }
     const Vec3f m01 = (p[0] + p[1]) * 0.5f, m12 = (p[1] + p[2]) * 0.5f, m20 = (p[2] + p[0]) * 0.5f;
     const Vec3f parts[4][3] = {{p[0], m01, m20}, {m01, p[1], m12}, {m20, m12, p[2]}, {m01, m12, m20}};
-    for (const auto& q : parts)
-        if (!above(q)) return false;
-    return true;
+    float least = std::numeric_limits<float>::infinity();
+    for (const auto& q : parts) {
+        least = std::min(least, floorOf(q));
+        if (!(least >= level)) return kNone;
+    }
+    return least;
 }
 
 // mElementSwept values.
@@ -234,6 +246,8 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
             mCenterPhi.resize(nel);
             mClearBox.resize(nel);
             mClearState.assign(nel, kClearNone);
+            mNearRef.resize(nel);
+            mNearSq.assign(nel, -1.f);
         }
         mElementHit.resize(nel);
         mElementState.resize(nel);
@@ -246,30 +260,49 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
 
 void ContactDetector::resetWarmStart() { std::fill(mWarmValid.begin(), mWarmValid.end(), std::uint8_t(0)); }
 
-std::string ContactDetector::saveWarmStart() const
+std::string ContactDetector::saveState() const
 {
-    if (mWarmValid.empty()) return {};
+    if (mWarmValid.empty() && mClearState.empty()) return {};
     bytes::Writer w;
     w.vec(mWarmWeights);
     w.vec(mWarmValid);
+    w.vec(mClearBox);
+    w.vec(mClearState);
+    w.vec(mNearRef);
+    w.vec(mNearSq);
     return w.take();
 }
 
-void ContactDetector::restoreWarmStart(const std::string& state)
+void ContactDetector::restoreState(const std::string& state)
 {
-    if (mWarmValid.empty()) {
-        if (!state.empty()) throw FormatError("contact warm starts: saved, but this detector keeps none");
+    if (mWarmValid.empty() && mClearState.empty()) {
+        if (!state.empty()) throw FormatError("contact detector state: saved, but this detector keeps none");
         return;
     }
-    bytes::Reader r(state, "contact warm starts");
-    std::vector<std::array<float, 3>> w = r.vec<std::array<float, 3>>();
-    std::vector<std::uint8_t> valid = r.vec<std::uint8_t>();
+    bytes::Reader r(state, "contact detector state");
+    auto weights = r.vec<std::array<float, 3>>();
+    auto valid = r.vec<std::uint8_t>();
+    auto clearBox = r.vec<BBox3f>();
+    auto clearState = r.vec<std::uint8_t>();
+    auto nearRef = r.vec<std::array<Vec3f, 3>>();
+    auto nearSq = r.vec<float>();
     r.finish();
-    if (w.size() != mWarmWeights.size() || valid.size() != mWarmValid.size())
-        throw FormatError("contact warm starts: " + std::to_string(w.size()) + " elements saved, the model has " +
-                          std::to_string(mWarmWeights.size()));
-    mWarmWeights = std::move(w);
+    if (weights.size() != mWarmWeights.size() || valid.size() != mWarmValid.size() ||
+        clearBox.size() != mClearBox.size() || clearState.size() != mClearState.size() ||
+        nearRef.size() != mNearRef.size() || nearSq.size() != mNearSq.size())
+        throw FormatError("contact detector state: saved for " + std::to_string(std::max(valid.size(), clearState.size())) +
+                          " elements with warm starts " + (valid.empty() ? "off" : "on") + " and culling " +
+                          (clearState.empty() ? "off" : "on") + "; this detector has " +
+                          std::to_string(std::max(mWarmValid.size(), mClearState.size())) + " with warm starts " +
+                          (mWarmValid.empty() ? "off" : "on") + " and culling " + (mClearState.empty() ? "off" : "on"));
+    mWarmWeights = std::move(weights);
     mWarmValid = std::move(valid);
+    mClearBox = std::move(clearBox);
+    mClearState = std::move(clearState);
+    mNearRef = std::move(nearRef);
+    mNearSq = std::move(nearSq);
+    mClearSdf = nullptr;
+    mClearAdopt = true;
 }
 
 void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out,
@@ -291,12 +324,17 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
     sdf.wsSample(x, nv, mVertexPhi.data(), mVertexGrad.data());
 
     if (nel) {
-        // A clear box holds only for the field it was found on (an Sdf never changes).
+        // A hold is good only for the field it was found on (an Sdf never changes); restored
+        // holds are the next field's.
         const bool reuse = s.culling && !mClearState.empty();
         if (reuse && mClearSdf != &sdf) {
-            std::fill(mClearState.begin(), mClearState.end(), kClearNone);
+            if (!mClearAdopt) {
+                std::fill(mClearState.begin(), mClearState.end(), kClearNone);
+                std::fill(mNearSq.begin(), mNearSq.end(), -1.f);
+            }
             mClearSdf = &sdf;
         }
+        mClearAdopt = false;
         // Bounding spheres; an element none of whose vertices can move makes no contact, and
         // one whose corners are still in its clear box none either.
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -317,6 +355,15 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                         continue;
                     }
                     mClearState[e] = kClearNone;
+                }
+                if (reuse && mNearSq[e] >= 0.f) {
+                    bool near = true;
+                    for (int k = 0; k < count; ++k) near = near && lengthSq(x[v[k]] - mNearRef[e][std::size_t(k)]) <= mNearSq[e];
+                    if (near) {
+                        mElementState[e] = kHeldClear;
+                        continue;
+                    }
+                    mNearSq[e] = -1.f;
                 }
                 const BoundingSphere b = count == 2 ? boundingSphere(x[v[0]], x[v[1]]) : boundingSphere(x[v[0]], x[v[1]], x[v[2]]);
                 mCenters[e] = b.center;
@@ -359,10 +406,19 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     }
                     state = kClearWait + kClearRetry - 1;
                 } else {
-                    state = state == kClearWait ? kClearNone : std::uint8_t(state - 1);
+                    state = state == kClearWait ? std::uint8_t(kClearNone) : std::uint8_t(state - 1);
                 }
             }
-            return sdf.wsBoxAbove(box, elementLimit) || partsAbove(sdf, p, count, elementLimit, kSplitDepth);
+            float floor = sdf.wsBoxFloor(box, elementLimit);
+            if (!(floor >= elementLimit)) floor = partsFloor(sdf, p, count, elementLimit, kSplitDepth);
+            if (!(floor >= elementLimit)) return false;
+            // Clear while no corner moves farther than the bound allows (Sdf::wsBoxFloor).
+            const float allow = kNearShare * (floor - elementLimit) / gradientBound;
+            if (reuse && elementLimit > 0.f && allow > 0.f) {
+                mNearSq[e] = allow * allow;
+                for (int k = 0; k < count; ++k) mNearRef[e][std::size_t(k)] = p[k];
+            }
+            return true;
         };
         const float interior = s.interiorWeight;
         const bool warmStart = !mWarmValid.empty();

@@ -85,9 +85,11 @@ ValueFloor::ValueFloor(const openvdb::FloatGrid& grid, std::size_t maxCells)
     });
 }
 
-bool ValueFloor::allAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, float level) const
+float ValueFloor::leastAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, float level) const
 {
-    if (empty() || !(level == level)) return false;
+    constexpr float kNone = -std::numeric_limits<float>::infinity();
+    if (empty() || !(level == level)) return kNone;
+    float least = std::numeric_limits<float>::infinity();
     const int c0[3] = {cellOf(lo.x()), cellOf(lo.y()), cellOf(lo.z())};
     const int c1[3] = {cellOf(hi.x()), cellOf(hi.y()), cellOf(hi.z())};
     for (int ci = c0[0]; ci <= c1[0]; ++ci)
@@ -95,13 +97,17 @@ bool ValueFloor::allAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, 
             for (int ck = c0[2]; ck <= c1[2]; ++ck) {
                 const int i = ci - mOrigin.x(), j = cj - mOrigin.y(), k = ck - mOrigin.z();
                 if (i < 0 || j < 0 || k < 0 || i >= mDim[0] || j >= mDim[1] || k >= mDim[2]) {
-                    if (!(mBackground >= level)) return false;
+                    if (!(mBackground >= level)) return kNone;
+                    least = std::min(least, mBackground);
                     continue;
                 }
                 const std::size_t c = cellIndex(i, j, k);
-                if (mCellMin[c] >= level) continue;
+                if (mCellMin[c] >= level) {
+                    least = std::min(least, mCellMin[c]);
+                    continue;
+                }
                 const std::int32_t slot = mSlot[c];
-                if (slot < 0) return false; // a tile below the level
+                if (slot < 0) return kNone; // a tile below the level
                 // The 2^3 blocks of this leaf that the box covers.
                 const int o[3] = {ci * 8, cj * 8, ck * 8};
                 int b0[3], b1[3];
@@ -112,10 +118,13 @@ bool ValueFloor::allAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, 
                 const std::array<float, 64>& blocks = mBlockMin[std::size_t(slot)];
                 for (int bi = b0[0]; bi <= b1[0]; ++bi)
                     for (int bj = b0[1]; bj <= b1[1]; ++bj)
-                        for (int bk = b0[2]; bk <= b1[2]; ++bk)
-                            if (!(blocks[(bi << 4) | (bj << 2) | bk] >= level)) return false;
+                        for (int bk = b0[2]; bk <= b1[2]; ++bk) {
+                            const float b = blocks[(bi << 4) | (bj << 2) | bk];
+                            if (!(b >= level)) return kNone;
+                            least = std::min(least, b);
+                        }
             }
-    return true;
+    return least;
 }
 
 std::size_t ValueFloor::memoryBytes() const

@@ -34,11 +34,12 @@ public:
     ValueFloor(const openvdb::FloatGrid& grid, std::size_t maxCells);
 
     bool empty() const { return mCellMin.empty(); }
-    /// True only if every voxel value with index in [lo, hi] (inclusive, per axis) is >= level.
-    /// False says nothing. Reads at most (hi - lo) / 8 + 2 cells per axis, and only in cells
-    /// whose minimum is below level the 2^3 blocks the box covers; stops at the first value
+    /// When every voxel value with index in [lo, hi] (inclusive, per axis) is >= level, a lower
+    /// bound of them that is >= level: the least of the cell minima (and, in cells whose
+    /// minimum is below level, of the 2^3 block minima) over the box. Else -infinity, which
+    /// says nothing. Reads at most (hi - lo) / 8 + 2 cells per axis; stops at the first value
     /// below level.
-    bool allAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, float level) const;
+    float leastAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, float level) const;
     std::size_t memoryBytes() const;
 
 private:

@@ -662,13 +662,14 @@ void VdbSdf::wsSample(const Vec3f* points, std::size_t n, float* phi, Vec3f* gra
                       });
 }
 
-bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
+float VdbSdf::wsBoxFloor(const BBox3f& wsBox, float level) const
 {
+    constexpr float kNone = -std::numeric_limits<float>::infinity();
     const Impl& d = *mImpl;
     if (d.floor.empty() || !(wsBox.min.x <= wsBox.max.x && wsBox.min.y <= wsBox.max.y && wsBox.min.z <= wsBox.max.z))
-        return false;
+        return kNone;
     // The far field lowers values at or below the saturation value: a level there is unsafe.
-    if (d.far.pending && !(level > d.far.sat)) return false;
+    if (d.far.pending && !(level > d.far.sat)) return kNone;
     // The index box of the world box (an affine map: centre mapped, half-extent through |M|),
     // then every voxel the kernel reads for a point in it: trilinear floor(x) and floor(x) + 1,
     // the B-spline nearbyint(x) - 1 .. nearbyint(x) + 1. No wider: one
@@ -680,6 +681,7 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
                          0.5f * (wsBox.max.z - wsBox.min.z)};
     constexpr float kFar = float(1 << 28);
     int lo[3], hi[3];
+    float ls[3], us[3]; // the index box itself
     for (int a = 0; a < 3; ++a) {
         const float* m = d.m + 3 * a;
         const float c = m[0] * cw[0] + m[1] * cw[1] + m[2] * cw[2];
@@ -694,7 +696,8 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
         const float e = (std::fabs(m[0]) * ew[0] + std::fabs(m[1]) * ew[1] + std::fabs(m[2]) * ew[2]) * 1.00001f +
                         1e-4f + 1e-6f * (terms + std::fabs(m[0] * ew[0]) + std::fabs(m[1] * ew[1]) + std::fabs(m[2] * ew[2]));
         const float l = c - e, u = c + e;
-        if (!(l > -kFar && u < kFar)) return false; // NaN, or beyond the index range
+        if (!(l > -kFar && u < kFar)) return kNone; // NaN, or beyond the index range
+        ls[a] = l, us[a] = u;
         if (d.settings.interpolation == SdfInterpolation::Trilinear) {
             lo[a] = int(std::floor(l));
             hi[a] = int(std::floor(u)) + 1;
@@ -704,28 +707,74 @@ bool VdbSdf::wsBoxAbove(const BBox3f& wsBox, float level) const
         }
     }
     // Padded for the round-off of the kernels' weighted sums (relative 1e-7 of values that are
-    // a few voxels at most): the interpolant then cannot come out below level.
+    // a few voxels at most): the interpolant cannot come out below the bound returned.
     const float pad = 1e-5f * (std::fabs(level) + float(d.voxelSize));
-    if (d.floor.allAtLeast(openvdb::Coord(lo[0], lo[1], lo[2]), openvdb::Coord(hi[0], hi[1], hi[2]), level + pad))
-        return true;
+    const float floor =
+        d.floor.leastAtLeast(openvdb::Coord(lo[0], lo[1], lo[2]), openvdb::Coord(hi[0], hi[1], hi[2]), level + pad);
+    if (floor >= level + pad) return floor - pad;
     // The floor holds minima of 2^3 blocks; a box of a few voxels (a small part of an element
-    // near the surface) is read voxel by voxel instead, which settles the boxes whose blocks
-    // reach below the level only outside the stencil. Raw values: the far field lowers only
-    // values at or below its saturation value, which are below any level that gets here. Both
-    // read paths hold the same values, so they answer alike.
-    for (int a = 0; a < 3; ++a)
-        if (hi[a] - lo[a] >= kExactBoxSide) return false;
-    const auto allVoxelsAtLeast = [&](auto&& src) {
-        for (int i = lo[0]; i <= hi[0]; ++i)
-            for (int j = lo[1]; j <= hi[1]; ++j)
-                for (int k = lo[2]; k <= hi[2]; ++k) {
+    // near the surface) is read voxel by voxel instead. Raw values: the far field lowers only
+    // values at or below its saturation value (checked below). Both read paths hold the same
+    // values, so they answer alike.
+    int n[3];
+    for (int a = 0; a < 3; ++a) {
+        n[a] = hi[a] - lo[a] + 1;
+        if (n[a] > kExactBoxSide) return kNone;
+    }
+    float v[kExactBoxSide][kExactBoxSide][kExactBoxSide];
+    // Leaf by leaf (a stencil of 4 voxels can straddle 8 leaves): one lookup per leaf.
+    const auto read = [&](auto&& src) {
+        for (int ci = lo[0] >> 3; ci <= hi[0] >> 3; ++ci)
+            for (int cj = lo[1] >> 3; cj <= hi[1] >> 3; ++cj)
+                for (int ck = lo[2] >> 3; ck <= hi[2] >> 3; ++ck) {
+                    const int i0 = std::max(lo[0], ci * 8), i1 = std::min(hi[0], ci * 8 + 7);
+                    const int j0 = std::max(lo[1], cj * 8), j1 = std::min(hi[1], cj * 8 + 7);
+                    const int k0 = std::max(lo[2], ck * 8), k1 = std::min(hi[2], ck * 8 + 7);
                     float tile;
-                    const float* v = src.leafValues(i, j, k, &tile);
-                    if (!((v ? v[leafOffset(i, j, k)] : tile) >= level + pad)) return false;
+                    const float* leaf = src.leafValues(i0, j0, k0, &tile);
+                    for (int i = i0; i <= i1; ++i)
+                        for (int j = j0; j <= j1; ++j)
+                            for (int k = k0; k <= k1; ++k)
+                                v[i - lo[0]][j - lo[1]][k - lo[2]] = leaf ? leaf[leafOffset(i, j, k)] : tile;
                 }
-        return true;
     };
-    return d.nano ? allVoxelsAtLeast(NanoSource(*d.nano)) : allVoxelsAtLeast(OpenSource(*d.grid));
+    if (d.nano) read(NanoSource(*d.nano));
+    else read(OpenSource(*d.grid));
+    const auto least = [&] {
+        float m = std::numeric_limits<float>::infinity();
+        for (int i = 0; i < n[0]; ++i)
+            for (int j = 0; j < n[1]; ++j)
+                for (int k = 0; k < n[2]; ++k) m = std::min(m, v[i][j][k]);
+        return m;
+    };
+    // A saturated inside value may read lower through the far field.
+    if (d.far.pending && !(least() > d.far.sat)) return kNone;
+    if (d.settings.interpolation == SdfInterpolation::Trilinear) {
+        // The trilinear interpolant is multilinear in each cell, so over the part of the box in
+        // a cell it is least at one of that part's corners; those corners, over all cells, are
+        // the points whose coordinate on each axis is an end of the box or an integer inside
+        // it. Per axis, the first and last voxel layers become the interpolant at the box's
+        // ends (l lies in [lo, lo + 1), u in [hi - 1, hi)) and the layers between stay the
+        // voxels; the least of the result is the least of phi over the box.
+        float t0[3], t1[3];
+        for (int a = 0; a < 3; ++a) t0[a] = ls[a] - float(lo[a]), t1[a] = us[a] - float(hi[a] - 1);
+        // Along one axis: x(q) the q-th value, q in [0, n).
+        const auto ends = [](auto&& x, int nq, float ta, float tb) {
+            const float first = x(0) + (x(1) - x(0)) * ta;
+            const float last = x(nq - 2) + (x(nq - 1) - x(nq - 2)) * tb;
+            x(0) = first;
+            x(nq - 1) = last;
+        };
+        for (int i = 0; i < n[0]; ++i)
+            for (int j = 0; j < n[1]; ++j) ends([&](int q) -> float& { return v[i][j][q]; }, n[2], t0[2], t1[2]);
+        for (int i = 0; i < n[0]; ++i)
+            for (int k = 0; k < n[2]; ++k) ends([&](int q) -> float& { return v[i][q][k]; }, n[1], t0[1], t1[1]);
+        for (int j = 0; j < n[1]; ++j)
+            for (int k = 0; k < n[2]; ++k) ends([&](int q) -> float& { return v[q][j][k]; }, n[0], t0[0], t1[0]);
+    }
+    // The B-spline's weights are convex: its voxels' least bounds it.
+    const float m = least();
+    return m >= level + pad ? m - pad : kNone;
 }
 
 BBox3f VdbSdf::wsBounds() const { return mImpl->bounds; }

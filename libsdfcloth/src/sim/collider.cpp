@@ -144,8 +144,8 @@ public:
 
     // A collider keeps two things between steps: its stats (the run totals: overflowTotal
     // feeds metrics.csv's contact_overflow; and the last detection's figures) and the
-    // detector's warm starts (where each element's search ended). The contact buffer and the
-    // rest of the detector's scratch are rebuilt every substep before use.
+    // detector's state (where each element's search ended, and culling's holds). The contact
+    // buffer and the rest of the detector's scratch are rebuilt every substep before use.
     std::string saveState() const override
     {
         static_assert(std::is_trivially_copyable_v<ColliderStats>);
@@ -153,14 +153,14 @@ public:
         st.detectSecondsTotal = st.respondSecondsTotal = 0.0; // timing differs run to run: keep checkpoints bitwise
         bytes::Writer w;
         w.pod(st);
-        w.str(mDetector.saveWarmStart());
+        w.str(mDetector.saveState());
         return w.take();
     }
     void restoreState(const std::string& state) override
     {
         bytes::Reader r(state, "collider '" + mS.label + "' state");
         const ColliderStats st = r.pod<ColliderStats>();
-        mDetector.restoreWarmStart(r.str());
+        mDetector.restoreState(r.str());
         r.finish();
         const double detectS = mStats.detectSecondsTotal, respondS = mStats.respondSecondsTotal;
         mStats = st;

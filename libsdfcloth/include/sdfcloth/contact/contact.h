@@ -117,12 +117,15 @@ public:
 
     const ContactDetectSettings& settings() const { return mSettings; }
 
-    /// The state one detection leaves for the next (settings.warmStart): per edge, then per
-    /// face, the weights of its last search, as bytes for a checkpoint; empty without warm
-    /// starts. restoreWarmStart() takes them back (FormatError for bytes from another model);
-    /// resetWarmStart() forgets them (the next searches start cold).
-    std::string saveWarmStart() const;
-    void restoreWarmStart(const std::string& state);
+    /// The state one detection leaves for the next, as bytes for a checkpoint: per edge, then
+    /// per face, the weights of its last search (settings.warmStart) and the holds of culling
+    /// (settings.culling: where the field was shown to stay above the shell around the element,
+    /// which spares later detections its test); empty when it keeps neither. restoreState()
+    /// takes them back (FormatError for bytes from another model or settings) for the next
+    /// detection, whose Sdf must be the one they were found on. resetWarmStart() forgets the
+    /// warm starts (the next searches start cold), not the holds.
+    std::string saveState() const;
+    void restoreState(const std::string& state);
     void resetWarmStart();
 
 private:
@@ -138,12 +141,18 @@ private:
     std::vector<std::array<float, 3>> mWarmWeights;
     std::vector<std::uint8_t> mWarmValid;
     std::vector<std::uint8_t> mElementState; // see contact.cpp
-    // Culling reuse (see contact.cpp): per element, a box around its corners where the field
-    // was shown to stay above the shell, and whether it holds one (or waits to try again).
-    // Only which elements are searched depends on it, never the contacts found.
+    // Culling holds (see contact.cpp): per element, a box around its corners where the field
+    // was shown to stay above the shell, and whether it holds one (or waits to try again); and
+    // where its corners were when its own box or parts cleared it, with the squared distance
+    // each may move from there staying clear (negative: none). A held element has no point
+    // below the shell, so the contacts of a detection do not depend on them; later ones do
+    // only through the warm starts of the searches they spare.
     std::vector<BBox3f> mClearBox;
     std::vector<std::uint8_t> mClearState;
+    std::vector<std::array<Vec3f, 3>> mNearRef;
+    std::vector<float> mNearSq;
     const Sdf* mClearSdf = nullptr;
+    bool mClearAdopt = false; // restored holds: the next Sdf is theirs
     std::vector<std::uint32_t> mCenterIndex; // culling: elements whose centre is sampled
     std::vector<Vec3f> mCenterPoint;
     std::vector<float> mCenterSampled;

@@ -8,6 +8,7 @@
 #include <sdfcloth/util/vec.h>
 
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -66,16 +67,23 @@ public:
     /// phi <= thickness from above, so the bound is not needed inside).
     virtual float gradientBound() const { return 1.f; }
 
-    /// True only if phi >= level at every point of the world box: an element inside the box
-    /// cannot touch the shell phi < level. Conservative: false says nothing. The default knows
-    /// no bound (false); culling first tries phi at the element's centre with gradientBound(),
-    /// which holds for exact distances, so only shapes whose values saturate need this (VdbSdf:
-    /// beyond the narrow band phi is a constant that no centre test can see past).
-    virtual bool wsBoxAbove(const BBox3f& wsBox, float level) const
+    /// A lower bound of phi over the world box [world units] when the shape can show one of at
+    /// least level: a value >= level with phi >= it at every point of the box. Any value below
+    /// level (the default: -infinity) says nothing. An element inside the box cannot touch the
+    /// shell phi < level, and stays clear of it while none of its points moves farther than
+    /// (bound - level) / gradientBound(). The default knows no bound; culling first tries phi
+    /// at the element's centre with gradientBound(), which holds for exact distances, so only
+    /// shapes whose values saturate need this (VdbSdf: beyond the narrow band phi is a constant
+    /// that no centre test can see past). Level is a hint: a shape may stop looking once it
+    /// finds phi below it.
+    virtual float wsBoxFloor(const BBox3f& wsBox, float level) const
     {
         (void)wsBox, (void)level;
-        return false;
+        return -std::numeric_limits<float>::infinity();
     }
+    /// True only if phi >= level at every point of the world box (wsBoxFloor). False says
+    /// nothing.
+    bool wsBoxAbove(const BBox3f& wsBox, float level) const { return wsBoxFloor(wsBox, level) >= level; }
 
     /// World box outside which the field is only known to be "far outside" (positive). Infinite
     /// for analytic shapes that extend everywhere.

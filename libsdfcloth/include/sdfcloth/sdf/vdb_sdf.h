@@ -83,12 +83,14 @@ public:
     /// Keeps the read path's accessor and last leaf (and the far field's) between queries:
     /// a run of nearby single queries skips the tree descent each would pay alone.
     std::unique_ptr<SdfReader> reader() const override;
-    /// From the voxel values themselves (a floor: per 8^3 cell and per 2^3 block of every leaf,
-    /// the least value there, built on construction in one pass over the leaves, 1/8 of the
-    /// grid's leaf memory): true when no voxel the interpolant reads over the box is below
-    /// level, whatever the band's width. Exact for culling: the interpolant is a convex
-    /// combination of those voxels.
-    bool wsBoxAbove(const BBox3f& wsBox, float level) const override;
+    /// From the voxel values themselves, whatever the band's width: the least of a floor (per
+    /// 8^3 cell and per 2^3 block of every leaf, the least value there, built on construction
+    /// in one pass over the leaves, 1/8 of the grid's leaf memory) over every voxel the
+    /// interpolant reads in the box, which bounds the interpolant because it is a convex
+    /// combination of those voxels; where that is below level and the box spans at most a few
+    /// voxels per axis, the least of the trilinear interpolant over the box itself (exact: see
+    /// the source), or of the B-spline's voxels.
+    float wsBoxFloor(const BBox3f& wsBox, float level) const override;
     /// World box of the active voxels (the narrow band).
     BBox3f wsBounds() const override;
     /// sqrt(3): per axis the interpolant's slope is at most one sample difference per voxel,
