@@ -317,9 +317,13 @@ void BM_Detect(benchmark::State& state, std::string sdfName, ContactSet set, boo
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     const Drape& d = drapeFor(sdfName);
     const SdfPtr sdf = perQuery ? std::make_shared<PerQuerySdf>(sdfByName(sdfName)) : sdfByName(sdfName);
-    ContactDetector det(d.model, detectSettings(set, cull));
     ContactBuffer buf;
     for (auto _ : state) {
+        // A new detector each time: one carried over would hold every element it cleared on
+        // this fixed state, and warm-start every search at its answer.
+        state.PauseTiming();
+        ContactDetector det(d.model, detectSettings(set, cull));
+        state.ResumeTiming();
         det.detect(d.model, *sdf, d.state.x.data(), buf);
         benchmark::DoNotOptimize(buf.kind.data());
         benchmark::ClobberMemory();
