@@ -487,7 +487,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 };
                 // Culled where phi at the centre rules out the shell over the bounding sphere,
                 // or else where the shape bounds phi over the element's box from below (a grid
-                // whose band saturates before the sphere's radius: see Sdf::wsBoxAbove). Both
+                // whose band saturates before the sphere's radius: see Sdf::wsBoxFloor). Both
                 // are exact: a culled element has no point below the shell.
                 // (A centre already inside the shell rules the second test out.)
                 if (heldClear ||

@@ -32,7 +32,7 @@ constexpr int kLeafMask = ~7;
 #define SDFCLOTH_INLINE inline __attribute__((always_inline))
 
 /// Index boxes of at most this many voxels per axis that the value floor cannot clear are read
-/// voxel by voxel (wsBoxAbove): 4^3, the stencil of a part a voxel or two wide.
+/// voxel by voxel (wsBoxFloor): 4^3, the stencil of a part a voxel or two wide.
 constexpr int kExactBoxSide = 4;
 
 constexpr const char* kFarNotYet = "not built yet: built on the first query deeper than the band";
@@ -499,7 +499,7 @@ struct VdbSdf::Impl {
     // The far field (VdbSdfSettings::farField), built lazily: the coarse grid, and its NanoVDB
     // copy on that read path. Mutable: built from const queries, once.
     mutable LazyFarField far;
-    // The least voxel values per cell and block (wsBoxAbove).
+    // The least voxel values per cell and block (wsBoxFloor).
     detail::ValueFloor floor;
 };
 

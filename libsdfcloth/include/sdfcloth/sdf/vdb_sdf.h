@@ -111,7 +111,7 @@ public:
     /// The grid's background value (world units): what the value saturates to outside.
     float background() const;
     /// Bytes held by the query structures (the NanoVDB copy, if any, the far field and the
-    /// value floor of wsBoxAbove()), not the OpenVDB grid.
+    /// value floor of wsBoxFloor()), not the OpenVDB grid.
     std::size_t queryMemoryBytes() const;
     /// A snapshot of the far field's state (thread-safe: a build may be running).
     VdbFarFieldInfo farField() const;
