@@ -206,11 +206,9 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 # numbers: docs/robustness.md). ctest passes the slice's among them only while they fail, so a
 # fix must update this list.
 EXPECTED_FAIL = {
-    "drop-cow-256": "one edge stretches to 19.0% for a frame (bound 15%); p99 2.0%",
-    "drop-stanford-bunny-256": "edges over the ears stretch to 19.6% for a frame (bound 15%); p99 2.2%",
-    "drop-fandisk-256": "one edge sliding over a crease stretches to 22.1% for a frame (bound 15%); p99 2.0%",
-    "mannequin-arm-256": "a free corner whips onto the floor at 11.9 m/s and its edge stretches to 65.8% for a frame (bound 15%); p99 2.5%",
-    "drape-ogre-256": "the hem still swings at 10.3 mm/s after 5 s (bound 10 mm/s), fed by chatter on the crown of the head (0.02-0.05 mm a frame, reversing) where edge and face contacts with friction start and stop at the element slack; frictionless, or with element_slack 0.3, it rests at 1.6-4 mm/s",
+    "drop-stanford-bunny-256": "one edge stretches to 17.0% for a frame (bound 15%); p99 2.3%",
+    "drop-fandisk-256": "one edge sliding over a crease stretches to 15.1% for a frame (bound 15%; 22.1% with trilinear reads); p99 2.2%",
+    "mannequin-arm-256": "a free corner whips along the floor at 7.7 m/s (twice free fall) and its edge stretches to 100% for a frame (bound 15%); p99 2.6%",
     "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
 }
 for c in cases:

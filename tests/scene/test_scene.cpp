@@ -810,7 +810,7 @@ TEST(SceneBadInputNames, CaseNamesAreUnique)
 TEST(SceneParse, SampleKeyBesideAnAnalyticShape)
 {
     const SceneDesc s = parse(withEffects(R"({"colliders": [
-        {"sdf": {"box": {"half_extents": [0.5, 0.01, 0.5]}, "sample": {"voxel_size": 0.004}}, "interpolation": "triquadratic"},
+        {"sdf": {"box": {"half_extents": [0.5, 0.01, 0.5]}, "sample": {"voxel_size": 0.004}}, "interpolation": "trilinear"},
         {"sdf": {"sample": {"voxel_size": 0.02, "exterior_voxels": 5, "interior_voxels": 2.5,
                             "region": {"min": [-1, -0.2, -1], "max": [1, 0, 1]}}, "plane": {}}},
         {"sdf": {"sphere": {"radius": 0.1}}}]})"));
@@ -822,7 +822,7 @@ TEST(SceneParse, SampleKeyBesideAnAnalyticShape)
     EXPECT_FLOAT_EQ(c[0].sample->exteriorVoxels, 3.f); // defaults
     EXPECT_FLOAT_EQ(c[0].sample->interiorVoxels, 3.f);
     EXPECT_FALSE(c[0].sample->region.has_value());
-    EXPECT_EQ(c[0].sample->interpolation, SdfInterpolation::TriquadraticBSpline);
+    EXPECT_EQ(c[0].sample->interpolation, SdfInterpolation::Trilinear);
     ASSERT_TRUE(c[1].sample.has_value()); // "sample" before the shape key is fine too
     EXPECT_TRUE(std::holds_alternative<PlaneColliderDesc>(c[1].shape));
     EXPECT_FLOAT_EQ(c[1].sample->exteriorVoxels, 5.f);
@@ -830,7 +830,7 @@ TEST(SceneParse, SampleKeyBesideAnAnalyticShape)
     ASSERT_TRUE(c[1].sample->region.has_value());
     EXPECT_FLOAT_EQ(c[1].sample->region->min.y, -0.2f);
     EXPECT_FLOAT_EQ(c[1].sample->region->max.x, 1.f);
-    EXPECT_EQ(c[1].sample->interpolation, SdfInterpolation::Trilinear);
+    EXPECT_EQ(c[1].sample->interpolation, SdfInterpolation::TriquadraticBSpline); // the default
     EXPECT_FALSE(c[2].sample.has_value());
     EXPECT_NE(describeScene(s).find("sampled at 0.004 m voxels"), std::string::npos) << describeScene(s);
 }

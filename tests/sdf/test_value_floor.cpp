@@ -267,6 +267,47 @@ TEST(ValueFloor, ASmallTrilinearBoxIsBoundedByTheInterpolantOverItNotByItsVoxels
     }
 }
 
+TEST(ValueFloor, ASmallBSplineBoxIsBoundedByTheBezierNetOfItsCellsNotByItsVoxels)
+{
+    // Over a box of a few voxels the B-spline floor is the least control point of the Bezier
+    // net of the quadratic restricted to the box's part of each cell, not the least voxel of the
+    // stencil (whose outer voxels lie up to 1.5 voxels beyond the box). It never exceeds phi on
+    // a dense lattice over the box, through both read paths, and clears far more of these
+    // boxes, a voxel or so above the surface, than the stencil's voxels would.
+    initializeOpenVdb();
+    const openvdb::FloatGrid::Ptr grid =
+        openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, openvdb::Vec3f(0.f), kVoxel, 3.f);
+    for (const VdbReadPath path : kPaths) {
+        const VdbSdf sdf(grid, VdbSdfSettings{SdfInterpolation::TriquadraticBSpline, path});
+        std::mt19937 rng(29);
+        std::uniform_real_distribution<float> u(-1.f, 1.f), half(0.05f * kVoxel, 0.95f * kVoxel);
+        const auto acc = grid->getConstAccessor();
+        int tested = 0, cleared = 0, stencilCleared = 0;
+        for (int n = 0; n < 3000; ++n) {
+            const float dx = u(rng), dy = u(rng), dz = u(rng), dr = u(rng);
+            Vec3f c(dx, dy, dz);
+            c = c * ((0.3f + kVoxel * (1.5f + dr)) / std::max(1e-3f, length(c))); // 0.5 - 2.5 voxels out
+            const float hx = half(rng), hy = half(rng), hz = half(rng);
+            const BBox3f b{c - Vec3f(hx, hy, hz), c + Vec3f(hx, hy, hz)};
+            const float dense = sampledMin(sdf, b, 6);
+            if (!(dense > 0.3f * kVoxel)) continue;
+            ++tested;
+            const float level = dense - 0.25f * kVoxel;
+            const float floor = sdf.wsBoxFloor(b, level);
+            ASSERT_LE(floor, dense) << "a bound above phi at " << c.x << " " << c.y << " " << c.z;
+            cleared += floor >= level;
+            float stencil = INFINITY;
+            for (int i = int(std::nearbyint(b.min.x / kVoxel)) - 1; i <= int(std::nearbyint(b.max.x / kVoxel)) + 1; ++i)
+                for (int j = int(std::nearbyint(b.min.y / kVoxel)) - 1; j <= int(std::nearbyint(b.max.y / kVoxel)) + 1; ++j)
+                    for (int k = int(std::nearbyint(b.min.z / kVoxel)) - 1; k <= int(std::nearbyint(b.max.z / kVoxel)) + 1; ++k)
+                        stencil = std::min(stencil, acc.getValue({i, j, k}));
+            stencilCleared += stencil >= level;
+        }
+        EXPECT_GT(tested, 1000);
+        EXPECT_GT(cleared, stencilCleared + tested / 4) << cleared << " of " << tested << " cleared, " << stencilCleared << " by the voxels";
+    }
+}
+
 TEST(ValueFloor, AnalyticShapesKnowNoBound)
 {
     const SphereSdf s({0.f, 0.f, 0.f}, 0.3f);

@@ -336,10 +336,28 @@ SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g
             for (int bb = 0; bb < 3; ++bb)
                 for (int c = 0; c < 3; ++c) v[9 * a + 3 * bb + c] = d[b + 64 * a + 8 * bb + c];
     } else {
-        for (int a = 0; a < 3; ++a)
-            for (int bb = 0; bb < 3; ++bb)
-                for (int c = 0; c < 3; ++c)
-                    v[9 * a + 3 * bb + c] = src.value(i + a - 1, j + bb - 1, k + c - 1);
+        // The 3x3x3 straddles 2, 4 or 8 blocks (each axis's three indices span at most two):
+        // look each block up once, then read from its leaf or tile.
+        const int bi = (i - 1) >> 3, bj = (j - 1) >> 3, bk = (k - 1) >> 3;
+        const int ei = ((i + 1) >> 3) != bi, ej = ((j + 1) >> 3) != bj, ek = ((k + 1) >> 3) != bk;
+        const float* block[8];
+        float blockTile[8];
+        for (int m = 0; m < 8; ++m) {
+            const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
+            if ((di > ei) | (dj > ej) | (dk > ek)) continue;
+            block[m] = src.probe((bi + di) << 3, (bj + dj) << 3, (bk + dk) << 3, &blockTile[m]);
+        }
+        for (int a = 0; a < 3; ++a) {
+            const int xi = i + a - 1, di = (xi >> 3) - bi;
+            for (int bb = 0; bb < 3; ++bb) {
+                const int yj = j + bb - 1, dj = (yj >> 3) - bj;
+                for (int c = 0; c < 3; ++c) {
+                    const int zk = k + c - 1, dk = (zk >> 3) - bk;
+                    const int m = (di << 2) | (dj << 1) | dk;
+                    v[9 * a + 3 * bb + c] = block[m] ? block[m][leafOffset(xi, yj, zk)] : blockTile[m];
+                }
+            }
+        }
     }
     replaceSaturated(far, v, [&](int m, int* a, int* b, int* c) { *a = i + m / 9 - 1, *b = j + (m / 3) % 3 - 1, *c = k + m % 3 - 1; });
     float val = 0.f, gx = 0.f, gy = 0.f, gz = 0.f;
@@ -772,7 +790,66 @@ float VdbSdf::wsBoxFloor(const BBox3f& wsBox, float level) const
         for (int j = 0; j < n[1]; ++j)
             for (int k = 0; k < n[2]; ++k) ends([&](int q) -> float& { return v[q][j][k]; }, n[0], t0[0], t1[0]);
     }
-    // The B-spline's weights are convex: its voxels' least bounds it.
+    if (d.settings.interpolation == SdfInterpolation::TriquadraticBSpline) {
+        // The B-spline is one tensor-product quadratic per cell [N - 1/2, N + 1/2]^3 around
+        // each node N. Restricted to the box's part of a cell, per axis [a, b] in local t, the
+        // quadratic has the Bezier control points f(a), f(a) + (b - a) / 2 f'(a), f(b), each a
+        // combination of the cell's three voxels along the axis; the tensor-product net of
+        // those over the part holds the B-spline in its convex hull. So the least control
+        // point over all parts bounds it, far tighter than the least voxel (the stencil's
+        // outer voxels enter with weights of at most 1/8 at the box's ends).
+        struct Row {
+            int base;   // first of the three voxels, as an index into v along the axis
+            float w[3]; // weights on them
+        };
+        Row rows[3][3 * (kExactBoxSide - 2)];
+        int nr[3];
+        for (int a = 0; a < 3; ++a) {
+            nr[a] = 0;
+            const int n0 = lo[a] + 1, n1 = hi[a] - 1; // the nodes whose cells the box meets
+            for (int node = n0; node <= n1; ++node) {
+                const float ta = std::max(ls[a] - float(node), -0.5f), tb = std::min(us[a] - float(node), 0.5f);
+                if (ta > tb) continue;
+                float wa[3], da[3], wb[3], db[3];
+                bsplineWeights(ta, wa, da);
+                bsplineWeights(tb, wb, db);
+                const int base = node - 1 - lo[a];
+                Row& r0 = rows[a][nr[a]++];
+                Row& r1 = rows[a][nr[a]++];
+                Row& r2 = rows[a][nr[a]++];
+                r0.base = r1.base = r2.base = base;
+                for (int q = 0; q < 3; ++q) {
+                    r0.w[q] = wa[q];
+                    r1.w[q] = wa[q] + 0.5f * (tb - ta) * da[q];
+                    r2.w[q] = wb[q];
+                }
+            }
+            if (nr[a] == 0) return kNone; // cannot happen for a valid box: answer nothing
+        }
+        // Separably, z then y then x: v[i][j][k] -> net over rows.
+        float tz[kExactBoxSide][kExactBoxSide][3 * (kExactBoxSide - 2)], tyz[kExactBoxSide][3 * (kExactBoxSide - 2)][3 * (kExactBoxSide - 2)];
+        for (int i = 0; i < n[0]; ++i)
+            for (int j = 0; j < n[1]; ++j)
+                for (int r = 0; r < nr[2]; ++r) {
+                    const Row& w = rows[2][r];
+                    tz[i][j][r] = w.w[0] * v[i][j][w.base] + w.w[1] * v[i][j][w.base + 1] + w.w[2] * v[i][j][w.base + 2];
+                }
+        float m = std::numeric_limits<float>::infinity();
+        for (int i = 0; i < n[0]; ++i)
+            for (int q = 0; q < nr[1]; ++q)
+                for (int r = 0; r < nr[2]; ++r) {
+                    const Row& w = rows[1][q];
+                    tyz[i][q][r] = w.w[0] * tz[i][w.base][r] + w.w[1] * tz[i][w.base + 1][r] + w.w[2] * tz[i][w.base + 2][r];
+                }
+        for (int p = 0; p < nr[0]; ++p)
+            for (int q = 0; q < nr[1]; ++q)
+                for (int r = 0; r < nr[2]; ++r) {
+                    const Row& w = rows[0][p];
+                    m = std::min(m, w.w[0] * tyz[w.base][q][r] + w.w[1] * tyz[w.base + 1][q][r] +
+                                        w.w[2] * tyz[w.base + 2][q][r]);
+                }
+        return m >= level + pad ? m - pad : kNone;
+    }
     const float m = least();
     return m >= level + pad ? m - pad : kNone;
 }

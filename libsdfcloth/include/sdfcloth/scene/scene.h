@@ -139,7 +139,7 @@ struct KinematicPinDesc {
 struct VdbColliderDesc {
     std::string path; ///< a .vdb level set, resolved against the scene file's folder; exists
     /// The collider's "interpolation" key ("trilinear", "triquadratic"; VdbSdfSettings).
-    SdfInterpolation interpolation = SdfInterpolation::Trilinear;
+    SdfInterpolation interpolation = SdfInterpolation::TriquadraticBSpline;
     /// The collider's "read_path" key ("nanovdb", "openvdb"; VdbSdfSettings::readPath).
     VdbReadPath readPath = VdbReadPath::NanoVdb;
     /// The collider's "far_field" key (VdbSdfSettings::farField): recover points deeper
@@ -198,7 +198,7 @@ struct ColliderSampleDesc {
     /// Sampled box, m; unset: the shape's bounds (refused for unbounded shapes, e.g. a plane).
     /// The band is added around it either way.
     std::optional<BBox3f> region;
-    SdfInterpolation interpolation = SdfInterpolation::Trilinear; ///< the collider's "interpolation"
+    SdfInterpolation interpolation = SdfInterpolation::TriquadraticBSpline; ///< the collider's "interpolation"
     VdbReadPath readPath = VdbReadPath::NanoVdb;                  ///< the collider's "read_path"
 };
 
