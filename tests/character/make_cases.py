@@ -206,9 +206,9 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 # numbers: docs/robustness.md). ctest passes the slice's among them only while they fail, so a
 # fix must update this list.
 EXPECTED_FAIL = {
-    "drop-stanford-bunny-256": "one edge stretches to 17.0% for a frame (bound 15%); p99 2.3%",
+    "drop-stanford-bunny-256": "one edge stretches to 18.9% for a frame (bound 15%); p99 2.3%",
     "drop-fandisk-256": "one edge sliding over a crease stretches to 15.1% for a frame (bound 15%; 22.1% with trilinear reads); p99 2.2%",
-    "mannequin-arm-256": "a free corner whips along the floor at 7.7 m/s (twice free fall) and its edge stretches to 100% for a frame (bound 15%); p99 2.6%",
+    "mannequin-arm-256": "a free corner whips along the floor at 7.7 m/s (twice free fall) and its edge stretches to 99.6% for a frame (bound 15%); p99 2.6%",
     "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
 }
 for c in cases:
