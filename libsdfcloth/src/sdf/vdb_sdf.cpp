@@ -345,7 +345,7 @@ SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g
         for (int m = 0; m < 8; ++m) {
             const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
             if ((di > ei) | (dj > ej) | (dk > ek)) continue;
-            block[m] = src.probe((bi + di) << 3, (bj + dj) << 3, (bk + dk) << 3, &blockTile[m]);
+            block[m] = src.probe((bi + di) * 8, (bj + dj) * 8, (bk + dk) * 8, &blockTile[m]);
         }
         for (int a = 0; a < 3; ++a) {
             const int xi = i + a - 1, di = (xi >> 3) - bi;
@@ -796,8 +796,8 @@ float VdbSdf::wsBoxFloor(const BBox3f& wsBox, float level) const
         // quadratic has the Bezier control points f(a), f(a) + (b - a) / 2 f'(a), f(b), each a
         // combination of the cell's three voxels along the axis; the tensor-product net of
         // those over the part holds the B-spline in its convex hull. So the least control
-        // point over all parts bounds it, far tighter than the least voxel (the stencil's
-        // outer voxels enter with weights of at most 1/8 at the box's ends).
+        // point over all parts bounds it, far tighter than the least voxel: every control
+        // point is a weighted mean of voxels, the stencil's outer ones only partly weighted.
         struct Row {
             int base;   // first of the three voxels, as an index into v along the axis
             float w[3]; // weights on them
