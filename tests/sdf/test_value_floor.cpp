@@ -40,6 +40,18 @@ float sampledMin(const Sdf& sdf, const BBox3f& b, int n)
     return lo;
 }
 
+/// A random box near the surface of a sphere of radius `radius` m at the origin: centred 0.5 -
+/// 2.5 voxels out, half-extents 0.05 - 0.95 voxels per axis. Draws from `rng` in a fixed order.
+BBox3f boxNearSphere(std::mt19937& rng, float radius)
+{
+    std::uniform_real_distribution<float> u(-1.f, 1.f), half(0.05f * kVoxel, 0.95f * kVoxel);
+    const float dx = u(rng), dy = u(rng), dz = u(rng), dr = u(rng);
+    Vec3f c(dx, dy, dz);
+    c = c * ((radius + kVoxel * (1.5f + dr)) / std::max(1e-3f, length(c)));
+    const float hx = half(rng), hy = half(rng), hz = half(rng);
+    return BBox3f{c - Vec3f(hx, hy, hz), c + Vec3f(hx, hy, hz)};
+}
+
 /// A box at `center` with half-extent `half` per axis.
 BBox3f boxAt(const Vec3f& center, float half)
 {
@@ -223,15 +235,11 @@ TEST(ValueFloor, ASmallTrilinearBoxIsBoundedByTheInterpolantOverItNotByItsVoxels
     for (const VdbReadPath path : kPaths) {
         const VdbSdf sdf(grid, VdbSdfSettings{SdfInterpolation::Trilinear, path});
         std::mt19937 rng(23);
-        std::uniform_real_distribution<float> u(-1.f, 1.f), half(0.05f * kVoxel, 0.95f * kVoxel);
         const auto acc = grid->getConstAccessor();
         int tested = 0, stencilBelow = 0;
         for (int n = 0; n < 3000; ++n) {
-            const float dx = u(rng), dy = u(rng), dz = u(rng), dr = u(rng);
-            Vec3f c(dx, dy, dz);
-            c = c * ((0.3f + kVoxel * (1.5f + dr)) / std::max(1e-3f, length(c))); // 0.5 - 2.5 voxels out
-            const float hx = half(rng), hy = half(rng), hz = half(rng);
-            const BBox3f b{c - Vec3f(hx, hy, hz), c + Vec3f(hx, hy, hz)};
+            const BBox3f b = boxNearSphere(rng, 0.3f);
+            const Vec3f c = (b.min + b.max) * 0.5f;
             // The corners of the box's parts in the cells, per axis (index = world / voxel).
             float axes[3][4];
             int counts[3];
@@ -280,15 +288,11 @@ TEST(ValueFloor, ASmallBSplineBoxIsBoundedByTheBezierNetOfItsCellsNotByItsVoxels
     for (const VdbReadPath path : kPaths) {
         const VdbSdf sdf(grid, VdbSdfSettings{SdfInterpolation::TriquadraticBSpline, path});
         std::mt19937 rng(29);
-        std::uniform_real_distribution<float> u(-1.f, 1.f), half(0.05f * kVoxel, 0.95f * kVoxel);
         const auto acc = grid->getConstAccessor();
         int tested = 0, cleared = 0, stencilCleared = 0;
         for (int n = 0; n < 3000; ++n) {
-            const float dx = u(rng), dy = u(rng), dz = u(rng), dr = u(rng);
-            Vec3f c(dx, dy, dz);
-            c = c * ((0.3f + kVoxel * (1.5f + dr)) / std::max(1e-3f, length(c))); // 0.5 - 2.5 voxels out
-            const float hx = half(rng), hy = half(rng), hz = half(rng);
-            const BBox3f b{c - Vec3f(hx, hy, hz), c + Vec3f(hx, hy, hz)};
+            const BBox3f b = boxNearSphere(rng, 0.3f);
+            const Vec3f c = (b.min + b.max) * 0.5f;
             const float dense = sampledMin(sdf, b, 6);
             if (!(dense > 0.3f * kVoxel)) continue;
             ++tested;

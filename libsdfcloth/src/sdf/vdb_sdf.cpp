@@ -24,8 +24,9 @@ namespace sdfcloth {
 namespace {
 
 // Both read paths expose the same two operations to the interpolation kernels:
-//   leafValues(i,j,k) -> the 512 values of the leaf holding (i,j,k), or nullptr for a tile;
-//   value(i,j,k)      -> the value at (i,j,k) (tile or voxel).
+//   leafValues(i,j,k) -> the 512 values of the leaf holding (i,j,k), or nullptr for a tile
+//                        (cached: see below);
+//   probe(i,j,k)      -> the same, uncached, for stencils that straddle leaves.
 // A one-entry cache of the last 8^3 block makes coherent queries skip the tree entirely.
 constexpr int kLeafMask = ~7;
 
@@ -55,7 +56,6 @@ struct NanoSource {
         *tileValue = cachedTile;
         return cachedLeaf;
     }
-    float value(int i, int j, int k) { return acc.getValue(nanovdb::Coord(i, j, k)); }
     /// The values of the leaf holding (i,j,k), or nullptr and its tile value in *tile.
     const float* probe(int i, int j, int k, float* tile)
     {
@@ -93,7 +93,6 @@ struct OpenSource {
         *tileValue = cachedTile;
         return cachedLeaf;
     }
-    float value(int i, int j, int k) { return acc.getValue(openvdb::Coord(i, j, k)); }
     /// The values of the leaf holding (i,j,k), or nullptr and its tile value in *tile.
     const float* probe(int i, int j, int k, float* tile)
     {
@@ -241,6 +240,35 @@ SDFCLOTH_INLINE bool flatTile(float tile, FarT* far)
     else return !(tile <= far->sat) || !far->ready();
 }
 
+/// The W^3 voxels from (i0, j0, k0), row-major into v[W W a + W b + c] (a, b, c the offsets
+/// along i, j, k), for a stencil that straddles 8^3 blocks: W <= 8, so each axis spans at most
+/// two, and the 2, 4 or 8 blocks are each looked up once, then read from their leaf or tile.
+template <int W, typename Src>
+SDFCLOTH_INLINE void readStraddling(Src& src, int i0, int j0, int k0, float* v)
+{
+    static_assert(W >= 1 && W <= 8, "a stencil wider than a block spans more than two per axis");
+    const int bi = i0 >> 3, bj = j0 >> 3, bk = k0 >> 3;
+    const int ei = ((i0 + W - 1) >> 3) != bi, ej = ((j0 + W - 1) >> 3) != bj, ek = ((k0 + W - 1) >> 3) != bk;
+    const float* block[8];
+    float tile[8];
+    for (int m = 0; m < 8; ++m) {
+        const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
+        if ((di > ei) | (dj > ej) | (dk > ek)) continue;
+        // Multiplied, not shifted: a left shift of a negative index is undefined in C++17.
+        block[m] = src.probe((bi + di) * 8, (bj + dj) * 8, (bk + dk) * 8, &tile[m]);
+    }
+    for (int a = 0; a < W; ++a) {
+        const int i = i0 + a, di = (i >> 3) - bi;
+        for (int b = 0; b < W; ++b) {
+            const int j = j0 + b, dj = (j >> 3) - bj;
+            for (int c = 0; c < W; ++c) {
+                const int k = k0 + c, m = (di << 2) | (dj << 1) | ((k >> 3) - bk);
+                v[W * W * a + W * b + c] = block[m] ? block[m][leafOffset(i, j, k)] : tile[m];
+            }
+        }
+    }
+}
+
 /// Trilinear value and index-space gradient at index point x.
 template <typename Src, typename FarT>
 SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */, FarT* far)
@@ -266,20 +294,7 @@ SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /*
             for (float& e : v) e = tile; // an interior tile: every value read is saturated
         }
     } else {
-        // The 2x2x2 straddles 2, 4 or 8 blocks: corner (di,dj,dk) lies in block
-        // (di&ei, dj&ej, dk&ek). Look each block up once, then read from its leaf or tile.
-        const float* block[8];
-        float tile[8];
-        for (int m = 0; m < 8; ++m) {
-            const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
-            if ((di > ei) | (dj > ej) | (dk > ek)) continue;
-            block[m] = src.probe(i + di, j + dj, k + dk, &tile[m]);
-        }
-        for (int m = 0; m < 8; ++m) {
-            const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
-            const int b = ((di & ei) << 2) | ((dj & ej) << 1) | (dk & ek);
-            v[m] = block[b] ? block[b][leafOffset(i + di, j + dj, k + dk)] : tile[b];
-        }
+        readStraddling<2>(src, i, j, k, v); // v[(di<<2)|(dj<<1)|dk], as above
     }
     replaceSaturated(far, v, [&](int m, int* a, int* b, int* c) { *a = i + (m >> 2), *b = j + ((m >> 1) & 1), *c = k + (m & 1); });
     // Interpolate along z, then y, then x.
@@ -336,28 +351,7 @@ SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g
             for (int bb = 0; bb < 3; ++bb)
                 for (int c = 0; c < 3; ++c) v[9 * a + 3 * bb + c] = d[b + 64 * a + 8 * bb + c];
     } else {
-        // The 3x3x3 straddles 2, 4 or 8 blocks (each axis's three indices span at most two):
-        // look each block up once, then read from its leaf or tile.
-        const int bi = (i - 1) >> 3, bj = (j - 1) >> 3, bk = (k - 1) >> 3;
-        const int ei = ((i + 1) >> 3) != bi, ej = ((j + 1) >> 3) != bj, ek = ((k + 1) >> 3) != bk;
-        const float* block[8];
-        float blockTile[8];
-        for (int m = 0; m < 8; ++m) {
-            const int di = m >> 2, dj = (m >> 1) & 1, dk = m & 1;
-            if ((di > ei) | (dj > ej) | (dk > ek)) continue;
-            block[m] = src.probe((bi + di) * 8, (bj + dj) * 8, (bk + dk) * 8, &blockTile[m]);
-        }
-        for (int a = 0; a < 3; ++a) {
-            const int xi = i + a - 1, di = (xi >> 3) - bi;
-            for (int bb = 0; bb < 3; ++bb) {
-                const int yj = j + bb - 1, dj = (yj >> 3) - bj;
-                for (int c = 0; c < 3; ++c) {
-                    const int zk = k + c - 1, dk = (zk >> 3) - bk;
-                    const int m = (di << 2) | (dj << 1) | dk;
-                    v[9 * a + 3 * bb + c] = block[m] ? block[m][leafOffset(xi, yj, zk)] : blockTile[m];
-                }
-            }
-        }
+        readStraddling<3>(src, i - 1, j - 1, k - 1, v);
     }
     replaceSaturated(far, v, [&](int m, int* a, int* b, int* c) { *a = i + m / 9 - 1, *b = j + (m / 3) % 3 - 1, *c = k + m % 3 - 1; });
     float val = 0.f, gx = 0.f, gy = 0.f, gz = 0.f;
