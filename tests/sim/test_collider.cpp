@@ -290,6 +290,30 @@ TEST(Collider, AFastClothDoesNotTunnelThroughAThinPlate)
     }
 }
 
+TEST(Collider, AFastVertexLiftingOffTheShellIsNotHeldByTheSweep)
+{
+    // A cloth on the shell of a plane, thrown up at 5 m/s: 10 mm per 2 ms substep, more than
+    // the 5 mm thickness, so every vertex is swept. Starting on the shell is not arriving at it:
+    // a sweep that stopped the normal motion there would hold the cloth to the floor.
+    const auto floor = std::make_shared<PlaneSdf>(Vec3f{0, 1, 0}, 0.f);
+    for (const bool vertexOnly : {true, false}) {
+        for (const ContactResponse response : {ContactResponse::Pbd, ContactResponse::Split}) {
+            ColliderSettings cs;
+            cs.thickness = 0.005f;
+            cs.response = response;
+            Solver solver = dropOn(floor, cs, cs.thickness, 11, vertexOnly);
+            ClothState s = makeRestState(solver.model());
+            for (Vec3f& v : s.v) v = {0.f, 5.f, 0.f};
+            solver.step(s, 0.01f);
+            // Free flight: 5 m/s * 10 ms less g (10 ms)^2 / 2 (the substeps' symplectic Euler
+            // takes a little more), 49.4 mm above the start.
+            for (const Vec3f& x : s.x)
+                ASSERT_NEAR(x.y - cs.thickness, 0.0494f, 0.0005f)
+                    << toString(response) << (vertexOnly ? ", vertex contacts" : ", element contacts");
+        }
+    }
+}
+
 namespace {
 
 /// A rod and a strip, both narrower than a cell of the coarse cloth below, along x at y = 0.

@@ -40,8 +40,11 @@ constexpr float kOnShell = 1e-4f;
 /// One vertex's sweep from a by motion (|motion| = len > thickness) towards the shell
 /// phi = thickness, by conservative advancement (each step advances by (phi - thickness) /
 /// (bound * len) of the motion, which cannot skip past the shell). True when it arrives from
-/// outside: *t is the fraction of the motion taken and *grad the gradient there. Over Q = const
-/// Sdf or an SdfReader of it (the same arithmetic).
+/// outside, moving in (motion . grad < 0): *t is the fraction of the motion taken and *grad
+/// the gradient there. A vertex within the tolerance of the shell but moving out (one the
+/// projection left on the shell, lifting off) has not arrived: stopping it there would hold it
+/// to the surface while the cloth pulls it away, for as long as it moves more than the
+/// thickness per substep. Over Q = const Sdf or an SdfReader of it (the same arithmetic).
 template <typename Q>
 bool sweepToShell(Q& sdf, const Vec3f& a, const Vec3f& motion, float len, float thickness, float bound, float* t,
                   Vec3f* grad)
@@ -49,11 +52,15 @@ bool sweepToShell(Q& sdf, const Vec3f& a, const Vec3f& motion, float len, float 
     float phi = sdf.wsValue(a);
     if (!(phi >= thickness)) return false; // started in contact: the discrete contacts hold it
     *t = 0.f;
+    const float tolerance = kSweepTolerance * thickness;
     for (int k = 0; k < kSweepSteps; ++k) {
-        const float gap = phi - thickness;
-        if (gap <= kSweepTolerance * thickness) {
+        float gap = phi - thickness;
+        if (gap <= tolerance) {
             sdf.wsValueAndGradient(a + motion * *t, grad);
-            return true;
+            if (dot(motion, *grad) < 0.f) return true;
+            // Leaving the shell: step on by the tolerance, which can take it at most the
+            // tolerance into the shell before the next look.
+            gap = tolerance;
         }
         *t += gap / (bound * len);
         if (*t >= 1.f) return false;
