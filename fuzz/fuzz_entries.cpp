@@ -5,7 +5,7 @@
 #include <sdfcloth/mesh/validate.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/util/errors.h>
 
 #include <cstdio>

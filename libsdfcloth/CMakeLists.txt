@@ -13,7 +13,7 @@ add_library(sdfcloth
   src/io/vdb_io.cpp
   src/io/vdb_precheck.cpp
   src/io/frame_writer.cpp
-  src/io/checkpoint.cpp
+  src/run/checkpoint.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
   src/sdf/far_field.cpp
@@ -37,11 +37,19 @@ add_library(sdfcloth
   src/contact/response.cpp
   src/sim/collider.cpp
   src/sim/wind.cpp
-  src/sim/build.cpp
+  src/scene/build.cpp
   src/sim/jitter.cpp
   src/sim/penetration.cpp
 )
 add_library(sdfcloth::sdfcloth ALIAS sdfcloth)
+
+# No module includes one above it (docs/ARCHITECTURE.md, "Layers"): checked before every build
+# of the library, so a back-include fails the build.
+add_custom_target(sdfcloth_layers
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake
+  COMMENT "Checking libsdfcloth's layers"
+  VERBATIM)
+add_dependencies(sdfcloth sdfcloth_layers)
 
 target_compile_features(sdfcloth PUBLIC cxx_std_17)
 set_target_properties(sdfcloth PROPERTIES

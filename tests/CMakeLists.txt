@@ -81,6 +81,18 @@ function(sdfcloth_add_robustness_cases suite cases)
   endforeach()
 endfunction()
 
+# The layer order of docs/ARCHITECTURE.md holds for libsdfcloth's includes, and a back-include
+# (a sim file including scene) is caught, naming the file and the include.
+add_test(NAME layers.NoModuleIncludesOneAboveIt
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+add_test(NAME layers.ABackIncludeIsReported
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DEXTRA_FILE=${CMAKE_CURRENT_SOURCE_DIR}/layers/sim_includes_scene.h -DEXTRA_MODULE=sim
+                 -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+set_tests_properties(layers.NoModuleIncludesOneAboveIt PROPERTIES LABELS unit)
+set_tests_properties(layers.ABackIncludeIsReported PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "sim_includes_scene[.]h: #include <sdfcloth/scene/scene[.]h>: 'sim' may not include 'scene', which is above it")
+
 add_subdirectory(util)
 add_subdirectory(mesh)
 add_subdirectory(io)
@@ -90,6 +102,7 @@ add_subdirectory(cloth)
 add_subdirectory(contact)
 add_subdirectory(scene)
 add_subdirectory(sim)
+add_subdirectory(run)
 add_subdirectory(fuzz)
 if(SDFCLOTH_BUILD_TOOLS)
   add_subdirectory(tools)

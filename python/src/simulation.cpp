@@ -1,11 +1,11 @@
-// Simulation: a scene built into a solver and its state (sim/build.h), stepped frame by frame
+// Simulation: a scene built into a solver and its state (scene/build.h), stepped frame by frame
 // exactly as `sdfcloth simulate` steps it (same build, same step, same metrics, same frame
 // writer), so the frames it writes are bitwise the CLI's.
 #include "bindings.h"
 #include "scene_object.h"
 
 #include <sdfcloth/io/frame_writer.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>

@@ -18,6 +18,3 @@ if(TARGET sdfmeshgen)
   add_dependencies(test_mesh_io sdfmeshgen)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/frame_writer.cmake)
-
-# io/checkpoint.h: checkpoint files and restoring a simulation from one.
-sdfcloth_add_test(test_checkpoint test_checkpoint.cpp)

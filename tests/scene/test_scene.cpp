@@ -6,7 +6,7 @@
 #include <sdfcloth/bake/bake.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/scene/scene.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/util/errors.h>
 

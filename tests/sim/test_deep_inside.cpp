@@ -12,7 +12,7 @@
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 
 #include <gtest/gtest.h>
 

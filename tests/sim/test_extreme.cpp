@@ -21,7 +21,7 @@
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sim/bending.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/damping.h>
 #include <sdfcloth/sim/gravity.h>

@@ -18,7 +18,7 @@
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/penetration.h>
 #include <sdfcloth/util/errors.h>
 

@@ -6,7 +6,7 @@
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/util/errors.h>

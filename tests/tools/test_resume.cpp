@@ -6,7 +6,7 @@
 #include "util/run_command.h"
 #include "util/test_paths.h"
 
-#include <sdfcloth/io/checkpoint.h>
+#include <sdfcloth/run/checkpoint.h>
 #include <sdfcloth/io/vdb_io.h>
 
 #include <gtest/gtest.h>

@@ -14,7 +14,7 @@
 // file). out/ is created when missing; its parent must exist. --frames overrides the scene's
 // "frames", --format its output.format. A progress bar with an ETA goes to stderr on a terminal.
 // A frame with a NaN or infinite vertex stops the run before that frame is written.
-// Resumable runs: out/checkpoint.bin (io/checkpoint.h) is written atomically at frame 0, every
+// Resumable runs: out/checkpoint.bin (run/checkpoint.h) is written atomically at frame 0, every
 // output.checkpoint_every frames, on Ctrl-C and at the end; `sdfcloth simulate --resume out/
 // [scene.json]` continues from it (the scene from the checkpoint unless given; either way its
 // content hash, the files it references and the overrides must match) and writes bitwise the
@@ -32,10 +32,10 @@
 #include "compare.h"
 #include "robustness.h"
 
-#include <sdfcloth/io/checkpoint.h>
+#include <sdfcloth/run/checkpoint.h>
 #include <sdfcloth/io/frame_writer.h>
 #include <sdfcloth/scene/scene.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>

@@ -8,7 +8,7 @@
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/mesh_sdf.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/sim/penetration.h>

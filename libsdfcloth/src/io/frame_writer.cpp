@@ -10,6 +10,9 @@
 #include <filesystem>
 
 namespace sdfcloth {
+
+const char* toString(OutputFormat f) { return f == OutputFormat::Obj ? "obj" : "ply"; }
+
 namespace {
 
 void checkInputs(const std::string& path, const std::vector<Vec3f>& positions, const std::vector<Tri>& triangles)

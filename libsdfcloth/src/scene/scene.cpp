@@ -28,7 +28,6 @@ std::size_t ClothDesc::knownVertexCount() const
 }
 
 const char* toString(BendingModel m) { return m == BendingModel::Dihedral ? "dihedral" : "isometric"; }
-const char* toString(OutputFormat f) { return f == OutputFormat::Obj ? "obj" : "ply"; }
 
 const char* toString(QualityPreset q)
 {

@@ -1,7 +1,5 @@
 #include <sdfcloth/sim/jitter.h>
 
-#include <sdfcloth/scene/scene.h>
-#include <sdfcloth/sim/build.h>
 #include <sdfcloth/util/atomic_file.h>
 #include <sdfcloth/util/errors.h>
 
@@ -260,27 +258,6 @@ std::optional<double> pooledNormalMotionLag1(const std::vector<JitterStep>& step
     }
     if (n == 0 || !(now * prev > 0.0)) return std::nullopt;
     return lagCorrelation(product, now, prev);
-}
-
-std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simulation& sim)
-{
-    if (!scene.metrics.jitter) return nullptr;
-    const JitterMetricDesc& j = *scene.metrics.jitter;
-    const std::string where = scene.sourceName + ": metrics.jitter.";
-    if (j.collider >= sim.colliders.size() || !sim.colliders[j.collider]) {
-        throw ValueError(where + "collider: collider " + std::to_string(j.collider) + " does not exist (the scene has " +
-                         std::to_string(sim.colliders.size()) + ")");
-    }
-    const std::size_t n = sim.state.x.size();
-    if (j.vertex >= n) {
-        throw ValueError(where + "vertex: vertex " + std::to_string(j.vertex) + " out of range: the cloth has " +
-                         std::to_string(n) + " vertices");
-    }
-    JitterSettings js;
-    js.startTimeS = j.startS;
-    js.contactDistanceM = j.contactDistanceM;
-    js.traceVertex = j.vertex;
-    return std::make_unique<JitterMeter>(n, *sim.colliders[j.collider], js);
 }
 
 std::string JitterMeter::saveState() const

@@ -1,4 +1,4 @@
-// Private: a little binary encoder/decoder for same-machine state files (io/checkpoint.h and
+// Private: a little binary encoder/decoder for same-machine state files (run/checkpoint.h and
 // the effects' saveState()). Values are copied as their native bytes (trivially copyable
 // types only); every read is bounds-checked and throws FormatError naming `what`.
 #pragma once

@@ -5,13 +5,18 @@
 // never leaves a half-written frame under its final name.
 #pragma once
 
-#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/mesh/tri_mesh.h>
 #include <sdfcloth/util/vec.h>
 
 #include <string>
 #include <vector>
 
 namespace sdfcloth {
+
+/// The frame file formats.
+enum class OutputFormat { Obj, Ply };
+/// "obj", "ply".
+const char* toString(OutputFormat f);
 
 /// Area-weighted per-vertex normals: each vertex gets the normalised sum of the unnormalised
 /// normals (p1-p0)x(p2-p0) of its triangles, accumulated in double in triangle order (so the

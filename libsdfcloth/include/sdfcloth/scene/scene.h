@@ -15,6 +15,7 @@
 #include <sdfcloth/contact/closest_point.h>
 #include <sdfcloth/contact/contact.h>
 #include <sdfcloth/contact/response.h>
+#include <sdfcloth/io/frame_writer.h>
 #include <sdfcloth/sdf/sdf.h>
 #include <sdfcloth/sim/bending.h>
 #include <sdfcloth/util/vec.h>
@@ -255,14 +256,10 @@ struct EffectsDesc {
     std::vector<ColliderDesc> colliders;
 };
 
-enum class OutputFormat { Obj, Ply };
-/// "obj", "ply".
-const char* toString(OutputFormat f);
-
 struct OutputDesc {
     OutputFormat format = OutputFormat::Obj;
     int every = 1; ///< write every n-th frame, >= 1
-    /// `sdfcloth simulate` writes checkpoint.bin (io/checkpoint.h) every n-th frame, >= 0
+    /// `sdfcloth simulate` writes checkpoint.bin (run/checkpoint.h) every n-th frame, >= 0
     /// (0: only at frame 0, on interrupt and at the end).
     int checkpointEvery = 10;
 };

@@ -50,7 +50,7 @@ public:
     virtual void solveVelocities(const ClothModel&, ClothState&, const SubstepContext&) {}
 
     /// What the effect keeps from one step to the next beyond the ClothState, as bytes, for
-    /// checkpoints (io/checkpoint.h); empty (the default) for effects that keep nothing.
+    /// checkpoints (run/checkpoint.h); empty (the default) for effects that keep nothing.
     /// Scratch rebuilt every substep is not state. Restoring it into an effect built from the
     /// same scene makes the following steps bitwise those of the uninterrupted run.
     virtual std::string saveState() const { return {}; }

@@ -38,9 +38,6 @@
 
 namespace sdfcloth {
 
-struct SceneDesc;
-struct Simulation;
-
 struct JitterSettings {
     /// A vertex is in contact when phi < thickness + contactDistance, m (>= 0, finite). Unset:
     /// the collider's thickness (so "in contact" reaches one thickness beyond the shell).
@@ -126,7 +123,7 @@ public:
     void writeCsv(const std::string& path) const;
 
     /// Everything observe() keeps (the previous two observations, every step so far, the
-    /// window sums) as bytes, for checkpoints (io/checkpoint.h); restoreState() on a meter
+    /// window sums) as bytes, for checkpoints (run/checkpoint.h); restoreState() on a meter
     /// built the same way makes later observations, steps() and csv() bitwise those of the
     /// uninterrupted meter. restoreState throws FormatError for bytes from another meter.
     std::string saveState() const;
@@ -157,14 +154,8 @@ private:
     double mSumLagProduct = 0.0, mSumLagNow = 0.0, mSumLagPrev = 0.0;
 };
 
-/// The meter a scene's metrics.jitter block asks for, on `sim` built from that scene (the
-/// collider sim.colliders[collider], the traced vertex, the window start and contact distance);
-/// nullptr when the scene has no such block. Throws ValueError, naming the key path, for a
-/// collider or vertex the simulation does not have.
 /// The lag-1 correlation of normal motion (JitterStep::normalMotionLag1) pooled over the steps
 /// whose time lies in [fromS, toS] s; nullopt when they have no lag samples or no motion.
 std::optional<double> pooledNormalMotionLag1(const std::vector<JitterStep>& steps, double fromS, double toS);
-
-std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simulation& sim);
 
 } // namespace sdfcloth

@@ -1,4 +1,4 @@
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 
 #include <sdfcloth/bake/bake.h>
 #include <sdfcloth/io/mesh_io.h>
@@ -363,6 +363,27 @@ Simulation buildSimulation(const SceneDesc& scene)
     sim.frameDt = float(scene.frameDtS());
     sim.colliders = std::move(colliders);
     return sim;
+}
+
+std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simulation& sim)
+{
+    if (!scene.metrics.jitter) return nullptr;
+    const JitterMetricDesc& j = *scene.metrics.jitter;
+    const std::string where = scene.sourceName + ": metrics.jitter.";
+    if (j.collider >= sim.colliders.size() || !sim.colliders[j.collider]) {
+        throw ValueError(where + "collider: collider " + std::to_string(j.collider) + " does not exist (the scene has " +
+                         std::to_string(sim.colliders.size()) + ")");
+    }
+    const std::size_t n = sim.state.x.size();
+    if (j.vertex >= n) {
+        throw ValueError(where + "vertex: vertex " + std::to_string(j.vertex) + " out of range: the cloth has " +
+                         std::to_string(n) + " vertices");
+    }
+    JitterSettings js;
+    js.startTimeS = j.startS;
+    js.contactDistanceM = j.contactDistanceM;
+    js.traceVertex = j.vertex;
+    return std::make_unique<JitterMeter>(n, *sim.colliders[j.collider], js);
 }
 
 } // namespace sdfcloth

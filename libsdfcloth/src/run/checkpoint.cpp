@@ -1,4 +1,4 @@
-#include <sdfcloth/io/checkpoint.h>
+#include <sdfcloth/run/checkpoint.h>
 
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sim/solver.h>

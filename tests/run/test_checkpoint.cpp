@@ -1,12 +1,12 @@
-// io/checkpoint.h: the file round-trips bitwise; truncated, corrupt, other-version and
+// run/checkpoint.h: the file round-trips bitwise; truncated, corrupt, other-version and
 // mismatched files are refused with typed errors; and restoring a checkpoint (state, effect
 // states, jitter meter, metrics text) into a freshly built simulation continues bitwise as the
 // uninterrupted one (the guarantee `sdfcloth simulate --resume` rests on).
 #include "util/test_paths.h"
 
-#include <sdfcloth/io/checkpoint.h>
+#include <sdfcloth/run/checkpoint.h>
 #include <sdfcloth/scene/scene.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>

@@ -7,7 +7,7 @@
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
-#include <sdfcloth/sim/build.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>

@@ -5,6 +5,7 @@
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sim/collider.h>
+#include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/solver.h>
 
 #include <memory>
@@ -39,5 +40,11 @@ SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index);
 /// typed errors (a .vdb that is not a level set, vertex indices out of range for a mesh cloth,
 /// ...), messages naming the scene's key path where they can.
 Simulation buildSimulation(const SceneDesc& scene);
+
+/// The meter a scene's metrics.jitter block asks for, on `sim` built from that scene (the
+/// collider sim.colliders[collider], the traced vertex, the window start and contact distance);
+/// nullptr when the scene has no such block. Throws ValueError, naming the key path, for a
+/// collider or vertex the simulation does not have.
+std::unique_ptr<JitterMeter> makeJitterMeter(const SceneDesc& scene, const Simulation& sim);
 
 } // namespace sdfcloth
