@@ -14,6 +14,7 @@ add_library(sdfcloth
   src/io/vdb_precheck.cpp
   src/io/frame_writer.cpp
   src/run/checkpoint.cpp
+  src/run/run.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
   src/sdf/far_field.cpp

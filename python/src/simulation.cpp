@@ -1,10 +1,10 @@
-// Simulation: a scene built into a solver and its state (scene/build.h), stepped frame by frame
-// exactly as `sdfcloth simulate` steps it (same build, same step, same metrics, same frame
-// writer), so the frames it writes are bitwise the CLI's.
+// Simulation: a scene's Run (run/run.h), stepped frame by frame as `sdfcloth simulate` steps it
+// (the same Run, the same frame writer), so the frames it writes are bitwise the CLI's.
 #include "bindings.h"
 #include "scene_object.h"
 
 #include <sdfcloth/io/frame_writer.h>
+#include <sdfcloth/run/run.h>
 #include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
@@ -14,7 +14,6 @@
 
 #include <tbb/global_control.h>
 
-#include <chrono>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -32,44 +31,27 @@ public:
         {
             py::gil_scoped_release nogil;
             auto limit = threadLimit();
-            mSim = buildSimulation(mScene);
-            if (!mSim.solver) throw sdfcloth::ValueError(mScene.sourceName + ": the scene built no solver");
-            mGravity = mScene.effects.gravity ? mScene.effects.gravity->accelerationMPerS2 : Vec3f{};
-            mJitter = makeJitterMeter(mScene, mSim);
-            FrameMetrics m0 = measureFrame(model(), mSim.state, mGravity);
-            addContactMetrics(m0, mSim.colliders);
-            m0.frame = 0;
-            mMetrics.push_back(m0);
-            if (mJitter) mJitter->observe(mSim.state, 0);
+            mRun = std::make_unique<Run>(mScene);
+            mMetrics.push_back(mRun->last());
         }
-        checkFinite(mMetrics.back());
+        mRun->throwIfNotFinite();
     }
 
     /// One frame step (scene.frame_dt in scene.substeps substeps), GIL released.
     void step()
     {
-        FrameMetrics m;
         {
             py::gil_scoped_release nogil;
             auto limit = threadLimit();
-            const auto t0 = std::chrono::steady_clock::now();
-            mSim.solver->step(mSim.state, mSim.frameDt);
-            const double stepSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            ++mFrame;
-            m = measureFrame(model(), mSim.state, mGravity);
-            addContactMetrics(m, mSim.colliders);
-            m.frame = mFrame;
-            m.stepSeconds = stepSeconds;
-            mMetrics.push_back(m);
-            if (mJitter) mJitter->observe(mSim.state, mFrame);
+            mMetrics.push_back(mRun->step());
         }
-        checkFinite(m);
+        mRun->throwIfNotFinite();
     }
 
     /// `frames` steps (default: up to the scene's frame count); callback(sim) after each, False stops.
     int run(std::optional<int> frames, py::object callback, py::object self)
     {
-        const int n = frames ? *frames : std::max(0, mScene.frames - mFrame);
+        const int n = frames ? *frames : std::max(0, mScene.frames - frame());
         if (n < 0) throw sdfcloth::ValueError("Simulation.run: frames: must be >= 0");
         int done = 0;
         for (int k = 0; k < n; ++k) {
@@ -94,7 +76,7 @@ public:
             else throw sdfcloth::ValueError("write_frame: format: must be \"obj\" or \"ply\", got \"" + *format + "\"");
         }
         py::gil_scoped_release nogil;
-        sdfcloth::writeFrame(path, f, mSim.state.x, model().rest.triangles);
+        sdfcloth::writeFrame(path, f, state().x, model().rest.triangles);
     }
 
     py::dict metrics() const
@@ -152,8 +134,9 @@ public:
 
     py::object jitter() const
     {
-        if (!mJitter) return py::none();
-        const auto& steps = mJitter->steps();
+        const JitterMeter* jitter = mRun->jitter();
+        if (!jitter) return py::none();
+        const auto& steps = jitter->steps();
         const std::size_t n = steps.size();
         const double nan = std::numeric_limits<double>::quiet_NaN();
         py::array_t<std::int64_t> frame(n), contactV(n);
@@ -183,7 +166,7 @@ public:
         d["trace_phi_m"] = tracePhi;
         d["trace_position_m"] = tracePos;
         d["max_penetration_m"] = maxPen;
-        const JitterSummary& su = mJitter->summary();
+        const JitterSummary& su = jitter->summary();
         py::dict s;
         s["steps"] = su.steps;
         s["start_s"] = su.startTimeS;
@@ -199,12 +182,12 @@ public:
         return std::move(d);
     }
 
-    const ClothModel& model() const { return mSim.solver->model(); }
-    const ClothState& state() const { return mSim.state; }
-    ClothState& state() { return mSim.state; }
-    int frame() const { return mFrame; }
+    const ClothModel& model() const { return mRun->model(); }
+    const ClothState& state() const { return mRun->simulation().state; }
+    ClothState& state() { return mRun->simulation().state; }
+    int frame() const { return mRun->frame(); }
     const SceneDesc& scene() const { return mScene; }
-    std::string explain() const { return mSim.solver->explain(); }
+    std::string explain() const { return mRun->simulation().solver->explain(); }
 
 private:
     std::unique_ptr<tbb::global_control> threadLimit() const
@@ -213,23 +196,10 @@ private:
         return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                      std::size_t(mThreads));
     }
-    void checkFinite(const FrameMetrics& m) const
-    {
-        // The CLI's message and rule: a non-finite frame stops the run (it is not written).
-        if (m.nonFinite) {
-            throw sdfcloth::ValueError(mScene.sourceName + ": frame " + std::to_string(m.frame) + ": vertex " +
-                                       std::to_string(m.firstBadVertex) +
-                                       " is not finite (NaN or inf); stopping before writing it");
-        }
-    }
-
     SceneDesc mScene;
     int mThreads = 0;
-    Simulation mSim;
-    Vec3f mGravity{};
-    std::unique_ptr<JitterMeter> mJitter;
+    std::unique_ptr<Run> mRun; // the CLI's step: the same build, step, metrics and jitter meter
     std::vector<FrameMetrics> mMetrics;
-    int mFrame = 0;
 };
 
 /// Copies an (N, 3) array into a state vector of the same size.

@@ -1,2 +1,4 @@
 # run/checkpoint.h: checkpoint files and restoring a simulation from one.
 sdfcloth_add_test(test_checkpoint test_checkpoint.cpp)
+# run/run.h: one scene stepped frame by frame, as every driver steps it.
+sdfcloth_add_test(test_run test_run.cpp)

@@ -1,10 +1,11 @@
 // run/checkpoint.h: the file round-trips bitwise; truncated, corrupt, other-version and
-// mismatched files are refused with typed errors; and restoring a checkpoint (state, effect
-// states, jitter meter, metrics text) into a freshly built simulation continues bitwise as the
-// uninterrupted one (the guarantee `sdfcloth simulate --resume` rests on).
+// mismatched files are refused with typed errors; and a Run restored from a checkpoint (state,
+// effect states, jitter meter; metrics text beside it) into a fresh build continues bitwise as
+// the uninterrupted one (the guarantee `sdfcloth simulate --resume` rests on).
 #include "util/test_paths.h"
 
 #include <sdfcloth/run/checkpoint.h>
+#include <sdfcloth/run/run.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
@@ -160,66 +161,63 @@ const char* kScene = R"({
   "metrics": { "jitter": { "vertex": 144, "start": 0.05 } }
 })";
 
-struct SimRun {
-    Simulation sim;
-    std::unique_ptr<JitterMeter> jitter;
-    MetricsCsvWriter csv{"unused.csv", 0};
-    SceneDesc scene;
-    void step(int k)
-    {
-        sim.solver->step(sim.state, sim.frameDt);
-        FrameMetrics m = measureFrame(sim.solver->model(), sim.state, {0.f, -9.81f, 0.f});
-        addContactMetrics(m, sim.colliders);
-        m.frame = k;
-        csv.add(m);
-        jitter->observe(sim.state, k);
-    }
-};
-
-SimRun makeRun()
+/// metrics.csv text without its third column, step_seconds (wall clock: differs run to run).
+std::string withoutStepSeconds(const std::string& csv)
 {
-    SimRun r;
-    r.scene = parseScene(kScene, "", "resume.json");
-    r.sim = buildSimulation(r.scene);
-    r.jitter = makeJitterMeter(r.scene, r.sim);
-    r.jitter->observe(r.sim.state, 0);
-    return r;
+    std::string out;
+    std::size_t line = 0;
+    while (line < csv.size()) {
+        const std::size_t end = csv.find('\n', line);
+        const std::size_t a = csv.find(',', csv.find(',', line) + 1);
+        const std::size_t b = csv.find(',', a + 1);
+        out += csv.substr(line, a - line) + csv.substr(b, end - b) + '\n';
+        line = end + 1;
+    }
+    return out;
 }
+
+/// The scene's Run and the metrics.csv text `sdfcloth simulate` would write from it.
+struct SimRun {
+    Run run{parseScene(kScene, "", "resume.json")};
+    MetricsCsvWriter csv{"unused.csv", 0};
+    const Simulation& sim = run.simulation();
+    JitterMeter* jitter = run.jitter();
+    SimRun() { csv.add(run.last()); }
+    void step() { csv.add(run.step()); }
+};
 
 } // namespace
 
 TEST(Checkpoint, RestoredSimulationContinuesBitwise)
 {
-    SimRun whole = makeRun();
-    SimRun first = makeRun();
+    SimRun whole;
+    SimRun first;
     for (int k = 1; k <= 12; ++k) {
-        whole.step(k);
-        first.step(k);
+        whole.step();
+        first.step();
     }
     Checkpoint c;
     c.frames = 30;
-    c.frame = 12;
-    c.state = first.sim.state;
-    c.effects = saveEffectStates(*first.sim.solver);
+    first.run.saveTo(c);
+    EXPECT_EQ(c.frame, 12);
+    EXPECT_FALSE(c.jitter.empty());
     c.metricsCsv = first.csv.text();
     c.metricsRows = first.csv.rows();
-    c.jitter = first.jitter->saveState();
     ASSERT_FALSE(c.effects.back().data.empty() && c.effects[c.effects.size() - 2].data.empty())
         << "the collider keeps its stats";
     const Checkpoint back = parseCheckpointFile(checkpointFileBytes(c), "ck");
 
-    SimRun resumed = makeRun(); // a fresh build, as a resumed process has
-    resumed.sim.state = back.state;
-    restoreEffectStates(*resumed.sim.solver, back.effects, "ck");
+    SimRun resumed; // a fresh build, as a resumed process has
+    resumed.run.restoreFrom(back, "ck");
+    EXPECT_EQ(resumed.run.frame(), 12);
     resumed.csv.restore(back.metricsCsv, std::size_t(back.metricsRows));
-    resumed.jitter->restoreState(back.jitter);
     for (int k = 13; k <= 30; ++k) {
-        whole.step(k);
-        resumed.step(k);
+        whole.step();
+        resumed.step();
         ASSERT_TRUE(bitwiseEqual(whole.sim.state.x, resumed.sim.state.x)) << "frame " << k;
         ASSERT_TRUE(bitwiseEqual(whole.sim.state.v, resumed.sim.state.v)) << "frame " << k;
     }
-    EXPECT_EQ(whole.csv.text(), resumed.csv.text());
+    EXPECT_EQ(withoutStepSeconds(whole.csv.text()), withoutStepSeconds(resumed.csv.text()));
     EXPECT_EQ(whole.jitter->csv(), resumed.jitter->csv());
     EXPECT_EQ(whole.jitter->summary().describe(), resumed.jitter->summary().describe());
     EXPECT_GT(whole.sim.colliders[0]->stats().overflowTotal, 0u) << "the scene should overflow the buffer";
@@ -228,7 +226,7 @@ TEST(Checkpoint, RestoredSimulationContinuesBitwise)
 
 TEST(Checkpoint, RestoreRefusesAnotherEffectList)
 {
-    SimRun r = makeRun();
+    SimRun r;
     std::vector<EffectState> states = saveEffectStates(*r.sim.solver);
     states.pop_back();
     EXPECT_THROW(restoreEffectStates(*r.sim.solver, states, "ck"), CheckpointError);

@@ -8,10 +8,11 @@
 #include <sdfcloth/io/mesh_io.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/mesh/validate.h>
+#include <sdfcloth/run/run.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/mesh_sdf.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
-#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/penetration.h>
 #include <sdfcloth/util/atomic_file.h>
@@ -475,18 +476,16 @@ private:
         };
         std::vector<Timed> times;
         for (int r = 0; r < repeats || (r < 5 && timedMs < budgetMs); ++r) {
-            Simulation sim = buildSimulation(s);
+            Run run(s);
+            const Simulation& sim = run.simulation();
             const bool measureRun = r == 0; // the runs are deterministic: measure the first only
-            std::unique_ptr<JitterMeter> jitter = measureRun ? makeJitterMeter(s, sim) : nullptr;
-            if (jitter) jitter->observe(sim.state, 0);
-            const ClothModel& model = sim.solver->model();
+            const JitterMeter* jitter = measureRun ? run.jitter() : nullptr;
+            const ClothModel& model = run.model();
             double stepMs = 0.0, penSum = 0.0;
             int penCount = 0;
             for (int k = 1; k <= s.frames; ++k) {
                 if (interrupted()) throw InterruptedError("during the accuracy sweep");
-                const auto t0 = Clock::now();
-                sim.solver->step(sim.state, sim.frameDt);
-                stepMs += msSince(t0);
+                stepMs += 1e3 * run.step().stepSeconds;
                 if (!measureRun) continue;
                 bool finite = true;
                 for (const Vec3f& p : sim.state.x) finite = finite && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
@@ -494,7 +493,6 @@ private:
                     m.finite = false;
                     break;
                 }
-                if (jitter) jitter->observe(sim.state, k);
                 if (k % penEvery == 0 || k == s.frames) {
                     double mean = 0.0;
                     for (const SdfPtr& e : mExact) {

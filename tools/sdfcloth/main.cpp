@@ -32,10 +32,11 @@
 #include "compare.h"
 #include "robustness.h"
 
-#include <sdfcloth/run/checkpoint.h>
 #include <sdfcloth/io/frame_writer.h>
-#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/run/checkpoint.h>
+#include <sdfcloth/run/run.h>
 #include <sdfcloth/scene/build.h>
+#include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>
@@ -227,16 +228,16 @@ int simulate(const SimulateOptions& o)
 int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::steady_clock::time_point tStart,
              cli::RunReport* report, const Checkpointing* cp)
 {
-    Simulation sim = buildSimulation(scene);
-    if (!sim.solver) throw ValueError(o.scene + ": the scene built no solver");
     if (o.explain) {
+        const Simulation sim = buildSimulation(scene);
+        if (!sim.solver) throw ValueError(o.scene + ": the scene built no solver");
         std::printf("%s", sim.solver->explain().c_str());
         return cli::kExitOk;
     }
-
-    const ClothModel& model = sim.solver->model();
+    Run run(scene);
+    const Simulation& sim = run.simulation();
+    const ClothModel& model = run.model();
     const std::vector<Tri>& triangles = model.rest.triangles;
-    const Vec3f gravity = scene.effects.gravity ? scene.effects.gravity->accelerationMPerS2 : Vec3f{};
     const int frames = scene.frames;
     const int every = std::max(1, scene.output.every);
     const OutputFormat format = scene.output.format;
@@ -250,7 +251,7 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
 
     MetricsCsvWriter csv((fs::path(o.output) / "metrics.csv").string(), 20);
     // metrics.jitter: jitter.csv beside metrics.csv, rewritten at the same checkpoints.
-    const std::unique_ptr<JitterMeter> jitter = makeJitterMeter(scene, sim);
+    JitterMeter* const jitter = run.jitter();
     const std::string jitterPath = (fs::path(o.output) / "jitter.csv").string();
     const auto flushCsv = [&] {
         csv.flush();
@@ -264,23 +265,20 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
         writeFrame(frameFileName(o.output, k, format), format, sim.state.x, triangles);
         ++written;
     };
-    // checkpoint.bin after frame k: metrics.csv and jitter.csv are flushed first, so on disk
+    // checkpoint.bin at the run's frame: metrics.csv and jitter.csv are flushed first, so on disk
     // they always reach at least the checkpoint's frame.
     const int checkpointEvery = std::max(0, scene.output.checkpointEvery);
-    const auto writeCheckpointAt = [&](int k) {
+    const auto writeCheckpointNow = [&] {
         if (!cp) return;
         flushCsv();
         Checkpoint c;
         c.scenePath = cp->scenePath;
         c.key = cp->key;
         c.frames = frames;
-        c.frame = k;
+        run.saveTo(c);
         c.framesWritten = written;
-        c.state = sim.state;
-        c.effects = saveEffectStates(*sim.solver);
         c.metricsCsv = csv.text();
         c.metricsRows = csv.rows();
-        if (jitter) c.jitter = jitter->saveState();
         writeCheckpoint(cp->path, c);
     };
 
@@ -288,30 +286,19 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
     FrameMetrics last;
     if (cp && cp->from) {
         const Checkpoint& from = *cp->from;
-        if (from.state.x.size() != model.vertexCount() || bool(jitter) != !from.jitter.empty()) {
-            throw CheckpointError(CheckpointError::Kind::Mismatch,
-                                  cp->path + ": the checkpoint's cloth or metrics do not match the scene's");
-        }
-        sim.state = from.state;
-        restoreEffectStates(*sim.solver, from.effects, cp->path);
+        run.restoreFrom(from, cp->path);
         csv.restore(from.metricsCsv, std::size_t(from.metricsRows));
-        if (jitter) jitter->restoreState(from.jitter);
         written = from.framesWritten;
         first = from.frame + 1;
     } else {
-        FrameMetrics m0 = measureFrame(model, sim.state, gravity);
-        addContactMetrics(m0, sim.colliders); // no detection yet: zeros
-        m0.frame = 0;
-        if (jitter) jitter->observe(sim.state, 0);
-        if (m0.nonFinite) {
-            csv.add(m0);
-            flushCsv();
-            throw ValueError(o.scene + ": frame 0: vertex " + std::to_string(m0.firstBadVertex) +
-                             " is not finite (NaN or inf); stopping before writing it");
-        }
+        const FrameMetrics& m0 = run.last(); // frame 0: no detection yet, contact fields zero
         csv.add(m0);
+        if (m0.nonFinite) {
+            flushCsv();
+            run.throwIfNotFinite();
+        }
         writeFrameFile(0);
-        writeCheckpointAt(0);
+        writeCheckpointNow();
         last = m0;
     }
 
@@ -320,32 +307,20 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
     double stepTotal = 0.0;
     int simulated = first - 1;
     for (int k = first; k <= frames; ++k) {
-        const auto t0 = std::chrono::steady_clock::now();
-        sim.solver->step(sim.state, sim.frameDt);
-        const double stepSeconds = secondsSince(t0);
-        stepTotal += stepSeconds;
+        const FrameMetrics& m = run.step();
+        stepTotal += m.stepSeconds;
         simulated = k;
-
-        FrameMetrics m = measureFrame(model, sim.state, gravity);
-        addContactMetrics(m, sim.colliders);
-        m.frame = k;
-        m.stepSeconds = stepSeconds;
         csv.add(m);
         last = m;
-        if (jitter) {
-            jitter->observe(sim.state, k);
-            if (k % 20 == 0) jitter->writeCsv(jitterPath);
-        }
+        if (jitter && k % 20 == 0) jitter->writeCsv(jitterPath);
         if (m.nonFinite) {
             bar.finish();
             flushCsv();
-            throw ValueError(o.scene + ": frame " + std::to_string(k) + ": vertex " +
-                             std::to_string(m.firstBadVertex) +
-                             " is not finite (NaN or inf); stopping before writing it");
+            run.throwIfNotFinite();
         }
         // Every n-th frame, and always the last: a run's final state is what users look at.
         if (k % every == 0 || k == frames) writeFrameFile(k);
-        if (k == frames || (checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointAt(k);
+        if (k == frames || (checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointNow();
 
         const double elapsed = secondsSince(tSim);
         char stage[96];
@@ -355,7 +330,7 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
         if (!progress(stage, float(k) / float(frames))) {
             bar.finish();
             flushCsv();
-            if (k != frames && !(checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointAt(k);
+            if (k != frames && !(checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointNow();
             warnContactOverflow(sim);
             std::fprintf(stderr,
                          "sdfcloth: interrupted at frame %d/%d; %d frame file%s and metrics.csv up to frame %d "

@@ -5,10 +5,11 @@
 #include <sdfcloth/bake/bake.h>
 #include <sdfcloth/io/mesh_io.h>
 #include <sdfcloth/io/vdb_io.h>
+#include <sdfcloth/run/run.h>
+#include <sdfcloth/scene/build.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/mesh_sdf.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
-#include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/sim/penetration.h>
@@ -430,8 +431,9 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
     const double ts = framesScale; // window times scale with the run
     const double dt = scene.frameDtS();
 
-    Simulation sim = buildSimulation(scene);
-    const ClothModel& model = sim.solver->model();
+    Run run(scene);
+    const Simulation& sim = run.simulation();
+    const ClothModel& model = run.model();
     const std::size_t nv = model.vertexCount();
     const Vec3f g = scene.effects.gravity ? scene.effects.gravity->accelerationMPerS2 : Vec3f{};
 
@@ -484,7 +486,7 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
     std::vector<Vec3f> xLast = sim.state.x;
     float yTop = -INFINITY, yLow = INFINITY;
     for (const Vec3f& x : sim.state.x) yTop = std::max(yTop, x.y);
-    const FrameMetrics m0 = measureFrame(model, sim.state, g);
+    const FrameMetrics m0 = run.last();
     const double e0 = m0.kineticEnergy + m0.potentialEnergy;
     double eMax = e0;
     std::optional<double> eStart;
@@ -509,9 +511,8 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
     };
 
     for (int k = 1; k <= r.frames; ++k) {
-        sim.solver->step(sim.state, sim.frameDt);
+        const FrameMetrics& m = run.step();
         r.framesRun = k;
-        const FrameMetrics m = measureFrame(model, sim.state, g);
         if (m.nonFinite) {
             r.nonFinite = m.nonFinite;
             r.firstBadFrame = k;

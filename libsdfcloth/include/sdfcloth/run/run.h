@@ -1,0 +1,65 @@
+// Run: one scene's simulation advanced frame by frame, the step every driver takes (`sdfcloth
+// simulate`, Python's Simulation, the robustness runner, the accuracy bench): the solver's
+// frame step, timed, then that frame's metrics and the scene's jitter meter. What a driver
+// does with a frame (write it, check it against bounds) stays with the driver.
+#pragma once
+
+#include <sdfcloth/run/checkpoint.h>
+#include <sdfcloth/scene/build.h>
+#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/sim/jitter.h>
+#include <sdfcloth/sim/metrics.h>
+
+#include <memory>
+#include <string>
+
+namespace sdfcloth {
+
+class Run {
+public:
+    /// Builds `scene` (buildSimulation, makeJitterMeter: their errors) and measures frame 0:
+    /// its metrics (contact fields zero: nothing was detected yet) and the jitter meter's first
+    /// observation. ValueError when the scene builds no solver.
+    explicit Run(SceneDesc scene);
+
+    /// Steps one frame (the scene's frame time in its substeps), then measures it: metrics
+    /// (stepSeconds: the wall-clock time of the solver step alone) and the jitter meter's
+    /// observation. Returns last(). Non-finite positions do not throw here: see
+    /// throwIfNotFinite.
+    const FrameMetrics& step();
+
+    /// ValueError, "<scene source>: frame k: vertex v is not finite (NaN or inf); stopping
+    /// before writing it", when last() has non-finite positions; nothing otherwise.
+    void throwIfNotFinite() const;
+
+    /// Frames stepped since frame 0 (restored ones included).
+    int frame() const { return mFrame; }
+    /// The last frame's metrics (frame 0's before the first step).
+    const FrameMetrics& last() const { return mLast; }
+    const SceneDesc& scene() const { return mScene; }
+    const Simulation& simulation() const { return mSim; }
+    Simulation& simulation() { return mSim; }
+    const ClothModel& model() const { return mSim.solver->model(); }
+    /// The meter the scene's metrics.jitter asks for; null without one.
+    JitterMeter* jitter() const { return mJitter.get(); }
+
+    /// What a checkpoint takes from the run: frame, state, the effects' states, the jitter
+    /// meter's. The caller adds what it owns (paths, key, frame files, metrics.csv).
+    void saveTo(Checkpoint& c) const;
+    /// Continues from `c` (as saveTo wrote it for this scene): frame, state, effect states and
+    /// jitter history; last() becomes the restored frame's metrics (stepSeconds 0). CheckpointError (Mismatch), naming `what`, when the checkpoint's cloth or
+    /// jitter meter is not this scene's; restoreEffectStates' errors.
+    void restoreFrom(const Checkpoint& c, const std::string& what);
+
+private:
+    void measure(double stepSeconds);
+
+    SceneDesc mScene;
+    Simulation mSim;
+    Vec3f mGravity{};
+    std::unique_ptr<JitterMeter> mJitter;
+    FrameMetrics mLast;
+    int mFrame = 0;
+};
+
+} // namespace sdfcloth

@@ -1,0 +1,68 @@
+#include <sdfcloth/run/run.h>
+
+#include <sdfcloth/util/errors.h>
+
+#include <chrono>
+#include <utility>
+
+namespace sdfcloth {
+
+Run::Run(SceneDesc scene) : mScene(std::move(scene))
+{
+    mSim = buildSimulation(mScene);
+    if (!mSim.solver) throw ValueError(mScene.sourceName + ": the scene built no solver");
+    mGravity = mScene.effects.gravity ? mScene.effects.gravity->accelerationMPerS2 : Vec3f{};
+    mJitter = makeJitterMeter(mScene, mSim);
+    measure(0.0);
+}
+
+void Run::measure(double stepSeconds)
+{
+    mLast = measureFrame(model(), mSim.state, mGravity);
+    addContactMetrics(mLast, mSim.colliders);
+    mLast.frame = mFrame;
+    mLast.stepSeconds = stepSeconds;
+    if (mJitter) mJitter->observe(mSim.state, mFrame);
+}
+
+const FrameMetrics& Run::step()
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    mSim.solver->step(mSim.state, mSim.frameDt);
+    const double stepSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++mFrame;
+    measure(stepSeconds);
+    return mLast;
+}
+
+void Run::throwIfNotFinite() const
+{
+    if (!mLast.nonFinite) return;
+    throw ValueError(mScene.sourceName + ": frame " + std::to_string(mLast.frame) + ": vertex " +
+                     std::to_string(mLast.firstBadVertex) + " is not finite (NaN or inf); stopping before writing it");
+}
+
+void Run::saveTo(Checkpoint& c) const
+{
+    c.frame = mFrame;
+    c.state = mSim.state;
+    c.effects = saveEffectStates(*mSim.solver);
+    c.jitter = mJitter ? mJitter->saveState() : std::string();
+}
+
+void Run::restoreFrom(const Checkpoint& c, const std::string& what)
+{
+    if (c.state.x.size() != model().vertexCount() || bool(mJitter) != !c.jitter.empty()) {
+        throw CheckpointError(CheckpointError::Kind::Mismatch, what + ": the checkpoint's cloth or metrics do not match the scene's");
+    }
+    mSim.state = c.state;
+    restoreEffectStates(*mSim.solver, c.effects, what);
+    if (mJitter) mJitter->restoreState(c.jitter);
+    mFrame = c.frame;
+    // The restored frame's metrics; its jitter observation is in the restored history.
+    mLast = measureFrame(model(), mSim.state, mGravity);
+    addContactMetrics(mLast, mSim.colliders);
+    mLast.frame = mFrame;
+}
+
+} // namespace sdfcloth
