@@ -15,6 +15,7 @@ add_library(sdfcloth
   src/io/frame_writer.cpp
   src/run/checkpoint.cpp
   src/run/run.cpp
+  src/run/run_folder.cpp
   src/sdf/analytic.cpp
   src/sdf/vdb_sdf.cpp
   src/sdf/far_field.cpp

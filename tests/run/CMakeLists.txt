@@ -2,3 +2,5 @@
 sdfcloth_add_test(test_checkpoint test_checkpoint.cpp)
 # run/run.h: one scene stepped frame by frame, as every driver steps it.
 sdfcloth_add_test(test_run test_run.cpp)
+# run/run_folder.h: a run written into an output folder, stopped and resumed.
+sdfcloth_add_test(test_run_folder test_run_folder.cpp)

@@ -35,6 +35,7 @@
 #include <sdfcloth/io/frame_writer.h>
 #include <sdfcloth/run/checkpoint.h>
 #include <sdfcloth/run/run.h>
+#include <sdfcloth/run/run_folder.h>
 #include <sdfcloth/scene/build.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sim/jitter.h>
@@ -50,7 +51,6 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -165,7 +165,7 @@ int resume(const SimulateOptions& o, std::chrono::steady_clock::time_point tStar
     std::error_code ec;
     if (!fs::is_directory(out, ec)) throw IoError(out + ": --resume: not a folder");
     Checkpointing cp;
-    cp.path = (fs::path(out) / "checkpoint.bin").string();
+    cp.path = RunFolder::checkpointPath(out);
     if (!fs::exists(cp.path, ec)) {
         throw IoError(cp.path + ": no checkpoint to resume from (a run writes one at frame 0)");
     }
@@ -191,11 +191,6 @@ int resume(const SimulateOptions& o, std::chrono::steady_clock::time_point tStar
         throw CheckpointError(CheckpointError::Kind::Mismatch, cp.path + ": the run has " + std::to_string(saved.frames) +
                                                                    " frames, the scene " + std::to_string(scene.frames));
     }
-    // Temp files of atomic writes (util/atomic_file.cpp: ".<name>.<8 hex>.tmp") a kill left.
-    static const std::regex temp(R"(\..+\.[0-9a-f]{8}\.tmp)");
-    for (const auto& e : fs::directory_iterator(out)) {
-        if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), temp)) fs::remove(e.path(), ec);
-    }
     if (saved.frame == saved.frames) {
         if (!o.quiet) std::printf("sdfcloth: %s: the run is complete (%d frames); nothing to resume\n", out.c_str(), saved.frames);
         return cli::kExitOk;
@@ -217,7 +212,7 @@ int simulate(const SimulateOptions& o)
     applyOverrides(scene, overridesOf(o), o.scene);
     if (o.explain) return runScene(o, scene, tStart, nullptr);
     Checkpointing cp;
-    cp.path = (fs::path(o.output) / "checkpoint.bin").string();
+    cp.path = RunFolder::checkpointPath(o.output);
     cp.scenePath = fs::absolute(o.scene).lexically_normal().string();
     cp.key = makeCheckpointKey(o.scene, scene, overridesOf(o));
     return runScene(o, scene, tStart, nullptr, &cp);
@@ -236,112 +231,48 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
     }
     Run run(scene);
     const Simulation& sim = run.simulation();
-    const ClothModel& model = run.model();
-    const std::vector<Tri>& triangles = model.rest.triangles;
-    const int frames = scene.frames;
-    const int every = std::max(1, scene.output.every);
-    const OutputFormat format = scene.output.format;
-
     if (cli::interrupted()) throw InterruptedError("while loading the scene");
-    std::error_code ec;
-    fs::create_directory(o.output, ec);
-    if (ec && !fs::is_directory(o.output)) {
-        throw IoError(o.output + ": cannot create the output folder: " + ec.message());
-    }
+    std::optional<RunFolder> folder;
+    if (cp && cp->from) folder.emplace(run, o.output, RunFolder::Origin{cp->scenePath, cp->key}, *cp->from);
+    else if (cp) folder.emplace(run, o.output, RunFolder::Origin{cp->scenePath, cp->key});
+    else folder.emplace(run, o.output, std::nullopt);
 
-    MetricsCsvWriter csv((fs::path(o.output) / "metrics.csv").string(), 20);
-    // metrics.jitter: jitter.csv beside metrics.csv, rewritten at the same checkpoints.
-    JitterMeter* const jitter = run.jitter();
-    const std::string jitterPath = (fs::path(o.output) / "jitter.csv").string();
-    const auto flushCsv = [&] {
-        csv.flush();
-        if (jitter) jitter->writeCsv(jitterPath);
-    };
     cli::ProgressBar bar("sdfcloth", !o.quiet);
     const ProgressCallback progress = bar.callback();
-
-    int written = 0;
-    const auto writeFrameFile = [&](int k) {
-        writeFrame(frameFileName(o.output, k, format), format, sim.state.x, triangles);
-        ++written;
-    };
-    // checkpoint.bin at the run's frame: metrics.csv and jitter.csv are flushed first, so on disk
-    // they always reach at least the checkpoint's frame.
-    const int checkpointEvery = std::max(0, scene.output.checkpointEvery);
-    const auto writeCheckpointNow = [&] {
-        if (!cp) return;
-        flushCsv();
-        Checkpoint c;
-        c.scenePath = cp->scenePath;
-        c.key = cp->key;
-        c.frames = frames;
-        run.saveTo(c);
-        c.framesWritten = written;
-        c.metricsCsv = csv.text();
-        c.metricsRows = csv.rows();
-        writeCheckpoint(cp->path, c);
-    };
-
-    int first = 1; // the first frame to step
-    FrameMetrics last;
-    if (cp && cp->from) {
-        const Checkpoint& from = *cp->from;
-        run.restoreFrom(from, cp->path);
-        csv.restore(from.metricsCsv, std::size_t(from.metricsRows));
-        written = from.framesWritten;
-        first = from.frame + 1;
-    } else {
-        const FrameMetrics& m0 = run.last(); // frame 0: no detection yet, contact fields zero
-        csv.add(m0);
-        if (m0.nonFinite) {
-            flushCsv();
-            run.throwIfNotFinite();
-        }
-        writeFrameFile(0);
-        writeCheckpointNow();
-        last = m0;
-    }
-
-    const auto tSim = std::chrono::steady_clock::now();
+    const int frames = scene.frames;
+    const int first = folder->firstFrame() + 1; // the first frame stepped here
     const int digits = int(std::to_string(frames).size());
+    const auto tSim = std::chrono::steady_clock::now();
     double stepTotal = 0.0;
-    int simulated = first - 1;
-    for (int k = first; k <= frames; ++k) {
-        const FrameMetrics& m = run.step();
-        stepTotal += m.stepSeconds;
-        simulated = k;
-        csv.add(m);
-        last = m;
-        if (jitter && k % 20 == 0) jitter->writeCsv(jitterPath);
-        if (m.nonFinite) {
-            bar.finish();
-            flushCsv();
-            run.throwIfNotFinite();
-        }
-        // Every n-th frame, and always the last: a run's final state is what users look at.
-        if (k % every == 0 || k == frames) writeFrameFile(k);
-        if (k == frames || (checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointNow();
-
+    const auto onFrame = [&](std::string_view, float fraction) {
+        const int k = run.frame();
+        stepTotal += run.last().stepSeconds;
         const double elapsed = secondsSince(tSim);
         char stage[96];
         // Fixed width, so a shorter stage never leaves characters of the last one behind.
         std::snprintf(stage, sizeof stage, "frame %*d/%d, ETA %-6s", digits, k, frames,
                       formatDuration(elapsed / (k - first + 1) * (frames - k)).c_str());
-        if (!progress(stage, float(k) / float(frames))) {
-            bar.finish();
-            flushCsv();
-            if (k != frames && !(checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointNow();
-            warnContactOverflow(sim);
-            std::fprintf(stderr,
-                         "sdfcloth: interrupted at frame %d/%d; %d frame file%s and metrics.csv up to frame %d "
-                         "are in %s\n",
-                         k, frames, written, written == 1 ? "" : "s", k, o.output.c_str());
-            return cli::kExitInterrupted;
-        }
+        return progress(stage, fraction);
+    };
+    bool complete;
+    try {
+        complete = runToEnd(run, *folder, onFrame);
+    } catch (...) {
+        bar.finish();
+        throw;
     }
-    flushCsv();
     bar.finish();
     warnContactOverflow(sim);
+    const int simulated = run.frame();
+    const FrameMetrics& last = run.last();
+    JitterMeter* const jitter = run.jitter();
+    if (!complete) {
+        const int written = folder->framesWritten();
+        std::fprintf(stderr,
+                     "sdfcloth: interrupted at frame %d/%d; %d frame file%s and metrics.csv up to frame %d are in %s\n",
+                     simulated, frames, written, written == 1 ? "" : "s", simulated, o.output.c_str());
+        return cli::kExitInterrupted;
+    }
     if (report) {
         report->simulated = simulated;
         report->stepSeconds = stepTotal;
@@ -349,19 +280,20 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
     }
     if (o.quiet) return cli::kExitOk;
 
+    const ClothModel& model = run.model();
     const double wall = secondsSince(tStart);
     std::printf("sdfcloth %s: %s -> %s\n", SDFCLOTH_VERSION_STRING, o.scene.c_str(), o.output.c_str());
-    std::printf("  cloth     %zu vertices, %zu triangles, %zu effects\n", model.vertexCount(), triangles.size(),
+    std::printf("  cloth     %zu vertices, %zu triangles, %zu effects\n", model.vertexCount(), model.rest.triangles.size(),
                 sim.solver->effects().size());
     std::printf("  frames    %d simulated (%.4g s at %g Hz, %d substeps), %d written as %s (every %d) + metrics.csv\n",
-                simulated, simulated * double(sim.frameDt), scene.frameRateHz, scene.substeps, written,
-                toString(format), every);
+                simulated, simulated * double(sim.frameDt), scene.frameRateHz, scene.substeps, folder->framesWritten(),
+                toString(scene.output.format), std::max(1, scene.output.every));
     if (first > 1) std::printf("  resumed   from checkpoint.bin at frame %d\n", first - 1);
     if (!sim.colliders.empty()) {
         std::printf("  contacts  %zu collider%s; last frame %zu contacts (%zu vertex, %zu edge, %zu face), max "
                     "penetration %.3g m, mean %.3g m\n",
-                    sim.colliders.size(), sim.colliders.size() == 1 ? "" : "s", last.contacts, last.vertexContacts, last.edgeContacts, last.faceContacts,
-                    double(last.maxPenetration), double(last.meanPenetration));
+                    sim.colliders.size(), sim.colliders.size() == 1 ? "" : "s", last.contacts, last.vertexContacts,
+                    last.edgeContacts, last.faceContacts, double(last.maxPenetration), double(last.meanPenetration));
     }
     if (jitter) std::printf("  %s\n", cli::jitterLine(jitter->summary()).c_str());
     std::printf("  time      wall %.2f s, stepping %.2f s, %.2f ms/frame\n", wall, stepTotal,

@@ -1,0 +1,130 @@
+#include <sdfcloth/run/run_folder.h>
+
+#include <sdfcloth/io/frame_writer.h>
+#include <sdfcloth/util/errors.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <regex>
+#include <utility>
+
+namespace fs = std::filesystem;
+
+namespace sdfcloth {
+
+namespace {
+
+/// metrics.csv (and jitter.csv) are rewritten every this many rows between checkpoints.
+constexpr int kCsvEvery = 20;
+
+} // namespace
+
+std::string RunFolder::checkpointPath(const std::string& dir) { return (fs::path(dir) / "checkpoint.bin").string(); }
+
+RunFolder::RunFolder(Run& run, std::string dir, std::optional<Origin> origin)
+    : mRun(run), mDir(std::move(dir)), mOrigin(std::move(origin)), mCsv((fs::path(mDir) / "metrics.csv").string(), kCsvEvery),
+      mJitterPath((fs::path(mDir) / "jitter.csv").string())
+{
+    std::error_code ec;
+    fs::create_directory(mDir, ec);
+    if (ec && !fs::is_directory(mDir)) throw IoError(mDir + ": cannot create the output folder: " + ec.message());
+    mFirst = mRun.frame();
+    mCsv.add(mRun.last());
+    if (mRun.last().nonFinite) {
+        flush();
+        mRun.throwIfNotFinite();
+    }
+    writeFrameFile();
+    writeCheckpointNow();
+}
+
+RunFolder::RunFolder(Run& run, std::string dir, Origin origin, const Checkpoint& from)
+    : mRun(run), mDir(std::move(dir)), mOrigin(std::move(origin)), mCsv((fs::path(mDir) / "metrics.csv").string(), kCsvEvery),
+      mJitterPath((fs::path(mDir) / "jitter.csv").string())
+{
+    const std::string what = checkpointPath(mDir);
+    mRun.restoreFrom(from, what);
+    mCsv.restore(from.metricsCsv, std::size_t(from.metricsRows));
+    mWritten = from.framesWritten;
+    mFirst = from.frame;
+    mCheckpointed = from.frame;
+    // Temp files of atomic writes (util/atomic_file.cpp: ".<name>.<8 hex>.tmp") a kill left.
+    static const std::regex temp(R"(\..+\.[0-9a-f]{8}\.tmp)");
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(mDir, ec)) {
+        if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), temp)) fs::remove(e.path(), ec);
+    }
+}
+
+void RunFolder::writeFrameFile()
+{
+    const OutputFormat format = mRun.scene().output.format;
+    writeFrame(frameFileName(mDir, mRun.frame(), format), format, mRun.simulation().state.x, mRun.model().rest.triangles);
+    ++mWritten;
+}
+
+void RunFolder::flush()
+{
+    mCsv.flush();
+    if (mRun.jitter()) mRun.jitter()->writeCsv(mJitterPath);
+}
+
+void RunFolder::writeCheckpointNow()
+{
+    if (!mOrigin) return;
+    // metrics.csv and jitter.csv first: on disk they always reach at least the checkpoint's frame.
+    flush();
+    Checkpoint c;
+    c.scenePath = mOrigin->scenePath;
+    c.key = mOrigin->key;
+    c.frames = mRun.scene().frames;
+    mRun.saveTo(c);
+    c.framesWritten = mWritten;
+    c.metricsCsv = mCsv.text();
+    c.metricsRows = mCsv.rows();
+    writeCheckpoint(checkpointPath(mDir), c);
+    mCheckpointed = mRun.frame();
+}
+
+void RunFolder::record()
+{
+    const int k = mRun.frame();
+    const int frames = mRun.scene().frames;
+    mCsv.add(mRun.last());
+    if (mRun.jitter() && k % kCsvEvery == 0) mRun.jitter()->writeCsv(mJitterPath);
+    if (mRun.last().nonFinite) {
+        flush();
+        mRun.throwIfNotFinite();
+    }
+    // Every n-th frame, and always the last: a run's final state is what users look at.
+    const int every = std::max(1, mRun.scene().output.every);
+    if (k % every == 0 || k == frames) writeFrameFile();
+    const int checkpointEvery = std::max(0, mRun.scene().output.checkpointEvery);
+    if (k == frames || (checkpointEvery > 0 && k % checkpointEvery == 0)) writeCheckpointNow();
+}
+
+void RunFolder::interrupt()
+{
+    flush();
+    if (mCheckpointed != mRun.frame()) writeCheckpointNow();
+}
+
+void RunFolder::finish() { flush(); }
+
+bool runToEnd(Run& run, RunFolder& folder, const ProgressCallback& progress)
+{
+    const int frames = run.scene().frames;
+    while (run.frame() < frames) {
+        run.step();
+        folder.record();
+        const int k = run.frame();
+        if (progress && !progress("frame " + std::to_string(k) + "/" + std::to_string(frames), float(k) / float(frames))) {
+            folder.interrupt();
+            return false;
+        }
+    }
+    folder.finish();
+    return true;
+}
+
+} // namespace sdfcloth

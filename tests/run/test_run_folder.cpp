@@ -1,0 +1,133 @@
+// run/run_folder.h: a run written into a folder has its frame files where output.every and the
+// last frame put them, a metrics row per frame and a checkpoint at the last frame; one stopped
+// by its progress callback keeps a checkpoint of the frame it stopped at, and resumed from it
+// writes the frames and metrics of the uninterrupted run, bitwise; a frame that goes
+// non-finite is not written, but its metrics row is.
+#include "util/test_paths.h"
+
+#include <sdfcloth/run/run_folder.h>
+#include <sdfcloth/scene/scene.h>
+#include <sdfcloth/util/errors.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace sdfcloth; // Run is named in full: inside a TEST, Run is testing::Test::Run
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kScene = R"({
+  "frames": 12, "substeps": 4,
+  "cloth": { "rectangle": { "width": 0.8, "height": 0.8, "columns": 11, "rows": 11, "center": [0, 0.34, 0] } },
+  "effects": {
+    "gravity": {}, "stretch": {}, "bending": {},
+    "colliders": [ { "sdf": { "sphere": { "center": [0, 0, 0], "radius": 0.3 } } } ]
+  },
+  "metrics": { "jitter": { "vertex": 60 } },
+  "output": { "every": 5, "checkpoint_every": 4 }
+})";
+
+SceneDesc scene() { return parseScene(kScene, "", "folder.json"); }
+
+RunFolder::Origin origin() { return {"/abs/folder.json", CheckpointKey{"xxh3-128:0", {}, {}}}; }
+
+std::vector<std::string> names(const std::string& dir)
+{
+    std::vector<std::string> v;
+    for (const auto& e : fs::directory_iterator(dir)) v.push_back(e.path().filename().string());
+    std::sort(v.begin(), v.end());
+    return v;
+}
+
+/// metrics.csv without its wall-clock step_seconds (the third column).
+std::string metricsWithoutClock(const std::string& dir)
+{
+    std::string out;
+    for (const std::string& line : test::lines(test::readFile(dir + "/metrics.csv"))) {
+        std::vector<std::string> cells = test::splitCsv(line);
+        cells.erase(cells.begin() + 2);
+        for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
+        out += '\n';
+    }
+    return out;
+}
+
+} // namespace
+
+TEST(RunFolder, WritesTheFramesMetricsAndCheckpointsTheSceneAsksFor)
+{
+    const std::string dir = test::scratchDir("run-folder-whole") + "/out";
+    sdfcloth::Run run(scene());
+    RunFolder folder(run, dir, origin());
+    EXPECT_TRUE(runToEnd(run, folder, nullptr));
+    EXPECT_EQ(names(dir), (std::vector<std::string>{"checkpoint.bin", "frame.0000.obj", "frame.0005.obj",
+                                                    "frame.0010.obj", "frame.0012.obj", "jitter.csv", "metrics.csv"}));
+    EXPECT_EQ(folder.framesWritten(), 4);
+    EXPECT_EQ(test::lines(test::readFile(dir + "/metrics.csv")).size(), 1u + 13u) << "a header and frames 0..12";
+    const Checkpoint c = readCheckpoint(dir + "/checkpoint.bin");
+    EXPECT_EQ(c.frame, 12);
+    EXPECT_EQ(c.frames, 12);
+    EXPECT_EQ(c.framesWritten, 4);
+    EXPECT_EQ(c.scenePath, "/abs/folder.json");
+}
+
+TEST(RunFolder, AStoppedRunResumesToTheUninterruptedFramesBitwise)
+{
+    const std::string base = test::scratchDir("run-folder-resume");
+    const std::string whole = base + "/whole", parted = base + "/parted";
+    {
+        sdfcloth::Run run(scene());
+        RunFolder folder(run, whole, origin());
+        ASSERT_TRUE(runToEnd(run, folder, nullptr));
+    }
+    {
+        sdfcloth::Run run(scene());
+        RunFolder folder(run, parted, origin());
+        // Stopped after frame 7: between the checkpoints of frames 4 and 8.
+        EXPECT_FALSE(runToEnd(run, folder, [&](std::string_view, float) { return run.frame() < 7; }));
+        EXPECT_EQ(run.frame(), 7);
+    }
+    const Checkpoint saved = readCheckpoint(parted + "/checkpoint.bin");
+    EXPECT_EQ(saved.frame, 7) << "a stopped run checkpoints the frame it stopped at";
+    {
+        sdfcloth::Run run(scene());
+        RunFolder folder(run, parted, origin(), saved);
+        EXPECT_EQ(folder.firstFrame(), 7);
+        EXPECT_EQ(run.frame(), 7);
+        ASSERT_TRUE(runToEnd(run, folder, nullptr));
+    }
+    EXPECT_EQ(names(whole), names(parted));
+    for (const std::string& f : names(whole)) {
+        if (f == "metrics.csv" || f == "checkpoint.bin") continue; // metrics: clock; checkpoint: holds it
+        EXPECT_EQ(test::readFile(whole + "/" + f), test::readFile(parted + "/" + f)) << f;
+    }
+    EXPECT_EQ(metricsWithoutClock(whole), metricsWithoutClock(parted));
+}
+
+TEST(RunFolder, ANonFiniteFrameIsNotWrittenButItsMetricsRowIs)
+{
+    const std::string dir = test::scratchDir("run-folder-nan") + "/out";
+    sdfcloth::Run run(scene());
+    RunFolder folder(run, dir, std::nullopt);
+    run.step();
+    folder.record();
+    run.simulation().state.x[3].x = NAN;
+    run.step();
+    EXPECT_THROW(folder.record(), ValueError);
+    EXPECT_EQ(names(dir), (std::vector<std::string>{"frame.0000.obj", "jitter.csv", "metrics.csv"}))
+        << "no checkpoint without an origin; frame 2 not written";
+    EXPECT_EQ(test::lines(test::readFile(dir + "/metrics.csv")).size(), 1u + 3u) << "frames 0, 1 and 2";
+}
+
+TEST(RunFolder, AFolderThatCannotBeCreatedIsAnIoError)
+{
+    const std::string dir = test::scratchDir("run-folder-parent") + "/missing/out";
+    sdfcloth::Run run(scene());
+    EXPECT_THROW(RunFolder(run, dir, std::nullopt), IoError);
+}
