@@ -37,6 +37,7 @@ add_library(sdfcloth
   src/sim/pins.cpp
   src/contact/contact.cpp
   src/contact/response.cpp
+  src/contact/sweep.cpp
   src/sim/collider.cpp
   src/sim/wind.cpp
   src/scene/build.cpp

@@ -1,3 +1,4 @@
 sdfcloth_add_test(test_closest_point test_closest_point.cpp)
 sdfcloth_add_test(test_contact test_contact.cpp)
 sdfcloth_add_test(test_response test_response.cpp)
+sdfcloth_add_test(test_sweep test_sweep.cpp)

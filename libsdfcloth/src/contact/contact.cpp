@@ -1,4 +1,5 @@
 #include <sdfcloth/contact/contact.h>
+#include <sdfcloth/contact/sweep.h>
 #include <sdfcloth/util/errors.h>
 
 #include "util/bytes.h"
@@ -30,12 +31,6 @@ constexpr float kLinearTolerance = 1e-5f;
 
 /// Items (vertices, then edges, then faces) per compaction block.
 constexpr std::size_t kCompactBlock = 4096;
-
-/// Element sweeps: conservative-advancement steps at most, and the distance to the shell
-/// (times thickness, or 1 um for a zero thickness) at which a sweep counts as arrived. As for
-/// the collider's vertex sweep.
-constexpr int kSweepSteps = 64;
-constexpr float kSweepTolerance = 0.05f;
 
 /// Culling holds. An element that the box test culls is tested over its corners' box grown by
 /// the larger of the thickness and this times its radius, each side; while its corners stay in

@@ -1,4 +1,6 @@
 #include <sdfcloth/sim/collider.h>
+
+#include <sdfcloth/contact/sweep.h>
 #include <sdfcloth/util/errors.h>
 
 #include "util/bytes.h"
@@ -30,44 +32,8 @@ void checkSettings(const ColliderSettings& s)
 /// Element contacts whose free (movable) corners carry less of the contact point than this
 /// are skipped: eq. 4 would move those corners by up to 1 / weight.
 constexpr float kMinFreeWeight = 0.25f;
-/// Conservative-advancement steps per swept vertex at most, and the distance to the shell
-/// (times thickness) at which a sweep counts as arrived.
-constexpr int kSweepSteps = 64;
-constexpr float kSweepTolerance = 0.05f;
 /// A projected contact counts as on the shell when C <= this * thickness.
 constexpr float kOnShell = 1e-4f;
-
-/// One vertex's sweep from a by motion (|motion| = len > thickness) towards the shell
-/// phi = thickness, by conservative advancement (each step advances by (phi - thickness) /
-/// (bound * len) of the motion, which cannot skip past the shell). True when it arrives from
-/// outside, moving in (motion . grad < 0): *t is the fraction of the motion taken and *grad
-/// the gradient there. A vertex within the tolerance of the shell but moving out (one the
-/// projection left on the shell, lifting off) has not arrived: stopping it there would hold it
-/// to the surface while the cloth pulls it away, for as long as it moves more than the
-/// thickness per substep. Over Q = const Sdf or an SdfReader of it (the same arithmetic).
-template <typename Q>
-bool sweepToShell(Q& sdf, const Vec3f& a, const Vec3f& motion, float len, float thickness, float bound, float* t,
-                  Vec3f* grad)
-{
-    float phi = sdf.wsValue(a);
-    if (!(phi >= thickness)) return false; // started in contact: the discrete contacts hold it
-    *t = 0.f;
-    const float tolerance = kSweepTolerance * thickness;
-    for (int k = 0; k < kSweepSteps; ++k) {
-        float gap = phi - thickness;
-        if (gap <= tolerance) {
-            sdf.wsValueAndGradient(a + motion * *t, grad);
-            if (dot(motion, *grad) < 0.f) return true;
-            // Leaving the shell: step on by the tolerance, which can take it at most the
-            // tolerance into the shell before the next look.
-            gap = tolerance;
-        }
-        *t += gap / (bound * len);
-        if (*t >= 1.f) return false;
-        phi = sdf.wsValue(a + motion * *t);
-    }
-    return false;
-}
 
 ContactDetectSettings detectSettings(const ColliderSettings& s)
 {
@@ -422,8 +388,8 @@ private:
                 if (!asked) reader = sdf.reader(), asked = true;
                 float t;
                 Vec3f grad;
-                const bool hit = reader ? sweepToShell(*reader, a, motion, len, thickness, bound, &t, &grad)
-                                        : sweepToShell(sdf, a, motion, len, thickness, bound, &t, &grad);
+                const bool hit = reader ? sweepPointToShell(*reader, a, motion, len, thickness, bound, &t, &grad)
+                                        : sweepPointToShell(sdf, a, motion, len, thickness, bound, &t, &grad);
                 if (!hit) continue;
                 // Stopped at the shell along the normal; the rest of the motion along the
                 // surface is kept (a grazing or sliding vertex must not stick).
