@@ -47,8 +47,9 @@ public:
     /// meter's. The caller adds what it owns (paths, key, frame files, metrics.csv).
     void saveTo(Checkpoint& c) const;
     /// Continues from `c` (as saveTo wrote it for this scene): frame, state, effect states and
-    /// jitter history; last() becomes the restored frame's metrics (stepSeconds 0). CheckpointError (Mismatch), naming `what`, when the checkpoint's cloth or
-    /// jitter meter is not this scene's; restoreEffectStates' errors.
+    /// jitter history; last() becomes the restored frame's metrics (stepSeconds 0).
+    /// CheckpointError (Mismatch), naming `what`, when the checkpoint's cloth or jitter meter
+    /// is not this scene's; restoreEffectStates' errors.
     void restoreFrom(const Checkpoint& c, const std::string& what);
 
 private:
