@@ -1,7 +1,9 @@
-// Links the *installed* libsdfcloth: bakes a cube built in code and queries it, and runs an
-// inline constraint kernel of the installed headers.
+// Links the *installed* libsdfcloth: bakes a cube built in code and queries it, runs an
+// inline constraint kernel of the installed headers, and steps a scene's Run.
 #include <sdfcloth/bake/bake.h>
 #include <sdfcloth/cloth/constraints.h>
+#include <sdfcloth/run/run.h>
+#include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/version.h>
@@ -32,5 +34,14 @@ int main()
     // too long, both ends free, meets halfway.
     const Correction2 d = distanceCorrection({0, 0, 0}, {1.1f, 0, 0}, 1.f, 1.f, 1.f, 0.f, 0.01f);
     const bool kernelOk = std::fabs(d.dx0.x - 0.05f) < 1e-6f && std::fabs(d.dx1.x + 0.05f) < 1e-6f;
-    return (r.signUsed == SignMethod::FloodFill && std::fabs(a - b) < 0.1f * float(r.voxelSize) && kernelOk) ? 0 : 1;
+    // A scene's Run: a small cloth falls onto a sphere for 5 frames.
+    Run run(parseScene(R"({"frames": 5, "cloth": {"rectangle": {"columns": 5, "rows": 5, "center": [0, 0.4, 0]}},
+                           "effects": {"gravity": {}, "stretch": {},
+                                       "colliders": [{"sdf": {"sphere": {"radius": 0.3}}}]}})",
+                       "", "consumer.json"));
+    while (run.frame() < run.scene().frames) run.step();
+    run.throwIfNotFinite();
+    const bool runOk = run.frame() == 5 && run.simulation().state.x[12].y < 0.4f;
+    return (r.signUsed == SignMethod::FloodFill && std::fabs(a - b) < 0.1f * float(r.voxelSize) && kernelOk && runOk) ? 0
+                                                                                                                  : 1;
 }
