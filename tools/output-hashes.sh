@@ -35,17 +35,23 @@ py=/usr/bin/python3
 rm -rf "$out"
 mkdir -p "$out/scenes"
 
-# Prints the CSV file without the named column.
-drop_column() { # file column
-  awk -F, -v OFS=, -v name="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == name) c = i }
-    { line = ""; for (i = 1; i <= NF; i++) if (i != c) line = line (line == "" ? "" : OFS) $i; print line }' "$1"
+# Prints the CSV file without the named columns, read as CSV (robustness.csv's descriptions
+# hold commas).
+drop_columns() { # file column...
+  "$py" -c 'import csv, sys
+rows = list(csv.reader(open(sys.argv[1], newline="")))
+keep = [i for i, name in enumerate(rows[0]) if name not in sys.argv[2:]]
+out = csv.writer(sys.stdout, lineterminator="\n")
+for row in rows:
+    out.writerow([row[i] for i in keep])' "$@"
 }
+
 # Prints "sha256  label/file" for every output file of a run folder, sorted by name.
 hash_run() { # dir label
   local f
   for f in $(cd "$1" && ls | LC_ALL=C sort); do
     case $f in
-      metrics.csv) printf '%s  %s/%s\n' "$(drop_column "$1/$f" step_seconds | sha256sum | cut -c1-64)" "$2" "$f" ;;
+      metrics.csv) printf '%s  %s/%s\n' "$(drop_columns "$1/$f" step_seconds | sha256sum | cut -c1-64)" "$2" "$f" ;;
       *.obj | *.ply | *.csv | *.bin) [ "$f" = checkpoint.bin ] && continue
         printf '%s  %s/%s\n' "$(sha256sum < "$1/$f" | cut -c1-64)" "$2" "$f" ;;
     esac
@@ -97,13 +103,4 @@ else
 fi
 
 "$sdfcloth" robustness "$root/tests/hard/cases.json" -o "$out/hard" -q > /dev/null
-# Without its clock columns, read as CSV (the descriptions hold commas).
-"$py" - "$out/hard/robustness.csv" > "$out/hard/robustness-noclock.csv" <<'EOF'
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1], newline="")))
-keep = [i for i, name in enumerate(rows[0]) if name not in ("wall_s", "bake_s")]
-out = csv.writer(sys.stdout, lineterminator="\n")
-for row in rows:
-    out.writerow([row[i] for i in keep])
-EOF
-printf '%s  %s\n' "$(sha256sum < "$out/hard/robustness-noclock.csv" | cut -c1-64)" "hard/robustness.csv"
+printf '%s  %s\n' "$(drop_columns "$out/hard/robustness.csv" wall_s bake_s | sha256sum | cut -c1-64)" "hard/robustness.csv"

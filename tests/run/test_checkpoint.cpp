@@ -161,21 +161,6 @@ const char* kScene = R"({
   "metrics": { "jitter": { "vertex": 144, "start": 0.05 } }
 })";
 
-/// metrics.csv text without its third column, step_seconds (wall clock: differs run to run).
-std::string withoutStepSeconds(const std::string& csv)
-{
-    std::string out;
-    std::size_t line = 0;
-    while (line < csv.size()) {
-        const std::size_t end = csv.find('\n', line);
-        const std::size_t a = csv.find(',', csv.find(',', line) + 1);
-        const std::size_t b = csv.find(',', a + 1);
-        out += csv.substr(line, a - line) + csv.substr(b, end - b) + '\n';
-        line = end + 1;
-    }
-    return out;
-}
-
 /// The scene's Run and the metrics.csv text `sdfcloth simulate` would write from it.
 struct SimRun {
     Run run{parseScene(kScene, "", "resume.json")};
@@ -217,7 +202,7 @@ TEST(Checkpoint, RestoredSimulationContinuesBitwise)
         ASSERT_TRUE(bitwiseEqual(whole.sim.state.x, resumed.sim.state.x)) << "frame " << k;
         ASSERT_TRUE(bitwiseEqual(whole.sim.state.v, resumed.sim.state.v)) << "frame " << k;
     }
-    EXPECT_EQ(withoutStepSeconds(whole.csv.text()), withoutStepSeconds(resumed.csv.text()));
+    EXPECT_EQ(test::withoutStepSeconds(whole.csv.text()), test::withoutStepSeconds(resumed.csv.text()));
     EXPECT_EQ(whole.jitter->csv(), resumed.jitter->csv());
     EXPECT_EQ(whole.jitter->summary().describe(), resumed.jitter->summary().describe());
     EXPECT_GT(whole.sim.colliders[0]->stats().overflowTotal, 0u) << "the scene should overflow the buffer";

@@ -45,19 +45,6 @@ std::vector<std::string> names(const std::string& dir)
     return v;
 }
 
-/// metrics.csv without its wall-clock step_seconds (the third column).
-std::string metricsWithoutClock(const std::string& dir)
-{
-    std::string out;
-    for (const std::string& line : test::lines(test::readFile(dir + "/metrics.csv"))) {
-        std::vector<std::string> cells = test::splitCsv(line);
-        cells.erase(cells.begin() + 2);
-        for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
-        out += '\n';
-    }
-    return out;
-}
-
 } // namespace
 
 TEST(RunFolder, WritesTheFramesMetricsAndCheckpointsTheSceneAsksFor)
@@ -107,7 +94,8 @@ TEST(RunFolder, AStoppedRunResumesToTheUninterruptedFramesBitwise)
         if (f == "metrics.csv" || f == "checkpoint.bin") continue; // metrics: clock; checkpoint: holds it
         EXPECT_EQ(test::readFile(whole + "/" + f), test::readFile(parted + "/" + f)) << f;
     }
-    EXPECT_EQ(metricsWithoutClock(whole), metricsWithoutClock(parted));
+    EXPECT_EQ(test::withoutStepSeconds(test::readFile(whole + "/metrics.csv")),
+              test::withoutStepSeconds(test::readFile(parted + "/metrics.csv")));
 }
 
 TEST(RunFolder, ANonFiniteFrameIsNotWrittenButItsMetricsRowIs)

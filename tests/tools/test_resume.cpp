@@ -26,7 +26,6 @@ namespace fs = std::filesystem;
 using namespace sdfcloth;
 using test::lines;
 using test::runCommand;
-using test::splitCsv;
 
 namespace {
 
@@ -34,19 +33,6 @@ const std::string kSimExe = SDFCLOTH_EXE;
 const std::string kBakeExe = SDFBAKE_EXE;
 
 void writeFile(const std::string& path, const std::string& content) { std::ofstream(path, std::ios::binary) << content; }
-
-/// metrics.csv without its wall-clock column (step_seconds, the third).
-std::string withoutStepSeconds(const std::string& csv)
-{
-    std::string out;
-    for (const std::string& l : lines(csv)) {
-        std::vector<std::string> cells = splitCsv(l);
-        if (cells.size() > 2) cells.erase(cells.begin() + 2);
-        for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
-        out += "\n";
-    }
-    return out;
-}
 
 std::map<std::string, std::string> filesIn(const std::string& dir)
 {
@@ -134,7 +120,7 @@ void expectNothingPartial(const std::string& dir, const std::map<std::string, st
         }
         ASSERT_TRUE(ref.count(name)) << when << ": unexpected file " << name;
         if (name == "metrics.csv") {
-            const std::string got = withoutStepSeconds(bytes), want = withoutStepSeconds(ref.at(name));
+            const std::string got = test::withoutStepSeconds(bytes), want = test::withoutStepSeconds(ref.at(name));
             ASSERT_FALSE(bytes.empty()) << when;
             EXPECT_EQ(bytes.back(), '\n') << when << ": metrics.csv ends in a torn row";
             EXPECT_EQ(want.compare(0, got.size(), got), 0) << when << ": metrics.csv rows differ from the reference";
@@ -211,7 +197,7 @@ TEST(Resume, KilledSimulateResumesToTheSameFramesBitwise)
     for (const auto& [name, bytes] : reference) {
         if (!got.count(name) || name == "checkpoint.bin") continue;
         if (name == "metrics.csv") {
-            EXPECT_EQ(withoutStepSeconds(got.at(name)), withoutStepSeconds(bytes));
+            EXPECT_EQ(test::withoutStepSeconds(got.at(name)), test::withoutStepSeconds(bytes));
             EXPECT_EQ(lines(got.at(name)).size(), std::size_t(frames + 2));
         } else {
             EXPECT_EQ(got.at(name), bytes) << name << " differs from the uninterrupted run's";
@@ -245,13 +231,13 @@ TEST(Resume, InterruptedRunResumesFromItsLastFrame)
     const Checkpoint ck = readCheckpoint(out + "/checkpoint.bin");
     EXPECT_GE(ck.frame, 18);
     EXPECT_LT(ck.frame, 100);
-    EXPECT_EQ(withoutStepSeconds(test::readFile(out + "/metrics.csv")).size(), withoutStepSeconds(ck.metricsCsv).size())
+    EXPECT_EQ(test::withoutStepSeconds(test::readFile(out + "/metrics.csv")).size(), test::withoutStepSeconds(ck.metricsCsv).size())
         << "metrics.csv is flushed up to the checkpoint's frame";
     ASSERT_EQ(runCommand({kSimExe, "simulate", "--resume", out, "--quiet"}).exitCode, 0);
     for (const auto& [name, bytes] : filesIn(ref)) {
         if (name == "checkpoint.bin") continue;
         const std::string mine = test::readFile(out + "/" + name);
-        if (name == "metrics.csv") EXPECT_EQ(withoutStepSeconds(mine), withoutStepSeconds(bytes));
+        if (name == "metrics.csv") EXPECT_EQ(test::withoutStepSeconds(mine), test::withoutStepSeconds(bytes));
         else EXPECT_EQ(mine, bytes) << name;
     }
 }

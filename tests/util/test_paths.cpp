@@ -65,4 +65,16 @@ std::vector<std::string> splitCsv(const std::string& line)
     return out;
 }
 
+std::string withoutStepSeconds(const std::string& metricsCsv)
+{
+    std::string out;
+    for (const std::string& l : lines(metricsCsv)) {
+        std::vector<std::string> cells = splitCsv(l);
+        if (cells.size() > 2) cells.erase(cells.begin() + 2);
+        for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
+        out += "\n";
+    }
+    return out;
+}
+
 } // namespace sdfcloth::test

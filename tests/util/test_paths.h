@@ -23,6 +23,9 @@ std::string readFile(const std::string& path);
 std::vector<std::string> lines(const std::string& text);
 /// One CSV line split at commas (no quoting; a trailing comma gives a trailing empty cell).
 std::vector<std::string> splitCsv(const std::string& line);
+/// metrics.csv text without its wall-clock third column, step_seconds: what two runs that must
+/// agree bitwise (a resume, the same run at another thread count) share.
+std::string withoutStepSeconds(const std::string& metricsCsv);
 
 } // namespace sdfcloth::test
 

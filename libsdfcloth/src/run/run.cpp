@@ -14,6 +14,7 @@ Run::Run(SceneDesc scene) : mScene(std::move(scene))
     mGravity = mScene.effects.gravity ? mScene.effects.gravity->accelerationMPerS2 : Vec3f{};
     mJitter = makeJitterMeter(mScene, mSim);
     measure(0.0);
+    if (mJitter) mJitter->observe(mSim.state, mFrame);
 }
 
 void Run::measure(double stepSeconds)
@@ -22,7 +23,6 @@ void Run::measure(double stepSeconds)
     addContactMetrics(mLast, mSim.colliders);
     mLast.frame = mFrame;
     mLast.stepSeconds = stepSeconds;
-    if (mJitter) mJitter->observe(mSim.state, mFrame);
 }
 
 const FrameMetrics& Run::step()
@@ -32,6 +32,7 @@ const FrameMetrics& Run::step()
     const double stepSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++mFrame;
     measure(stepSeconds);
+    if (mJitter) mJitter->observe(mSim.state, mFrame);
     return mLast;
 }
 
@@ -59,10 +60,7 @@ void Run::restoreFrom(const Checkpoint& c, const std::string& what)
     restoreEffectStates(*mSim.solver, c.effects, what);
     if (mJitter) mJitter->restoreState(c.jitter);
     mFrame = c.frame;
-    // The restored frame's metrics; its jitter observation is in the restored history.
-    mLast = measureFrame(model(), mSim.state, mGravity);
-    addContactMetrics(mLast, mSim.colliders);
-    mLast.frame = mFrame;
+    measure(0.0); // its jitter observation is in the restored history
 }
 
 } // namespace sdfcloth

@@ -21,9 +21,14 @@ constexpr int kCsvEvery = 20;
 
 std::string RunFolder::checkpointPath(const std::string& dir) { return (fs::path(dir) / "checkpoint.bin").string(); }
 
-RunFolder::RunFolder(Run& run, std::string dir, std::optional<Origin> origin)
+RunFolder::RunFolder(Run& run, std::string dir, std::optional<Origin> origin, int)
     : mRun(run), mDir(std::move(dir)), mOrigin(std::move(origin)), mCsv((fs::path(mDir) / "metrics.csv").string(), kCsvEvery),
       mJitterPath((fs::path(mDir) / "jitter.csv").string())
+{
+}
+
+RunFolder::RunFolder(Run& run, std::string dir, std::optional<Origin> origin)
+    : RunFolder(run, std::move(dir), std::move(origin), 0)
 {
     std::error_code ec;
     fs::create_directory(mDir, ec);
@@ -39,8 +44,7 @@ RunFolder::RunFolder(Run& run, std::string dir, std::optional<Origin> origin)
 }
 
 RunFolder::RunFolder(Run& run, std::string dir, Origin origin, const Checkpoint& from)
-    : mRun(run), mDir(std::move(dir)), mOrigin(std::move(origin)), mCsv((fs::path(mDir) / "metrics.csv").string(), kCsvEvery),
-      mJitterPath((fs::path(mDir) / "jitter.csv").string())
+    : RunFolder(run, std::move(dir), std::move(origin), 0)
 {
     const std::string what = checkpointPath(mDir);
     mRun.restoreFrom(from, what);

@@ -53,6 +53,7 @@ public:
     void restoreFrom(const Checkpoint& c, const std::string& what);
 
 private:
+    /// last() := this frame's metrics (the jitter meter is the caller's to observe).
     void measure(double stepSeconds);
 
     SceneDesc mScene;

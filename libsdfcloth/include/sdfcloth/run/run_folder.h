@@ -60,6 +60,8 @@ public:
     static std::string checkpointPath(const std::string& dir);
 
 private:
+    /// The members both public constructors start from (the int only tells it apart).
+    RunFolder(Run& run, std::string dir, std::optional<Origin> origin, int);
     void writeFrameFile();
     void flush();
     void writeCheckpointNow();
