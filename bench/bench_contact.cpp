@@ -189,33 +189,21 @@ const ContactSet kSets[] = {ContactSet::Vertex, ContactSet::VertexEdge, ContactS
 ColliderSettings colliderSettings(ContactSet set, bool culling)
 {
     ColliderSettings cs;
-    cs.thickness = kThickness;
-    cs.contacts = set;
-    cs.culling = culling;
+    cs.detect.thickness = kThickness;
+    cs.detect.set = set;
+    cs.detect.culling = culling;
     cs.response = ContactResponse::Split;
     cs.label = "sphere";
     // Every iteration times the same fixed state: warm starts would carry one iteration's
     // converged points into the next and time a search that has nothing left to do. (What
     // they buy in a running simulation: `sdfcloth bench accuracy`, knob "warm start".)
-    cs.warmStart = false;
+    cs.detect.warmStart = false;
     return cs;
 }
 
-ContactDetectSettings detectSettings(ContactSet set, bool culling)
-{
-    // The detector the collider builds from colliderSettings().
-    const ColliderSettings cs = colliderSettings(set, culling);
-    ContactDetectSettings d;
-    d.set = set;
-    d.search = cs.search;
-    d.culling = culling;
-    d.warmStart = cs.warmStart;
-    d.thickness = cs.thickness;
-    d.margin = cs.margin;
-    d.elementSlack = cs.elementSlack;
-    d.maxContacts = cs.maxContacts;
-    return d;
-}
+/// The detector the collider builds from colliderSettings() (with the split response, its
+/// own detection settings).
+ContactDetectSettings detectSettings(ContactSet set, bool culling) { return colliderSettings(set, culling).detect; }
 
 std::string setTag(ContactSet s) { return toString(s); }
 

@@ -3,6 +3,7 @@
 add_library(sdfcloth
   src/scene/scene.cpp
   src/util/atomic_file.cpp
+  src/util/errors.cpp
   src/util/hash.cpp
   src/mesh/tri_mesh.cpp
   src/mesh/validate.cpp

@@ -448,6 +448,35 @@ TEST(ContactDetector, RejectsBadSettings)
     EXPECT_THROW(ContactDetector(m, s), ValueError);
 }
 
+TEST(ContactDetectSettings, CheckNamesTheFieldOutOfRangeAsSceneFilesDo)
+{
+    EXPECT_FALSE(ContactDetectSettings{}.check().has_value());
+    const auto issue = [](auto&& set) {
+        ContactDetectSettings s;
+        set(s);
+        const SettingCheck c = s.check();
+        return c ? c->key + ": " + c->problem : std::string("none");
+    };
+    EXPECT_EQ(issue([](auto& s) { s.thickness = -0.01f; }), "thickness: must be >= 0, got -0.01");
+    EXPECT_EQ(issue([](auto& s) { s.thickness = 0.f; }), "none"); // contact at the surface itself
+    EXPECT_EQ(issue([](auto& s) { s.margin = INFINITY; }), "margin: must be >= 0, got inf");
+    EXPECT_EQ(issue([](auto& s) { s.elementSlack = 1.f; }), "element_slack: must be in [0, 1), got 1");
+    EXPECT_EQ(issue([](auto& s) { s.interiorWeight = 0.5f; }), "interior_weight: must be in [0, 1/3), got 0.5");
+    EXPECT_EQ(issue([](auto& s) { s.search.iterations = -2; }), "search.iterations: must be >= 0, got -2");
+    EXPECT_EQ(issue([](auto& s) { s.search.stepSize = 0.f; }), "search.step_size: must be > 0, got 0");
+    EXPECT_EQ(issue([](auto& s) { s.search.tolerance = NAN; }), "search.tolerance: must be >= 0, got nan");
+    // The first in field order.
+    EXPECT_EQ(issue([](auto& s) { s.margin = -1.f, s.search.stepSize = -1.f; }), "margin: must be >= 0, got -1");
+    ContactDetectSettings bad;
+    bad.elementSlack = -0.5f;
+    try {
+        bad.validate();
+        ADD_FAILURE() << "no throw";
+    } catch (const ValueError& e) {
+        EXPECT_STREQ(e.what(), "contacts: element_slack: must be in [0, 1), got -0.5");
+    }
+}
+
 /// The grid through its own queries only: no reader (the detector then queries it one call at
 /// a time, as before readers).
 class PerQuerySdf final : public Sdf {

@@ -247,37 +247,37 @@ TEST(BuildSimulation, CollidersAreListedInSceneOrderWithTheirSettings)
     const ColliderSettings defaults;
     const ColliderSettings& a = sim.colliders[0]->settings();
     EXPECT_EQ(a.label, "plane");
-    EXPECT_FLOAT_EQ(a.thickness, 0.004f);
+    EXPECT_FLOAT_EQ(a.detect.thickness, 0.004f);
     EXPECT_FLOAT_EQ(a.staticFriction, 0.25f);
     EXPECT_FLOAT_EQ(a.dynamicFriction, 0.25f);
-    EXPECT_EQ(a.contacts, defaults.contacts);
-    EXPECT_EQ(a.contacts, ContactSet::VertexEdgeFace);
+    EXPECT_EQ(a.detect.set, defaults.detect.set);
+    EXPECT_EQ(a.detect.set, ContactSet::VertexEdgeFace);
     EXPECT_EQ(a.response, defaults.response);
     EXPECT_EQ(a.response, ContactResponse::Split);
-    EXPECT_EQ(a.search.optimizer, defaults.search.optimizer);
-    EXPECT_EQ(a.search.iterations, defaults.search.iterations);
-    EXPECT_EQ(a.search.stepSize, defaults.search.stepSize);
-    EXPECT_EQ(a.search.tolerance, defaults.search.tolerance);
-    EXPECT_EQ(a.culling, defaults.culling);
-    EXPECT_EQ(a.margin, defaults.margin);
-    EXPECT_EQ(a.maxContacts, defaults.maxContacts);
+    EXPECT_EQ(a.detect.search.optimizer, defaults.detect.search.optimizer);
+    EXPECT_EQ(a.detect.search.iterations, defaults.detect.search.iterations);
+    EXPECT_EQ(a.detect.search.stepSize, defaults.detect.search.stepSize);
+    EXPECT_EQ(a.detect.search.tolerance, defaults.detect.search.tolerance);
+    EXPECT_EQ(a.detect.culling, defaults.detect.culling);
+    EXPECT_EQ(a.detect.margin, defaults.detect.margin);
+    EXPECT_EQ(a.detect.maxContacts, defaults.detect.maxContacts);
     EXPECT_FALSE(a.motion.has_value());
 
     // Every key reaches the effect.
     const ColliderSettings& b = sim.colliders[1]->settings();
     EXPECT_EQ(b.label, "sphere");
-    EXPECT_FLOAT_EQ(b.thickness, 0.01f);
+    EXPECT_FLOAT_EQ(b.detect.thickness, 0.01f);
     EXPECT_FLOAT_EQ(b.staticFriction, 0.6f);
     EXPECT_FLOAT_EQ(b.dynamicFriction, 0.4f);
-    EXPECT_EQ(b.contacts, ContactSet::Vertex);
+    EXPECT_EQ(b.detect.set, ContactSet::Vertex);
     EXPECT_EQ(b.response, ContactResponse::Pbd);
-    EXPECT_EQ(b.search.optimizer, ContactOptimizer::FrankWolfe);
-    EXPECT_EQ(b.search.iterations, 7);
-    EXPECT_FLOAT_EQ(b.search.stepSize, 0.5f);
-    EXPECT_FLOAT_EQ(b.search.tolerance, 0.01f);
-    EXPECT_FALSE(b.culling);
-    EXPECT_FLOAT_EQ(b.margin, 0.003f);
-    EXPECT_EQ(b.maxContacts, 77u);
+    EXPECT_EQ(b.detect.search.optimizer, ContactOptimizer::FrankWolfe);
+    EXPECT_EQ(b.detect.search.iterations, 7);
+    EXPECT_FLOAT_EQ(b.detect.search.stepSize, 0.5f);
+    EXPECT_FLOAT_EQ(b.detect.search.tolerance, 0.01f);
+    EXPECT_FALSE(b.detect.culling);
+    EXPECT_FLOAT_EQ(b.detect.margin, 0.003f);
+    EXPECT_EQ(b.detect.maxContacts, 77u);
     ASSERT_TRUE(b.motion.has_value());
     // The sphere's own frame and its motion: the centre is inside by the radius, and at t = 0.5
     // the collider has moved 1 m along +x.
@@ -288,18 +288,19 @@ TEST(BuildSimulation, CollidersAreListedInSceneOrderWithTheirSettings)
 
     const ColliderSettings& c = sim.colliders[2]->settings();
     EXPECT_EQ(c.label, "box");
-    EXPECT_EQ(c.contacts, ContactSet::VertexEdge);
+    EXPECT_EQ(c.detect.set, ContactSet::VertexEdge);
     EXPECT_EQ(c.response, ContactResponse::Velocity);
     EXPECT_FLOAT_EQ(c.staticFriction, 0.1f);
     EXPECT_FLOAT_EQ(c.dynamicFriction, 0.25f);
 
-    // colliderSettings() is the mapping buildSimulation uses.
-    const ColliderSettings mapped = colliderSettings(scene.effects.colliders[1]);
-    EXPECT_EQ(mapped.search.iterations, 7);
-    EXPECT_FALSE(mapped.warmStart);
-    EXPECT_TRUE(colliderSettings(scene.effects.colliders[0]).warmStart); // the default
-    EXPECT_EQ(mapped.maxContacts, 77u);
-    EXPECT_FALSE(mapped.motion.has_value()); // buildSimulation adds motion and label
+    // The desc's settings are what buildSimulation gives the collider.
+    const ColliderSettings& built = sim.colliders[1]->settings();
+    EXPECT_EQ(built.detect.search.iterations, 7);
+    EXPECT_FALSE(built.detect.warmStart);
+    EXPECT_TRUE(sim.colliders[0]->settings().detect.warmStart); // the default
+    EXPECT_EQ(built.detect.maxContacts, 77u);
+    EXPECT_FALSE(scene.effects.colliders[1].settings.motion.has_value()); // buildSimulation adds motion and label
+    EXPECT_TRUE(built.motion.has_value());
 
     // Nothing collides before the first step.
     for (const ColliderEffect* e : sim.colliders) EXPECT_EQ(e->stats().detections, 0u);
@@ -371,14 +372,14 @@ TEST(BuildSimulation, ContactMetricsOfAClothRestingOnAPlane)
             EXPECT_GE(m.meanPenetration, 0.f);
             EXPECT_LE(m.maxPenetration, 0.005f + 1e-3f); // not deeper than the shell (and a little)
             EXPECT_EQ(m.contactOverflow, 0u);
-            if (desc.contacts == ContactSet::Vertex) {
+            if (desc.settings.detect.set == ContactSet::Vertex) {
                 EXPECT_EQ(m.edgeContacts + m.faceContacts, 0u);
                 EXPECT_EQ(m.culled, 0u);
             }
-            if (desc.contacts == ContactSet::VertexEdge) {
+            if (desc.settings.detect.set == ContactSet::VertexEdge) {
                 EXPECT_EQ(m.faceContacts, 0u);
             }
-            if (!desc.search.culling) {
+            if (!desc.settings.detect.culling) {
                 EXPECT_EQ(m.culled, 0u);
             }
         }
@@ -389,7 +390,7 @@ TEST(BuildSimulation, ContactMetricsOfAClothRestingOnAPlane)
                     double(m.maxPenetration), double(m.meanPenetration), most);
         // Resting: in contact at the end. The "velocity" response (the paper's baseline) bounces,
         // so it only has to touch in some frame.
-        if (desc.response == ContactResponse::Velocity) {
+        if (desc.settings.response == ContactResponse::Velocity) {
             EXPECT_GT(most, 0u);
         } else {
             EXPECT_GE(m.vertexContacts, 100u) << "most of the 121 vertices lie on the plane";
@@ -518,7 +519,7 @@ struct DrapeResult {
 DrapeResult runDrape(const SceneDesc& scene, double seconds)
 {
     const SphereColliderDesc& sphere = std::get<SphereColliderDesc>(scene.effects.colliders.at(0).shape);
-    const float thickness = scene.effects.colliders[0].thicknessM;
+    const float thickness = scene.effects.colliders[0].settings.detect.thickness;
     const SphereSdf sdf(sphere.centerM, sphere.radiusM);
     Simulation sim = buildSimulation(scene);
     const std::vector<float>& mass = sim.solver->model().mass;
@@ -557,7 +558,7 @@ TEST(BuildSimulation, DrapeOnASphereComesToRestWithoutSinkingIn)
                                         "drape-sphere-damped.json");
     ASSERT_EQ(damped.effects.damping->coefficientPerS, 3.f);
     const float radius = std::get<SphereColliderDesc>(shipped.effects.colliders.at(0).shape).radiusM;
-    const float thickness = shipped.effects.colliders[0].thicknessM;
+    const float thickness = shipped.effects.colliders[0].settings.detect.thickness;
     const float tol = 0.01f * radius;
 
     const DrapeResult a = runDrape(shipped, 2.0), b = runDrape(damped, 5.0);

@@ -78,9 +78,9 @@ TEST(SceneShipped, DragPlaneIsThePapersScene)
     ASSERT_NE(plane, nullptr);
     EXPECT_EQ(plane->normal, Vec3f(0, 1, 0));
     EXPECT_EQ(plane->offsetM, 0.f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[0].thicknessM, 0.005f); // from material
-    EXPECT_FLOAT_EQ(s.effects.colliders[0].staticFriction, 0.5f);  // from material
-    EXPECT_FLOAT_EQ(s.effects.colliders[0].dynamicFriction, 0.5f); // from material
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].settings.detect.thickness, 0.005f); // from material
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].settings.staticFriction, 0.5f);  // from material
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].settings.dynamicFriction, 0.5f); // from material
     EXPECT_TRUE(s.effects.pins.empty());
     EXPECT_FALSE(s.effects.wind);
     EXPECT_EQ(s.effects.gravity->accelerationMPerS2, Vec3f(0.f, -9.81f, 0.f));
@@ -273,12 +273,12 @@ TEST(SceneParse, EffectValuesDefaultToTheMaterialAndOverrideIt)
     EXPECT_FLOAT_EQ(s.effects.bending->compliance, 0.5f);
     EXPECT_EQ(s.effects.bending->model, BendingModel::Dihedral);
     EXPECT_FLOAT_EQ(s.effects.damping->coefficientPerS, 0.25f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[0].thicknessM, 0.01f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[0].staticFriction, 0.7f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[0].dynamicFriction, 0.7f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[1].thicknessM, 0.02f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[1].staticFriction, 0.f);
-    EXPECT_FLOAT_EQ(s.effects.colliders[1].dynamicFriction, 0.f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].settings.detect.thickness, 0.01f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].settings.staticFriction, 0.7f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[0].settings.dynamicFriction, 0.7f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[1].settings.detect.thickness, 0.02f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[1].settings.staticFriction, 0.f);
+    EXPECT_FLOAT_EQ(s.effects.colliders[1].settings.dynamicFriction, 0.f);
 }
 
 TEST(SceneParse, ColliderContactDefaultsAreTheLibrarys)
@@ -288,33 +288,33 @@ TEST(SceneParse, ColliderContactDefaultsAreTheLibrarys)
     const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"colliders": [{"sdf": {"plane": {}}}]}})");
     ASSERT_EQ(s.effects.colliders.size(), 1u);
     const ColliderDesc& c = s.effects.colliders[0];
-    EXPECT_EQ(c.contacts, ContactSet::VertexEdgeFace);
-    EXPECT_EQ(c.response, ContactResponse::Split);
-    EXPECT_EQ(c.search.optimizer, ContactOptimizer::ProjectedGradient);
-    EXPECT_EQ(c.search.iterations, 20);
-    EXPECT_FLOAT_EQ(c.search.stepSize, 1.f);
-    EXPECT_FLOAT_EQ(c.search.tolerance, 1e-4f);
-    EXPECT_TRUE(c.search.culling);
-    EXPECT_EQ(c.marginM, 0.f);
-    EXPECT_EQ(c.maxContacts, 0u);
-    EXPECT_FLOAT_EQ(c.staticFriction, MaterialDesc().friction);
-    EXPECT_FLOAT_EQ(c.dynamicFriction, MaterialDesc().friction);
-    EXPECT_FLOAT_EQ(c.thicknessM, MaterialDesc().thicknessM);
+    EXPECT_EQ(c.settings.detect.set, ContactSet::VertexEdgeFace);
+    EXPECT_EQ(c.settings.response, ContactResponse::Split);
+    EXPECT_EQ(c.settings.detect.search.optimizer, ContactOptimizer::ProjectedGradient);
+    EXPECT_EQ(c.settings.detect.search.iterations, 20);
+    EXPECT_FLOAT_EQ(c.settings.detect.search.stepSize, 1.f);
+    EXPECT_FLOAT_EQ(c.settings.detect.search.tolerance, 1e-4f);
+    EXPECT_TRUE(c.settings.detect.culling);
+    EXPECT_EQ(c.settings.detect.margin, 0.f);
+    EXPECT_EQ(c.settings.detect.maxContacts, 0u);
+    EXPECT_FLOAT_EQ(c.settings.staticFriction, MaterialDesc().friction);
+    EXPECT_FLOAT_EQ(c.settings.dynamicFriction, MaterialDesc().friction);
+    EXPECT_FLOAT_EQ(c.settings.detect.thickness, MaterialDesc().thicknessM);
 
     const ClosestPointSettings search;
-    EXPECT_EQ(c.search.optimizer, search.optimizer);
-    EXPECT_EQ(c.search.iterations, search.iterations);
-    EXPECT_EQ(c.search.stepSize, search.stepSize);
-    EXPECT_EQ(c.search.tolerance, search.tolerance);
+    EXPECT_EQ(c.settings.detect.search.optimizer, search.optimizer);
+    EXPECT_EQ(c.settings.detect.search.iterations, search.iterations);
+    EXPECT_EQ(c.settings.detect.search.stepSize, search.stepSize);
+    EXPECT_EQ(c.settings.detect.search.tolerance, search.tolerance);
     const ContactDetectSettings detect;
-    EXPECT_EQ(c.contacts, detect.set);
-    EXPECT_EQ(c.search.culling, detect.culling);
-    EXPECT_EQ(c.marginM, detect.margin);
-    EXPECT_EQ(c.maxContacts, detect.maxContacts);
+    EXPECT_EQ(c.settings.detect.set, detect.set);
+    EXPECT_EQ(c.settings.detect.culling, detect.culling);
+    EXPECT_EQ(c.settings.detect.margin, detect.margin);
+    EXPECT_EQ(c.settings.detect.maxContacts, detect.maxContacts);
     // An empty search object is the same as none.
     const SceneDesc e = parse(R"({"cloth": {"rectangle": {}}, "effects": {"colliders": [{"sdf": {"plane": {}}, "search": {}}]}})");
-    EXPECT_EQ(e.effects.colliders[0].search.iterations, 20);
-    EXPECT_TRUE(e.effects.colliders[0].search.culling);
+    EXPECT_EQ(e.effects.colliders[0].settings.detect.search.iterations, 20);
+    EXPECT_TRUE(e.effects.colliders[0].settings.detect.culling);
 }
 
 TEST(SceneParse, ColliderContactKeys)
@@ -330,34 +330,34 @@ TEST(SceneParse, ColliderContactKeys)
          "friction": 0.5, "search": {"iterations": 10000}}]}})");
     const auto& c = s.effects.colliders;
     ASSERT_EQ(c.size(), 3u);
-    EXPECT_EQ(c[0].contacts, ContactSet::Vertex);
-    EXPECT_EQ(c[0].response, ContactResponse::Pbd);
-    EXPECT_FLOAT_EQ(c[0].staticFriction, 0.6f); // "friction"
-    EXPECT_FLOAT_EQ(c[0].dynamicFriction, 0.4f); // overridden
-    EXPECT_FLOAT_EQ(c[0].marginM, 0.002f);
-    EXPECT_EQ(c[0].maxContacts, 1000u);
-    EXPECT_EQ(c[0].search.optimizer, ContactOptimizer::FrankWolfe);
-    EXPECT_EQ(c[0].search.iterations, 0);
-    EXPECT_FLOAT_EQ(c[0].search.stepSize, 0.5f);
-    EXPECT_FALSE(c[0].search.warmStart);
-    EXPECT_TRUE(c[1].search.warmStart); // the default
-    EXPECT_EQ(c[0].search.tolerance, 0.f);
-    EXPECT_FALSE(c[0].search.culling);
+    EXPECT_EQ(c[0].settings.detect.set, ContactSet::Vertex);
+    EXPECT_EQ(c[0].settings.response, ContactResponse::Pbd);
+    EXPECT_FLOAT_EQ(c[0].settings.staticFriction, 0.6f); // "friction"
+    EXPECT_FLOAT_EQ(c[0].settings.dynamicFriction, 0.4f); // overridden
+    EXPECT_FLOAT_EQ(c[0].settings.detect.margin, 0.002f);
+    EXPECT_EQ(c[0].settings.detect.maxContacts, 1000u);
+    EXPECT_EQ(c[0].settings.detect.search.optimizer, ContactOptimizer::FrankWolfe);
+    EXPECT_EQ(c[0].settings.detect.search.iterations, 0);
+    EXPECT_FLOAT_EQ(c[0].settings.detect.search.stepSize, 0.5f);
+    EXPECT_FALSE(c[0].settings.detect.warmStart);
+    EXPECT_TRUE(c[1].settings.detect.warmStart); // the default
+    EXPECT_EQ(c[0].settings.detect.search.tolerance, 0.f);
+    EXPECT_FALSE(c[0].settings.detect.culling);
 
-    EXPECT_EQ(c[1].contacts, ContactSet::VertexEdge);
-    EXPECT_EQ(c[1].response, ContactResponse::Velocity);
-    EXPECT_FLOAT_EQ(c[1].staticFriction, 0.1f);
-    EXPECT_FLOAT_EQ(c[1].dynamicFriction, 0.2f); // material.friction
-    EXPECT_EQ(c[1].search.iterations, 20);
+    EXPECT_EQ(c[1].settings.detect.set, ContactSet::VertexEdge);
+    EXPECT_EQ(c[1].settings.response, ContactResponse::Velocity);
+    EXPECT_FLOAT_EQ(c[1].settings.staticFriction, 0.1f);
+    EXPECT_FLOAT_EQ(c[1].settings.dynamicFriction, 0.2f); // material.friction
+    EXPECT_EQ(c[1].settings.detect.search.iterations, 20);
 
     // The specific key wins over "friction" whatever the order in the file, and dynamic may
     // exceed static.
-    EXPECT_EQ(c[2].contacts, ContactSet::VertexEdgeFace);
-    EXPECT_EQ(c[2].response, ContactResponse::Split);
-    EXPECT_FLOAT_EQ(c[2].staticFriction, 0.5f);
-    EXPECT_FLOAT_EQ(c[2].dynamicFriction, 0.9f);
-    EXPECT_EQ(c[2].search.iterations, 10000);
-    EXPECT_EQ(c[2].search.optimizer, ContactOptimizer::ProjectedGradient);
+    EXPECT_EQ(c[2].settings.detect.set, ContactSet::VertexEdgeFace);
+    EXPECT_EQ(c[2].settings.response, ContactResponse::Split);
+    EXPECT_FLOAT_EQ(c[2].settings.staticFriction, 0.5f);
+    EXPECT_FLOAT_EQ(c[2].settings.dynamicFriction, 0.9f);
+    EXPECT_EQ(c[2].settings.detect.search.iterations, 10000);
+    EXPECT_EQ(c[2].settings.detect.search.optimizer, ContactOptimizer::ProjectedGradient);
 
     const std::string d = describeScene(s);
     EXPECT_NE(d.find("friction static 0.6 / dynamic 0.4, contacts vertex, response pbd, margin 0.002 m, max contacts 1000"),
@@ -404,18 +404,16 @@ TEST(SceneParse, ConeColliderAndElementSlack)
     EXPECT_EQ(cone->baseM, Vec3f(0, -0.5f, 0));
     EXPECT_EQ(cone->apexM, Vec3f(0.1f, 0, -0.2f));
     EXPECT_FLOAT_EQ(cone->baseRadiusM, 0.15f);
-    EXPECT_FLOAT_EQ(c[0].elementSlack, 0.25f);
-    EXPECT_EQ(c[1].elementSlack, 0.f);
+    EXPECT_FLOAT_EQ(c[0].settings.detect.elementSlack, 0.25f);
+    EXPECT_EQ(c[1].settings.detect.elementSlack, 0.f);
     // The default is the library's.
-    EXPECT_EQ(c[2].elementSlack, ColliderSettings().elementSlack);
-    EXPECT_FLOAT_EQ(c[2].elementSlack, 0.1f);
-    // The builder's mapping carries it, and the cone is a ConeSdf.
-    EXPECT_FLOAT_EQ(colliderSettings(c[0]).elementSlack, 0.25f);
-    EXPECT_EQ(colliderSettings(c[1]).elementSlack, 0.f);
+    EXPECT_EQ(c[2].settings.detect.elementSlack, ContactDetectSettings().elementSlack);
+    EXPECT_FLOAT_EQ(c[2].settings.detect.elementSlack, 0.1f);
+    // The build carries it, and the cone is a ConeSdf.
     const Simulation sim = buildSimulation(s);
     ASSERT_EQ(sim.colliders.size(), 3u);
     EXPECT_EQ(sim.colliders[0]->settings().label, "cone");
-    EXPECT_EQ(sim.colliders[0]->settings().elementSlack, 0.25f);
+    EXPECT_EQ(sim.colliders[0]->settings().detect.elementSlack, 0.25f);
     EXPECT_EQ(sim.colliders[0]->sdf().describe().rfind("cone", 0), 0u) << sim.colliders[0]->sdf().describe();
     EXPECT_NEAR(sim.colliders[0]->sdf().wsValue({0.1f, 0.01f, -0.2f}), 0.01f, 1e-5f); // 1 cm above the apex
 
@@ -433,8 +431,8 @@ TEST(SceneParse, MaxDepenetrationSpeed)
       {"sdf": {"plane": {}}, "max_depenetration_speed": 2.5}, {"sdf": {"plane": {}}}]}})");
     const auto& c = s.effects.colliders;
     ASSERT_EQ(c.size(), 2u);
-    EXPECT_FLOAT_EQ(c[0].maxDepenetrationSpeedMps, 2.5f);
-    EXPECT_EQ(c[1].maxDepenetrationSpeedMps, ColliderSettings().maxDepenetrationSpeed); // the library's default
+    EXPECT_FLOAT_EQ(c[0].settings.maxDepenetrationSpeed, 2.5f);
+    EXPECT_EQ(c[1].settings.maxDepenetrationSpeed, ColliderSettings().maxDepenetrationSpeed); // the library's default
     const Simulation sim = buildSimulation(s);
     EXPECT_FLOAT_EQ(sim.colliders[0]->settings().maxDepenetrationSpeed, 2.5f);
     const std::string d = describeScene(s);
@@ -452,9 +450,9 @@ TEST(SceneShipped, HardScenesAreCoarseClothsOverThinAnalyticSolids)
         EXPECT_LE(s.cloth.rectangle->rows, 11);
         ASSERT_EQ(s.effects.colliders.size(), 2u); // the hard solid, then a floor
         const ColliderDesc& c = s.effects.colliders[0];
-        EXPECT_EQ(c.contacts, ContactSet::VertexEdgeFace);
-        EXPECT_EQ(c.response, ContactResponse::Split);
-        EXPECT_FLOAT_EQ(c.elementSlack, 0.1f);
+        EXPECT_EQ(c.settings.detect.set, ContactSet::VertexEdgeFace);
+        EXPECT_EQ(c.settings.response, ContactResponse::Split);
+        EXPECT_FLOAT_EQ(c.settings.detect.elementSlack, 0.1f);
         EXPECT_NE(s.description.find("Where vertex contacts fail"), std::string::npos);
         EXPECT_TRUE(std::holds_alternative<PlaneColliderDesc>(s.effects.colliders[1].shape));
     }
@@ -583,7 +581,9 @@ const std::vector<BadCase> kBadCases = {
     {"WrongTypeBool", "{" + kRect + R"(, "material": {"friction": true}})", Kind::Format, "material.friction: must be a number, got a boolean"},
     {"WrongTypeNull", R"({"cloth": {"rectangle": {"width": null}}})", Kind::Format, "cloth.rectangle.width: must be a number, got null"},
     {"NegativeColliderThickness", withEffects(R"({"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "thickness": -0.01}]})"),
-     Kind::Value, "effects.colliders[1].thickness: must be > 0, got -0.01"},
+     Kind::Value, "effects.colliders[1].thickness: must be >= 0, got -0.01"},
+    {"ZeroSearchStep", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"step_size": 0}}]})"),
+     Kind::Value, "effects.colliders[0].search.step_size: must be > 0, got 0"},
     {"ZeroDensity", "{" + kRect + R"(, "material": {"density": 0}})", Kind::Value, "material.density: must be > 0, got 0"},
     {"NegativeCompliance", "{" + kRect + R"(, "material": {"bend_compliance": -1}})", Kind::Value, "material.bend_compliance: must be >= 0"},
     {"OverflowToInfinity", "{" + kRect + ",\n" + R"("frame_rate": 1e999})", Kind::Format, "line 2, column 15: number overflow parsing '1e999'"},

@@ -75,21 +75,21 @@ TEST(VertexCollider, VerticesComeToRestOnASphereWithinThickness)
     const float radius = 0.5f;
     const auto sphere = std::make_shared<SphereSdf>(Vec3f{0, 0, 0}, radius);
     ColliderSettings cs;
-    cs.thickness = 0.01f;
+    cs.detect.thickness = 0.01f;
     cs.staticFriction = cs.dynamicFriction = 0.5f;
     Solver solver = dropOn(sphere, cs);
     ClothState s = makeRestState(solver.model());
     float maxPen = 0.f;
     for (int i = 0; i < 300; ++i) {
         solver.step(s, 0.01f);
-        for (const Vec3f& x : s.x) maxPen = std::max(maxPen, cs.thickness - sphere->wsValue(x));
+        for (const Vec3f& x : s.x) maxPen = std::max(maxPen, cs.detect.thickness - sphere->wsValue(x));
     }
     // Each vertex ends a substep at phi >= thickness: the end-of-step penetration of the
     // thickness shell is round-off.
     EXPECT_LE(maxPen, 1e-5f);
     // Vertices above the sphere rest on it (phi ~ thickness), at rest.
     const std::size_t centre = 10 * 21 + 10;
-    EXPECT_NEAR(sphere->wsValue(s.x[centre]), cs.thickness, 1e-4f);
+    EXPECT_NEAR(sphere->wsValue(s.x[centre]), cs.detect.thickness, 1e-4f);
     EXPECT_LT(length(s.v[centre]), 1e-3f);
 }
 
@@ -100,7 +100,7 @@ TEST(VertexCollider, FrictionHoldsOnASlopeOrLetsGo)
     const auto slope = std::make_shared<PlaneSdf>(Vec3f{-std::sin(a), std::cos(a), 0.f}, 0.f);
     for (const float mu : {0.6f, 0.1f}) {
         ColliderSettings cs;
-        cs.thickness = 0.f;
+        cs.detect.thickness = 0.f;
         cs.staticFriction = cs.dynamicFriction = mu;
         Solver solver = dropOn(slope, cs, 0.02f, 3);
         ClothState s = makeRestState(solver.model());
@@ -118,7 +118,7 @@ TEST(VertexCollider, AMovingColliderPushesAndDragsTheCloth)
     // A plane rising at 1 m/s from y = 0 under a cloth lying on it carries the cloth up.
     const auto floor = std::make_shared<PlaneSdf>(Vec3f{0, 1, 0}, 0.f);
     ColliderSettings cs;
-    cs.thickness = 0.f;
+    cs.detect.thickness = 0.f;
     cs.staticFriction = cs.dynamicFriction = 1.f;
     cs.motion = RigidTrack({RigidKey{0.0, {0, 0, 0}, {}}, RigidKey{1.0, {0.3f, 1, 0}, {}}});
     Solver solver = dropOn(floor, cs, 0.f, 3);
@@ -133,9 +133,28 @@ TEST(VertexCollider, RejectsBadSettings)
     const ClothModel m = makeRectangleModel(RectangleSettings{}, 0.1f);
     const auto s = std::make_shared<SphereSdf>(Vec3f{}, 1.f);
     ColliderSettings bad;
-    bad.thickness = -1.f;
+    bad.detect.thickness = -1.f;
     EXPECT_THROW(makeVertexColliderEffect(m, s, bad), ValueError);
     EXPECT_THROW(makeVertexColliderEffect(m, nullptr, ColliderSettings{}), ValueError);
+    // One check for every field, the detection's included, keyed as scene files name them.
+    EXPECT_FALSE(ColliderSettings{}.check().has_value());
+    ColliderSettings c;
+    c.detect.search.stepSize = -1.f;
+    ASSERT_TRUE(c.check().has_value());
+    EXPECT_EQ(c.check()->key, "search.step_size");
+    c = {};
+    c.dynamicFriction = -0.5f;
+    EXPECT_EQ(c.check()->key, "dynamic_friction");
+    c = {};
+    c.maxDepenetrationSpeed = INFINITY; // no cap
+    EXPECT_FALSE(c.check().has_value());
+    c.maxDepenetrationSpeed = 0.f;
+    try {
+        makeColliderEffect(m, s, c);
+        ADD_FAILURE() << "no throw";
+    } catch (const ValueError& e) {
+        EXPECT_STREQ(e.what(), "collider: max_depenetration_speed: must be > 0, got 0");
+    }
 }
 
 TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
@@ -151,11 +170,11 @@ TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
     const Vec3f n{0.f, 1.f, 0.f};
     const auto pointOf = [](const std::vector<Vec3f>& a) { return (a[0] + a[1] + a[2]) * (1.f / 3.f); };
     ColliderSettings cs;
-    cs.thickness = 0.002f;
+    cs.detect.thickness = 0.002f;
     cs.staticFriction = cs.dynamicFriction = 0.f;
     cs.response = ContactResponse::Split;
-    cs.margin = 0.02f;
-    cs.elementSlack = 0.f; // the face contact holds the full thickness
+    cs.detect.margin = 0.02f;
+    cs.detect.elementSlack = 0.f; // the face contact holds the full thickness
     const auto substep = [&](ColliderEffect& e, ClothState& s) {
         const SubstepContext ctx{h, h, 0};
         e.project(model, s, ctx);
@@ -164,7 +183,7 @@ TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
     {
         // Approaching from 1 cm above the shell at 10 m/s: no projection (C > 0), and the
         // point's velocity becomes exactly v_t - C/h n, which lands it on the shell.
-        const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.3f + cs.thickness + 0.01f, 0.f}, 0.3f);
+        const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.3f + cs.detect.thickness + 0.01f, 0.f}, 0.3f);
         auto effect = makeColliderEffect(model, sphere, cs);
         ASSERT_EQ(effect->phases(), unsigned(Effect::Constraints | Effect::Velocities));
         ClothState s = makeRestState(model);
@@ -173,7 +192,7 @@ TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
         substep(*effect, s);
         ASSERT_EQ(effect->stats().detect.faceContacts, 1u);
         ASSERT_EQ(effect->stats().detect.vertexContacts, 0u);
-        const float C = sphere->wsValue(centroid) - cs.thickness;
+        const float C = sphere->wsValue(centroid) - cs.detect.thickness;
         EXPECT_NEAR(C, 0.01f, 1e-6f);
         const Vec3f expected = (v0 - n * dot(v0, n)) - n * (C / h);
         const Vec3f vp = pointOf(s.v);
@@ -186,7 +205,7 @@ TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
         // The point starts inside the solid itself (phi = -5 mm = -thickness, the threshold of
         // the depenetration cap, ColliderSettings::maxDepenetrationSpeed): the cap off, so the
         // test is about the projection alone.
-        const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.3f + cs.thickness - 0.01f, 0.f}, 0.3f);
+        const auto sphere = std::make_shared<SphereSdf>(centroid - Vec3f{0.f, 0.3f + cs.detect.thickness - 0.01f, 0.f}, 0.3f);
         ColliderSettings uncapped = cs;
         uncapped.maxDepenetrationSpeed = INFINITY;
         auto effect = makeColliderEffect(model, sphere, uncapped);
@@ -194,7 +213,7 @@ TEST(Collider, SplitSetsTheContactPointVelocityOfAFaceContact)
         const Vec3f v0{0.3f, -0.4f, 0.1f};
         std::fill(s.v.begin(), s.v.end(), v0);
         substep(*effect, s);
-        EXPECT_NEAR(sphere->wsValue(pointOf(s.x)), cs.thickness, 1e-5f);
+        EXPECT_NEAR(sphere->wsValue(pointOf(s.x)), cs.detect.thickness, 1e-5f);
         const Vec3f vp = pointOf(s.v);
         EXPECT_NEAR(length(vp - (v0 - n * dot(v0, n))), 0.f, 1e-5f) << vp.x << " " << vp.y << " " << vp.z;
         // A separating point keeps its velocity.
@@ -212,8 +231,8 @@ TEST(Collider, ACoarseClothOnARodHoldsOnlyWithEdgeAndFaceContacts)
     float penetration[2], highest[2];
     for (int fullSet = 0; fullSet < 2; ++fullSet) {
         ColliderSettings cs;
-        cs.thickness = 0.005f;
-        cs.contacts = fullSet ? ContactSet::VertexEdgeFace : ContactSet::Vertex;
+        cs.detect.thickness = 0.005f;
+        cs.detect.set = fullSet ? ContactSet::VertexEdgeFace : ContactSet::Vertex;
         cs.response = ContactResponse::Pbd;
         Solver solver = inextensibleDrop(rod, cs, 5, 0.05f);
         ClothState s = makeRestState(solver.model());
@@ -240,7 +259,7 @@ TEST(Collider, OnAPlaneSplitLeavesNoNormalMotionAndVelocityJitters)
     double rms[2];
     for (int split = 0; split < 2; ++split) {
         ColliderSettings cs;
-        cs.thickness = 0.005f;
+        cs.detect.thickness = 0.005f;
         cs.response = split ? ContactResponse::Split : ContactResponse::Velocity;
         Solver solver = dropOn(floor, cs, 0.005f, 11, false);
         ClothState s = makeRestState(solver.model());
@@ -271,8 +290,8 @@ TEST(Collider, AFastClothDoesNotTunnelThroughAThinPlate)
     for (const bool continuous : {false, true}) {
         for (const ContactResponse response : {ContactResponse::Pbd, ContactResponse::Split}) {
             ColliderSettings cs;
-            cs.thickness = 0.005f;
-            cs.continuous = continuous;
+            cs.detect.thickness = 0.005f;
+            cs.detect.continuous = continuous;
             cs.response = response;
             Solver solver = inextensibleDrop(plate, cs, 11, 0.3f);
             ClothState s = makeRestState(solver.model());
@@ -282,7 +301,7 @@ TEST(Collider, AFastClothDoesNotTunnelThroughAThinPlate)
             for (const Vec3f& x : s.x) lowest = std::min(lowest, x.y);
             if (continuous) {
                 EXPECT_GT(lowest, 0.001f) << toString(response) << ": the cloth must stay on the plate";
-                EXPECT_GE(lowest, 0.001f + cs.thickness * 0.9f) << toString(response);
+                EXPECT_GE(lowest, 0.001f + cs.detect.thickness * 0.9f) << toString(response);
             } else {
                 EXPECT_LT(lowest, -0.1f) << toString(response) << ": without the sweep it should tunnel";
             }
@@ -299,16 +318,16 @@ TEST(Collider, AFastVertexLiftingOffTheShellIsNotHeldByTheSweep)
     for (const bool vertexOnly : {true, false}) {
         for (const ContactResponse response : {ContactResponse::Pbd, ContactResponse::Split}) {
             ColliderSettings cs;
-            cs.thickness = 0.005f;
+            cs.detect.thickness = 0.005f;
             cs.response = response;
-            Solver solver = dropOn(floor, cs, cs.thickness, 11, vertexOnly);
+            Solver solver = dropOn(floor, cs, cs.detect.thickness, 11, vertexOnly);
             ClothState s = makeRestState(solver.model());
             for (Vec3f& v : s.v) v = {0.f, 5.f, 0.f};
             solver.step(s, 0.01f);
             // Free flight: 5 m/s * 10 ms less g (10 ms)^2 / 2 (the substeps' symplectic Euler
             // takes a little more), 49.4 mm above the start.
             for (const Vec3f& x : s.x)
-                ASSERT_NEAR(x.y - cs.thickness, 0.0494f, 0.0005f)
+                ASSERT_NEAR(x.y - cs.detect.thickness, 0.0494f, 0.0005f)
                     << toString(response) << (vertexOnly ? ", vertex contacts" : ", element contacts");
         }
     }
@@ -332,7 +351,7 @@ struct ImpactRun {
 ImpactRun coarseImpact(const SdfPtr& solid, float speed, bool continuous)
 {
     ColliderSettings cs;
-    cs.continuous = continuous;
+    cs.detect.continuous = continuous;
     Solver solver = inextensibleDrop(solid, cs, 4, 0.15f);
     const auto& collider = dynamic_cast<const ColliderEffect&>(*solver.effects().back());
     ImpactRun run;
@@ -368,7 +387,7 @@ TEST(Collider, AFastCoarseClothDoesNotTunnelThroughARodOrStripBetweenItsVertices
                 if (continuous) {
                     // Caught, its highest point is on the solid (its rows fold down beside it).
                     EXPECT_GT(run.highest, -0.01f) << "the cloth tunnelled";
-                    EXPECT_LE(run.worstPenetration, ColliderSettings{}.thickness) << "the solid reached through a triangle";
+                    EXPECT_LE(run.worstPenetration, ColliderSettings{}.detect.thickness) << "the solid reached through a triangle";
                 } else {
                     // Through, and well below (the rod at 20 m/s pushes a face it caught past its
                     // axis on through).

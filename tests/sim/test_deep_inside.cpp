@@ -191,7 +191,7 @@ TEST(DeepInside, TheDepenetrationCapLeavesLandingContactsAlone)
     // from outside, the cap never acts, and every frame is bitwise the one without a cap.
     const SceneDesc capped = loadScene(test::shippedScene("drag-plane.json"));
     SceneDesc uncapped = capped;
-    for (auto& c : uncapped.effects.colliders) c.maxDepenetrationSpeedMps = INFINITY;
+    for (auto& c : uncapped.effects.colliders) c.settings.maxDepenetrationSpeed = INFINITY;
     Simulation a = buildSimulation(capped), b = buildSimulation(uncapped);
     for (int f = 0; f < 200; ++f) {
         a.solver->step(a.state, a.frameDt);

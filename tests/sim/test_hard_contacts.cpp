@@ -127,7 +127,7 @@ void hardScene(const char* name)
     const ColliderDesc& collider = base.effects.colliders[0];
     const SdfPtr exact = analyticSdf(collider.shape);
     ASSERT_TRUE(exact);
-    const float thickness = collider.thicknessM;
+    const float thickness = collider.settings.detect.thickness;
     const float notionalVoxel = thickness / 2.f;
     const float bound = thickness + 0.5f * notionalVoxel;
 
@@ -140,7 +140,7 @@ void hardScene(const char* name)
     RunResult analytic[3], baked[3];
     for (int i = 0; i < 3; ++i) {
         SceneDesc s = base;
-        s.effects.colliders[0].contacts = sets[i];
+        s.effects.colliders[0].settings.detect.set = sets[i];
         analytic[i] = run(s, *exact, kFrames);
         s.effects.colliders[0].shape = VdbColliderDesc{vdbPath};
         baked[i] = run(s, *exact, kFrames);
@@ -191,7 +191,7 @@ TEST(HardContacts, NarrowBandBakeStillCatchesThinSolids)
     for (const char* name : {"hard-rod.json", "hard-cone.json"}) {
         const SceneDesc base = loadHard(name);
         const SdfPtr exact = analyticSdf(base.effects.colliders[0].shape);
-        const float voxel = base.effects.colliders[0].thicknessM / 2.f;
+        const float voxel = base.effects.colliders[0].settings.detect.thickness / 2.f;
         const std::string vdbPath =
             (fs::path(test::scratchDir(std::string("HardContactsNarrow_") + name)) / "collider.vdb").string();
         writeVdb(vdbPath, {sampleLevelSet(*exact, voxel, 3.f)});
@@ -201,7 +201,7 @@ TEST(HardContacts, NarrowBandBakeStillCatchesThinSolids)
         std::cout << name << " vdb (3-voxel band) vertex+edge+face: max " << mm(r.maxPen) << " mm, highest y " << r.highest
                   << " m\n";
         ::testing::Test::RecordProperty(std::string(name) + "_narrow_band_max_pen_mm", mm(r.maxPen));
-        const float thickness = base.effects.colliders[0].thicknessM;
+        const float thickness = base.effects.colliders[0].settings.detect.thickness;
         EXPECT_LE(r.maxPen, thickness + 0.5f * voxel) << name;
     }
 }
@@ -214,15 +214,15 @@ TEST(HardContacts, WarmStartsHoldTheConeTipWithOneSearchIteration)
     // last substep's point and hold it at both.
     const SceneDesc base = loadHard("hard-cone.json");
     const SdfPtr exact = analyticSdf(base.effects.colliders[0].shape);
-    const float thickness = base.effects.colliders[0].thicknessM;
+    const float thickness = base.effects.colliders[0].settings.detect.thickness;
     const float bound = thickness + 0.25f * thickness; // as hardScene: thickness + half a notional voxel
     for (int iterations : {1, 2}) {
         RunResult r[2];
         for (int warm = 0; warm < 2; ++warm) {
             SceneDesc s = base;
             for (ColliderDesc& c : s.effects.colliders) {
-                c.search.iterations = iterations;
-                c.search.warmStart = warm != 0;
+                c.settings.detect.search.iterations = iterations;
+                c.settings.detect.warmStart = warm != 0;
             }
             r[warm] = run(s, *exact, kFrames);
         }

@@ -39,7 +39,7 @@ ClothModel smallCloth(int n = 3)
 std::unique_ptr<ColliderEffect> groundCollider(const ClothModel& model, std::optional<RigidTrack> motion = {})
 {
     ColliderSettings cs;
-    cs.thickness = kThickness;
+    cs.detect.thickness = kThickness;
     cs.motion = std::move(motion);
     return makeColliderEffect(model, std::make_shared<PlaneSdf>(Vec3f{0, 1, 0}, 0.f), cs);
 }
@@ -208,7 +208,7 @@ TEST(JitterMeter, ASaturatedNarrowBandIsNotContact)
     };
     const ClothModel model = smallCloth();
     ColliderSettings cs;
-    cs.thickness = kThickness;
+    cs.detect.thickness = kThickness;
     const auto collider = makeColliderEffect(model, std::make_shared<SaturatedPlane>(), cs);
     JitterMeter meter(model.vertexCount(), *collider);
     ASSERT_GT(meter.summary().contactThresholdM, kSaturatedBand);
@@ -232,7 +232,7 @@ TEST(JitterMeter, SmoothSlidingOverASphereIsNotJitter)
     r.columns = r.rows = 2;
     ClothModel model = makeRectangleModel(r, 0.1f);
     ColliderSettings cs;
-    cs.thickness = kThickness;
+    cs.detect.thickness = kThickness;
     const auto collider = makeColliderEffect(model, std::make_shared<SphereSdf>(Vec3f{0, 0, 0}, radius), cs);
     JitterMeter meter(model.vertexCount(), *collider);
     ClothState s = makeRestState(model);
@@ -364,7 +364,7 @@ struct DragRun {
 DragRun runDrag(ContactResponse response, int frames)
 {
     SceneDesc scene = loadScene(test::sourceDir() + "/data/scenes/drag-plane.json");
-    for (ColliderDesc& c : scene.effects.colliders) c.response = response;
+    for (ColliderDesc& c : scene.effects.colliders) c.settings.response = response;
     scene.frames = frames;
     Simulation sim = buildSimulation(scene);
     EXPECT_EQ(sim.colliders.size(), 1u);

@@ -255,15 +255,15 @@ TEST(QualityPreset, SceneKeyFillsOnlyWhatTheFileLeavesOut)
     ASSERT_TRUE(d.quality);
     EXPECT_EQ(*d.quality, QualityPreset::Draft);
     EXPECT_EQ(d.substeps, draft.substeps);
-    EXPECT_EQ(d.effects.colliders[0].contacts, ContactSet::Vertex) << "a plane is smooth at any cloth scale";
-    EXPECT_EQ(d.effects.colliders[0].search.iterations, 7) << "the file's own key wins";
+    EXPECT_EQ(d.effects.colliders[0].settings.detect.set, ContactSet::Vertex) << "a plane is smooth at any cloth scale";
+    EXPECT_EQ(d.effects.colliders[0].settings.detect.search.iterations, 7) << "the file's own key wins";
     SceneDesc e = with(R"("quality": "hero", "substeps": 3, )");
     EXPECT_EQ(e.substeps, 3) << "the file's own key wins";
-    EXPECT_EQ(e.effects.colliders[0].search.optimizer, qualitySettings(QualityPreset::Hero).optimizer);
+    EXPECT_EQ(e.effects.colliders[0].settings.detect.search.optimizer, qualitySettings(QualityPreset::Hero).optimizer);
     // The command line (overrideGiven) wins over the file.
     applyQualityPreset(e, QualityPreset::Draft, true);
     EXPECT_EQ(e.substeps, draft.substeps);
-    EXPECT_EQ(e.effects.colliders[0].search.iterations, draft.iterations);
+    EXPECT_EQ(e.effects.colliders[0].settings.detect.search.iterations, draft.iterations);
     EXPECT_THROW(with(R"("quality": "best", )"), ValueError);
     EXPECT_EQ(qualityPresetFromString("production"), QualityPreset::Production);
     EXPECT_THROW(qualityPresetFromString("x"), ValueError);
@@ -291,25 +291,25 @@ TEST(QualityPreset, ContactsFollowTheSolidsCurvature)
     const std::string sphere = R"({"sphere": {"center": [0, 0, 0], "radius": 0.3}})";
     const SceneDesc s = scene(sphere, fine);
     EXPECT_NEAR(qualityElementSagitta(s, s.effects.colliders[0]), 0.0177f * 0.0177f / 0.6f, 2e-5f);
-    EXPECT_EQ(s.effects.colliders[0].contacts, ContactSet::Vertex);
-    EXPECT_EQ(scene(sphere, coarse).effects.colliders[0].contacts, ContactSet::VertexEdgeFace);
-    EXPECT_EQ(scene(R"({"plane": {}})", coarse).effects.colliders[0].contacts, ContactSet::Vertex);
+    EXPECT_EQ(s.effects.colliders[0].settings.detect.set, ContactSet::Vertex);
+    EXPECT_EQ(scene(sphere, coarse).effects.colliders[0].settings.detect.set, ContactSet::VertexEdgeFace);
+    EXPECT_EQ(scene(R"({"plane": {}})", coarse).effects.colliders[0].settings.detect.set, ContactSet::Vertex);
     // A rod under the fine cloth: R = 1 cm reaches 16 mm between vertices.
-    EXPECT_EQ(scene(R"({"capsule": {"a": [0, 0, -1], "b": [0, 0, 1], "radius": 0.01}})", fine).effects.colliders[0].contacts,
+    EXPECT_EQ(scene(R"({"capsule": {"a": [0, 0, -1], "b": [0, 0, 1], "radius": 0.01}})", fine).effects.colliders[0].settings.detect.set,
               ContactSet::VertexEdgeFace);
     for (const std::string sharp : {R"({"box": {"center": [0, 0, 0], "half_extents": [0.3, 0.3, 0.3]}})",
                                     R"({"cone": {"base": [0, 0, 0], "apex": [0, 0.3, 0], "base_radius": 0.2}})"})
-        EXPECT_EQ(scene(sharp, fine).effects.colliders[0].contacts, ContactSet::VertexEdgeFace) << sharp;
+        EXPECT_EQ(scene(sharp, fine).effects.colliders[0].settings.detect.set, ContactSet::VertexEdgeFace) << sharp;
     // A well-rounded box is as smooth as its rounding.
     EXPECT_EQ(scene(R"({"box": {"center": [0, 0, 0], "half_extents": [0.3, 0.3, 0.3], "rounding": 0.3}})", fine)
                   .effects.colliders[0]
-                  .contacts,
+                  .settings.detect.set,
               ContactSet::Vertex);
     // A contacts key of the file's own still wins.
     const SceneDesc given = parseScene(R"({"cloth": )" + fine + R"(, "effects": {"colliders": [
         {"sdf": )" + sphere + R"(, "contacts": "vertex+edge"}]}, "quality": "hero"})",
                                        "", "s.json");
-    EXPECT_EQ(given.effects.colliders[0].contacts, ContactSet::VertexEdge);
+    EXPECT_EQ(given.effects.colliders[0].settings.detect.set, ContactSet::VertexEdge);
 }
 
 TEST(QualityPreset, SimulateQualityFlag)

@@ -139,15 +139,15 @@ public:
             throw ValueError(path + ": effects.colliders[0]: the sweep needs an analytic, static first collider "
                                     "(its exact distance is the reference)");
         }
-        mThickness = mScene.effects.colliders[0].thicknessM;
+        mThickness = mScene.effects.colliders[0].settings.detect.thickness;
         const ColliderDesc& c0 = mScene.effects.colliders[0];
-        mBase.contacts = c0.contacts;
-        mBase.optimizer = c0.search.optimizer;
-        mBase.iterations = c0.search.iterations;
-        mBase.culling = c0.search.culling;
-        mBase.warmStart = c0.search.warmStart;
+        mBase.contacts = c0.settings.detect.set;
+        mBase.optimizer = c0.settings.detect.search.optimizer;
+        mBase.iterations = c0.settings.detect.search.iterations;
+        mBase.culling = c0.settings.detect.culling;
+        mBase.warmStart = c0.settings.detect.warmStart;
         mBase.substeps = mScene.substeps;
-        mBase.response = c0.response;
+        mBase.response = c0.settings.response;
         mRegion = gridRegion();
     }
 
@@ -286,12 +286,12 @@ public:
         applyQualityPreset(applied, p, true);
         Config c = mBase;
         c.substeps = qs.substeps;
-        c.contacts = applied.effects.colliders[0].contacts;
+        c.contacts = applied.effects.colliders[0].settings.detect.set;
         c.optimizer = qs.optimizer;
         c.iterations = qs.iterations;
         c.culling = qs.culling;
         c.response = qs.response;
-        for (const ColliderDesc& d : applied.effects.colliders) c.colliderContacts.push_back(d.contacts);
+        for (const ColliderDesc& d : applied.effects.colliders) c.colliderContacts.push_back(d.settings.detect.set);
         bool same = true;
         for (ContactSet s : c.colliderContacts) same = same && s == c.contacts;
         if (same) c.colliderContacts.clear(); // one set on all: the sweep's own configuration
@@ -349,7 +349,7 @@ private:
         // The band reaches past the contact shell (thickness + margin) by a few voxels.
         const ColliderDesc& c0 = mScene.effects.colliders[0];
         g.exteriorM = band > 0.f ? band * g.voxel
-                                 : std::max(4.0 * g.voxel, double(c0.thicknessM + c0.marginM) + 3.0 * g.voxel);
+                                 : std::max(4.0 * g.voxel, double(c0.settings.detect.thickness + c0.settings.detect.margin) + 3.0 * g.voxel);
         g.interiorM = (band > 0.f ? band : 3.0) * g.voxel;
         return mGrids[{n, band}] = g;
     }
@@ -389,8 +389,8 @@ private:
         cps.optimizer = c.optimizer;
         cps.iterations = c.iterations;
         const ColliderDesc& c0 = mScene.effects.colliders[0];
-        cps.stepSize = c0.search.stepSize;
-        cps.tolerance = c0.search.tolerance;
+        cps.stepSize = c0.settings.detect.search.stepSize;
+        cps.tolerance = c0.settings.detect.search.tolerance;
         const int n = mOpt.quick ? 16 : 32;
         for (const Tri& t : model.rest.triangles) {
             const Vec3f& a = state.x[t[0]];
@@ -425,12 +425,12 @@ private:
         s.substeps = c.substeps;
         for (std::size_t i = 0; i < s.effects.colliders.size(); ++i) {
             ColliderDesc& d = s.effects.colliders[i];
-            d.contacts = c.colliderContacts.empty() ? c.contacts : c.colliderContacts[i];
-            d.search.optimizer = c.optimizer;
-            d.search.iterations = c.iterations;
-            d.search.culling = c.culling;
-            d.search.warmStart = c.warmStart;
-            d.response = c.response;
+            d.settings.detect.set = c.colliderContacts.empty() ? c.contacts : c.colliderContacts[i];
+            d.settings.detect.search.optimizer = c.optimizer;
+            d.settings.detect.search.iterations = c.iterations;
+            d.settings.detect.culling = c.culling;
+            d.settings.detect.warmStart = c.warmStart;
+            d.settings.response = c.response;
         }
         if (c.grid > 0) {
             const Grid& g = grid(c.grid, c.band);

@@ -88,7 +88,7 @@ int compare(const CompareOptions& o, const RunSceneFn& run, const std::function<
     std::vector<Row> rows;
     for (ContactResponse r : responses) {
         SceneDesc s = scene;
-        for (ColliderDesc& c : s.effects.colliders) c.response = r;
+        for (ColliderDesc& c : s.effects.colliders) c.settings.response = r;
         const std::string out = (fs::path(o.output) / toString(r)).string();
         if (!o.quiet) {
             std::fprintf(stderr, "sdfcloth compare: %s: %d frames -> %s\n", toString(r), s.frames, out.c_str());

@@ -144,7 +144,7 @@ void warnContactOverflow(const Simulation& sim)
         const std::size_t dropped = c ? c->stats().overflowTotal : 0;
         if (dropped == 0) continue;
         which += std::string(which.empty() ? "" : "; ") + "effects.colliders[" + std::to_string(i) + "] ('" +
-                 c->settings().label + "', max_contacts " + std::to_string(c->settings().maxContacts) + "): " +
+                 c->settings().label + "', max_contacts " + std::to_string(c->settings().detect.maxContacts) + "): " +
                  std::to_string(dropped) + " contact" + (dropped == 1 ? "" : "s") + " dropped";
     }
     if (which.empty()) return;

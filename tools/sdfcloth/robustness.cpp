@@ -445,7 +445,7 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
     std::vector<Exact> exact(sim.colliders.size());
     for (std::size_t i = 0; i < exact.size(); ++i) {
         const ColliderDesc& cd = scene.effects.colliders[i];
-        exact[i].thickness = cd.thicknessM;
+        exact[i].thickness = cd.settings.detect.thickness;
         if (const auto* vdb = dynamic_cast<const VdbSdf*>(&sim.colliders[i]->sdf())) exact[i].voxel = vdb->voxelSize();
         if (c.bake && c.bake->collider == i) exact[i].sdf = bakedExact;
         else if (!std::holds_alternative<VdbColliderDesc>(cd.shape)) {
@@ -604,7 +604,7 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         }
     }
     if (jitter && !r.nonFinite) {
-        const double thick = scene.effects.colliders[c.jitterCollider].thicknessM;
+        const double thick = scene.effects.colliders[c.jitterCollider].settings.detect.thickness;
         if (c.restS) {
             r.jitterM = pooledJitter(*jitter, *c.restS * ts, 1e18);
             r.jitterLag1 = pooledNormalMotionLag1(jitter->steps(), *c.restS * ts, 1e18);

@@ -1,9 +1,17 @@
 #include <sdfcloth/contact/closest_point.h>
+#include <sdfcloth/util/errors.h>
 
 #include <algorithm>
 #include <cmath>
 
 namespace sdfcloth {
+
+SettingCheck ClosestPointSettings::check() const
+{
+    if (iterations < 0) return SettingIssue{"iterations", "must be >= 0, got " + std::to_string(iterations)};
+    return firstIssue({checkPositive("step_size", stepSize), checkNonNegative("tolerance", tolerance)});
+}
+
 namespace {
 
 /// A trial step below this fraction of the longest edge cannot move the point measurably in

@@ -210,18 +210,22 @@ void ContactBuffer::reserve(std::size_t capacity)
     phi.reserve(capacity);
 }
 
+SettingCheck ContactDetectSettings::check() const
+{
+    return firstIssue({checkNonNegative("thickness", thickness), checkNonNegative("margin", margin),
+                       checkHalfOpen("element_slack", elementSlack, 0.f, 1.f, "[0, 1)"),
+                       checkHalfOpen("interior_weight", interiorWeight, 0.f, 1.f / 3.f, "[0, 1/3)"),
+                       firstIssue({search.check()}, "search.")});
+}
+
+void ContactDetectSettings::validate() const
+{
+    if (const SettingCheck i = check()) throw ValueError("contacts: " + i->key + ": " + i->problem);
+}
+
 ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSettings& s) : mSettings(s)
 {
-    if (!(s.thickness >= 0.f) || !std::isfinite(s.thickness)) throw ValueError("contacts: thickness must be >= 0 m");
-    if (!(s.margin >= 0.f) || !std::isfinite(s.margin)) throw ValueError("contacts: margin must be >= 0 m");
-    if (s.search.iterations < 0) throw ValueError("contacts: search iterations must be >= 0");
-    if (!(s.search.stepSize > 0.f) || !std::isfinite(s.search.stepSize))
-        throw ValueError("contacts: search step size must be > 0");
-    if (!(s.search.tolerance >= 0.f) || !std::isfinite(s.search.tolerance))
-        throw ValueError("contacts: search tolerance must be >= 0");
-    if (!(s.elementSlack >= 0.f && s.elementSlack < 1.f)) throw ValueError("contacts: element slack must be in [0, 1)");
-    if (!(s.interiorWeight >= 0.f && s.interiorWeight < 1.f / 3.f))
-        throw ValueError("contacts: interior weight must be in [0, 1/3)");
+    s.validate();
     const std::size_t nv = model.vertexCount();
     mVertexPhi.resize(nv);
     mVertexGrad.resize(nv);

@@ -245,27 +245,6 @@ SdfPtr colliderSdf(const SceneDesc& scene, const ColliderDesc& c, const std::str
 
 } // namespace
 
-ColliderSettings colliderSettings(const ColliderDesc& c)
-{
-    ColliderSettings cs;
-    cs.thickness = c.thicknessM;
-    cs.staticFriction = c.staticFriction;
-    cs.dynamicFriction = c.dynamicFriction;
-    cs.contacts = c.contacts;
-    cs.search.optimizer = c.search.optimizer;
-    cs.search.iterations = c.search.iterations;
-    cs.search.stepSize = c.search.stepSize;
-    cs.search.tolerance = c.search.tolerance;
-    cs.culling = c.search.culling;
-    cs.warmStart = c.search.warmStart;
-    cs.margin = c.marginM;
-    cs.maxContacts = c.maxContacts;
-    cs.elementSlack = c.elementSlack;
-    cs.maxDepenetrationSpeed = c.maxDepenetrationSpeedMps;
-    cs.response = c.response;
-    return cs;
-}
-
 SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index)
 {
     if (index >= scene.effects.colliders.size())
@@ -343,7 +322,7 @@ Simulation buildSimulation(const SceneDesc& scene)
         const std::string key = "effects.colliders[" + std::to_string(i) + "]";
         std::string label;
         SdfPtr sdf = colliderSdf(scene, c, key + ".sdf", &label);
-        ColliderSettings cs = colliderSettings(c);
+        ColliderSettings cs = c.settings;
         cs.label = label;
         if (!c.motion.empty())
             cs.motion = withKeyPath(scene, key + ".motion.keys", [&] { return makeTrack(c.motion, true); });

@@ -109,7 +109,7 @@ float qualityElementSagitta(const SceneDesc& scene, const ColliderDesc& c)
 
 ContactSet qualityContacts(const SceneDesc& scene, const ColliderDesc& c, const QualitySettings& qs)
 {
-    return qualityElementSagitta(scene, c) <= 0.25f * c.thicknessM ? ContactSet::Vertex : qs.contacts;
+    return qualityElementSagitta(scene, c) <= 0.25f * c.settings.detect.thickness ? ContactSet::Vertex : qs.contacts;
 }
 
 void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven)
@@ -119,11 +119,11 @@ void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven)
     scene.quality = q;
     if (o || !scene.substepsGiven) scene.substeps = qs.substeps;
     for (ColliderDesc& c : scene.effects.colliders) {
-        if (o || !c.given.contacts) c.contacts = qualityContacts(scene, c, qs);
-        if (o || !c.given.response) c.response = qs.response;
-        if (o || !c.given.optimizer) c.search.optimizer = qs.optimizer;
-        if (o || !c.given.iterations) c.search.iterations = qs.iterations;
-        if (o || !c.given.culling) c.search.culling = qs.culling;
+        if (o || !c.given.contacts) c.settings.detect.set = qualityContacts(scene, c, qs);
+        if (o || !c.given.response) c.settings.response = qs.response;
+        if (o || !c.given.optimizer) c.settings.detect.search.optimizer = qs.optimizer;
+        if (o || !c.given.iterations) c.settings.detect.search.iterations = qs.iterations;
+        if (o || !c.given.culling) c.settings.detect.culling = qs.culling;
     }
 }
 
@@ -581,22 +581,21 @@ public:
         return d;
     }
 
-    ColliderSearchDesc colliderSearch(const Json& v, const std::string& path) const
+    /// The collider's "search" keys, into its detection settings (ranges: ContactDetectSettings::check()).
+    void colliderSearch(const Json& v, const std::string& path, ContactDetectSettings& d) const
     {
         checkKeys(v, path, {"optimizer", "iterations", "step_size", "tolerance", "culling", "warm_start"});
-        ColliderSearchDesc d;
         opt(v, path, "optimizer", [&](const Json& x, const std::string& p) {
-            d.optimizer = enumValue<ContactOptimizer>(x, p, {{"pgd", ContactOptimizer::ProjectedGradient},
-                                                             {"frank-wolfe", ContactOptimizer::FrankWolfe}});
+            d.search.optimizer = enumValue<ContactOptimizer>(x, p, {{"pgd", ContactOptimizer::ProjectedGradient},
+                                                                    {"frank-wolfe", ContactOptimizer::FrankWolfe}});
         });
         opt(v, path, "iterations", [&](const Json& x, const std::string& p) {
-            d.iterations = int(integer(x, p, 0, kMaxSearchIterations));
+            d.search.iterations = int(integer(x, p, 0, kMaxSearchIterations));
         });
-        opt(v, path, "step_size", [&](const Json& x, const std::string& p) { d.stepSize = positive(x, p); });
-        opt(v, path, "tolerance", [&](const Json& x, const std::string& p) { d.tolerance = nonNegative(x, p); });
+        opt(v, path, "step_size", [&](const Json& x, const std::string& p) { d.search.stepSize = floatValue(x, p); });
+        opt(v, path, "tolerance", [&](const Json& x, const std::string& p) { d.search.tolerance = floatValue(x, p); });
         opt(v, path, "culling", [&](const Json& x, const std::string& p) { d.culling = boolean(x, p); });
         opt(v, path, "warm_start", [&](const Json& x, const std::string& p) { d.warmStart = boolean(x, p); });
-        return d;
     }
 
     EffectsDesc effects(const Json& v, const std::string& path, const ClothDesc& cloth, const MaterialDesc& mat) const
@@ -688,27 +687,29 @@ public:
                 ColliderDesc c;
                 c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
                 if (x[i]["sdf"].contains("sample")) c.sample = colliderSample(x[i]["sdf"]["sample"], child(child(q, "sdf"), "sample"));
-                c.thicknessM = mat.thicknessM;
-                c.staticFriction = c.dynamicFriction = mat.friction;
-                opt(x[i], q, "thickness", [&](const Json& y, const std::string& r) { c.thicknessM = positive(y, r); });
+                ColliderSettings& cs = c.settings;
+                ContactDetectSettings& cd = cs.detect;
+                cd.thickness = mat.thicknessM;
+                cs.staticFriction = cs.dynamicFriction = mat.friction;
+                opt(x[i], q, "thickness", [&](const Json& y, const std::string& r) { cd.thickness = floatValue(y, r); });
                 // "friction" sets both coefficients; the specific keys override it (read after it).
                 opt(x[i], q, "friction", [&](const Json& y, const std::string& r) {
-                    c.staticFriction = c.dynamicFriction = nonNegative(y, r);
+                    cs.staticFriction = cs.dynamicFriction = floatValue(y, r);
                 });
-                opt(x[i], q, "static_friction", [&](const Json& y, const std::string& r) { c.staticFriction = nonNegative(y, r); });
-                opt(x[i], q, "dynamic_friction", [&](const Json& y, const std::string& r) { c.dynamicFriction = nonNegative(y, r); });
+                opt(x[i], q, "static_friction", [&](const Json& y, const std::string& r) { cs.staticFriction = floatValue(y, r); });
+                opt(x[i], q, "dynamic_friction", [&](const Json& y, const std::string& r) { cs.dynamicFriction = floatValue(y, r); });
                 opt(x[i], q, "contacts", [&](const Json& y, const std::string& r) {
-                    c.contacts = enumValue<ContactSet>(y, r, {{"vertex", ContactSet::Vertex},
-                                                              {"vertex+edge", ContactSet::VertexEdge},
-                                                              {"vertex+edge+face", ContactSet::VertexEdgeFace}});
+                    cd.set = enumValue<ContactSet>(y, r, {{"vertex", ContactSet::Vertex},
+                                                          {"vertex+edge", ContactSet::VertexEdge},
+                                                          {"vertex+edge+face", ContactSet::VertexEdgeFace}});
                 });
                 opt(x[i], q, "response", [&](const Json& y, const std::string& r) {
-                    c.response = enumValue<ContactResponse>(y, r, {{"pbd", ContactResponse::Pbd},
-                                                                   {"velocity", ContactResponse::Velocity},
-                                                                   {"split", ContactResponse::Split}});
+                    cs.response = enumValue<ContactResponse>(y, r, {{"pbd", ContactResponse::Pbd},
+                                                                    {"velocity", ContactResponse::Velocity},
+                                                                    {"split", ContactResponse::Split}});
                 });
                 opt(x[i], q, "search", [&](const Json& y, const std::string& r) {
-                    c.search = colliderSearch(y, r);
+                    colliderSearch(y, r, cd);
                     c.given.optimizer = y.contains("optimizer");
                     c.given.iterations = y.contains("iterations");
                     c.given.culling = y.contains("culling");
@@ -731,18 +732,14 @@ public:
                     if (!vdb) valueError(r, "applies to vdb colliders only (analytic shapes are exact everywhere)");
                     vdb->farField = on;
                 });
-                opt(x[i], q, "margin", [&](const Json& y, const std::string& r) { c.marginM = nonNegative(y, r); });
+                opt(x[i], q, "margin", [&](const Json& y, const std::string& r) { cd.margin = floatValue(y, r); });
                 opt(x[i], q, "max_depenetration_speed", [&](const Json& y, const std::string& r) {
-                    c.maxDepenetrationSpeedMps = positive(y, r);
+                    cs.maxDepenetrationSpeed = floatValue(y, r);
                 });
                 opt(x[i], q, "max_contacts", [&](const Json& y, const std::string& r) {
-                    c.maxContacts = std::size_t(integer(y, r, 0, kMaxContactsLimit));
+                    cd.maxContacts = std::size_t(integer(y, r, 0, kMaxContactsLimit));
                 });
-                opt(x[i], q, "element_slack", [&](const Json& y, const std::string& r) {
-                    c.elementSlack = floatValue(y, r);
-                    if (!(c.elementSlack >= 0.f && c.elementSlack < 1.f))
-                        valueError(r, "must be in [0, 1), got " + fmt(y.get<double>()));
-                });
+                opt(x[i], q, "element_slack", [&](const Json& y, const std::string& r) { cd.elementSlack = floatValue(y, r); });
                 opt(x[i], q, "read_path", [&](const Json& y, const std::string& r) {
                     auto* vdb = std::get_if<VdbColliderDesc>(&c.shape);
                     const VdbReadPath m = enumValue<VdbReadPath>(
@@ -756,6 +753,7 @@ public:
                     checkKeys(y, r, {"keys"});
                     c.motion = keys(require(y, r, "keys"), child(r, "keys"), true);
                 });
+                if (const SettingCheck issue = cs.check()) valueError(child(q, issue->key), issue->problem);
                 e.colliders.push_back(std::move(c));
             }
         });
@@ -1035,20 +1033,20 @@ std::string describeScene(const SceneDesc& s)
             },
             c.shape);
         if (c.sample) o << ", sampled at " << fmt(c.sample->voxelSizeM) << " m voxels";
-        o << ", thickness " << fmt(c.thicknessM) << " m, friction ";
-        if (c.staticFriction == c.dynamicFriction) o << fmt(c.staticFriction);
-        else o << "static " << fmt(c.staticFriction) << " / dynamic " << fmt(c.dynamicFriction);
-        o << ", contacts " << toString(c.contacts) << ", response " << toString(c.response);
-        if (c.contacts != ContactSet::Vertex)
-            o << ", search " << toString(c.search.optimizer) << " (" << c.search.iterations << " iterations, step "
-              << fmt(c.search.stepSize) << ", tolerance " << fmt(c.search.tolerance) << ", culling "
-              << (c.search.culling ? "on" : "off") << ", warm start " << (c.search.warmStart ? "on" : "off") << ")";
-        o << ", margin " << fmt(c.marginM) << " m, max contacts ";
-        if (c.maxContacts) o << c.maxContacts;
+        o << ", thickness " << fmt(c.settings.detect.thickness) << " m, friction ";
+        if (c.settings.staticFriction == c.settings.dynamicFriction) o << fmt(c.settings.staticFriction);
+        else o << "static " << fmt(c.settings.staticFriction) << " / dynamic " << fmt(c.settings.dynamicFriction);
+        o << ", contacts " << toString(c.settings.detect.set) << ", response " << toString(c.settings.response);
+        if (c.settings.detect.set != ContactSet::Vertex)
+            o << ", search " << toString(c.settings.detect.search.optimizer) << " (" << c.settings.detect.search.iterations << " iterations, step "
+              << fmt(c.settings.detect.search.stepSize) << ", tolerance " << fmt(c.settings.detect.search.tolerance) << ", culling "
+              << (c.settings.detect.culling ? "on" : "off") << ", warm start " << (c.settings.detect.warmStart ? "on" : "off") << ")";
+        o << ", margin " << fmt(c.settings.detect.margin) << " m, max contacts ";
+        if (c.settings.detect.maxContacts) o << c.settings.detect.maxContacts;
         else o << "unlimited";
-        if (c.contacts != ContactSet::Vertex) o << ", element slack " << fmt(c.elementSlack);
-        if (c.response != ContactResponse::Velocity && c.maxDepenetrationSpeedMps != ColliderDesc{}.maxDepenetrationSpeedMps)
-            o << ", max depenetration speed " << fmt(c.maxDepenetrationSpeedMps) << " m/s";
+        if (c.settings.detect.set != ContactSet::Vertex) o << ", element slack " << fmt(c.settings.detect.elementSlack);
+        if (c.settings.response != ContactResponse::Velocity && c.settings.maxDepenetrationSpeed != ColliderSettings{}.maxDepenetrationSpeed)
+            o << ", max depenetration speed " << fmt(c.settings.maxDepenetrationSpeed) << " m/s";
         if (!c.motion.empty()) o << ", moving: " << keysText(c.motion, true);
         o << "\n";
     }

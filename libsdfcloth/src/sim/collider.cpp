@@ -17,40 +17,23 @@
 namespace sdfcloth {
 namespace {
 
-void checkSettings(const ColliderSettings& s)
-{
-    const auto nonNegative = [](float v) { return v >= 0.f && std::isfinite(v); };
-    if (!nonNegative(s.thickness)) throw ValueError("collider: thickness must be >= 0 m");
-    if (!nonNegative(s.staticFriction)) throw ValueError("collider: static friction must be >= 0");
-    if (!nonNegative(s.dynamicFriction)) throw ValueError("collider: dynamic friction must be >= 0");
-    if (!nonNegative(s.margin)) throw ValueError("collider: margin must be >= 0 m");
-    if (!(s.elementSlack >= 0.f && s.elementSlack < 1.f)) throw ValueError("collider: element slack must be in [0, 1)");
-    if (!(s.maxDepenetrationSpeed > 0.f)) // NaN fails too
-        throw ValueError("collider: max depenetration speed must be > 0 m/s (infinity: no cap)");
-}
-
 /// Element contacts whose free (movable) corners carry less of the contact point than this
 /// are skipped: eq. 4 would move those corners by up to 1 / weight.
 constexpr float kMinFreeWeight = 0.25f;
 /// A projected contact counts as on the shell when C <= this * thickness.
 constexpr float kOnShell = 1e-4f;
 
+/// What the collider asks its detector for: its own detection settings, with what the response
+/// does not use turned off.
 ContactDetectSettings detectSettings(const ColliderSettings& s)
 {
-    ContactDetectSettings d;
-    d.set = s.contacts;
-    d.search = s.search;
-    d.culling = s.culling;
-    d.warmStart = s.warmStart;
-    d.thickness = s.thickness;
-    d.elementSlack = s.elementSlack;
+    ContactDetectSettings d = s.detect;
     // Position projection only acts below the shell: speculative candidates would be wasted.
     // Only "split" uses candidates above the shell (the "velocity" response, like "pbd", acts
     // below it only).
-    d.margin = s.response == ContactResponse::Split ? s.margin : 0.f;
-    d.maxContacts = s.maxContacts;
+    if (s.response != ContactResponse::Split) d.margin = 0.f;
     // Element sweeps run with the vertex sweep, before the position projection.
-    d.continuous = s.continuous && s.response != ContactResponse::Velocity;
+    if (s.response == ContactResponse::Velocity) d.continuous = false;
     return d;
 }
 
@@ -70,9 +53,9 @@ public:
     {
         const std::size_t nv = model.vertexCount();
         std::size_t cap = nv;
-        if (mS.contacts != ContactSet::Vertex) cap += model.edges.size();
-        if (mS.contacts == ContactSet::VertexEdgeFace) cap += model.rest.triangles.size();
-        if (mS.maxContacts) cap = std::min(cap, mS.maxContacts);
+        if (mS.detect.set != ContactSet::Vertex) cap += model.edges.size();
+        if (mS.detect.set == ContactSet::VertexEdgeFace) cap += model.rest.triangles.size();
+        if (mS.detect.maxContacts) cap = std::min(cap, mS.detect.maxContacts);
         mBuffer.reserve(cap);
         mChange.resize(cap * 3);
         mEntry.resize(cap * 3);
@@ -80,7 +63,7 @@ public:
         // The depenetration cap acts on the position projection and the landing (not "velocity").
         mCapDepenetration = mS.response != ContactResponse::Velocity && std::isfinite(mS.maxDepenetrationSpeed);
         if (mCapDepenetration) mCapped.resize(cap);
-        if (mDetector.settings().continuous && mS.contacts != ContactSet::Vertex) mStart.resize(nv);
+        if (mDetector.settings().continuous && mS.detect.set != ContactSet::Vertex) mStart.resize(nv);
         if (mS.response == ContactResponse::Split) {
             mLandingSlot.resize(cap * 3);
             mProjected.resize(cap);
@@ -94,8 +77,8 @@ public:
         std::snprintf(buf, sizeof buf,
                       "collider '%s': %s contacts (%s, %d iterations%s), %s response, thickness %g m, friction "
                       "static %g / dynamic %g%s%s",
-                      mS.label.c_str(), toString(mS.contacts), toString(mS.search.optimizer), mS.search.iterations,
-                      mS.culling ? ", culling" : "", toString(mS.response), mS.thickness, mS.staticFriction,
+                      mS.label.c_str(), toString(mS.detect.set), toString(mS.detect.search.optimizer), mS.detect.search.iterations,
+                      mS.detect.culling ? ", culling" : "", toString(mS.response), mS.detect.thickness, mS.staticFriction,
                       mS.dynamicFriction, marginText().c_str(),
                       mS.motion ? ", keyframed motion" : "");
         return buf + std::string(" [") + mSdf->describe() + "]";
@@ -175,7 +158,7 @@ private:
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
                 for (std::size_t i = r.begin(); i != r.end(); ++i) mLocal[i] = now.applyInverse(s.x[i]);
             });
-            if (positions && mS.continuous) sweepVertices(m, s, now, before);
+            if (positions && mS.detect.continuous) sweepVertices(m, s, now, before);
             const bool sweepElements = positions && !mStart.empty();
             if (sweepElements) {
                 // Where each vertex was at the substep's start, in the collider's frame then:
@@ -214,8 +197,8 @@ private:
         const ContactBuffer& b = mBuffer;
         const std::size_t nv = s.x.size();
         const bool moving = mS.motion.has_value();
-        const float h = ctx.h, thickness = mS.thickness;
-        const float elementThickness = thickness * (1.f - mS.elementSlack);
+        const float h = ctx.h, thickness = mS.detect.thickness;
+        const float elementThickness = thickness * (1.f - mS.detect.elementSlack);
         const Friction friction{mS.staticFriction, mS.dynamicFriction};
         const ContactResponse response = mS.response;
         const bool split = response == ContactResponse::Split;
@@ -349,7 +332,7 @@ private:
         if (!mCapDepenetration) return false;
         const ContactBuffer& b = mBuffer;
         const Vec3f start = pointValue(s.xPrev, vi, w, count);
-        if (!(b.phi[c] + dot(b.normal[c], before.applyInverse(start) - b.point[c]) < -mS.thickness)) return false;
+        if (!(b.phi[c] + dot(b.normal[c], before.applyInverse(start) - b.point[c]) < -mS.detect.thickness)) return false;
         // Motion relative to the surface (a moving collider carries its surface along).
         const Vec3f surfaceMove = now.apply(before.applyInverse(start)) - start;
         const float out = dot(n, pointValue(s.x, vi, w, count) - start - surfaceMove);
@@ -367,7 +350,7 @@ private:
     /// substep and would otherwise pass through any solid thinner than that.
     void sweepVertices(const ClothModel& m, ClothState& s, const RigidTransform& now, const RigidTransform& before)
     {
-        const float thickness = mS.thickness;
+        const float thickness = mS.detect.thickness;
         const float bound = mSdf->gradientBound();
         const Friction friction{mS.staticFriction, mS.dynamicFriction};
         const Sdf& sdf = *mSdf;
@@ -410,9 +393,9 @@ private:
 
     std::string marginText() const
     {
-        if (!(mS.margin > 0.f)) return "";
+        if (!(mS.detect.margin > 0.f)) return "";
         char buf[48];
-        std::snprintf(buf, sizeof buf, ", margin %g m", mS.margin);
+        std::snprintf(buf, sizeof buf, ", margin %g m", mS.detect.margin);
         return buf;
     }
 
@@ -456,10 +439,10 @@ private:
         float maxPen = 0.f;
         double sum = 0.0;
         std::size_t below = 0;
-        const float elementThickness = mS.thickness * (1.f - mS.elementSlack);
+        const float elementThickness = mS.detect.thickness * (1.f - mS.detect.elementSlack);
         for (std::size_t c = 0; c < b.size(); ++c) {
             // Against the contact's own shell; candidates above it (margin) do not count.
-            const float shell = b.kind[c] == ContactKind::Vertex ? mS.thickness : elementThickness;
+            const float shell = b.kind[c] == ContactKind::Vertex ? mS.detect.thickness : elementThickness;
             const float pen = shell - b.phi[c];
             if (!(pen > 0.f)) continue;
             maxPen = std::max(maxPen, pen);
@@ -490,17 +473,29 @@ private:
 
 } // namespace
 
+SettingCheck ColliderSettings::check() const
+{
+    return firstIssue({detect.check(), checkNonNegative("static_friction", staticFriction),
+                       checkNonNegative("dynamic_friction", dynamicFriction),
+                       checkPositive("max_depenetration_speed", maxDepenetrationSpeed, true)});
+}
+
+void ColliderSettings::validate() const
+{
+    if (const SettingCheck i = check()) throw ValueError("collider: " + i->key + ": " + i->problem);
+}
+
 std::unique_ptr<ColliderEffect> makeColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& s)
 {
     if (!sdf) throw ValueError("collider: null sdf");
-    checkSettings(s);
+    s.validate();
     return std::make_unique<Collider>(model, std::move(sdf), s);
 }
 
 std::unique_ptr<ColliderEffect> makeVertexColliderEffect(const ClothModel& model, SdfPtr sdf, const ColliderSettings& s)
 {
     ColliderSettings v = s;
-    v.contacts = ContactSet::Vertex;
+    v.detect.set = ContactSet::Vertex;
     v.response = ContactResponse::Pbd;
     return makeColliderEffect(model, std::move(sdf), v);
 }

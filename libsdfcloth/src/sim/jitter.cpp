@@ -47,7 +47,7 @@ std::string JitterSummary::describe() const
 JitterMeter::JitterMeter(std::size_t vertexCount, const ColliderEffect& collider, const JitterSettings& settings)
     : mCollider(collider), mSettings(settings), mVertexCount(vertexCount)
 {
-    const float thickness = collider.settings().thickness;
+    const float thickness = collider.settings().detect.thickness;
     const float distance = settings.contactDistanceM ? *settings.contactDistanceM : thickness;
     if (!std::isfinite(distance) || distance < 0.f) {
         throw ValueError("jitter: contact distance must be finite and >= 0 (got " + std::to_string(distance) + ")");

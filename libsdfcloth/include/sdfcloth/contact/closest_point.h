@@ -9,6 +9,7 @@
 #pragma once
 
 #include <sdfcloth/sdf/sdf.h>
+#include <sdfcloth/util/errors.h>
 #include <sdfcloth/util/vec.h>
 
 namespace sdfcloth {
@@ -36,6 +37,10 @@ struct ClosestPointSettings {
     /// Stop when the largest change of a barycentric weight in an iteration is below this
     /// (>= 0; dimensionless).
     float tolerance = 1e-4f;
+
+    /// The first field out of its range, keyed as scene files name them ("iterations",
+    /// "step_size", "tolerance"); none when all are in range.
+    SettingCheck check() const;
 };
 
 /// Result of a search. Weights are barycentric: w[i] >= 0, sum 1 (for an edge w[2] = 0).

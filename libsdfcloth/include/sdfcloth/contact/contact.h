@@ -6,6 +6,7 @@
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/contact/closest_point.h>
 #include <sdfcloth/sdf/sdf.h>
+#include <sdfcloth/util/errors.h>
 #include <sdfcloth/util/vec.h>
 
 #include <array>
@@ -22,27 +23,47 @@ const char* toString(ContactSet s);
 
 enum class ContactKind : std::uint8_t { Vertex = 0, Edge = 1, Face = 2 };
 
+/// How a collider finds contacts: which elements, how their closest points are searched, and
+/// the shell they must keep out of. The one settings type of these knobs: the collider
+/// (sim/collider.h) and the scene (scene/scene.h, the collider's keys of the same names) nest
+/// it.
 struct ContactDetectSettings {
+    /// Which elements make contacts ("contacts").
     ContactSet set = ContactSet::VertexEdgeFace;
+    /// How the closest point inside edges and faces is found ("search").
     ClosestPointSettings search;
+    /// Skip edges and faces that cannot reach the thickness shell: their bounding sphere, or
+    /// the grid's value floor over their box, shows it ("search.culling"). Exact: a culled
+    /// element has no point below the shell.
     bool culling = true;
     /// Each edge's and face's search also starts from where its search ended at the previous
     /// detection (closestPointOnTriangle's warmStart; the detector keeps 3 weights and a flag
-    /// per element). The cloth moves little between detections, so a search that stopped
-    /// short of a tip or an edge of the solid goes on from there and follows it; a cold search
-    /// starts again from the corners and centroid every time.
+    /// per element; "search.warm_start"). The cloth moves little between detections, so a
+    /// search that stopped short of a tip or an edge of the solid goes on from there and
+    /// follows it; a cold search starts again from the corners and centroid every time.
     bool warmStart = true;
-    /// m, >= 0: a contact is an element point with phi < thickness + margin.
+    /// Distance the cloth keeps from the surface, m (>= 0; "thickness"): a contact is an
+    /// element point with phi < thickness + margin.
     float thickness = 0.005f;
+    /// Speculative distance, m (>= 0; "margin"): elements within thickness + margin are
+    /// contact candidates. Only the split response uses candidates above the shell (a point
+    /// about to cross it this substep is slowed to land on it); the collider passes 0 for the
+    /// others.
     float margin = 0.f;
     /// Edges and faces make contacts below thickness * (1 - elementSlack) + margin
-    /// (dimensionless, [0, 1); see ColliderSettings::elementSlack).
-    float elementSlack = 0.f;
+    /// (dimensionless, in [0, 1); "element_slack"), so they hold the cloth there instead of at
+    /// the thickness. Over a smooth solid a flat triangle dips into the shell between its
+    /// vertices by its sagitta (L^2 / 8R: 0.26 mm for 2.5 cm cells on a 0.3 m sphere); contacts
+    /// there would lift the vertices off their own contacts every substep and fight them
+    /// (measured: 20x the resting motion of vertex contacts alone). With the slack they engage
+    /// only where the solid reaches in between the vertices by more than that (a rod, a box
+    /// edge, a cone tip), and the true surface stays thickness * (1 - elementSlack) away.
+    float elementSlack = 0.1f;
     /// An edge or face contact is kept only where its closest point lies strictly inside the
-    /// element (every weight > this, dimensionless); at a corner or on a side, the vertex or
-    /// edge contact of that corner or side already acts, and keeping both would push twice.
-    /// It is also kept only where phi there is below the corners' phi interpolated linearly
-    /// (the solid reaches in between the corners); on a flat solid the corners hold it.
+    /// element (every weight > this, dimensionless, in [0, 1/3)); at a corner or on a side, the
+    /// vertex or edge contact of that corner or side already acts, and keeping both would push
+    /// twice. It is also kept only where phi there is below the corners' phi interpolated
+    /// linearly (the solid reaches in between the corners); on a flat solid the corners hold it.
     float interiorWeight = 1e-3f;
     /// Continuous collision for edges and faces (used when detect() is given the positions at
     /// the substep's start): an element that is not in contact at its end positions but whose
@@ -50,11 +71,18 @@ struct ContactDetectSettings {
     /// conservative advancement of its closest point; where it first reaches the shell with
     /// that point inside it and below its corners (the same tests as a discrete contact), it
     /// makes a contact against the tangent plane there. A thin rod or a plate's edge that
-    /// passes between the vertices within one substep would otherwise leave no trace.
-    bool continuous = false;
-    /// Contacts kept (0: no limit). Beyond it, the rest (in buffer order) are dropped and
-    /// counted in ContactBuffer::overflow.
+    /// passes between the vertices within one substep would otherwise leave no trace. The
+    /// collider sweeps vertices too, with the position responses (sim/collider.h).
+    bool continuous = true;
+    /// Contacts kept per detection (0: no limit; "max_contacts"). Beyond it, the rest (in
+    /// buffer order) are dropped and counted in ContactBuffer::overflow.
     std::size_t maxContacts = 0;
+
+    /// The first field out of its range (keys as above; the search's as "search.<key>"); none
+    /// when all are in range.
+    SettingCheck check() const;
+    /// Throws ValueError ("contacts: <key>: <problem>") for check()'s issue.
+    void validate() const;
 };
 
 /// Counts from one detection.

@@ -24,10 +24,6 @@ struct Simulation {
     std::vector<const ColliderEffect*> colliders;
 };
 
-/// The ColliderSettings a scene collider maps to (everything but label and motion, which
-/// buildSimulation adds from the shape and the key frames).
-ColliderSettings colliderSettings(const ColliderDesc& collider);
-
 /// The Sdf of effects.colliders[index] as buildSimulation builds it (an analytic shape, or the
 /// .vdb file read and wrapped in a VdbSdf with the collider's interpolation), in the
 /// collider's own frame. Throws as buildSimulation does; ValueError for an index out of range.
@@ -35,7 +31,7 @@ SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index);
 
 /// Builds the cloth (rectangle or mesh file), then the effects in a fixed order: gravity,
 /// wind, stretch, shear, bending, pins, kinematic pins, colliders (each in file order),
-/// damping. Each collider gets colliderSettings(desc), its label (the shape's name or the .vdb
+/// damping. Each collider gets its desc's settings, its label (the shape's name or the .vdb
 /// file name) and its motion, and is listed in Simulation::colliders. Throws the library's
 /// typed errors (a .vdb that is not a level set, vertex indices out of range for a mesh cloth,
 /// ...), messages naming the scene's key path where they can.

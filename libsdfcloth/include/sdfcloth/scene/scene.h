@@ -18,6 +18,7 @@
 #include <sdfcloth/io/frame_writer.h>
 #include <sdfcloth/sdf/sdf.h>
 #include <sdfcloth/sim/bending.h>
+#include <sdfcloth/sim/collider.h>
 #include <sdfcloth/util/vec.h>
 
 #include <cstddef>
@@ -203,17 +204,6 @@ struct ColliderSampleDesc {
     VdbReadPath readPath = VdbReadPath::NanoVdb;                  ///< the collider's "read_path"
 };
 
-/// How a collider finds the closest point inside edges and faces (key "search").
-/// Defaults are those of ClosestPointSettings and ColliderSettings::culling.
-struct ColliderSearchDesc {
-    ContactOptimizer optimizer = ContactOptimizer::ProjectedGradient; ///< "pgd", "frank-wolfe"
-    int iterations = 20;     ///< >= 0 (0: the best starting point)
-    float stepSize = 1.f;    ///< > 0, dimensionless (times the element's longest edge)
-    float tolerance = 1e-4f; ///< >= 0, dimensionless (largest barycentric weight change)
-    bool culling = true;     ///< skip elements whose bounding sphere cannot reach the shell
-    bool warmStart = true;   ///< "warm_start": also start from the last detection's point
-};
-
 /// Which of a collider's quality knobs the scene file set itself (a quality preset changes only
 /// the others).
 struct ColliderKeysGiven {
@@ -224,21 +214,12 @@ struct ColliderDesc {
     ColliderShape shape;
     std::optional<ColliderSampleDesc> sample; ///< set: an analytic shape read from a sampled grid
     ColliderKeysGiven given; ///< filled by the parser; all false for a desc built in code
-    float thicknessM = 0.f; ///< > 0 (from material.thickness unless given)
-    /// Coulomb coefficients, each >= 0: "static_friction" / "dynamic_friction", else
-    /// "friction" (both), else material.friction. dynamicFriction > staticFriction is allowed.
-    float staticFriction = 0.f;
-    float dynamicFriction = 0.f;
-    ContactSet contacts = ContactSet::VertexEdgeFace; ///< "vertex", "vertex+edge", "vertex+edge+face"
-    ContactResponse response = ContactResponse::Split; ///< "pbd", "velocity", "split"
-    ColliderSearchDesc search;
-    float marginM = 0.f;         ///< m, >= 0: speculative distance beyond the thickness
-    std::size_t maxContacts = 0; ///< contacts kept per detection; 0: no limit
-    /// Dimensionless, in [0, 1): edge and face contacts hold the cloth at
-    /// thickness * (1 - elementSlack) ("element_slack"; ColliderSettings::elementSlack).
-    float elementSlack = 0.1f;
-    /// m/s, > 0: "max_depenetration_speed" (ColliderSettings::maxDepenetrationSpeed).
-    float maxDepenetrationSpeedMps = 1.f;
+    /// The collider's keys ("thickness", "friction", "static_friction", "dynamic_friction",
+    /// "contacts", "response", "search", "margin", "max_contacts", "element_slack",
+    /// "max_depenetration_speed"), checked by ColliderSettings::check(). The parser starts the
+    /// thickness and both friction coefficients from the material ("friction" sets both, the
+    /// specific keys override it); motion and label are made by the build.
+    ColliderSettings settings;
     /// Rigid motion of the collider (empty: static).
     std::vector<MotionKey> motion;
 };

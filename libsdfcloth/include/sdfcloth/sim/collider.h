@@ -17,64 +17,43 @@
 
 namespace sdfcloth {
 
+/// A collider's settings: how it finds contacts (ContactDetectSettings, nested) and how it
+/// answers them. The scene's collider keys write into this type (scene/scene.h).
 struct ColliderSettings {
-    /// Distance the cloth keeps from the surface, m (>= 0): contact when phi < thickness.
-    float thickness = 0.005f;
-    /// Coulomb coefficients (>= 0) against the collider's own velocity. Static friction holds a
-    /// contact whose tangential speed change is within staticFriction * normal change; beyond
-    /// that, dynamicFriction removes dynamicFriction * normal change of tangential speed.
+    /// Which elements make contacts, the closest-point search, culling, the thickness shell,
+    /// the margin, the element slack and continuous collision ("pbd" and "split" only: a vertex
+    /// that moved more than the thickness in a substep is swept along its motion and stopped at
+    /// the shell, and an edge or face whose corner moved that far and that is not in contact at
+    /// its end is swept too, so a fast cloth cannot tunnel through a thin solid, not even one
+    /// that passes between its vertices; it costs nothing for slower vertices and elements).
+    ContactDetectSettings detect;
+    /// Coulomb coefficients (>= 0; "static_friction", "dynamic_friction") against the
+    /// collider's own velocity. Static friction holds a contact whose tangential speed change
+    /// is within staticFriction * normal change; beyond that, dynamicFriction removes
+    /// dynamicFriction * normal change of tangential speed.
     float staticFriction = 0.3f;
     float dynamicFriction = 0.3f;
-    /// Which elements make contacts, and how the closest point inside edges and faces is found.
-    ContactSet contacts = ContactSet::VertexEdgeFace;
-    ClosestPointSettings search;
-    /// Edge and face contacts hold the cloth at thickness * (1 - elementSlack) instead of at
-    /// thickness (dimensionless, in [0, 1)). Over a smooth solid a flat triangle dips into the
-    /// shell between its vertices by its sagitta (L^2 / 8R: 0.26 mm for 2.5 cm cells on a
-    /// 0.3 m sphere); contacts there would lift the vertices off their own contacts every
-    /// substep and fight them (measured: 20x the resting motion of vertex contacts alone).
-    /// With the slack they engage only where the solid reaches in between the vertices by more
-    /// than that (a rod, a box edge, a cone tip), and the true surface stays thickness *
-    /// (1 - elementSlack) away.
-    float elementSlack = 0.1f;
-    /// Continuous collision ("pbd" and "split"): a vertex that moved more than the thickness in
-    /// a substep is swept along its motion and stopped at the shell, and an edge or face (with
-    /// those contacts) whose corner moved that far and that is not in contact at its end is
-    /// swept too (ContactDetectSettings::continuous: a contact against the tangent plane where
-    /// it first reached the shell between its corners), so a fast cloth cannot tunnel through
-    /// a thin solid, not even one that passes between its vertices. Costs nothing for slower
-    /// vertices and elements.
-    bool continuous = true;
-    /// Skip edges and faces whose bounding sphere cannot reach the thickness shell.
-    bool culling = true;
-    /// Start each edge's and face's search also from where it ended at the previous detection
-    /// (ContactDetectSettings::warmStart); kept in checkpoints.
-    bool warmStart = true;
-    /// Speculative distance, m (>= 0): elements within thickness + margin are contact
-    /// candidates. Only the velocity responses use candidates above the shell (a point about to
-    /// cross it this substep is slowed to land on it).
-    float margin = 0.f;
-    /// Contacts kept per detection (0: no limit, the buffer holds every element). When more are
-    /// found, the first maxContacts in the deterministic order are kept and the rest counted in
-    /// ColliderStats::overflow.
-    std::size_t maxContacts = 0;
     ContactResponse response = ContactResponse::Split;
-    /// Most speed, m/s (> 0; infinity: no cap), at which a contact point that was already
-    /// deeper inside the solid than the thickness (phi < -thickness) at the substep's start is
-    /// moved out along the normal: recovery, not a landing. (Threshold -thickness, not 0: with
-    /// 0 the cap also held back the face contacts of a mat resting on cone tips, whose tips
-    /// poke a few mm into the triangles, and the hard case "spikes" failed.) The position projection ("pbd", "split") and the split
-    /// response's landing each move such a point out by at most this * h less what it already
-    /// moved out this substep; the rest of the depth waits for the next substeps (PhysX's
-    /// maxDepenetrationVelocity). Without it a cloth pushed out of a sphere from 0.3 m deep in
-    /// one go was stretched ~2.5x along the diverging normals and left at 43-72 m/s; at 1 m/s
-    /// it comes out in 0.3 s with its constraints keeping up. Landing contacts (outside at the
-    /// substep's start) are never capped: their push is what stops them, and neither are shallow ones.
+    /// Most speed, m/s (> 0; infinity: no cap; "max_depenetration_speed"), at which a contact
+    /// point that was already deeper inside the solid than the thickness (phi < -thickness) at
+    /// the substep's start is moved out along the normal: recovery, not a landing. The position
+    /// projection ("pbd", "split") and the split response's landing each move such a point out
+    /// by at most this * h less what it already moved out this substep; the rest of the depth
+    /// waits for the next substeps (PhysX's maxDepenetrationVelocity). Landing contacts
+    /// (outside at the substep's start) are never capped: their push is what stops them, and
+    /// neither are shallow ones. Why the threshold is -thickness and what the cap prevents:
+    /// docs/method.md, "Depenetration".
     float maxDepenetrationSpeed = 1.f;
     /// Collider frame -> world over time; none: the collider is fixed in world space.
     std::optional<RigidTrack> motion;
     /// Shown by describe() ("sphere", a file name).
     std::string label = "collider";
+
+    /// The first field out of its range (the detection's keys, then "static_friction",
+    /// "dynamic_friction", "max_depenetration_speed"); none when all are in range.
+    SettingCheck check() const;
+    /// Throws ValueError ("collider: <key>: <problem>") for check()'s issue.
+    void validate() const;
 };
 
 /// What a collider saw in its most recent detection (the last substep of the last step).

@@ -4,6 +4,7 @@
 // Every message names what it is about (a file path, a settings field) and what is wrong.
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -40,5 +41,27 @@ class InterruptedError : public Error {
 public:
     using Error::Error;
 };
+
+/// A setting out of its range, as a settings type's check() reports it: `key` names the field
+/// as scene files do ("margin", "search.iterations"), `problem` says what is wrong ("must be
+/// >= 0, got -0.001"). Each settings type checks its own fields once, in check(); its
+/// validate() throws the issue as a ValueError, and the scene parser reports it at the key's
+/// path in the file.
+struct SettingIssue {
+    std::string key;
+    std::string problem;
+};
+using SettingCheck = std::optional<SettingIssue>;
+
+/// A value as issues quote it: 7 significant digits (a float's: 0.005, not 0.00499999989).
+std::string settingValue(double v);
+/// {key, "must be >= 0, got v"} unless v is finite and >= 0 (and likewise below).
+SettingCheck checkNonNegative(const char* key, float v);
+/// {key, "must be > 0, got v"} unless v > 0 (infinity allowed where `allowInfinity`).
+SettingCheck checkPositive(const char* key, float v, bool allowInfinity = false);
+/// {key, "must be in [lo, hi), got v"} unless lo <= v < hi.
+SettingCheck checkHalfOpen(const char* key, float v, float lo, float hi, const char* range);
+/// The first issue of `checks` that has one, with `prefix` put before its key ("search.").
+SettingCheck firstIssue(std::initializer_list<SettingCheck> checks, const std::string& prefix = "");
 
 } // namespace sdfcloth
