@@ -190,99 +190,177 @@ private:
         }
     }
 
-    /// One Jacobi pass over contacts [begin, end) of the buffer.
-    void respondRange(const ClothModel& m, ClothState& s, const SubstepContext& ctx, bool positions,
-                      std::size_t begin, std::size_t end, const RigidTransform& now, const RigidTransform& before)
+    /// What the responses of one substep share: the state, the substep and the collider's
+    /// frame now and at the substep's start.
+    struct Pass {
+        const ClothModel& m;
+        ClothState& s;
+        float h;
+        const RigidTransform& now;
+        const RigidTransform& before;
+        bool moving;
+        Friction friction;
+    };
+
+    /// A contact as every response sees it: its vertices and weights, eq. 4's scales, the
+    /// normal in world space and C = phi - its shell at the detection (edge and face contacts
+    /// keep a shell thinner by the slack: ContactDetectSettings::elementSlack).
+    struct Contact {
+        const std::array<std::uint32_t, 3>* vi;
+        const float* w;
+        int count;
+        float scale[3];
+        Vec3f n;
+        float C;
+    };
+
+    /// Contact c as the responses see it; false where it can move no free vertex.
+    bool contactAt(const Pass& p, std::size_t c, Contact* out) const
     {
         const ContactBuffer& b = mBuffer;
-        const std::size_t nv = s.x.size();
-        const bool moving = mS.motion.has_value();
-        const float h = ctx.h, thickness = mS.detect.thickness;
-        const float elementThickness = thickness * (1.f - mS.detect.elementSlack);
-        const Friction friction{mS.staticFriction, mS.dynamicFriction};
-        const ContactResponse response = mS.response;
-        const bool split = response == ContactResponse::Split;
-        const bool splitVelocity = split && !positions;
-        const float* invMass = m.invMass.data();
-        // 1. Per contact: the change of its point, spread to its vertices (mChange[3c + k]).
+        out->count = b.vertexCount(c);
+        out->vi = &b.vertices[c];
+        out->w = b.weights[c].data();
+        float im[3] = {0.f, 0.f, 0.f};
+        for (int k = 0; k < out->count; ++k) im[k] = p.m.invMass[(*out->vi)[k]];
+        if (!contactScales(out->w, im, out->count, out->scale)) return false;
+        // Eq. 4 moves a free corner by 1 / (its weight) when the others are pinned: a
+        // contact next to a pinned corner would fling its free neighbour. Where the
+        // free corners carry little of the point, the pinned ones hold it instead.
+        float freeWeight = 0.f;
+        for (int k = 0; k < out->count; ++k) freeWeight += im[k] > 0.f ? out->w[k] : 0.f;
+        if (freeWeight < kMinFreeWeight) return false;
+        out->n = p.now.rotate(b.normal[c]);
+        const float thickness = mS.detect.thickness;
+        out->C = b.phi[c] - (b.kind[c] == ContactKind::Vertex ? thickness : thickness * (1.f - mS.detect.elementSlack));
+        return true;
+    }
+
+    /// C linearised along the detection's normal (eq. 2) at where the contact point is now:
+    /// earlier passes may have moved it.
+    float cNow(const Pass& p, std::size_t c, const Contact& k) const
+    {
+        const ContactBuffer& b = mBuffer;
+        return k.C + dot(b.normal[c], p.now.applyInverse(pointValue(p.s.x, *k.vi, k.w, k.count)) - b.point[c]);
+    }
+
+    /// Runs change(c, contact, &d) over contacts [begin, end) in parallel and spreads each
+    /// point change d it returns (true) to the contact's vertex slots (mChange[3c + k], eq. 4's
+    /// scales); slots of contacts that change nothing are zero.
+    template <class F>
+    void forEachContact(const Pass& p, std::size_t begin, std::size_t end, F&& change)
+    {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 256), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t c = r.begin(); c != r.end(); ++c) {
-                const int count = b.vertexCount(c);
-                const auto& vi = b.vertices[c];
-                const auto& w = b.weights[c];
                 Vec3f* out = &mChange[3 * c];
                 out[0] = out[1] = out[2] = Vec3f{};
                 if (mCapDepenetration) mCapped[c] = 0;
-                Vec3f landing;
-                float im[3] = {0.f, 0.f, 0.f}, scale[3];
-                for (int k = 0; k < count; ++k) im[k] = invMass[vi[k]];
-                if (!contactScales(w.data(), im, count, scale)) continue;
-                // Eq. 4 moves a free corner by 1 / (its weight) when the others are pinned: a
-                // contact next to a pinned corner would fling its free neighbour. Where the
-                // free corners carry little of the point, the pinned ones hold it instead.
-                float freeWeight = 0.f;
-                for (int k = 0; k < count; ++k) freeWeight += im[k] > 0.f ? w[k] : 0.f;
-                if (freeWeight < kMinFreeWeight) continue;
-                const Vec3f n = now.rotate(b.normal[c]);
-                // Edge and face contacts keep a shell thinner by the slack (see ColliderSettings).
-                float C = b.phi[c] - (b.kind[c] == ContactKind::Vertex ? thickness : elementThickness);
-                Vec3f d; // change of the contact point
-                if (positions) { // "pbd", and the projection half of "split"
-                    // Earlier passes may have moved the point: phi linearised along n (eq. 2).
-                    C += dot(b.normal[c], now.applyInverse(pointValue(s.x, vi, w.data(), count)) - b.point[c]);
-                    if (!(C < 0.f)) continue;
-                    if (split) mProjected[c] = 1;
-                    // Recovery from deep inside, not a landing: the push may move the point out at
-                    // the cap speed at most (what it already moved out this substep counts).
-                    float allowed = 0.f;
-                    if (depenetrationLimit(s, vi, w.data(), count, c, n, h, now, before, &allowed) && -C > allowed) {
-                        mCapped[c] = 1;
-                        C = -allowed;
-                        if (!(C < 0.f)) continue;
-                    }
-                    d = pbdPointCorrection(C, n) +
-                        positionFriction(s, vi, w.data(), count, n, -C, now, before, moving, friction);
-                } else if (response == ContactResponse::Velocity) {
-                    // What earlier passes added to the point's velocity moves it by h times that.
-                    const Vec3f vp = pointValue(s.v, vi, w.data(), count);
-                    C += h * dot(n, vp - pointValue(mV0, vi, w.data(), count));
-                    if (!(C < 0.f)) continue;
-                    d = velocityPointChange(C, n, h);
-                    const Vec3f vs = moving ? surfaceVelocity(now.apply(b.point[c]), now, before, h) : Vec3f{};
-                    const Vec3f rel = vp - vs;
-                    d += frictionChange(rel - n * dot(rel, n), -C / h, friction);
-                } else {
-                    // eq. 5 at the projected positions: C is what the projection (and the
-                    // constraints after it) left, phi linearised from the detection.
-                    C += dot(b.normal[c], now.applyInverse(pointValue(s.x, vi, w.data(), count)) - b.point[c]);
-                    const Vec3f vp = pointValue(s.v, vi, w.data(), count);
-                    const Vec3f vs = moving ? surfaceVelocity(now.apply(b.point[c]), now, before, h) : Vec3f{};
-                    bool applied = false;
-                    // Projected this substep and still on or in the shell: the normal velocity
-                    // there is the projection's. A contact that other contacts' projections
-                    // lifted clear of the shell (C > 0) is free to fall back onto it.
-                    // "On the shell" up to the round-off the projection leaves (its sign is
-                    // a coin toss, and a point a hair above would keep the projection's jitter).
-                    const bool projected = mProjected[c] && C <= kOnShell * thickness;
-                    d = splitPointChange(vp, n, C, h, vs, friction, &applied, &landing, projected);
-                    if (!applied) continue;
-                    // The landing of a point inside since the substep's start is recovery too:
-                    // capped the same way (the rest stays for the next substeps).
-                    float allowed = 0.f;
-                    const float lift = dot(landing, n) * h;
-                    if (depenetrationLimit(s, vi, w.data(), count, c, n, h, now, before, &allowed) && lift > allowed) {
-                        mCapped[c] = 1;
-                        const Vec3f cut = n * ((lift - allowed) / h);
-                        landing -= cut;
-                        d -= cut;
-                    }
-                    for (int k = 0; k < count; ++k) mLandingSlot[3 * c + k] = landing * scale[k];
-                }
-                for (int k = 0; k < count; ++k) out[k] = d * scale[k];
+                Contact k;
+                if (!contactAt(p, c, &k)) continue;
+                Vec3f d;
+                if (!change(c, k, &d)) continue;
+                for (int i = 0; i < k.count; ++i) out[i] = d * k.scale[i];
             }
         });
-        // 2. Vertex -> (contact, slot) lists in contact order (a counting sort; serial, so the
-        //    order and therefore the sums below are the same at any thread count).
+    }
+
+    /// "pbd", and the projection half of "split": positions projected with eq. 4 onto the
+    /// shell, with position-level friction; recovery from deep inside capped.
+    void projectRange(const Pass& p, std::size_t begin, std::size_t end)
+    {
+        const bool split = mS.response == ContactResponse::Split;
+        forEachContact(p, begin, end, [&](std::size_t c, const Contact& k, Vec3f* d) {
+            float C = cNow(p, c, k);
+            if (!(C < 0.f)) return false;
+            if (split) mProjected[c] = 1;
+            // Recovery from deep inside, not a landing: the push may move the point out at
+            // the cap speed at most (what it already moved out this substep counts).
+            float allowed = 0.f;
+            if (depenetrationLimit(p.s, *k.vi, k.w, k.count, c, k.n, p.h, p.now, p.before, &allowed) && -C > allowed) {
+                mCapped[c] = 1;
+                C = -allowed;
+                if (!(C < 0.f)) return false;
+            }
+            *d = pbdPointCorrection(C, k.n) +
+                 positionFriction(p.s, *k.vi, k.w, k.count, k.n, -C, p.now, p.before, p.moving, p.friction);
+            return true;
+        });
+    }
+
+    /// "velocity": eq. 4's correction over h added to the velocities, with velocity friction.
+    void velocityRange(const Pass& p, std::size_t begin, std::size_t end)
+    {
+        forEachContact(p, begin, end, [&](std::size_t c, const Contact& k, Vec3f* d) {
+            // What earlier passes added to the point's velocity moves it by h times that.
+            const Vec3f vp = pointValue(p.s.v, *k.vi, k.w, k.count);
+            const float C = k.C + p.h * dot(k.n, vp - pointValue(mV0, *k.vi, k.w, k.count));
+            if (!(C < 0.f)) return false;
+            *d = velocityPointChange(C, k.n, p.h);
+            const Vec3f vs = p.moving ? surfaceVelocity(p.now.apply(mBuffer.point[c]), p.now, p.before, p.h) : Vec3f{};
+            const Vec3f rel = vp - vs;
+            *d += frictionChange(rel - k.n * dot(rel, k.n), -C / p.h, p.friction);
+            return true;
+        });
+    }
+
+    /// The velocity half of "split": eq. 5 at the projected positions (C is what the
+    /// projection, and the constraints after it, left), its landing part kept per slot
+    /// (mLandingSlot) for scatterMean to apply as the position change it stands for.
+    void splitVelocityRange(const Pass& p, std::size_t begin, std::size_t end)
+    {
+        forEachContact(p, begin, end, [&](std::size_t c, const Contact& k, Vec3f* d) {
+            const float C = cNow(p, c, k);
+            const Vec3f vp = pointValue(p.s.v, *k.vi, k.w, k.count);
+            const Vec3f vs = p.moving ? surfaceVelocity(p.now.apply(mBuffer.point[c]), p.now, p.before, p.h) : Vec3f{};
+            bool applied = false;
+            Vec3f landing;
+            // Projected this substep and still on or in the shell: the normal velocity
+            // there is the projection's. A contact that other contacts' projections
+            // lifted clear of the shell (C > 0) is free to fall back onto it.
+            // "On the shell" up to the round-off the projection leaves (its sign is
+            // a coin toss, and a point a hair above would keep the projection's jitter).
+            const bool projected = mProjected[c] && C <= kOnShell * mS.detect.thickness;
+            *d = splitPointChange(vp, k.n, C, p.h, vs, p.friction, &applied, &landing, projected);
+            if (!applied) return false;
+            // The landing of a point inside since the substep's start is recovery too:
+            // capped the same way (the rest stays for the next substeps).
+            float allowed = 0.f;
+            const float lift = dot(landing, k.n) * p.h;
+            if (depenetrationLimit(p.s, *k.vi, k.w, k.count, c, k.n, p.h, p.now, p.before, &allowed) && lift > allowed) {
+                mCapped[c] = 1;
+                const Vec3f cut = k.n * ((lift - allowed) / p.h);
+                landing -= cut;
+                *d -= cut;
+            }
+            for (int i = 0; i < k.count; ++i) mLandingSlot[3 * c + i] = landing * k.scale[i];
+            return true;
+        });
+    }
+
+    /// One Jacobi pass over contacts [begin, end) of the buffer: the response's changes, then
+    /// each vertex takes the mean of what its contacts gave it.
+    void respondRange(const ClothModel& m, ClothState& s, const SubstepContext& ctx, bool positions,
+                      std::size_t begin, std::size_t end, const RigidTransform& now, const RigidTransform& before)
+    {
+        const Pass p{m, s, ctx.h, now, before, mS.motion.has_value(), Friction{mS.staticFriction, mS.dynamicFriction}};
+        if (positions) projectRange(p, begin, end);
+        else if (mS.response == ContactResponse::Velocity) velocityRange(p, begin, end);
+        else splitVelocityRange(p, begin, end);
+        scatterMean(p, begin, end, positions);
+    }
+
+    /// Each vertex takes the mean of the changes (mChange) contacts [begin, end) gave it: to
+    /// its position (the projection) or velocity; with the split response's velocity pass,
+    /// the mean landing part too, as a position change.
+    void scatterMean(const Pass& p, std::size_t begin, std::size_t end, bool positions)
+    {
+        const ContactBuffer& b = mBuffer;
+        ClothState& s = p.s;
+        const std::size_t nv = s.x.size();
+        const float h = p.h;
+        const bool splitVelocity = mS.response == ContactResponse::Split && !positions;
+        // Vertex -> (contact, slot) lists in contact order (a counting sort; serial, so the
+        // order and therefore the sums below are the same at any thread count).
         std::fill(mCount.begin(), mCount.end(), 0u);
         for (std::size_t c = begin; c < end; ++c)
             for (int k = 0, count = b.vertexCount(c); k < count; ++k)
@@ -295,7 +373,6 @@ private:
         for (std::size_t c = begin; c < end; ++c)
             for (int k = 0, count = b.vertexCount(c); k < count; ++k)
                 if (mChange[3 * c + k] != Vec3f{}) mEntry[mCursor[b.vertices[c][k]]++] = std::uint32_t(3 * c + k);
-        // 3. Each vertex takes the mean of the changes it received.
         std::vector<Vec3f>& target = positions ? s.x : s.v;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 2048), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
