@@ -62,7 +62,7 @@ for r in $(seq 1 "$runs"); do
     for t in 1 2; do
       for v in vertex-pbd defaults trilinear vertex-pbd-trilinear no-culling; do
         d="$out/run-$m-$v-$t"
-        "$sdfcloth" simulate "$out/$m-$v.json" -o "$d" --threads "$t" > /dev/null
+        "$sdfcloth" simulate "$out/$m-$v.json" -o "$d" --threads "$t" --overwrite > /dev/null
         ms=$("$root/tools/median-step-ms.sh" "$d/metrics.csv")
         echo "$m,$v,$t,$r,$ms" >> "$results"
         echo "run $r/$runs: $m $v, $t thread(s): $ms ms/frame" >&2

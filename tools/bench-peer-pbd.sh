@@ -103,7 +103,7 @@ for ((run = 1; run <= runs; run++)); do
     keep_best "peer/$th" "$ms"
     for v in "${variants[@]}"; do
       dir="$out/$v-t$th-r$run"
-      "$sdfcloth" simulate -q "$out/$v.json" -o "$dir" --frames "$frames" --threads "$th"
+      "$sdfcloth" simulate -q "$out/$v.json" -o "$dir" --frames "$frames" --threads "$th" --overwrite
       ms=$("$root/tools/median-step-ms.sh" "$dir/metrics.csv")
       keep_best "$v/$th" "$ms"
     done

@@ -14,6 +14,6 @@ echo
 echo
 # The scene names its grid as box.vdb beside it (data/scenes/box.vdb, not tracked by git).
 cp build/quickstart/box.vdb data/scenes/box.vdb
-./build/tools/sdfcloth/sdfcloth simulate data/scenes/drape-box-vdb.json -o build/quickstart/drape-box
+./build/tools/sdfcloth/sdfcloth simulate data/scenes/drape-box-vdb.json -o build/quickstart/drape-box --overwrite
 echo
 /usr/bin/python3 tools/plot/render_run.py build/quickstart/drape-box --title "sdfcloth quick start: drape-box-vdb.json"

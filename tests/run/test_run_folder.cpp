@@ -2,7 +2,8 @@
 // last frame put them, a metrics row per frame and a checkpoint at the last frame; one stopped
 // by its progress callback keeps a checkpoint of the frame it stopped at, and resumed from it
 // writes the frames and metrics of the uninterrupted run, bitwise; a frame that goes
-// non-finite is not written, but its metrics row is.
+// non-finite is not written, but its metrics row is; runFiles names exactly what a run
+// writes, and removeRun removes only that.
 #include "util/test_paths.h"
 
 #include <sdfcloth/run/run_folder.h>
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -118,4 +120,23 @@ TEST(RunFolder, AFolderThatCannotBeCreatedIsAnIoError)
     const std::string dir = test::scratchDir("run-folder-parent") + "/missing/out";
     sdfcloth::Run run(scene());
     EXPECT_THROW(RunFolder(run, dir, std::nullopt), IoError);
+}
+
+TEST(RunFolder, RunFilesAreExactlyWhatARunWritesAndRemoveRunRemovesOnlyThem)
+{
+    const std::string dir = test::scratchDir("run-folder-files");
+    EXPECT_TRUE(RunFolder::runFiles(dir + "/none").empty()); // no such folder
+    const std::vector<std::string> run = {".metrics.csv.0123abcd.tmp", "checkpoint.bin", "frame.0000.obj", "frame.12345.ply",
+                                          "jitter.csv", "metrics.csv"};
+    const std::vector<std::string> other = {"frame.1.obj", "frame.0001.obj.bak", "metrics.csv.old", "notes.txt", "run.png"};
+    for (const auto* list : {&run, &other})
+        for (const std::string& n : *list) std::ofstream(dir + "/" + n) << n;
+    fs::create_directory(dir + "/frame.0002.obj"); // a folder, not a frame file
+    EXPECT_EQ(RunFolder::runFiles(dir), run);
+    RunFolder::removeRun(dir);
+    EXPECT_TRUE(RunFolder::runFiles(dir).empty());
+    std::vector<std::string> left = other;
+    left.push_back("frame.0002.obj");
+    std::sort(left.begin(), left.end());
+    EXPECT_EQ(names(dir), left);
 }

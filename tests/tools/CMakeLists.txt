@@ -9,7 +9,7 @@ find_program(SDFCLOTH_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH
 if(SDFCLOTH_DEBIAN_PYTHON)
   add_test(NAME tools.render_run_picture
     COMMAND bash -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/render-run' && \
-'$<TARGET_FILE:sdfcloth_cli>' simulate '${PROJECT_SOURCE_DIR}/data/scenes/hang.json' -o '${CMAKE_CURRENT_BINARY_DIR}/render-run' --frames 6 --quiet && \
+'$<TARGET_FILE:sdfcloth_cli>' simulate '${PROJECT_SOURCE_DIR}/data/scenes/hang.json' -o '${CMAKE_CURRENT_BINARY_DIR}/render-run' --frames 6 --quiet --overwrite && \
 '${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' '${CMAKE_CURRENT_BINARY_DIR}/render-run' && \
 test -s '${CMAKE_CURRENT_BINARY_DIR}/render-run/run.png' && \
 ! '${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' '${CMAKE_CURRENT_BINARY_DIR}/no-such-run'")

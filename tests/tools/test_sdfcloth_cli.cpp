@@ -121,14 +121,35 @@ TEST(SdfclothCli, ShortRunWritesFramesAndMetrics)
     EXPECT_FLOAT_EQ(f0.bounds().max.y, 1.f);
     EXPECT_LT(f4.bounds().max.y, 1.f);
 
-    // --format ply overrides the scene; an existing folder is reused.
-    const auto p = runCommand({kExe, "simulate", test::shippedScene("drape-sphere.json"), "-o", out, "--frames", "2", "--format",
-                               "ply", "--quiet"});
+    // A folder holding that run is refused (the new run's frames would sit beside the old
+    // run's later ones), naming what it holds and the flags; nothing in it changes.
+    writeFile(out + "/notes.txt", "the user's own file");
+    const std::set<std::string> before = filesIn(out);
+    const std::vector<std::string> again = {kExe, "simulate", test::shippedScene("drape-sphere.json"), "-o", out, "--frames", "2",
+                                            "--format", "ply", "--quiet"};
+    const auto refused = runCommand(again);
+    EXPECT_EQ(refused.exitCode, 1) << refused.err;
+    for (const char* needle : {"holds an earlier run", "metrics.csv", "4 frame files", "--overwrite", "--resume"})
+        EXPECT_NE(refused.err.find(needle), std::string::npos) << needle << "\n" << refused.err;
+    EXPECT_EQ(filesIn(out), before);
+    // --overwrite replaces that run's files, and only those; --format ply overrides the scene.
+    std::vector<std::string> overwrite = again;
+    overwrite.push_back("--overwrite");
+    const auto p = runCommand(overwrite);
     ASSERT_EQ(p.exitCode, 0) << p.err;
     EXPECT_TRUE(p.out.empty()) << p.out;
-    EXPECT_TRUE(fs::exists(out + "/frame.0002.ply"));
+    EXPECT_EQ(filesIn(out), (std::set<std::string>{"checkpoint.bin", "frame.0000.ply", "frame.0002.ply", "jitter.csv",
+                                                   "metrics.csv", "notes.txt"}));
+    EXPECT_EQ(test::readFile(out + "/notes.txt"), "the user's own file");
     EXPECT_EQ(loadMesh(out + "/frame.0002.ply").positions.size(), 41u * 41u);
     EXPECT_EQ(lines(test::readFile(out + "/metrics.csv")).size(), 4u);
+    // With a bad scene --overwrite loses nothing: the old run goes only once the new one loads.
+    const std::string bad = dir + "/bad.json";
+    writeFile(bad, R"({"cloth": {"rectangle": {"rows": 1}}})");
+    EXPECT_EQ(runCommand({kExe, "simulate", bad, "-o", out, "--overwrite", "--quiet"}).exitCode, 1);
+    EXPECT_TRUE(fs::exists(out + "/frame.0002.ply"));
+    // --overwrite and --resume together are bad usage.
+    EXPECT_EQ(runCommand({kExe, "simulate", "--resume", out, "--overwrite"}).exitCode, 2);
 }
 
 TEST(SdfclothCli, FramesAreIdenticalForAnyThreadCount)
@@ -298,7 +319,7 @@ TEST(SdfclothCli, ContactOverflowWarnsOnceNamingTheCollider)
     writeFile(dir + "/capped.json", restingScene(R"(, "max_contacts": 5)"));
     for (const bool quiet : {false, true}) {
         SCOPED_TRACE(quiet);
-        std::vector<std::string> argv = {kExe, "simulate", dir + "/capped.json", "-o", dir + "/out"};
+        std::vector<std::string> argv = {kExe, "simulate", dir + "/capped.json", "-o", dir + "/out", "--overwrite"};
         if (quiet) argv.push_back("-q");
         const auto r = runCommand(argv);
         ASSERT_EQ(r.exitCode, 0) << r.err;

@@ -45,6 +45,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -69,6 +70,7 @@ struct SimulateOptions {
     bool explain = false;
     std::string resume; // --resume: the output folder of the run to continue
     std::string quality; // --quality: "" (the scene's), draft, production, hero
+    bool overwrite = false; // --overwrite: an earlier run's files in the output folder are removed first
 };
 
 /// A run that writes checkpoints (simulate; compare's runs do not), and the checkpoint it
@@ -133,6 +135,23 @@ void checkOutputFolder(const std::string& out)
     if (!fs::is_directory(parent, ec)) {
         throw IoError(out + ": parent folder '" + parent.string() + "' of the output folder does not exist");
     }
+}
+
+/// simulate's output folder: as checkOutputFolder, and holding no earlier run's files unless
+/// they are to be replaced (a new run would leave the old one's later frames beside its own).
+void checkSimulateOutput(const std::string& out, bool overwrite)
+{
+    checkOutputFolder(out);
+    const std::vector<std::string> old = RunFolder::runFiles(out);
+    if (old.empty() || overwrite) return;
+    const auto frames = std::count_if(old.begin(), old.end(), [](const std::string& n) { return n.rfind("frame.", 0) == 0; });
+    std::string what;
+    for (const char* f : {"metrics.csv", "jitter.csv", "checkpoint.bin"})
+        if (std::find(old.begin(), old.end(), f) != old.end()) what += std::string(what.empty() ? "" : ", ") + f;
+    if (frames) what += (what.empty() ? "" : ", ") + std::to_string(frames) + " frame file" + (frames == 1 ? "" : "s");
+    if (what.empty()) what = "temp files of an interrupted write";
+    throw IoError(out + ": holds an earlier run (" + what +
+                  "): --overwrite replaces it (removing those files only), --resume " + out + " continues it");
 }
 
 /// One warning for every collider that dropped contacts (max_contacts reached) during the run.
@@ -206,7 +225,7 @@ int simulate(const SimulateOptions& o)
 {
     const auto tStart = std::chrono::steady_clock::now();
     if (!o.resume.empty()) return resume(o, tStart);
-    if (!o.explain) checkOutputFolder(o.output); // before a long load; nothing is created yet
+    if (!o.explain) checkSimulateOutput(o.output, o.overwrite); // before a long load; nothing is created yet
 
     SceneDesc scene = loadScene(o.scene);
     applyOverrides(scene, overridesOf(o), o.scene);
@@ -232,6 +251,8 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
     Run run(scene);
     const Simulation& sim = run.simulation();
     if (cli::interrupted()) throw InterruptedError("while loading the scene");
+    // The earlier run goes only now, once the scene has loaded and built: bad input loses nothing.
+    if (o.overwrite && !(cp && cp->from)) RunFolder::removeRun(o.output);
     std::optional<RunFolder> folder;
     if (cp && cp->from) folder.emplace(run, o.output, RunFolder::Origin{cp->scenePath, cp->key}, *cp->from);
     else if (cp) folder.emplace(run, o.output, RunFolder::Origin{cp->scenePath, cp->key});
@@ -316,7 +337,7 @@ int main(int argc, char** argv)
                     "Scene file (JSON, docs/scene-format.md); with --resume optional (default: the one the "
                     "checkpoint names), and it must be unchanged");
     sim->add_option("-o,--output", o.output, "Output folder (created if missing; its parent must exist)");
-    sim->add_option("--resume", o.resume,
+    CLI::Option* resumeOption = sim->add_option("--resume", o.resume,
                     "Continue the run in this output folder from its checkpoint.bin (written every "
                     "output.checkpoint_every frames, on Ctrl-C and at the end): same frames, bitwise, as an "
                     "uninterrupted run. The scene, the files it references and --frames/--format must be as "
@@ -327,6 +348,10 @@ int main(int argc, char** argv)
         ->check(CLI::IsMember({"obj", "ply"}));
     sim->add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
     sim->add_flag("-q,--quiet", o.quiet, "No progress bar, no summary");
+    sim->add_flag("--overwrite", o.overwrite,
+                  "Replace an earlier run in the output folder: its frames, metrics.csv, jitter.csv and "
+                  "checkpoint.bin are removed (nothing else) once the scene has loaded")
+        ->excludes(resumeOption);
     sim->add_flag("--explain", o.explain, "Print the solver's effect list with parameters, then exit");
     sim->add_option("--quality", o.quality,
                     "Quality preset: substeps and every collider's contacts, search and response together "
@@ -404,6 +429,7 @@ int main(int argc, char** argv)
             ro.scene = co.scene;
             ro.output = out;
             ro.quiet = true;
+            ro.overwrite = true; // compare's own <response>/ runs: a rerun replaces them
             return runScene(ro, scene, std::chrono::steady_clock::now(), report);
         };
         return cli::runTool("sdfcloth", co.threads, [&] { return cli::compare(co, run, checkOutputFolder); });

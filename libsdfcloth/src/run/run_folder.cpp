@@ -17,7 +17,44 @@ namespace {
 /// metrics.csv (and jitter.csv) are rewritten every this many rows between checkpoints.
 constexpr int kCsvEvery = 20;
 
+/// Temp files of atomic writes (util/atomic_file.cpp: ".<name>.<8 hex>.tmp").
+bool isTempFile(const std::string& name)
+{
+    static const std::regex temp(R"(\..+\.[0-9a-f]{8}\.tmp)");
+    return std::regex_match(name, temp);
+}
+
+/// A file a run writes (RunFolder::runFiles).
+bool isRunFile(const std::string& name)
+{
+    static const std::regex frame(R"(frame\.[0-9]{4,}\.(obj|ply))");
+    return name == "metrics.csv" || name == "jitter.csv" || name == "checkpoint.bin" || std::regex_match(name, frame) ||
+           isTempFile(name);
+}
+
 } // namespace
+
+std::vector<std::string> RunFolder::runFiles(const std::string& dir)
+{
+    std::vector<std::string> names;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+        const std::string name = e.path().filename().string();
+        if (e.is_regular_file(ec) && isRunFile(name)) names.push_back(name);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+void RunFolder::removeRun(const std::string& dir)
+{
+    for (const std::string& name : runFiles(dir)) {
+        const fs::path p = fs::path(dir) / name;
+        std::error_code ec;
+        fs::remove(p, ec);
+        if (ec) throw IoError(p.string() + ": cannot remove the earlier run's file: " + ec.message());
+    }
+}
 
 std::string RunFolder::checkpointPath(const std::string& dir) { return (fs::path(dir) / "checkpoint.bin").string(); }
 
@@ -52,11 +89,10 @@ RunFolder::RunFolder(Run& run, std::string dir, Origin origin, const Checkpoint&
     mWritten = from.framesWritten;
     mFirst = from.frame;
     mCheckpointed = from.frame;
-    // Temp files of atomic writes (util/atomic_file.cpp: ".<name>.<8 hex>.tmp") a kill left.
-    static const std::regex temp(R"(\..+\.[0-9a-f]{8}\.tmp)");
+    // Temp files of atomic writes a kill left.
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(mDir, ec)) {
-        if (e.is_regular_file(ec) && std::regex_match(e.path().filename().string(), temp)) fs::remove(e.path(), ec);
+        if (e.is_regular_file(ec) && isTempFile(e.path().filename().string())) fs::remove(e.path(), ec);
     }
 }
 

@@ -18,6 +18,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace sdfcloth {
 
@@ -58,6 +59,14 @@ public:
 
     /// The path of checkpoint.bin in `dir`.
     static std::string checkpointPath(const std::string& dir);
+    /// The files a run wrote in `dir` (frame.<digits>.obj|ply, metrics.csv, jitter.csv,
+    /// checkpoint.bin, and the temp files of writes a kill interrupted), file names sorted;
+    /// empty when it holds none or does not exist. A new run into a folder that holds some
+    /// would mix its files with the old run's (an old run's later frames stay beside the new
+    /// ones), so `sdfcloth simulate` refuses such a folder unless told to replace the run.
+    static std::vector<std::string> runFiles(const std::string& dir);
+    /// Removes runFiles(dir) and nothing else. Throws IoError naming a file it cannot remove.
+    static void removeRun(const std::string& dir);
 
 private:
     /// The members both public constructors start from (the int only tells it apart).
