@@ -465,6 +465,56 @@ TEST(BuildSimulation, RefusesAGridThatIsNotALevelSet)
     }
 }
 
+TEST(BuildSimulation, RefusesALevelSetThatMeansSomethingElse)
+{
+    const std::string dir = test::scratchDir("BuildSimulation.Meaning");
+    initializeOpenVdb();
+    // A 3-voxel ball's worth of values: negative at the centre, positive around it.
+    const auto grid = [](float background, float inside, float outside) {
+        openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(background);
+        g->setGridClass(openvdb::GRID_LEVEL_SET);
+        g->setName("surface");
+        g->setTransform(openvdb::math::Transform::createLinearTransform(0.01));
+        for (int i = -2; i <= 2; ++i)
+            for (int j = -2; j <= 2; ++j)
+                for (int k = -2; k <= 2; ++k)
+                    g->tree().setValue(openvdb::Coord(i, j, k), i == 0 && j == 0 && k == 0 ? inside : outside);
+        return g;
+    };
+    struct Case {
+        const char* name;
+        openvdb::FloatGrid::Ptr grid;
+        const char* says;
+    };
+    const std::vector<Case> cases = {
+        {"inverted", grid(-0.03f, 0.01f, -0.01f), "sign is inverted"},
+        {"unsigned", grid(0.03f, 0.f, 0.01f), "unsigned distance field"},
+        {"empty", openvdb::FloatGrid::create(0.03f), "no active voxels"},
+    };
+    cases[2].grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        writeVdb(dir + "/" + c.name + ".vdb", {c.grid});
+        const SceneDesc scene = parseScene(std::string(R"({
+            "cloth": { "rectangle": { "columns": 3, "rows": 3 } },
+            "effects": { "colliders": [ { "sdf": { "vdb": ")") + c.name + R"(.vdb" } } ] } })",
+                                           dir, "meaning.json");
+        try {
+            buildSimulation(scene);
+            ADD_FAILURE() << "accepted";
+        } catch (const ValueError& e) {
+            const std::string what = e.what();
+            for (const std::string& needle : {std::string("meaning.json: effects.colliders[0].sdf.vdb"),
+                                              std::string(c.name) + ".vdb", std::string(c.says)})
+                EXPECT_NE(what.find(needle), std::string::npos) << needle << "\n" << what;
+        }
+    }
+    // The same ball with its sign the right way round is a collider.
+    writeVdb(dir + "/right.vdb", {grid(0.03f, -0.01f, 0.01f)});
+    EXPECT_NO_THROW(buildSimulation(parseScene(R"({ "cloth": { "rectangle": { "columns": 3, "rows": 3 } },
+        "effects": { "colliders": [ { "sdf": { "vdb": "right.vdb" } } ] } })", dir, "right.json")));
+}
+
 TEST(BuildSimulation, MeshClothIsTransformedAndItsPinsAreChecked)
 {
     const std::string meshPath = test::sourceDir() + "/data/meshes/uv-sphere.obj";

@@ -153,6 +153,8 @@ struct ShapeBuilder {
                              openvdb::GridBase::gridClassToString(grid->getGridClass()) +
                              "\"); bake one with sdfbake");
         }
+        if (const std::string problem = levelSetMeaningProblem(*grid); !problem.empty())
+            throw ValueError(where(scene, key + ".vdb") + d.path + ": grid \"" + grid->getName() + "\" " + problem);
         return withKeyPath(scene, key + ".vdb", [&] {
             VdbSdfSettings vs;
             vs.interpolation = d.interpolation;

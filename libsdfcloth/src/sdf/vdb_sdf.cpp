@@ -615,6 +615,29 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
     f.info.note = kFarNotYet;
 }
 
+std::string levelSetMeaningProblem(const openvdb::FloatGrid& grid)
+{
+    const auto fmt = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%g", v);
+        return std::string(buf);
+    };
+    if (grid.activeVoxelCount() == 0) return "has no active voxels: the collider would be nowhere";
+    const float background = grid.background();
+    if (!(background > 0.f)) {
+        return "has background " + fmt(background) +
+               ": a level set is positive outside, so its sign is inverted (negate its values, or rebake it with sdfbake)";
+    }
+    float least = std::numeric_limits<float>::infinity();
+    for (auto it = grid.cbeginValueOn(); it; ++it) least = std::min(least, *it);
+    if (!(least < 0.f)) {
+        return "has no value below 0 (least " + fmt(least) +
+               "): an unsigned distance field, with no inside for the cloth to stay out of (bake it with sdfbake, "
+               "which signs open meshes too)";
+    }
+    return {};
+}
+
 VdbSdf::~VdbSdf() = default;
 
 bool VdbSdf::farFieldBuilt() const { return mImpl->far.built(); }

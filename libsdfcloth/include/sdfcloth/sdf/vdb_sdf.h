@@ -50,6 +50,12 @@ struct VdbFarFieldInfo {
     std::string note;
 };
 
+/// What is wrong with `grid` as a collider's level set, when its data parse but mean something
+/// else: empty ("has no active voxels: the collider would be nowhere"), an inverted sign (a
+/// background <= 0: outside must be positive), or no inside (no value below 0: an unsigned
+/// distance field). Empty when none of these holds. One pass over the active values.
+std::string levelSetMeaningProblem(const openvdb::FloatGrid& grid);
+
 /// An Sdf over an openvdb::FloatGrid holding signed distances in world units (a level set:
 /// negative inside). Any linear (affine) transform is supported; frustum maps are refused.
 ///
