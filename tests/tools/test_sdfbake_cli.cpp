@@ -100,6 +100,28 @@ TEST(SdfbakeCli, UsageErrorsExitTwo)
     EXPECT_EQ(runCommand({kExe, "--version"}).exitCode, 0);
 }
 
+TEST(SdfbakeCli, RangeErrorsSayWhatIsWrongInOneLineAndOutOfRangeResolutionsAlike)
+{
+    const std::string dir = test::scratchDir("cli_ranges");
+    const std::string box = test::sourceDir() + "/data/meshes/box.obj";
+    // A flag's value that is not > 0: usage (2), one line naming the flag.
+    const auto zero = runCommand({kExe, box, "-o", dir + "/a.vdb", "--voxel-size", "0"});
+    EXPECT_EQ(zero.exitCode, 2);
+    EXPECT_NE(zero.err.find("--voxel-size: must be a number > 0, got '0'"), std::string::npos) << zero.err;
+    EXPECT_LT(zero.err.size(), 200u) << zero.err; // no 309-digit range
+    // --resolution's range is the bake's: 0 and 100000 are refused alike (1), naming the range.
+    for (const char* res : {"0", "3", "100000"}) {
+        const auto r = runCommand({kExe, box, "-o", dir + "/b.vdb", "--resolution", res});
+        EXPECT_EQ(r.exitCode, 1) << res << ": " << r.err;
+        EXPECT_NE(r.err.find("resolution: must be in [4, 65536]"), std::string::npos) << r.err;
+        EXPECT_FALSE(fs::exists(dir + "/b.vdb"));
+    }
+    // A mesh that is not there is "not found", not a hashing failure.
+    const auto missing = runCommand({kExe, dir + "/nope.obj", "-o", dir + "/c.vdb"});
+    EXPECT_EQ(missing.exitCode, 1);
+    EXPECT_NE(missing.err.find("nope.obj: file not found"), std::string::npos) << missing.err;
+}
+
 TEST(SdfbakeCli, BadInputExitsOneNamesTheFileAndWritesNothing)
 {
     const std::string dir = test::scratchDir("cli_bad");

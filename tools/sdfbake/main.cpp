@@ -6,6 +6,7 @@
 //
 // Exit codes: 0 ok, 1 bad input (unreadable/invalid mesh or grid, bad values), 2 bad usage,
 // 130 interrupted (Ctrl-C; nothing is written).
+#include "cli_checks.h"
 #include "cli_common.h"
 
 #include <sdfcloth/bake/accuracy.h>
@@ -35,7 +36,7 @@ struct Options {
     std::string output;
     std::string info;
     double voxelSize = 0.0;
-    int resolution = 0;
+    std::optional<int> resolution; // --resolution; the bake checks its range
     float band = 0.f, exteriorBand = 0.f, interiorBand = 0.f;
     std::string sign = "auto";
     int threads = 0;
@@ -90,7 +91,7 @@ int bake(const Options& o)
 {
     BakeSettings s;
     s.voxelSize = o.voxelSize;
-    if (o.resolution > 0) s.resolution = o.resolution;
+    if (o.resolution) s.resolution = *o.resolution;
     if (o.band > 0.f) s.exteriorBandVoxels = s.interiorBandVoxels = o.band;
     if (o.exteriorBand > 0.f) s.exteriorBandVoxels = o.exteriorBand;
     if (o.interiorBand > 0.f) s.interiorBandVoxels = o.interiorBand;
@@ -166,21 +167,21 @@ int main(int argc, char** argv)
     app.add_option("mesh", o.input, "Mesh file: OBJ, STL, PLY, OFF, glTF/GLB, ...");
     app.add_option("-o,--output", o.output, "Output .vdb (default: the mesh's path with .vdb)");
     auto* vs = app.add_option("--voxel-size", o.voxelSize, "Voxel edge length in world units")
-                   ->check(CLI::PositiveNumber);
-    auto* res = app.add_option("--resolution", o.resolution, "Voxels along the longest bbox axis (default 256)")
-                    ->check(CLI::PositiveNumber);
+                   ->check(cli::positiveNumber());
+    // Its range is the bake's own check (BakeSettings: [4, 65536]), so 0 and 100000 say the same.
+    auto* res = app.add_option("--resolution", o.resolution, "Voxels along the longest bbox axis, 4 to 65536 (default 256)");
     vs->excludes(res);
     auto* band = app.add_option("--band", o.band, "Narrow-band half-width in voxels, both sides (default 3)")
-                     ->check(CLI::PositiveNumber);
+                     ->check(cli::positiveNumber());
     app.add_option("--exterior-band", o.exteriorBand, "Exterior half-width in voxels")
         ->excludes(band)
-        ->check(CLI::PositiveNumber);
+        ->check(cli::positiveNumber());
     app.add_option("--interior-band", o.interiorBand, "Interior half-width in voxels")
         ->excludes(band)
-        ->check(CLI::PositiveNumber);
+        ->check(cli::positiveNumber());
     app.add_option("--sign", o.sign, "Sign method: auto (flood if watertight, else winding), flood, winding")
         ->check(CLI::IsMember({"auto", "flood", "winding"}));
-    app.add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    app.add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(cli::nonNegativeInteger());
     app.add_option("--max-voxels", o.maxVoxels, "Refuse bakes estimated above this many active voxels");
     app.add_flag("-q,--quiet", o.quiet, "No progress bar, no summary");
     app.add_flag("--no-accuracy", o.noAccuracy, "Skip the accuracy check against exact distances");

@@ -27,6 +27,7 @@
 // Exit codes: 0 ok, 1 bad input (unreadable or invalid scene, with the key path; a simulation
 // that went non-finite; an output that cannot be written), 2 bad usage, 130 interrupted (Ctrl-C;
 // the frames written so far and metrics.csv up to the last frame stay).
+#include "cli_checks.h"
 #include "cli_common.h"
 #include "bench_accuracy.h"
 #include "compare.h"
@@ -343,10 +344,10 @@ int main(int argc, char** argv)
                     "uninterrupted run. The scene, the files it references and --frames/--format must be as "
                     "when the run started (exit 1 otherwise); the overrides are taken from the checkpoint");
     sim->add_option("--frames", o.frames, "Frames to simulate (default: the scene's \"frames\")")
-        ->check(CLI::PositiveNumber);
+        ->check(cli::positiveNumber());
     sim->add_option("--format", o.format, "Frame file format (default: the scene's output.format)")
         ->check(CLI::IsMember({"obj", "ply"}));
-    sim->add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    sim->add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(cli::nonNegativeInteger());
     sim->add_flag("-q,--quiet", o.quiet, "No progress bar, no summary");
     sim->add_flag("--overwrite", o.overwrite,
                   "Replace an earlier run in the output folder: its frames, metrics.csv, jitter.csv and "
@@ -372,8 +373,8 @@ int main(int argc, char** argv)
             return std::string();
         });
     cmp->add_option("--frames", co.frames, "Frames to simulate (default: the scene's \"frames\")")
-        ->check(CLI::PositiveNumber);
-    cmp->add_option("--threads", co.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+        ->check(cli::positiveNumber());
+    cmp->add_option("--threads", co.threads, "Worker threads (0: all cores)")->check(cli::nonNegativeInteger());
     cmp->add_flag("-q,--quiet", co.quiet, "No progress, no table (the files are still written)");
     cli::AccuracyOptions ao;
     CLI::App* bench = app.add_subcommand("bench", "Measurements of the solver itself");
@@ -383,10 +384,10 @@ int main(int argc, char** argv)
     acc->add_option("-o,--output", ao.output, "Report folder: report.csv, report.md, *.png")->required();
     acc->add_flag("--quick", ao.quick, "Fewer values, at most 120 frames, 1 repeat (under 2 minutes on 2 cores)");
     acc->add_option("--repeats", ao.repeats, "Timed runs per setting, median (default 3, --quick 1)")
-        ->check(CLI::PositiveNumber);
+        ->check(cli::positiveNumber());
     acc->add_option("--frames", ao.frames, "Frames per run (default: the scene's; --quick at most 120)")
-        ->check(CLI::PositiveNumber);
-    acc->add_option("--threads", ao.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+        ->check(cli::positiveNumber());
+    acc->add_option("--threads", ao.threads, "Worker threads (0: all cores)")->check(cli::nonNegativeInteger());
     acc->add_flag("-q,--quiet", ao.quiet, "No progress, no summary (the files are still written)");
     acc->add_flag("--meshes", ao.meshes, "Also bake team meshes and measure them against their exact distance");
     acc->add_option("--mesh-dir", ao.meshDir, "Where the meshes are (default ../shared/data/meshes)");
@@ -395,9 +396,9 @@ int main(int argc, char** argv)
     rob->add_option("cases", ro.cases, "Case file (default: tests/hard/cases.json of the source tree)");
     rob->add_option("--case", ro.only, "Run only this case (repeatable)");
     rob->add_option("--frames-scale", ro.framesScale, "Scale every case's frames and windows by this (default 1)")
-        ->check(CLI::PositiveNumber);
+        ->check(cli::positiveNumber());
     rob->add_option("-o,--output", ro.output, "Report folder: robustness.csv, robustness.md (default: robustness)");
-    rob->add_option("--threads", ro.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    rob->add_option("--threads", ro.threads, "Worker threads (0: all cores)")->check(cli::nonNegativeInteger());
     rob->add_flag("-q,--quiet", ro.quiet, "No progress, no table (the files are still written)");
     rob->add_option("--doc", ro.doc, "Also write the table into this page's marked section (docs/robustness.md)");
     rob->add_option("--doc-section", ro.docSection,

@@ -29,7 +29,10 @@ std::string contentHash(const void* data, std::size_t size)
 std::string fileContentHash(const std::string& path)
 {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path + ": cannot open for hashing: " + std::strerror(errno));
+    if (!in) {
+        const int err = errno;
+        throw IoError(path + (err == ENOENT ? std::string(": file not found") : ": cannot read: " + std::string(std::strerror(err))));
+    }
     XXH3_state_t* state = XXH3_createState();
     XXH3_128bits_reset(state);
     std::vector<char> buf(1 << 20);

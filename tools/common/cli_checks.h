@@ -1,0 +1,42 @@
+// Option checks for the CLIs whose messages say what is wrong in one line: CLI11's own
+// PositiveNumber prints its range as "0.000000 to 1797693134862315708...000000" (309 digits).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <string>
+
+namespace sdfcloth::cli {
+
+/// A number > 0 ("--voxel-size: must be a number > 0, got 0"; CLI11 names the option).
+inline CLI::Validator positiveNumber()
+{
+    return CLI::Validator(
+        [](std::string& s) {
+            std::size_t used = 0;
+            double v = 0.0;
+            try {
+                v = std::stod(s, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used != s.size() || !(v > 0.0) || !std::isfinite(v)) return "must be a number > 0, got '" + s + "'";
+            return std::string();
+        },
+        "> 0", "positive");
+}
+
+/// A whole number >= 0 ("--threads: must be a whole number >= 0, got '-1'").
+inline CLI::Validator nonNegativeInteger()
+{
+    return CLI::Validator(
+        [](std::string& s) {
+            const bool digits = !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+            if (!digits) return "must be a whole number >= 0, got '" + s + "'";
+            return std::string();
+        },
+        ">= 0", "non-negative");
+}
+
+} // namespace sdfcloth::cli
