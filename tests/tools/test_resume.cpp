@@ -254,11 +254,28 @@ TEST(Resume, ChangedSceneOrOverridesOrDamagedCheckpointIsRefused)
     EXPECT_EQ(r.exitCode, 0) << r.err;
 
     // Other overrides than the run's own.
-    r = runCommand({kSimExe, "simulate", "--resume", out, "--frames", "20"});
+    r = runCommand({kSimExe, "simulate", "--resume", out, "--format", "ply"});
     EXPECT_EQ(r.exitCode, 1);
-    EXPECT_NE(r.err.find("--frames 20 differs"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--format ply differs"), std::string::npos) << r.err;
     r = runCommand({kSimExe, "simulate", "--resume", out, "--frames", "14"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
+
+    // --frames moves the end: the finished 14-frame run extended to 20 is the 20-frame run,
+    // bitwise (frames, metrics but its clock column, jitter); an end it has passed is refused.
+    r = runCommand({kSimExe, "simulate", "--resume", out, "--frames", "20", "--quiet"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string whole = dir + "/whole";
+    ASSERT_EQ(runCommand({kSimExe, "simulate", scene, "-o", whole, "--quiet", "--frames", "20"}).exitCode, 0);
+    const auto extended = filesIn(out), straight = filesIn(whole);
+    for (const auto& [name, bytes] : straight) {
+        if (name == "checkpoint.bin") continue; // it records the run's own history (14, then 20 frames)
+        ASSERT_TRUE(extended.count(name)) << name;
+        if (name == "metrics.csv") EXPECT_EQ(test::withoutStepSeconds(extended.at(name)), test::withoutStepSeconds(bytes));
+        else EXPECT_EQ(extended.at(name), bytes) << name;
+    }
+    r = runCommand({kSimExe, "simulate", "--resume", out, "--frames", "18"});
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_NE(r.err.find("--frames 18: the run is already at frame 20"), std::string::npos) << r.err;
 
     // A changed scene file (the stored path, or given again).
     std::string text = test::readFile(scene);

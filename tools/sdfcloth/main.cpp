@@ -190,8 +190,18 @@ int resume(const SimulateOptions& o, std::chrono::steady_clock::time_point tStar
         throw IoError(cp.path + ": no checkpoint to resume from (a run writes one at frame 0)");
     }
     const Checkpoint saved = readCheckpoint(cp.path);
-    // Overrides come from the checkpoint; any given again must say the same.
+    // Overrides come from the checkpoint; any given again must say the same, but --frames,
+    // which moves the run's end (extends a finished run): the frames before it are the same
+    // either way.
+    std::vector<std::pair<std::string, std::string>> overrides = saved.key.overrides;
+    const bool newEnd = o.frames > 0 && o.frames != saved.frames;
+    if (newEnd) {
+        const auto it = std::find_if(overrides.begin(), overrides.end(), [](const auto& p) { return p.first == "frames"; });
+        if (it != overrides.end()) it->second = std::to_string(o.frames);
+        else overrides.insert(overrides.begin(), {"frames", std::to_string(o.frames)});
+    }
     for (const auto& given : overridesOf(o)) {
+        if (given.first == "frames") continue;
         bool same = false;
         for (const auto& s : saved.key.overrides) same = same || s == given;
         if (!same) {
@@ -203,15 +213,22 @@ int resume(const SimulateOptions& o, std::chrono::steady_clock::time_point tStar
     }
     const std::string scenePath = o.scene.empty() ? saved.scenePath : o.scene;
     SceneDesc scene = loadScene(scenePath);
-    applyOverrides(scene, saved.key.overrides, cp.path);
+    applyOverrides(scene, overrides, cp.path);
     cp.scenePath = fs::absolute(scenePath).lexically_normal().string();
-    cp.key = makeCheckpointKey(scenePath, scene, saved.key.overrides);
-    checkCheckpointKey(saved.key, cp.key, cp.path + " (scene " + scenePath + ")");
-    if (saved.frames != scene.frames) {
+    cp.key = makeCheckpointKey(scenePath, scene, overrides);
+    CheckpointKey expected = saved.key;
+    expected.overrides = overrides;
+    checkCheckpointKey(expected, cp.key, cp.path + " (scene " + scenePath + ")");
+    if (newEnd && !(scene.frames > saved.frame)) {
+        throw CheckpointError(CheckpointError::Kind::Mismatch, cp.path + ": --frames " + std::to_string(o.frames) +
+                                                                   ": the run is already at frame " +
+                                                                   std::to_string(saved.frame) + " (give more to extend it)");
+    }
+    if (!newEnd && saved.frames != scene.frames) {
         throw CheckpointError(CheckpointError::Kind::Mismatch, cp.path + ": the run has " + std::to_string(saved.frames) +
                                                                    " frames, the scene " + std::to_string(scene.frames));
     }
-    if (saved.frame == saved.frames) {
+    if (saved.frame == scene.frames) {
         if (!o.quiet) std::printf("sdfcloth: %s: the run is complete (%d frames); nothing to resume\n", out.c_str(), saved.frames);
         return cli::kExitOk;
     }
@@ -341,8 +358,9 @@ int main(int argc, char** argv)
     CLI::Option* resumeOption = sim->add_option("--resume", o.resume,
                     "Continue the run in this output folder from its checkpoint.bin (written every "
                     "output.checkpoint_every frames, on Ctrl-C and at the end): same frames, bitwise, as an "
-                    "uninterrupted run. The scene, the files it references and --frames/--format must be as "
-                    "when the run started (exit 1 otherwise); the overrides are taken from the checkpoint");
+                    "uninterrupted run. The scene, the files it references and --format/--quality must be as "
+                    "when the run started (exit 1 otherwise); the overrides are taken from the checkpoint. "
+                    "--frames N moves the run's end: a finished run is extended to frame N");
     sim->add_option("--frames", o.frames, "Frames to simulate (default: the scene's \"frames\")")
         ->check(cli::positiveNumber());
     sim->add_option("--format", o.format, "Frame file format (default: the scene's output.format)")
