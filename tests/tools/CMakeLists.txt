@@ -14,6 +14,19 @@ if(SDFCLOTH_DEBIAN_PYTHON)
 test -s '${CMAKE_CURRENT_BINARY_DIR}/render-run/run.png' && \
 ! '${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' '${CMAKE_CURRENT_BINARY_DIR}/no-such-run'")
   set_tests_properties(tools.render_run_picture PROPERTIES LABELS unit TIMEOUT 120)
+  # A PLY run: the last frame by number (frame.10000 after frame.5000, not before as text
+  # sorts), read from the binary PLY with the run's vertex and triangle counts.
+  add_test(NAME tools.render_run_ply
+    COMMAND bash -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/render-ply' && \
+'$<TARGET_FILE:sdfcloth_cli>' simulate '${PROJECT_SOURCE_DIR}/data/scenes/hang.json' -o '${CMAKE_CURRENT_BINARY_DIR}/render-ply' --frames 4 --format ply --quiet && \
+cd '${CMAKE_CURRENT_BINARY_DIR}/render-ply' && cp frame.0004.ply frame.5000.ply && cp frame.0000.ply frame.10000.ply && \
+'${SDFCLOTH_DEBIAN_PYTHON}' -c \"import sys; sys.path.insert(0, '${PROJECT_SOURCE_DIR}/tools/plot'); import render_run as r; \
+names = sorted(['frame.5000.ply', 'frame.10000.ply', 'frame.0004.obj'], key=r.frame_number); \
+assert names == ['frame.0004.obj', 'frame.5000.ply', 'frame.10000.ply'], names; \
+x, t = r.read_ply('frame.10000.ply'); assert x.shape == (441, 3) and t.shape == (800, 3) and t.max() == 440, (x.shape, t.shape); \
+assert abs(x[:, 1].max() - 2.0) < 1e-6, x[:, 1].max()\" && \
+'${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' . && test -s run.png")
+  set_tests_properties(tools.render_run_ply PROPERTIES LABELS unit TIMEOUT 120)
 endif()
 sdfcloth_add_test(test_sdfcloth_compare test_sdfcloth_compare.cpp)
 target_compile_definitions(test_sdfcloth_compare PRIVATE SDFCLOTH_EXE="$<TARGET_FILE:sdfcloth_cli>")

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""Draws a picture of a `sdfcloth simulate` run: the last frame as a shaded surface, and the
-energies and peak speed per frame from metrics.csv.
+"""Draws a picture of a `sdfcloth simulate` run: the last frame (OBJ or PLY, frames ordered by
+number) as a shaded surface, and the energies and peak speed per frame from metrics.csv.
 
 usage: render_run.py OUTDIR [-o picture.png] [--title TEXT]
 
@@ -32,6 +32,27 @@ def read_obj(path):
     return np.array(verts, dtype=float), np.array(tris, dtype=int)
 
 
+def read_ply(path):
+    """(V,3) positions and (T,3) triangles of a frame PLY written by sdfcloth (binary little
+    endian: float x y z nx ny nz per vertex, uchar 3 + uint indices per face)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode("ascii").splitlines()
+    counts = {ln.split()[1]: int(ln.split()[2]) for ln in header if ln.startswith("element ")}
+    props = [ln.split()[-1] for ln in header if ln.startswith("property float")]
+    nv, nt = counts["vertex"], counts["face"]
+    v = np.frombuffer(data, dtype="<f4", count=nv * len(props), offset=end).reshape(nv, len(props))
+    faces = np.frombuffer(data, dtype=np.dtype([("n", "u1"), ("i", "<u4", 3)]), count=nt,
+                          offset=end + v.nbytes)
+    return v[:, :3].astype(float), faces["i"].astype(int)
+
+
+def frame_number(path):
+    """The frame index in frame.<digits>.<ext>: frames sort by it, not as text (10000 after 5000)."""
+    return int(os.path.basename(path).split(".")[1])
+
+
 def read_metrics(path):
     with open(path) as f:
         rows = list(csv.DictReader(f))
@@ -46,11 +67,12 @@ def main():
     ap.add_argument("--title", default=None)
     args = ap.parse_args()
 
-    frames = sorted(glob.glob(os.path.join(args.outdir, "frame.*.obj")))
+    frames = sorted((p for ext in ("obj", "ply") for p in glob.glob(os.path.join(args.outdir, f"frame.*.{ext}"))
+                     if os.path.basename(p).split(".")[1].isdigit()), key=frame_number)
     metrics = os.path.join(args.outdir, "metrics.csv")
     if not frames or not os.path.exists(metrics):
-        sys.exit(f"render_run.py: {args.outdir}: no frame.*.obj or metrics.csv (run sdfcloth simulate first)")
-    x, t = read_obj(frames[-1])
+        sys.exit(f"render_run.py: {args.outdir}: no frame.*.obj, frame.*.ply or metrics.csv (run sdfcloth simulate first)")
+    x, t = (read_ply if frames[-1].endswith(".ply") else read_obj)(frames[-1])
     time, ke, pe, vmax = read_metrics(metrics)
 
     fig = plt.figure(figsize=(12, 5))
