@@ -1,6 +1,6 @@
 // Scene: a validated scene description (docs/scene-format.md), from a JSON file or a dict.
 // Both go through the library's parser, so the validation and its messages are the CLI's:
-// "<source>: effects.colliders[0].thickness: must be > 0".
+// "<source>: effects.colliders[0].thickness: must be >= 0, got -0.01".
 #include "bindings.h"
 #include "scene_object.h"
 

@@ -582,6 +582,8 @@ const std::vector<BadCase> kBadCases = {
     {"WrongTypeNull", R"({"cloth": {"rectangle": {"width": null}}})", Kind::Format, "cloth.rectangle.width: must be a number, got null"},
     {"NegativeColliderThickness", withEffects(R"({"colliders": [{"sdf": {"plane": {}}}, {"sdf": {"plane": {}}, "thickness": -0.01}]})"),
      Kind::Value, "effects.colliders[1].thickness: must be >= 0, got -0.01"},
+    {"NegativeFriction", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "friction": -5, "static_friction": 0.3, "dynamic_friction": 0.3}]})"),
+     Kind::Value, "effects.colliders[0].friction: must be >= 0, got -5"},
     {"ZeroSearchStep", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"step_size": 0}}]})"),
      Kind::Value, "effects.colliders[0].search.step_size: must be > 0, got 0"},
     {"ZeroDensity", "{" + kRect + R"(, "material": {"density": 0}})", Kind::Value, "material.density: must be > 0, got 0"},

@@ -247,7 +247,8 @@ TEST(Resume, ChangedSceneOrOverridesOrDamagedCheckpointIsRefused)
     const std::string dir = test::scratchDir("resume-refused");
     const std::string scene = killScene(dir, 20);
     const std::string out = dir + "/out";
-    ASSERT_EQ(runCommand({kSimExe, "simulate", scene, "-o", out, "--quiet", "--frames", "14"}).exitCode, 0);
+    // 13 frames: the last is off the output.every = 2 grid, and written all the same.
+    ASSERT_EQ(runCommand({kSimExe, "simulate", scene, "-o", out, "--quiet", "--frames", "13"}).exitCode, 0);
 
     // The scene path may be given again; unchanged, a finished run has nothing to do.
     auto r = runCommand({kSimExe, "simulate", scene, "--resume", out});
@@ -257,18 +258,24 @@ TEST(Resume, ChangedSceneOrOverridesOrDamagedCheckpointIsRefused)
     r = runCommand({kSimExe, "simulate", "--resume", out, "--format", "ply"});
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_NE(r.err.find("--format ply differs"), std::string::npos) << r.err;
-    r = runCommand({kSimExe, "simulate", "--resume", out, "--frames", "14"});
+    r = runCommand({kSimExe, "simulate", "--resume", out, "--frames", "13"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
 
-    // --frames moves the end: the finished 14-frame run extended to 20 is the 20-frame run,
+    // --frames moves the end: the finished 13-frame run extended to 20 is the 20-frame run,
     // bitwise (frames, metrics but its clock column, jitter); an end it has passed is refused.
     r = runCommand({kSimExe, "simulate", "--resume", out, "--frames", "20", "--quiet"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::string whole = dir + "/whole";
     ASSERT_EQ(runCommand({kSimExe, "simulate", scene, "-o", whole, "--quiet", "--frames", "20"}).exitCode, 0);
     const auto extended = filesIn(out), straight = filesIn(whole);
+    // The same files both ways: the finished run's frame 13, written off the output.every
+    // grid, is gone.
+    std::set<std::string> a, b;
+    for (const auto& f : extended) a.insert(f.first);
+    for (const auto& f : straight) b.insert(f.first);
+    EXPECT_EQ(a, b);
     for (const auto& [name, bytes] : straight) {
-        if (name == "checkpoint.bin") continue; // it records the run's own history (14, then 20 frames)
+        if (name == "checkpoint.bin") continue; // it records the run's own history (13, then 20 frames)
         ASSERT_TRUE(extended.count(name)) << name;
         if (name == "metrics.csv") EXPECT_EQ(test::withoutStepSeconds(extended.at(name)), test::withoutStepSeconds(bytes));
         else EXPECT_EQ(extended.at(name), bytes) << name;

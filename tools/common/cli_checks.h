@@ -27,6 +27,18 @@ inline CLI::Validator positiveNumber()
         "> 0", "positive");
 }
 
+/// A whole number > 0 ("--frames: must be a whole number > 0, got '2.5'").
+inline CLI::Validator positiveInteger()
+{
+    return CLI::Validator(
+        [](std::string& s) {
+            const bool digits = !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+            if (!digits || s.find_first_not_of('0') == std::string::npos) return "must be a whole number > 0, got '" + s + "'";
+            return std::string();
+        },
+        "> 0", "positive integer");
+}
+
 /// A whole number >= 0 ("--threads: must be a whole number >= 0, got '-1'").
 inline CLI::Validator nonNegativeInteger()
 {

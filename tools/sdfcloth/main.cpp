@@ -362,7 +362,7 @@ int main(int argc, char** argv)
                     "when the run started (exit 1 otherwise); the overrides are taken from the checkpoint. "
                     "--frames N moves the run's end: a finished run is extended to frame N");
     sim->add_option("--frames", o.frames, "Frames to simulate (default: the scene's \"frames\")")
-        ->check(cli::positiveNumber());
+        ->check(cli::positiveInteger());
     sim->add_option("--format", o.format, "Frame file format (default: the scene's output.format)")
         ->check(CLI::IsMember({"obj", "ply"}));
     sim->add_option("--threads", o.threads, "Worker threads (0: all cores)")->check(cli::nonNegativeInteger());
@@ -391,7 +391,7 @@ int main(int argc, char** argv)
             return std::string();
         });
     cmp->add_option("--frames", co.frames, "Frames to simulate (default: the scene's \"frames\")")
-        ->check(cli::positiveNumber());
+        ->check(cli::positiveInteger());
     cmp->add_option("--threads", co.threads, "Worker threads (0: all cores)")->check(cli::nonNegativeInteger());
     cmp->add_flag("-q,--quiet", co.quiet, "No progress, no table (the files are still written)");
     cli::AccuracyOptions ao;
@@ -402,9 +402,9 @@ int main(int argc, char** argv)
     acc->add_option("-o,--output", ao.output, "Report folder: report.csv, report.md, *.png")->required();
     acc->add_flag("--quick", ao.quick, "Fewer values, at most 120 frames, 1 repeat (under 2 minutes on 2 cores)");
     acc->add_option("--repeats", ao.repeats, "Timed runs per setting, median (default 3, --quick 1)")
-        ->check(cli::positiveNumber());
+        ->check(cli::positiveInteger());
     acc->add_option("--frames", ao.frames, "Frames per run (default: the scene's; --quick at most 120)")
-        ->check(cli::positiveNumber());
+        ->check(cli::positiveInteger());
     acc->add_option("--threads", ao.threads, "Worker threads (0: all cores)")->check(cli::nonNegativeInteger());
     acc->add_flag("-q,--quiet", ao.quiet, "No progress, no summary (the files are still written)");
     acc->add_flag("--meshes", ao.meshes, "Also bake team meshes and measure them against their exact distance");

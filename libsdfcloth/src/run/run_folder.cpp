@@ -94,6 +94,12 @@ RunFolder::RunFolder(Run& run, std::string dir, Origin origin, const Checkpoint&
     for (const auto& e : fs::directory_iterator(mDir, ec)) {
         if (e.is_regular_file(ec) && isTempFile(e.path().filename().string())) fs::remove(e.path(), ec);
     }
+    // A finished run wrote its last frame even off the output.every grid; extended, it is a
+    // longer run, which writes no file there: that one goes, so the folder is the longer run's.
+    const int every = std::max(1, mRun.scene().output.every);
+    if (from.frame == from.frames && mRun.scene().frames > from.frames && from.frame % every != 0) {
+        if (fs::remove(frameFileName(mDir, from.frame, mRun.scene().output.format), ec)) --mWritten;
+    }
 }
 
 void RunFolder::writeFrameFile()

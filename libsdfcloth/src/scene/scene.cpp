@@ -695,6 +695,9 @@ public:
                 // "friction" sets both coefficients; the specific keys override it (read after it).
                 opt(x[i], q, "friction", [&](const Json& y, const std::string& r) {
                     cs.staticFriction = cs.dynamicFriction = floatValue(y, r);
+                    // Both coefficients' check, reported at the key that set them (the
+                    // specific keys may override them afterwards).
+                    if (const SettingCheck issue = checkNonNegative("friction", cs.staticFriction)) valueError(r, issue->problem);
                 });
                 opt(x[i], q, "static_friction", [&](const Json& y, const std::string& r) { cs.staticFriction = floatValue(y, r); });
                 opt(x[i], q, "dynamic_friction", [&](const Json& y, const std::string& r) { cs.dynamicFriction = floatValue(y, r); });

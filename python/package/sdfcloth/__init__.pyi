@@ -169,7 +169,7 @@ def _bench_cpp_sample(grid: Grid, points: ArrayLike, repeats: int = 5) -> float:
 # ---- scenes and simulation ----
 class Scene:
     """A validated scene (docs/scene-format.md). Errors name the source and the key path, the
-    CLI's messages: "scene: effects.colliders[0].thickness: must be > 0"."""
+    CLI's messages: "scene: effects.colliders[0].thickness: must be >= 0, got -0.01"."""
     @staticmethod
     def from_file(path: PathLike) -> Scene:
         """Reads a scene JSON file; relative paths inside resolve against its folder."""

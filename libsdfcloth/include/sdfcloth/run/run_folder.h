@@ -38,7 +38,9 @@ public:
 
     /// Continues a run in `dir` from its checkpoint `from` (read from dir/checkpoint.bin and
     /// checked against `origin` by the caller): restores `run` (Run::restoreFrom) and the
-    /// metrics rows, and removes the temp files of writes a kill interrupted.
+    /// metrics rows, and removes the temp files of writes a kill interrupted. `run`'s scene may
+    /// end later than the checkpoint's run (it is extended): a finished run's last frame file,
+    /// written off the output.every grid, is then removed, as the longer run writes none there.
     RunFolder(Run& run, std::string dir, Origin origin, const Checkpoint& from);
 
     /// Records the frame `run` has just stepped to: its metrics row, jitter.csv every 20th
