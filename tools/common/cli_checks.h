@@ -27,28 +27,25 @@ inline CLI::Validator positiveNumber()
         "> 0", "positive");
 }
 
-/// A whole number > 0 ("--frames: must be a whole number > 0, got '2.5'").
-inline CLI::Validator positiveInteger()
+/// A whole number, > 0 or >= 0 (zeroAllowed): digits only, so a sign, a fraction or an
+/// exponent is refused in one line ("--frames: must be a whole number > 0, got '2.5'").
+inline CLI::Validator wholeNumber(bool zeroAllowed)
 {
+    const std::string bound = zeroAllowed ? ">= 0" : "> 0";
     return CLI::Validator(
-        [](std::string& s) {
+        [zeroAllowed, bound](std::string& s) {
             const bool digits = !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
-            if (!digits || s.find_first_not_of('0') == std::string::npos) return "must be a whole number > 0, got '" + s + "'";
+            const bool zero = digits && s.find_first_not_of('0') == std::string::npos;
+            if (!digits || (zero && !zeroAllowed)) return "must be a whole number " + bound + ", got '" + s + "'";
             return std::string();
         },
-        "> 0", "positive integer");
+        bound, zeroAllowed ? "non-negative" : "positive integer");
 }
 
-/// A whole number >= 0 ("--threads: must be a whole number >= 0, got '-1'").
-inline CLI::Validator nonNegativeInteger()
-{
-    return CLI::Validator(
-        [](std::string& s) {
-            const bool digits = !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
-            if (!digits) return "must be a whole number >= 0, got '" + s + "'";
-            return std::string();
-        },
-        ">= 0", "non-negative");
-}
+/// A whole number > 0 (--frames, --repeats).
+inline CLI::Validator positiveInteger() { return wholeNumber(false); }
+
+/// A whole number >= 0 (--threads: "--threads: must be a whole number >= 0, got '-1'").
+inline CLI::Validator nonNegativeInteger() { return wholeNumber(true); }
 
 } // namespace sdfcloth::cli
