@@ -206,9 +206,7 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 # numbers: docs/robustness.md). ctest passes the slice's among them only while they fail, so a
 # fix must update this list.
 EXPECTED_FAIL = {
-    "drop-stanford-bunny-256": "one edge stretches to 18.9% for a frame (bound 15%); p99 2.3%",
-    "drop-fandisk-256": "one edge sliding over a crease stretches to 15.1% for a frame (bound 15%; 22.1% with trilinear reads); p99 2.2%",
-    "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 6.0% (bound 5%)",
+    "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
 }
 for c in cases:
     if c["name"] in EXPECTED_FAIL:

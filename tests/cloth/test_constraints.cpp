@@ -159,6 +159,49 @@ TEST(Distance, CompliantCorrectionMagnitude)
     }
 }
 
+TEST(StrainLimit, PullsAnOverlongEdgeToTheLimitAndLeavesTheRestAlone)
+{
+    std::mt19937 rng(4);
+    int pulled = 0;
+    for (int t = 0; t < 400; ++t) {
+        const Vec3f a = randomVec(rng, 1), b = randomVec(rng, 1);
+        const float w0 = float(rng() % 100) / 10.f, w1 = 0.1f + float(rng() % 100) / 10.f;
+        const float rest = 0.05f + float(rng() % 100) / 50.f, maxStrain = 0.01f + float(rng() % 50) / 100.f;
+        const double limit = (1.0 + maxStrain) * rest, len = dlen(a - b);
+        Correction2 d{Vec3f{7, 7, 7}, Vec3f{7, 7, 7}};
+        const bool moved = strainLimitCorrection(a, b, w0, w1, rest, maxStrain, &d);
+        if (len <= limit) {
+            // Within the limit: nothing to do, *out untouched.
+            EXPECT_FALSE(moved) << "len " << len << " limit " << limit;
+            EXPECT_EQ(d.dx0, (Vec3f{7, 7, 7}));
+            continue;
+        }
+        ++pulled;
+        ASSERT_TRUE(moved);
+        EXPECT_NEAR(dlen((a + d.dx0) - (b + d.dx1)), limit, 4e-6 * (1 + limit));
+        // Split by inverse mass along the edge (a pinned end, w0 = 0, stays).
+        EXPECT_LT(dlen(d.dx0 * w1 + d.dx1 * w0), 1e-5 * (dlen(d.dx1) + 1e-6));
+        EXPECT_LT(dlen(cross(d.dx1, a - b)), 1e-5 * dlen(d.dx1) * dlen(a - b) + 1e-9);
+        if (w0 == 0.f) EXPECT_EQ(d.dx0, Vec3f{});
+    }
+    EXPECT_GT(pulled, 100);
+}
+
+TEST(StrainLimit, DegenerateInputDoesNothing)
+{
+    const Vec3f p{1, 2, 3}, q{3, 2, 3};
+    Correction2 d;
+    EXPECT_FALSE(strainLimitCorrection(p, q, 0.f, 0.f, 1.f, 0.1f, &d)); // both pinned
+    EXPECT_FALSE(strainLimitCorrection(p, p, 1.f, 1.f, 0.f, 0.1f, &d)); // coincident, rest 0
+    EXPECT_FALSE(strainLimitCorrection(p, Vec3f{INFINITY, 0, 0}, 1.f, 1.f, 1.f, 0.1f, &d));
+    EXPECT_FALSE(strainLimitCorrection(p, Vec3f{NAN, 0, 0}, 1.f, 1.f, 1.f, 0.1f, &d));
+    // Exactly at the limit (2 = 1.0 * 2): nothing to do.
+    EXPECT_FALSE(strainLimitCorrection(p, q, 1.f, 1.f, 1.f, 1.f, &d));
+    ASSERT_TRUE(strainLimitCorrection(p, q, 1.f, 1.f, 1.f, 0.5f, &d));
+    EXPECT_FLOAT_EQ(d.dx0.x, 0.25f);
+    EXPECT_FLOAT_EQ(d.dx1.x, -0.25f);
+}
+
 TEST(Distance, DegenerateInputGivesZero)
 {
     const Vec3f p{1, 2, 3};

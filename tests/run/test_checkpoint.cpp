@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstring>
 #include <fstream>
 
@@ -188,7 +190,7 @@ TEST(Checkpoint, RestoredSimulationContinuesBitwise)
     EXPECT_FALSE(c.jitter.empty());
     c.metricsCsv = first.csv.text();
     c.metricsRows = first.csv.rows();
-    ASSERT_FALSE(c.effects.back().data.empty() && c.effects[c.effects.size() - 2].data.empty())
+    ASSERT_TRUE(std::any_of(c.effects.begin(), c.effects.end(), [](const EffectState& e) { return !e.data.empty(); }))
         << "the collider keeps its stats";
     const Checkpoint back = parseCheckpointFile(checkpointFileBytes(c), "ck");
 

@@ -68,6 +68,7 @@ std::vector<std::string> expectedNames(const SceneDesc& scene)
     for (std::size_t i = 0; i < e.pins.size(); ++i) n.push_back("pins");
     for (std::size_t i = 0; i < e.kinematicPins.size(); ++i) n.push_back("kinematic_pins");
     for (std::size_t i = 0; i < e.colliders.size(); ++i) n.push_back("collider");
+    if (e.stretch && e.stretch->strainLimit) n.push_back("strain_limit");
     if (e.damping) n.push_back("damping");
     return n;
 }
@@ -106,11 +107,12 @@ TEST(BuildSimulation, EveryShippedSceneBuildsExactlyTheEffectsItNames)
         std::vector<std::string> names;
     };
     const std::vector<Case> cases = {
-        {"drag-plane.json", {"gravity", "stretch", "shear", "bending", "kinematic_pins", "collider"}},
-        {"drape-box.json", {"gravity", "stretch", "shear", "bending", "collider", "collider"}},
-        {"drape-sphere.json", {"gravity", "stretch", "shear", "bending", "collider", "collider", "damping"}},
-        {"flag-wind.json", {"gravity", "wind", "stretch", "shear", "bending", "pins"}},
-        {"hang.json", {"gravity", "stretch", "shear", "bending", "pins", "damping"}},
+        {"drag-plane.json", {"gravity", "stretch", "shear", "bending", "kinematic_pins", "collider", "strain_limit"}},
+        {"drape-box.json", {"gravity", "stretch", "shear", "bending", "collider", "collider", "strain_limit"}},
+        {"drape-sphere.json",
+         {"gravity", "stretch", "shear", "bending", "collider", "collider", "strain_limit", "damping"}},
+        {"flag-wind.json", {"gravity", "wind", "stretch", "shear", "bending", "pins", "strain_limit"}},
+        {"hang.json", {"gravity", "stretch", "shear", "bending", "pins", "strain_limit", "damping"}},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.file);
@@ -147,7 +149,7 @@ TEST(BuildSimulation, BakedBoxSceneBuildsFromAFreshBake)
     const SceneDesc scene = loadScene(dir + "/drape-box-vdb.json");
     Simulation sim = buildSimulation(scene);
     EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "shear", "bending", "collider",
-                                                          "collider"}));
+                                                          "collider", "strain_limit"}));
     EXPECT_NE(sim.solver->explain().find("box.vdb"), std::string::npos) << sim.solver->explain();
     for (int f = 0; f < 5; ++f) sim.solver->step(sim.state, sim.frameDt);
     EXPECT_TRUE(allFinite(sim.state));
@@ -160,7 +162,7 @@ TEST(BuildSimulation, OnlyTheNamedEffectsAreBuilt)
         "effects": { "stretch": {}, "gravity": {} }
     })", "", "gs.json");
     const Simulation sim = buildSimulation(scene);
-    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch"}));
+    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "strain_limit"}));
     EXPECT_EQ(sim.solver->model().vertexCount(), 20u);
     EXPECT_EQ(sim.solver->settings().substeps, 20);
     EXPECT_EQ(sim.frameDt, 0.01f);
@@ -190,7 +192,7 @@ TEST(BuildSimulation, EffectsComeInTheDocumentedOrderWhateverTheFileOrder)
     const Simulation sim = buildSimulation(scene);
     EXPECT_EQ(effectNames(sim),
               (std::vector<std::string>{"gravity", "wind", "stretch", "shear", "bending", "pins", "pins",
-                                        "kinematic_pins", "collider", "collider", "damping"}));
+                                        "kinematic_pins", "collider", "collider", "strain_limit", "damping"}));
     EXPECT_EQ(sim.solver->settings().substeps, 3);
     EXPECT_EQ(sim.frameDt, float(1.0 / 50.0));
     // Pins and kinematic pins took the vertices' inverse mass; no other vertex lost it.
@@ -523,7 +525,7 @@ TEST(BuildSimulation, MeshClothIsTransformedAndItsPinsAreChecked)
     const SceneDesc ok = parseScene(base + R"( "effects": { "gravity": {}, "stretch": {}, "bending": {},
         "pins": [ { "vertices": [0, 1985] } ] } })", "", "mesh.json");
     const Simulation sim = buildSimulation(ok);
-    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "bending", "pins"}));
+    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "bending", "pins", "strain_limit"}));
     const ClothModel& m = sim.solver->model();
     ASSERT_EQ(m.vertexCount(), 1986u);
     EXPECT_EQ(m.gridRows, 0);

@@ -210,6 +210,14 @@ TEST(SceneParse, StretchAndShearIterationsDefaultAndRange)
     const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"iterations": 5}, "shear": {"iterations": 1}}})");
     EXPECT_EQ(s.effects.stretch->iterations, 5);
     EXPECT_EQ(s.effects.shear->iterations, 1);
+    // The strain limit comes with stretch unless the scene turns it off or sets its own.
+    ASSERT_TRUE(d.effects.stretch->strainLimit.has_value());
+    EXPECT_EQ(*d.effects.stretch->strainLimit, kDefaultStrainLimit);
+    EXPECT_FALSE(parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"strain_limit": false}}})")
+                     .effects.stretch->strainLimit.has_value());
+    EXPECT_EQ(*parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"strain_limit": 0.2}}})")
+                   .effects.stretch->strainLimit,
+              0.2f);
     // The default bending model follows the cloth: flat rectangles isometric, meshes dihedral.
     EXPECT_EQ(d.material.bending, BendingModel::Isometric);
     EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "material": {"bending": "dihedral"}})").material.bending,
@@ -586,6 +594,12 @@ const std::vector<BadCase> kBadCases = {
      Kind::Value, "effects.colliders[0].friction: must be >= 0, got -5"},
     {"ZeroSearchStep", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"step_size": 0}}]})"),
      Kind::Value, "effects.colliders[0].search.step_size: must be > 0, got 0"},
+    {"ZeroStrainLimit", withEffects(R"({"stretch": {"strain_limit": 0}})"), Kind::Value,
+     "effects.stretch.strain_limit: must be > 0, got 0"},
+    {"PercentStrainLimit", withEffects(R"({"stretch": {"strain_limit": 15}})"), Kind::Value,
+     "effects.stretch.strain_limit: must be <= 10 (a fraction: 0.08 is 8 %), got 15"},
+    {"StrainLimitTrue", withEffects(R"({"stretch": {"strain_limit": true}})"), Kind::Format,
+     "effects.stretch.strain_limit: must be a number (the largest strain, e.g. 0.08) or false, got a boolean"},
     {"ZeroDensity", "{" + kRect + R"(, "material": {"density": 0}})", Kind::Value, "material.density: must be > 0, got 0"},
     {"NegativeCompliance", "{" + kRect + R"(, "material": {"bend_compliance": -1}})", Kind::Value, "material.bend_compliance: must be >= 0"},
     {"OverflowToInfinity", "{" + kRect + ",\n" + R"("frame_rate": 1e999})", Kind::Format, "line 2, column 15: number overflow parsing '1e999'"},

@@ -349,6 +349,73 @@ TEST(Bending, WrinkledClothFlattensAndKeepsMomentum)
     }
 }
 
+/// The largest edge strain |x_a - x_b| / rest - 1 (stretch only; compression is not limited).
+double maxEdgeStrain(const ClothModel& m, const ClothState& s)
+{
+    double worst = -1;
+    for (const Edge& e : m.edges) {
+        const double rest = length(m.rest.positions[e[0]] - m.rest.positions[e[1]]);
+        worst = std::max(worst, length(s.x[e[0]] - s.x[e[1]]) / rest - 1.0);
+    }
+    return worst;
+}
+
+TEST(StrainLimit, CapsEveryEdgeAndTouchesNoEdgeWithinIt)
+{
+    const ClothModel m = grid(25, 25);
+    StrainLimitEffect limit(m, 0.08f);
+    EXPECT_EQ(limit.name(), "strain_limit");
+    EXPECT_EQ(limit.phases(), unsigned(Effect::Constraints));
+    EXPECT_NE(limit.describe().find(std::to_string(m.edges.size()) + " edges at most 8 % longer"), std::string::npos)
+        << limit.describe();
+    const SubstepContext ctx{1.f / 300.f, 0.0, 0};
+    // Within the limit everywhere (5 %): not a bit changes.
+    ClothState s = makeRestState(m);
+    for (Vec3f& p : s.x) p = Vec3f{1.05f * p.x, p.y, 1.05f * p.z};
+    const std::vector<Vec3f> before = s.x;
+    limit.project(m, s, ctx);
+    EXPECT_EQ(std::memcmp(before.data(), s.x.data(), before.size() * sizeof(Vec3f)), 0);
+    // One vertex pulled out of the resting cloth by 30 % of an edge: back within the limit
+    // (to round-off) after a few projections, and never longer than it started.
+    ClothState one = makeRestState(m);
+    const std::uint32_t v = 12 * 25 + 12;
+    one.x[v].y += 0.3f * length(m.rest.positions[v] - m.rest.positions[v + 1]) * 3.f;
+    const double initial = maxEdgeStrain(m, one);
+    ASSERT_GT(initial, 0.3);
+    std::printf("one vertex out: max strain %.3f", initial);
+    for (int k = 1; k <= 8; ++k) {
+        limit.project(m, one, ctx);
+        const double now = maxEdgeStrain(m, one);
+        std::printf(" -> %.4f", now);
+        EXPECT_LE(now, initial) << "projection " << k;
+    }
+    std::printf("\n");
+    EXPECT_LT(maxEdgeStrain(m, one), 0.08 + 1e-4);
+    // The whole cloth stretched 30 %: Gauss-Seidel carries the cap across the cloth in many sweeps.
+    ClothState all = makeRestState(m);
+    for (Vec3f& p : all.x) p = Vec3f{1.3f * p.x, p.y, 1.3f * p.z};
+    for (int k = 0; k < 1000; ++k) limit.project(m, all, ctx);
+    EXPECT_LT(maxEdgeStrain(m, all), 0.08 + 1e-3);
+    EXPECT_THROW(StrainLimitEffect(m, 0.f), ValueError);
+    EXPECT_THROW(StrainLimitEffect(m, -0.1f), ValueError);
+    EXPECT_THROW(StrainLimitEffect(m, NAN), ValueError);
+}
+
+TEST(StrainLimit, PinnedVerticesStay)
+{
+    ClothModel m = grid(9, 9);
+    m.invMass[0] = 0.f;
+    m.invMass[8] = 0.f;
+    ClothState s = makeRestState(m);
+    s.x[40].y -= 0.05f; // the middle pulled down
+    const Vec3f pinned0 = s.x[0], pinned8 = s.x[8];
+    StrainLimitEffect limit(m, 0.05f);
+    for (int k = 0; k < 50; ++k) limit.project(m, s, {1.f / 300.f, 0.0, 0});
+    EXPECT_EQ(s.x[0], pinned0);
+    EXPECT_EQ(s.x[8], pinned8);
+    EXPECT_LT(maxEdgeStrain(m, s), 0.05 + 1e-4);
+}
+
 TEST(Effects, ProjectionIsBitwiseIdenticalAtOneAndTwoThreads)
 {
     const ClothModel m = grid(64, 64);
@@ -357,6 +424,7 @@ TEST(Effects, ProjectionIsBitwiseIdenticalAtOneAndTwoThreads)
     effects.push_back(makeShearEffect(m, 1e-4f));
     effects.push_back(makeBendingEffect(m, 1e-3f, BendingModel::Dihedral));
     effects.push_back(makeBendingEffect(m, 1e-3f, BendingModel::Isometric));
+    effects.push_back(std::make_unique<StrainLimitEffect>(m, 0.001f));
     ClothState start = makeRestState(m);
     std::mt19937 rng(8);
     std::uniform_real_distribution<float> u(-0.004f, 0.004f);
@@ -381,6 +449,7 @@ TEST(Effects, RejectMismatchedStates)
     ClothState s = makeRestState(m);
     s.x.pop_back();
     EXPECT_THROW(e->project(m, s, {0.01f, 0.0, 0}), ValueError);
+    EXPECT_THROW(StrainLimitEffect(m, 0.1f).project(m, s, {0.01f, 0.0, 0}), ValueError);
     EXPECT_THROW(DistanceEffect(m, {{0, 0}}, {1.f}, 0.f), ValueError);
     EXPECT_THROW(DistanceEffect(m, {{0, 1}}, {}, 0.f), ValueError);
     EXPECT_THROW(DistanceEffect(m, {{0, 99}}, {1.f}, 0.f), ValueError);

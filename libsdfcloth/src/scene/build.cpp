@@ -333,6 +333,12 @@ Simulation buildSimulation(const SceneDesc& scene)
         colliders.push_back(collider.get());
         effects.push_back(std::move(collider));
     }
+    // After the colliders: the last say on an edge's length in a substep (sim/stretch.h).
+    if (fx.stretch && fx.stretch->strainLimit) {
+        effects.push_back(withKeyPath(scene, "effects.stretch.strain_limit", [&] {
+            return std::unique_ptr<Effect>(std::make_unique<StrainLimitEffect>(model, *fx.stretch->strainLimit));
+        }));
+    }
     if (fx.damping) {
         effects.push_back(withKeyPath(scene, "effects.damping",
                                       [&] { return makeDampingEffect(fx.damping->coefficientPerS); }));

@@ -624,10 +624,20 @@ public:
             e.wind = w;
         });
         opt(v, path, "stretch", [&](const Json& x, const std::string& p) {
-            checkKeys(x, p, {"compliance", "iterations"});
+            checkKeys(x, p, {"compliance", "iterations", "strain_limit"});
             StretchDesc s{mat.stretchCompliance};
             opt(x, p, "compliance", [&](const Json& y, const std::string& q) { s.compliance = nonNegative(y, q); });
             opt(x, p, "iterations", [&](const Json& y, const std::string& q) { s.iterations = int(integer(y, q, 1, kMaxStretchIterations)); });
+            opt(x, p, "strain_limit", [&](const Json& y, const std::string& q) {
+                if (y.is_boolean() && !y.get<bool>()) {
+                    s.strainLimit.reset();
+                    return;
+                }
+                if (!y.is_number()) formatError(q, std::string("must be a number (the largest strain, e.g. 0.08) or false, got ") + typeName(y));
+                const float limit = positive(y, q);
+                if (limit > kMaxStrainLimit) valueError(q, "must be <= " + fmt(kMaxStrainLimit) + " (a fraction: 0.08 is 8 %), got " + fmt(y.get<double>()));
+                s.strainLimit = limit;
+            });
             e.stretch = s;
         });
         opt(v, path, "shear", [&](const Json& x, const std::string& p) {
@@ -1011,7 +1021,8 @@ std::string describeScene(const SceneDesc& s)
         o << "wind: " << v3(e.wind->velocityMPerS) << " m/s, drag " << fmt(e.wind->drag) << ", lift " << fmt(e.wind->lift)
           << ", air " << fmt(e.wind->airDensityKgPerM3) << " kg/m^3\n";
     if (e.stretch)
-        o << "stretch: compliance " << fmt(e.stretch->compliance) << " m/N, " << e.stretch->iterations << " iterations\n";
+        o << "stretch: compliance " << fmt(e.stretch->compliance) << " m/N, " << e.stretch->iterations << " iterations, "
+          << (e.stretch->strainLimit ? "strain limit " + fmt(*e.stretch->strainLimit) : std::string("no strain limit")) << "\n";
     if (e.shear) o << "shear: compliance " << fmt(e.shear->compliance) << " m/N, " << e.shear->iterations << " iterations\n";
     if (e.bending) o << "bending: " << toString(e.bending->model) << ", compliance " << fmt(e.bending->compliance) << " 1/(N m)\n";
     for (const auto& p : e.pins) o << "pin: " << p.vertices.size() << " vertices\n";

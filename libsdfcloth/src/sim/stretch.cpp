@@ -45,6 +45,26 @@ std::vector<float> restLengthsOf(const ClothModel& model, const std::vector<Edge
     return rest;
 }
 
+void checkVertexCount(const std::string& name, std::size_t builtFor, const ClothModel& model, const ClothState& state)
+{
+    if (state.x.size() != builtFor || model.invMass.size() != builtFor)
+        throw ValueError(name + ": built for " + std::to_string(builtFor) + " vertices, given a state of " +
+                         std::to_string(state.x.size()) + " and a model of " + std::to_string(model.invMass.size()));
+}
+
+/// One Gauss-Seidel sweep: f(i) for every constraint i in colour order, each colour in
+/// parallel. Within a colour no two constraints share a vertex, so each reads and writes only
+/// its own positions: any split of the range gives the same bits.
+template <class F>
+void sweepColours(const Coloring& coloring, F&& f)
+{
+    for (std::size_t c = 0; c < coloring.colorCount(); ++c)
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(coloring.offsets[c], coloring.offsets[c + 1], 256),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i) f(i);
+                          });
+}
+
 } // namespace
 
 DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs, std::vector<float> restLengths,
@@ -89,10 +109,7 @@ std::string DistanceEffect::describe() const
 
 void DistanceEffect::project(const ClothModel& model, ClothState& state, const SubstepContext& ctx)
 {
-    if (state.x.size() != mVertexCount || model.invMass.size() != mVertexCount)
-        throw ValueError(mName + ": built for " + std::to_string(mVertexCount) + " vertices, given a state of " +
-                         std::to_string(state.x.size()) + " and a model of " +
-                         std::to_string(model.invMass.size()));
+    checkVertexCount(mName, mVertexCount, model, state);
     Vec3f* x = state.x.data();
     const float* w = model.invMass.data();
     const float alpha = mCompliance, h = ctx.h;
@@ -106,23 +123,16 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
         lambda = mLambda.data();
     }
     for (int sweep = 0; sweep < mIterations; ++sweep) {
-        for (std::size_t c = 0; c < mColoring.colorCount(); ++c) {
-            // Within a colour no two constraints share a vertex, so each reads and writes only its
-            // own two positions: any split of the range gives the same bits.
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(mColoring.offsets[c], mColoring.offsets[c + 1], 256),
-                              [&](const tbb::blocked_range<std::size_t>& r) {
-                                  for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                                      const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
-                                      float wa = w[a], wb = w[b];
-                                      clampMassRatio(wa, wb);
-                                      float none = 0.f;
-                                      const Correction2 d = distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i], alpha,
-                                                                               h, lambda ? lambda[i] : none);
-                                      x[a] += d.dx0;
-                                      x[b] += d.dx1;
-                                  }
-                              });
-        }
+        sweepColours(mColoring, [&](std::size_t i) {
+            const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+            float wa = w[a], wb = w[b];
+            clampMassRatio(wa, wb);
+            float none = 0.f;
+            const Correction2 d =
+                distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i], alpha, h, lambda ? lambda[i] : none);
+            x[a] += d.dx0;
+            x[b] += d.dx1;
+        });
     }
 }
 
@@ -132,6 +142,48 @@ std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float
     std::vector<float> rest = restLengthsOf(model, model.edges);
     return std::make_unique<DistanceEffect>(model, model.edges, std::move(rest), compliance, "stretch", "edges",
                                             iterations);
+}
+
+StrainLimitEffect::StrainLimitEffect(const ClothModel& model, float maxStrain)
+    : mMaxStrain(maxStrain), mVertexCount(model.vertexCount())
+{
+    if (!std::isfinite(maxStrain) || !(maxStrain > 0.f))
+        throw ValueError("strain limit: the largest strain must be finite and > 0, got " + std::to_string(maxStrain));
+    const std::vector<float> rest = restLengthsOf(model, model.edges);
+    mColoring = colorConstraints(model.edges.empty() ? nullptr : model.edges.front().data(), model.edges.size(), 2,
+                                 mVertexCount);
+    mColoredPairs.reserve(model.edges.size());
+    mColoredRest.reserve(model.edges.size());
+    for (const std::uint32_t k : mColoring.order) {
+        mColoredPairs.push_back(model.edges[k]);
+        mColoredRest.push_back(rest[k]);
+    }
+}
+
+std::string StrainLimitEffect::describe() const
+{
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "strain limit: %zu edges at most %g %% longer than at rest, %d sweeps, %zu colours",
+                  mColoredPairs.size(), double(mMaxStrain) * 100.0, kStrainLimitSweeps, mColoring.colorCount());
+    return buf;
+}
+
+void StrainLimitEffect::project(const ClothModel& model, ClothState& state, const SubstepContext&)
+{
+    checkVertexCount("strain limit", mVertexCount, model, state);
+    Vec3f* x = state.x.data();
+    const float* w = model.invMass.data();
+    for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep) {
+        sweepColours(mColoring, [&](std::size_t i) {
+            const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+            float wa = w[a], wb = w[b];
+            clampMassRatio(wa, wb);
+            Correction2 d;
+            if (!strainLimitCorrection(x[a], x[b], wa, wb, mColoredRest[i], mMaxStrain, &d)) return;
+            x[a] += d.dx0;
+            x[b] += d.dx1;
+        });
+    }
 }
 
 std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance, int iterations)

@@ -34,6 +34,14 @@ inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0
 inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest,
                                       float compliance, float h, float& lambda);
 
+/// Strain limit (Provot 1995): the inequality C = |x0 - x1| - (1 + maxStrain) rest <= 0
+/// (metres; maxStrain a fraction, 0.08 = 8 %), projected rigidly where violated:
+/// dx0 = -w0 / (w0 + w1) C n, dx1 = +w1 / (w0 + w1) C n, n = (x0 - x1) / |x0 - x1|.
+/// Returns false, leaving *out alone, where there is nothing to do: C <= 0, both inverse
+/// masses zero, or a non-finite input or result.
+inline bool strainLimitCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float maxStrain,
+                                  Correction2* out);
+
 /// Dihedral-angle bending over a hinge (x0, x1: the shared edge; x2, x3: the opposite
 /// corners), C = dihedralAngle(x) - restAngle (radians); compliance in rad^2/(N m) (the
 /// inverse of a stiffness in N m/rad^2); after Mueller et al. 2007, Appendix A, with the
@@ -155,6 +163,25 @@ inline Correction2 distanceCorrection(const Vec3f& x0, const Vec3f& x1, float w0
 {
     float lambda = 0.f; // a single iteration: the multiplier starts, and ends, here
     return distanceCorrection(x0, x1, w0, w1, rest, compliance, h, lambda);
+}
+
+inline bool strainLimitCorrection(const Vec3f& x0, const Vec3f& x1, float w0, float w1, float rest, float maxStrain,
+                                  Correction2* out)
+{
+    using namespace constraints_detail;
+    const D3 d = toD(x0) - toD(x1);
+    const double len2 = norm2(d);
+    const double limit = (1.0 + double(maxStrain)) * double(rest);
+    // Most edges are within the limit: they cost one squared length and no square root.
+    if (!(len2 > limit * limit)) return false;
+    const double len = std::sqrt(len2);
+    const double wSum = double(w0) + double(w1);
+    if (!(wSum > 0.0) || !std::isfinite(len)) return false;
+    const D3 n = d * ((len - limit) / (len * wSum));
+    const Correction2 c{toF(n * -double(w0)), toF(n * double(w1))};
+    if (!isFinite(c.dx0) || !isFinite(c.dx1)) return false;
+    *out = c;
+    return true;
 }
 
 inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, const std::array<float, 4>& w,

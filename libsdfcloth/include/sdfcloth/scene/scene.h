@@ -106,9 +106,16 @@ constexpr double kDefaultSubstepS = 1.0 / 2000.0;
 constexpr int kDefaultStretchIterations = 4;
 constexpr int kMaxStretchIterations = 100;
 
+/// The largest edge strain a cloth with stretch keeps unless the scene sets "strain_limit"
+/// (a fraction; StrainLimitEffect, docs/method.md "Strain limit"), and the largest it may set.
+constexpr float kDefaultStrainLimit = 0.08f;
+constexpr float kMaxStrainLimit = 10.f;
+
 struct StretchDesc {
     float compliance = 0.f; ///< m/N, >= 0 (from material.stretch_compliance unless given)
     int iterations = kDefaultStretchIterations; ///< sweeps per substep, 1 .. kMaxStretchIterations
+    /// Largest edge strain (fraction, (0, kMaxStrainLimit]) held after the colliders; none: off.
+    std::optional<float> strainLimit = kDefaultStrainLimit;
 };
 struct ShearDesc {
     float compliance = 0.f; ///< m/N, >= 0 (from material.shear_compliance unless given)

@@ -66,6 +66,38 @@ private:
     std::vector<float> mLambda; // (P) multipliers of the current substep, colour order (scratch)
 };
 
+/// Gauss-Seidel sweeps of the strain limit per substep (docs/method.md, "Strain limit").
+constexpr int kStrainLimitSweeps = 2;
+
+/// A strain limit on every model edge: |x_a - x_b| <= (1 + maxStrain) rest_k, rest lengths from
+/// model.rest, projected rigidly (strainLimitCorrection) in kStrainLimitSweeps Gauss-Seidel
+/// sweeps, colour by colour (bitwise identical at any thread count). Joins the Constraints
+/// phase; the scene builds it after the colliders, so an edge that a contact's push or friction
+/// left stretched past the limit is pulled back before the velocities are taken from the
+/// positions. Pairs are projected with the inverse masses clamped as DistanceEffect does
+/// (kMaxDistanceMassRatio); pinned ends stay put. An edge within the limit is not touched.
+class StrainLimitEffect : public Effect {
+public:
+    /// maxStrain: a fraction (0.08 = 8 %), finite and > 0. Throws ValueError otherwise.
+    StrainLimitEffect(const ClothModel& model, float maxStrain);
+
+    std::string name() const override { return "strain_limit"; }
+    /// e.g. "strain limit: 840 edges at most 8 % longer than at rest, 2 sweeps, 7 colours".
+    std::string describe() const override;
+    unsigned phases() const override { return Constraints; }
+    /// Throws ValueError when the state or model does not have this effect's vertex count.
+    void project(const ClothModel& model, ClothState& state, const SubstepContext& ctx) override;
+
+    float maxStrain() const { return mMaxStrain; }
+
+private:
+    float mMaxStrain;
+    std::size_t mVertexCount;
+    Coloring mColoring;
+    std::vector<Edge> mColoredPairs; // model.edges in colour order (mColoring.order)
+    std::vector<float> mColoredRest;
+};
+
 /// Stretch: one distance constraint per model edge (model.edges), rest lengths from
 /// model.rest. compliance in m/N. Throws ValueError for compliance < 0 or non-finite.
 std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance, int iterations = 1);
