@@ -1,6 +1,7 @@
 # libsdfcloth: the library every tool, test and binding links.
 
 add_library(sdfcloth
+  src/scene/json_reader.cpp
   src/scene/scene.cpp
   src/util/atomic_file.cpp
   src/util/errors.cpp
@@ -67,10 +68,11 @@ target_include_directories(sdfcloth PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(sdfcloth PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# OpenVDB and TBB appear in public headers (grids, the bake's result); assimp and xxhash do not.
+# OpenVDB and TBB appear in public headers (grids, the bake's result), and so does nlohmann's
+# json (scene/json_reader.h); assimp and xxhash do not.
 target_link_libraries(sdfcloth
-  PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
-  PRIVATE assimp::assimp PkgConfig::XXHASH nlohmann_json::nlohmann_json)
+  PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads nlohmann_json::nlohmann_json
+  PRIVATE assimp::assimp PkgConfig::XXHASH)
 target_compile_options(sdfcloth PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-unused-parameter>)
 # GCC lets every function of a shared library be interposed, so calls between its own inline
 # functions (NanoVDB's and OpenVDB's accessors, our kernels) go through the PLT and are not

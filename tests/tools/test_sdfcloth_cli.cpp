@@ -499,3 +499,39 @@ TEST(SimMetrics, ContactColumnsSumOverColliders)
     EXPECT_NEAR(std::stod(cols.at("mean_penetration_m")[0]), 0.002, 1e-9);
     EXPECT_EQ(cols.at("contact_overflow")[0], "8");
 }
+
+// ---- sdfcloth robustness: bad case files ----------------------------------------------------
+
+TEST(SdfclothRobustness, ABadCaseFileIsRefusedNamingTheKeyAndWritesNothing)
+{
+    // The case reader is the scene parser's (scene/json_reader.h): the same messages, duplicate
+    // keys refused, exit 2 before any case runs or anything is written.
+    const std::string dir = test::scratchDir("RobustnessBadCases");
+    const std::string scene = test::shippedScene("hang.json");
+    const std::string head = R"({"cases": [{"name": "a", "what": "x", "scene": ")" + scene + R"(", "kind": "drape")";
+    const std::vector<std::pair<std::string, std::string>> bad = {
+        {"{\"cases\": [], \"extra\": 1}", "extra: unknown key (allowed here: version, description, cases)"},
+        {R"({"version": 2, "cases": []})", "version: must be 1"},
+        {R"({"cases": []})", "cases: must not be empty"},
+        {R"({"description": "no cases"})", "cases: missing required key"},
+        {R"({"cases": [{"name": "a", "name": "b"}]})", "cases[0].name: duplicate key"},
+        {head + R"(, "windows": {"strain": "0.5"}}]})", "cases[0].windows.strain: must be a number, got a string"},
+        {head + R"(, "measure": {"every": 0}}]})", "cases[0].measure.every: must be in [1, 1000000], got 0"},
+        {head + R"(, "kind": "drop"}]})", "cases[0].kind: duplicate key"},
+        {head + R"(, "thresholds": {"strain_max": 0.3}}]})",
+         "cases[0].thresholds.strain_max: overrides a default without a reason (threshold_reasons.strain_max)"},
+        {head + "}, " + head.substr(11) + "}]}", "cases[1].name: 'a' is used twice"},
+        {head + R"(, "expect": "fail"}]})", "cases[0].reason: an expected failure needs a reason"},
+        {"{\"cases\": [1, 2", "parse error at line 1, column 16: syntax error"}, // not JSON
+    };
+    for (const auto& [json, message] : bad) {
+        SCOPED_TRACE(json);
+        writeFile(dir + "/c.json", json);
+        const std::string out = dir + "/out";
+        const auto r = runCommand({kExe, "robustness", dir + "/c.json", "-o", out, "--quiet"});
+        EXPECT_EQ(r.exitCode, 2) << r.err;
+        EXPECT_NE(r.err.find("c.json: " + message), std::string::npos) << r.err;
+        EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+        EXPECT_FALSE(fs::exists(out)) << "wrote " << out;
+    }
+}

@@ -7,6 +7,7 @@
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/run/run.h>
 #include <sdfcloth/scene/build.h>
+#include <sdfcloth/scene/json_reader.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sdf/mesh_sdf.h>
 #include <sdfcloth/sdf/vdb_sdf.h>
@@ -15,8 +16,6 @@
 #include <sdfcloth/sim/penetration.h>
 #include <sdfcloth/util/atomic_file.h>
 #include <sdfcloth/util/errors.h>
-
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -31,7 +30,6 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
-using Json = nlohmann::json;
 
 namespace sdfcloth::cli {
 
@@ -97,73 +95,43 @@ struct Case {
 
 // ---- strict case-file parsing ---------------------------------------------------------------
 
-struct CaseParser {
-    std::string file, dir;
+/// The case file's reader: the scene parser's (scene/json_reader.h), so its messages read the
+/// same; loadCases turns what it throws into a CaseFileError.
+struct CaseParser : JsonReader {
+    using JsonReader::JsonReader;
 
-    [[noreturn]] void fail(const std::string& path, const std::string& what) const
-    {
-        throw CaseFileError(file + ": " + path + ": " + what);
-    }
-    void keys(const Json& v, const std::string& path, std::initializer_list<const char*> allowed) const
-    {
-        if (!v.is_object()) fail(path, "must be an object");
-        for (auto it = v.begin(); it != v.end(); ++it) {
-            bool ok = false;
-            for (const char* a : allowed) ok = ok || it.key() == a;
-            if (!ok) {
-                std::string list;
-                for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-                fail(path + "." + it.key(), "unknown key (allowed here: " + list + ")");
-            }
-        }
-    }
-    std::string str(const Json& v, const std::string& path) const
-    {
-        if (!v.is_string()) fail(path, "must be a string");
-        return v.get<std::string>();
-    }
-    double num(const Json& v, const std::string& path, double lo, double hi) const
-    {
-        if (!v.is_number()) fail(path, "must be a number");
-        const double d = v.get<double>();
-        if (!std::isfinite(d) || d < lo || d > hi) {
-            std::ostringstream s;
-            s << "must be in [" << lo << ", " << hi << "], got " << d;
-            fail(path, s.str());
-        }
-        return d;
-    }
+    [[noreturn]] void fail(const std::string& path, const std::string& what) const { valueError(path, what); }
     std::string path(const Json& v, const std::string& p) const
     {
-        const fs::path f(str(v, p));
-        return (f.is_absolute() ? f : fs::path(dir) / f).lexically_normal().string();
+        const fs::path f(string(v, p));
+        return (f.is_absolute() ? f : fs::path(baseDir()) / f).lexically_normal().string();
     }
     std::pair<double, double> window(const Json& v, const std::string& p) const
     {
         if (!v.is_array() || v.size() != 2) fail(p, "must be [start, end] in s");
-        const double a = num(v[0], p + "[0]", 0, 1e9), b = num(v[1], p + "[1]", 0, 1e9);
+        const double a = numberIn(v[0], p + "[0]", 0, 1e9), b = numberIn(v[1], p + "[1]", 0, 1e9);
         if (!(b > a)) fail(p, "end must be after start");
         return {a, b};
     }
 
     Case parseCase(const Json& c, const std::string& p) const
     {
-        keys(c, p, {"name", "what", "scene", "kind", "bake", "windows", "jitter_collider", "measure", "thresholds",
+        checkKeys(c, p, {"name", "what", "scene", "kind", "bake", "windows", "jitter_collider", "measure", "thresholds",
                     "threshold_reasons", "labels", "expect", "reason", "quality"});
         Case k;
         for (const char* req : {"name", "what", "scene", "kind"})
             if (!c.contains(req)) fail(p + "." + req, "missing required key");
-        k.name = str(c["name"], p + ".name");
+        k.name = string(c["name"], p + ".name");
         if (k.name.empty() || k.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-.") != std::string::npos)
             fail(p + ".name", "must be lower-case letters, digits, '-' and '.', got '" + k.name + "'");
-        k.what = str(c["what"], p + ".what");
+        k.what = string(c["what"], p + ".what");
         k.scene = path(c["scene"], p + ".scene");
-        k.kind = str(c["kind"], p + ".kind");
+        k.kind = string(c["kind"], p + ".kind");
         static const std::set<std::string> kinds = {"resting", "impact", "recovery", "squeeze", "long", "stability", "drape", "sweep"};
         if (!kinds.count(k.kind))
             fail(p + ".kind", "must be resting, impact, recovery, squeeze, long, stability, drape or sweep, got '" + k.kind + "'");
         if (c.contains("quality")) {
-            const std::string q = str(c["quality"], p + ".quality");
+            const std::string q = string(c["quality"], p + ".quality");
             try {
                 k.quality = qualityPresetFromString(q);
             } catch (const Error&) {
@@ -173,60 +141,60 @@ struct CaseParser {
         if (c.contains("bake")) {
             const Json& b = c["bake"];
             const std::string q = p + ".bake";
-            keys(b, q, {"collider", "mesh", "scale", "translate", "voxel_size", "exterior_voxels", "interior_voxels"});
+            checkKeys(b, q, {"collider", "mesh", "scale", "translate", "voxel_size", "exterior_voxels", "interior_voxels"});
             Bake d;
             if (!b.contains("mesh")) fail(q + ".mesh", "missing required key");
             if (!b.contains("voxel_size")) fail(q + ".voxel_size", "missing required key");
             d.mesh = path(b["mesh"], q + ".mesh");
-            d.voxelSizeM = num(b["voxel_size"], q + ".voxel_size", 1e-6, 1e3);
-            if (b.contains("collider")) d.collider = std::size_t(num(b["collider"], q + ".collider", 0, 1e6));
-            if (b.contains("scale")) d.scale = float(num(b["scale"], q + ".scale", 1e-9, 1e9));
+            d.voxelSizeM = numberIn(b["voxel_size"], q + ".voxel_size", 1e-6, 1e3);
+            if (b.contains("collider")) d.collider = std::size_t(numberIn(b["collider"], q + ".collider", 0, 1e6));
+            if (b.contains("scale")) d.scale = float(numberIn(b["scale"], q + ".scale", 1e-9, 1e9));
             if (b.contains("translate")) {
                 const Json& t = b["translate"];
                 if (!t.is_array() || t.size() != 3) fail(q + ".translate", "must be [x, y, z] in m");
-                for (int a = 0; a < 3; ++a) d.translate[a] = float(num(t[a], q + ".translate", -1e9, 1e9));
+                for (int a = 0; a < 3; ++a) d.translate[a] = float(numberIn(t[a], q + ".translate", -1e9, 1e9));
             }
-            if (b.contains("exterior_voxels")) d.exteriorVoxels = float(num(b["exterior_voxels"], q + ".exterior_voxels", 1, 1000));
-            if (b.contains("interior_voxels")) d.interiorVoxels = float(num(b["interior_voxels"], q + ".interior_voxels", 1, 1000));
+            if (b.contains("exterior_voxels")) d.exteriorVoxels = float(numberIn(b["exterior_voxels"], q + ".exterior_voxels", 1, 1000));
+            if (b.contains("interior_voxels")) d.interiorVoxels = float(numberIn(b["interior_voxels"], q + ".interior_voxels", 1, 1000));
             k.bake = d;
         }
         if (c.contains("windows")) {
             const Json& w = c["windows"];
             const std::string q = p + ".windows";
-            keys(w, q, {"rest", "penetration", "early", "late", "strain", "settle"});
-            if (w.contains("rest")) k.restS = num(w["rest"], q + ".rest", 0, 1e9);
-            if (w.contains("strain")) k.strainFromS = num(w["strain"], q + ".strain", 0, 1e9);
-            if (w.contains("settle")) k.settleS = num(w["settle"], q + ".settle", 0, 1e9);
-            if (w.contains("penetration")) k.penetrationFromS = num(w["penetration"], q + ".penetration", 0, 1e9);
+            checkKeys(w, q, {"rest", "penetration", "early", "late", "strain", "settle"});
+            if (w.contains("rest")) k.restS = numberIn(w["rest"], q + ".rest", 0, 1e9);
+            if (w.contains("strain")) k.strainFromS = numberIn(w["strain"], q + ".strain", 0, 1e9);
+            if (w.contains("settle")) k.settleS = numberIn(w["settle"], q + ".settle", 0, 1e9);
+            if (w.contains("penetration")) k.penetrationFromS = numberIn(w["penetration"], q + ".penetration", 0, 1e9);
             if (w.contains("early")) k.early = window(w["early"], q + ".early");
             if (w.contains("late")) k.late = window(w["late"], q + ".late");
             if (k.early.has_value() != k.late.has_value()) fail(q, "early and late come together");
         }
-        if (c.contains("jitter_collider")) k.jitterCollider = std::size_t(num(c["jitter_collider"], p + ".jitter_collider", 0, 1e6));
+        if (c.contains("jitter_collider")) k.jitterCollider = std::size_t(numberIn(c["jitter_collider"], p + ".jitter_collider", 0, 1e6));
         if (c.contains("measure")) {
             const Json& m = c["measure"];
-            keys(m, p + ".measure", {"samples_per_edge", "every"});
-            if (m.contains("samples_per_edge")) k.samplesPerEdge = int(num(m["samples_per_edge"], p + ".measure.samples_per_edge", 1, 64));
-            if (m.contains("every")) k.measureEvery = int(num(m["every"], p + ".measure.every", 1, 1e6));
+            checkKeys(m, p + ".measure", {"samples_per_edge", "every"});
+            if (m.contains("samples_per_edge")) k.samplesPerEdge = int(numberIn(m["samples_per_edge"], p + ".measure.samples_per_edge", 1, 64));
+            if (m.contains("every")) k.measureEvery = int(numberIn(m["every"], p + ".measure.every", 1, 1e6));
         }
         std::set<std::string> overridden;
         if (c.contains("thresholds")) {
             const Json& t = c["thresholds"];
             const std::string q = p + ".thresholds";
-            keys(t, q, {"penetration_extra_voxels", "drift_percent", "jitter_thickness_fraction", "jitter_growth", "min_y_m",
+            checkKeys(t, q, {"penetration_extra_voxels", "drift_percent", "jitter_thickness_fraction", "jitter_growth", "min_y_m",
                         "strain_p99", "strain_max", "energy_gain_percent", "settle_speed", "min_lag1"});
             Thresholds& h = k.thresholds;
             for (auto it = t.begin(); it != t.end(); ++it) overridden.insert(it.key());
-            if (t.contains("penetration_extra_voxels")) h.penetrationExtraVoxels = num(t["penetration_extra_voxels"], q + ".penetration_extra_voxels", 0, 1e6);
-            if (t.contains("drift_percent")) h.driftPercent = num(t["drift_percent"], q + ".drift_percent", 0, 1e6);
-            if (t.contains("jitter_thickness_fraction")) h.jitterThicknessFraction = num(t["jitter_thickness_fraction"], q + ".jitter_thickness_fraction", 0, 1e6);
-            if (t.contains("jitter_growth")) h.jitterGrowth = num(t["jitter_growth"], q + ".jitter_growth", 1, 1e6);
-            if (t.contains("min_y_m")) h.minYM = num(t["min_y_m"], q + ".min_y_m", -1e9, 1e9);
-            if (t.contains("strain_p99")) h.strainP99 = num(t["strain_p99"], q + ".strain_p99", 0, 1e6);
-            if (t.contains("strain_max")) h.strainMax = num(t["strain_max"], q + ".strain_max", 0, 1e6);
-            if (t.contains("energy_gain_percent")) h.energyGainPercent = num(t["energy_gain_percent"], q + ".energy_gain_percent", 0, 1e6);
-            if (t.contains("settle_speed")) h.settleSpeedMPerS = num(t["settle_speed"], q + ".settle_speed", 0, 1e6);
-            if (t.contains("min_lag1")) h.minLag1 = num(t["min_lag1"], q + ".min_lag1", -1, 1);
+            if (t.contains("penetration_extra_voxels")) h.penetrationExtraVoxels = numberIn(t["penetration_extra_voxels"], q + ".penetration_extra_voxels", 0, 1e6);
+            if (t.contains("drift_percent")) h.driftPercent = numberIn(t["drift_percent"], q + ".drift_percent", 0, 1e6);
+            if (t.contains("jitter_thickness_fraction")) h.jitterThicknessFraction = numberIn(t["jitter_thickness_fraction"], q + ".jitter_thickness_fraction", 0, 1e6);
+            if (t.contains("jitter_growth")) h.jitterGrowth = numberIn(t["jitter_growth"], q + ".jitter_growth", 1, 1e6);
+            if (t.contains("min_y_m")) h.minYM = numberIn(t["min_y_m"], q + ".min_y_m", -1e9, 1e9);
+            if (t.contains("strain_p99")) h.strainP99 = numberIn(t["strain_p99"], q + ".strain_p99", 0, 1e6);
+            if (t.contains("strain_max")) h.strainMax = numberIn(t["strain_max"], q + ".strain_max", 0, 1e6);
+            if (t.contains("energy_gain_percent")) h.energyGainPercent = numberIn(t["energy_gain_percent"], q + ".energy_gain_percent", 0, 1e6);
+            if (t.contains("settle_speed")) h.settleSpeedMPerS = numberIn(t["settle_speed"], q + ".settle_speed", 0, 1e6);
+            if (t.contains("min_lag1")) h.minLag1 = numberIn(t["min_lag1"], q + ".min_lag1", -1, 1);
         }
         overridden.erase("min_y_m"); // a scene's own geometry, not a loosened default
         std::set<std::string> reasons;
@@ -235,7 +203,7 @@ struct CaseParser {
             if (!r.is_object()) fail(p + ".threshold_reasons", "must be an object");
             for (auto it = r.begin(); it != r.end(); ++it) {
                 if (!overridden.count(it.key())) fail(p + ".threshold_reasons." + it.key(), "gives a reason for a threshold the case does not override");
-                if (str(it.value(), p + ".threshold_reasons." + it.key()).empty()) fail(p + ".threshold_reasons." + it.key(), "is empty");
+                if (string(it.value(), p + ".threshold_reasons." + it.key()).empty()) fail(p + ".threshold_reasons." + it.key(), "is empty");
                 reasons.insert(it.key());
             }
         }
@@ -245,18 +213,18 @@ struct CaseParser {
             const Json& l = c["labels"];
             if (!l.is_array()) fail(p + ".labels", "must be an array of strings");
             for (std::size_t i = 0; i < l.size(); ++i) {
-                const std::string s = str(l[i], p + ".labels[" + std::to_string(i) + "]");
+                const std::string s = string(l[i], p + ".labels[" + std::to_string(i) + "]");
                 if (s != "shared" && s != "slice")
                     fail(p + ".labels[" + std::to_string(i) + "]", "unknown label '" + s + "' (shared, slice)");
                 k.labels.push_back(s);
             }
         }
         if (c.contains("expect")) {
-            const std::string e = str(c["expect"], p + ".expect");
+            const std::string e = string(c["expect"], p + ".expect");
             if (e != "pass" && e != "fail") fail(p + ".expect", "must be \"pass\" or \"fail\", got '" + e + "'");
             k.expectFail = e == "fail";
         }
-        if (c.contains("reason")) k.reason = str(c["reason"], p + ".reason");
+        if (c.contains("reason")) k.reason = string(c["reason"], p + ".reason");
         if (k.expectFail && k.reason.empty()) fail(p + ".reason", "an expected failure needs a reason");
         if (!k.expectFail && c.contains("reason")) fail(p + ".reason", "only for \"expect\": \"fail\"");
         return k;
@@ -269,26 +237,28 @@ std::vector<Case> loadCases(const std::string& file)
     if (!in) throw CaseFileError(file + ": cannot read the case file");
     std::stringstream ss;
     ss << in.rdbuf();
-    Json doc;
     try {
-        doc = Json::parse(ss.str());
-    } catch (const Json::exception& e) {
-        throw CaseFileError(file + ": not valid JSON: " + e.what());
+        const Json doc = parseJsonDocument(ss.str(), file, kSceneMaxDepth);
+        const CaseParser p(file, fs::path(file).parent_path().string());
+        p.checkKeys(doc, "", {"version", "description", "cases"});
+        p.opt(doc, "", "version", [&](const Json& v, const std::string& q) {
+            if (p.integer(v, q, 0, 1'000'000) != 1) p.fail(q, "must be 1");
+        });
+        const Json& cases = p.requireArray(p.require(doc, "", "cases"), "cases");
+        if (cases.empty()) p.fail("cases", "must not be empty");
+        std::vector<Case> out;
+        std::set<std::string> names;
+        for (std::size_t i = 0; i < cases.size(); ++i) {
+            const std::string path = jsonChild("cases", i);
+            out.push_back(p.parseCase(cases[i], path));
+            if (!names.insert(out.back().name).second) p.fail(path + ".name", "'" + out.back().name + "' is used twice");
+        }
+        return out;
+    } catch (const CaseFileError&) {
+        throw;
+    } catch (const Error& e) {
+        throw CaseFileError(e.what());
     }
-    CaseParser p{file, fs::path(file).parent_path().string()};
-    p.keys(doc, "(root)", {"version", "description", "cases"});
-    if (doc.contains("version") && !(doc["version"].is_number_integer() && doc["version"].get<int>() == 1))
-        p.fail("version", "must be 1");
-    if (!doc.contains("cases") || !doc["cases"].is_array() || doc["cases"].empty())
-        p.fail("cases", "must be a non-empty array");
-    std::vector<Case> out;
-    std::set<std::string> names;
-    for (std::size_t i = 0; i < doc["cases"].size(); ++i) {
-        const std::string path = "cases[" + std::to_string(i) + "]";
-        out.push_back(p.parseCase(doc["cases"][i], path));
-        if (!names.insert(out.back().name).second) p.fail(path + ".name", "'" + out.back().name + "' is used twice");
-    }
-    return out;
 }
 
 std::string readText(const std::string& path)
@@ -308,9 +278,9 @@ SceneDesc caseScene(const Case& c, const std::string& vdbPath)
     if (c.bake) {
         Json doc;
         try {
-            doc = Json::parse(text);
-        } catch (const Json::exception& e) {
-            throw CaseFileError(c.scene + ": not valid JSON: " + e.what());
+            doc = parseJsonDocument(text, c.scene, kSceneMaxDepth);
+        } catch (const Error& e) {
+            throw CaseFileError(e.what());
         }
         Json* col = nullptr;
         if (doc.contains("effects") && doc["effects"].contains("colliders") && doc["effects"]["colliders"].is_array() &&

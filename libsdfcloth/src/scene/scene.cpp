@@ -1,9 +1,9 @@
 // Scene file parsing and strict validation (see docs/scene-format.md).
 #include <sdfcloth/scene/scene.h>
 
-#include <sdfcloth/util/errors.h>
+#include <sdfcloth/scene/json_reader.h>
 
-#include <nlohmann/json.hpp>
+#include <sdfcloth/util/errors.h>
 
 #include <algorithm>
 #include <cfloat>
@@ -18,7 +18,6 @@
 #include <variant>
 
 namespace fs = std::filesystem;
-using Json = nlohmann::json;
 
 namespace sdfcloth {
 
@@ -139,179 +138,13 @@ constexpr std::size_t kMaxKeys = 1'000'000;
 constexpr int kMaxSearchIterations = 10'000;
 constexpr long long kMaxContactsLimit = 1'000'000'000;
 
-std::string child(const std::string& path, const std::string& key)
-{
-    return path.empty() ? key : path + "." + key;
-}
-std::string child(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
-const char* typeName(const Json& v)
-{
-    switch (v.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::object: return "an object";
-    case Json::value_t::array: return "an array";
-    case Json::value_t::string: return "a string";
-    case Json::value_t::boolean: return "a boolean";
-    case Json::value_t::number_integer:
-    case Json::value_t::number_unsigned: return "an integer";
-    case Json::value_t::number_float: return "a number";
-    default: return "an unsupported value";
-    }
-}
 
-std::string fmt(double v)
-{
-    std::ostringstream s;
-    s.precision(7); // a float's significant digits: 0.005, not 0.00499999989
-    s << v;
-    return s.str();
-}
 
 /// Everything one parse needs: the name errors start with and the folder paths resolve against.
-class Parser {
+class Parser : public JsonReader {
 public:
-    Parser(std::string source, std::string baseDir) : mSource(std::move(source)), mBase(std::move(baseDir)) {}
-
-    [[noreturn]] void formatError(const std::string& path, const std::string& what) const
-    {
-        throw FormatError(mSource + ": " + (path.empty() ? std::string("(root)") : path) + ": " + what);
-    }
-    [[noreturn]] void valueError(const std::string& path, const std::string& what) const
-    {
-        throw ValueError(mSource + ": " + (path.empty() ? std::string("(root)") : path) + ": " + what);
-    }
-
-    // ---- structure ------------------------------------------------------------------------
-    void requireObject(const Json& v, const std::string& path) const
-    {
-        if (!v.is_object()) formatError(path, std::string("must be an object, got ") + typeName(v));
-    }
-    /// An object whose keys are all in `allowed`.
-    void checkKeys(const Json& v, const std::string& path, std::initializer_list<const char*> allowed) const
-    {
-        requireObject(v, path);
-        for (auto it = v.begin(); it != v.end(); ++it) {
-            const bool ok = std::any_of(allowed.begin(), allowed.end(),
-                                        [&](const char* a) { return it.key() == a; });
-            if (!ok) {
-                std::string list;
-                for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-                formatError(child(path, it.key()), "unknown key (allowed here: " + list + ")");
-            }
-        }
-    }
-    static const Json* find(const Json& obj, const char* key)
-    {
-        const auto it = obj.find(key);
-        return it == obj.end() ? nullptr : &*it;
-    }
-    const Json& require(const Json& obj, const std::string& path, const char* key) const
-    {
-        const Json* v = find(obj, key);
-        if (!v) formatError(child(path, key), "missing required key");
-        return *v;
-    }
-    const Json& requireArray(const Json& v, const std::string& path) const
-    {
-        if (!v.is_array()) formatError(path, std::string("must be an array, got ") + typeName(v));
-        return v;
-    }
-
-    // ---- scalars --------------------------------------------------------------------------
-    double number(const Json& v, const std::string& path) const
-    {
-        if (!v.is_number()) formatError(path, std::string("must be a number, got ") + typeName(v));
-        const double d = v.get<double>();
-        if (!std::isfinite(d)) valueError(path, "must be finite");
-        return d;
-    }
-    float floatValue(const Json& v, const std::string& path) const
-    {
-        const double d = number(v, path);
-        if (std::fabs(d) > double(FLT_MAX)) valueError(path, "out of the range of a 32-bit float");
-        return float(d);
-    }
-    float positive(const Json& v, const std::string& path) const
-    {
-        const float f = floatValue(v, path);
-        if (!(f > 0.f)) valueError(path, "must be > 0, got " + fmt(v.get<double>()));
-        return f;
-    }
-    float nonNegative(const Json& v, const std::string& path) const
-    {
-        const float f = floatValue(v, path);
-        if (f < 0.f) valueError(path, "must be >= 0, got " + fmt(v.get<double>()));
-        return f;
-    }
-    /// An integer literal (2, not 2.0 or 2.5) in [lo, hi].
-    long long integer(const Json& v, const std::string& path, long long lo, long long hi) const
-    {
-        if (!v.is_number_integer())
-            formatError(path, std::string("must be an integer, got ") +
-                                  (v.is_number_float() ? "the number " + fmt(v.get<double>()) : typeName(v)));
-        if (v.is_number_unsigned() && v.get<unsigned long long>() > (unsigned long long)hi)
-            valueError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                                 std::to_string(v.get<unsigned long long>()));
-        const long long i = v.get<long long>();
-        if (i < lo || i > hi)
-            valueError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(i));
-        return i;
-    }
-    std::string string(const Json& v, const std::string& path) const
-    {
-        if (!v.is_string()) formatError(path, std::string("must be a string, got ") + typeName(v));
-        return v.get<std::string>();
-    }
-    bool boolean(const Json& v, const std::string& path) const
-    {
-        if (!v.is_boolean()) formatError(path, std::string("must be a boolean (true or false), got ") + typeName(v));
-        return v.get<bool>();
-    }
-    template <typename E>
-    E enumValue(const Json& v, const std::string& path, std::initializer_list<std::pair<const char*, E>> names) const
-    {
-        const std::string s = string(v, path);
-        std::string list;
-        for (const auto& [n, e] : names) {
-            if (s == n) return e;
-            list += (list.empty() ? "\"" : ", \"") + std::string(n) + "\"";
-        }
-        valueError(path, "unknown value \"" + s + "\" (expected one of " + list + ")");
-    }
-    Vec3f vec3(const Json& v, const std::string& path) const
-    {
-        if (!v.is_array() || v.size() != 3)
-            formatError(path, std::string("must be an array of 3 numbers [x, y, z], got ") +
-                                  (v.is_array() ? "an array of " + std::to_string(v.size()) : typeName(v)));
-        return {floatValue(v[0], child(path, 0)), floatValue(v[1], child(path, 1)), floatValue(v[2], child(path, 2))};
-    }
-    Vec3f nonZeroVec3(const Json& v, const std::string& path) const
-    {
-        const Vec3f a = vec3(v, path);
-        if (!(lengthSq(a) > 0.f) || !std::isfinite(lengthSq(a))) valueError(path, "must be a non-zero, finite-length vector");
-        return a;
-    }
-    /// A referenced file: resolved against the scene's folder, must exist as a regular file.
-    std::string filePath(const Json& v, const std::string& path) const
-    {
-        const std::string s = string(v, path);
-        if (s.empty()) valueError(path, "must not be empty");
-        fs::path p(s);
-        if (p.is_relative() && !mBase.empty()) p = fs::path(mBase) / p;
-        std::error_code ec;
-        if (!fs::is_regular_file(p, ec))
-            throw IoError(mSource + ": " + path + ": file not found: " + p.string() +
-                          (fs::exists(p, ec) ? " (not a regular file)" : ""));
-        return p.lexically_normal().string();
-    }
-
-    // ---- optional-key helpers: assign only when present ------------------------------------
-    template <typename F>
-    void opt(const Json& obj, const std::string& path, const char* key, F&& read) const
-    {
-        if (const Json* v = find(obj, key)) read(*v, child(path, key));
-    }
+    using JsonReader::JsonReader;
 
     // ---- scene pieces -----------------------------------------------------------------------
     ClothDesc cloth(const Json& v, const std::string& path) const
@@ -322,8 +155,8 @@ public:
         if (r && m) valueError(path, "give exactly one of \"rectangle\" and \"mesh\", not both");
         if (!r && !m) formatError(path, "missing \"rectangle\" or \"mesh\" (give exactly one)");
         ClothDesc c;
-        if (r) c.rectangle = rectangle(*r, child(path, "rectangle"));
-        if (m) c.mesh = mesh(*m, child(path, "mesh"));
+        if (r) c.rectangle = rectangle(*r, jsonChild(path, "rectangle"));
+        if (m) c.mesh = mesh(*m, jsonChild(path, "mesh"));
         return c;
     }
 
@@ -342,7 +175,7 @@ public:
         opt(v, path, "u_axis", [&](const Json& x, const std::string& p) { r.uAxis = nonZeroVec3(x, p); });
         opt(v, path, "v_axis", [&](const Json& x, const std::string& p) { r.vAxis = nonZeroVec3(x, p); });
         const Vec3f u = normalizedOrZero(r.uAxis), w = normalizedOrZero(r.vAxis);
-        if (length(cross(u, w)) < 1e-4f) valueError(child(path, "v_axis"), "must not be parallel to u_axis");
+        if (length(cross(u, w)) < 1e-4f) valueError(jsonChild(path, "v_axis"), "must not be parallel to u_axis");
         return r;
     }
 
@@ -350,7 +183,7 @@ public:
     {
         checkKeys(v, path, {"path", "transform"});
         MeshClothDesc m;
-        m.path = filePath(require(v, path, "path"), child(path, "path"));
+        m.path = filePath(require(v, path, "path"), jsonChild(path, "path"));
         opt(v, path, "transform", [&](const Json& t, const std::string& p) {
             checkKeys(t, p, {"translate", "scale"});
             opt(t, p, "translate", [&](const Json& x, const std::string& q) { m.translate = vec3(x, q); });
@@ -387,11 +220,11 @@ public:
         opt(v, path, "point_masses", [&](const Json& x, const std::string& p) {
             requireArray(x, p);
             for (std::size_t i = 0; i < x.size(); ++i) {
-                const std::string q = child(p, i);
+                const std::string q = jsonChild(p, i);
                 requireObject(x[i], q);
                 checkKeys(x[i], q, {"vertices", "grid_row", "grid_column", "mass"});
                 PointMassDesc pm{selection(x[i], q, cloth), 0.f};
-                pm.massKg = positive(require(x[i], q, "mass"), child(q, "mass"));
+                pm.massKg = positive(require(x[i], q, "mass"), jsonChild(q, "mass"));
                 m.pointMasses.push_back(std::move(pm));
             }
         });
@@ -407,15 +240,15 @@ public:
         std::vector<MotionKey> out;
         out.reserve(v.size());
         for (std::size_t i = 0; i < v.size(); ++i) {
-            const std::string p = child(path, i);
+            const std::string p = jsonChild(path, i);
             if (allowRotation) checkKeys(v[i], p, {"time", "translate", "rotate_deg"});
             else checkKeys(v[i], p, {"time", "translate"});
             MotionKey k;
-            k.timeS = number(require(v[i], p, "time"), child(p, "time"));
-            if (k.timeS < 0.0) valueError(child(p, "time"), "must be >= 0, got " + fmt(k.timeS));
+            k.timeS = number(require(v[i], p, "time"), jsonChild(p, "time"));
+            if (k.timeS < 0.0) valueError(jsonChild(p, "time"), "must be >= 0, got " + formatNumber(k.timeS));
             if (i > 0 && !(k.timeS > out.back().timeS))
-                valueError(child(p, "time"), "key times must strictly increase (" + fmt(k.timeS) +
-                                                 " after " + fmt(out.back().timeS) + ")");
+                valueError(jsonChild(p, "time"), "key times must strictly increase (" + formatNumber(k.timeS) +
+                                                 " after " + formatNumber(out.back().timeS) + ")");
             opt(v[i], p, "translate", [&](const Json& x, const std::string& q) { k.translateM = vec3(x, q); });
             if (allowRotation)
                 opt(v[i], p, "rotate_deg", [&](const Json& x, const std::string& q) { k.rotateDeg = vec3(x, q); });
@@ -437,13 +270,13 @@ public:
         const std::size_t n = cloth.knownVertexCount();
         std::vector<std::uint32_t> out;
         if (verts) {
-            const std::string p = child(path, "vertices");
+            const std::string p = jsonChild(path, "vertices");
             requireArray(*verts, p);
             if (verts->empty()) valueError(p, "must list at least one vertex");
             std::set<std::uint32_t> seen;
             const long long hi = n ? (long long)n - 1 : (long long)UINT32_MAX;
             for (std::size_t i = 0; i < verts->size(); ++i) {
-                const std::string q = child(p, i);
+                const std::string q = jsonChild(p, i);
                 if (n && (*verts)[i].is_number_integer() && (*verts)[i].get<long long>() > hi)
                     valueError(q, "vertex " + std::to_string((*verts)[i].get<long long>()) +
                                       " out of range: the cloth has " + std::to_string(n) + " vertices");
@@ -454,13 +287,13 @@ public:
             return out;
         }
         if (!cloth.rectangle)
-            valueError(child(path, row ? "grid_row" : "grid_column"), "needs a rectangle cloth (use \"vertices\" for a mesh)");
+            valueError(jsonChild(path, row ? "grid_row" : "grid_column"), "needs a rectangle cloth (use \"vertices\" for a mesh)");
         const int rows = cloth.rectangle->rows, cols = cloth.rectangle->columns;
         if (row) {
-            const int r = int(integer(*row, child(path, "grid_row"), 0, rows - 1));
+            const int r = int(integer(*row, jsonChild(path, "grid_row"), 0, rows - 1));
             for (int c = 0; c < cols; ++c) out.push_back(std::uint32_t(r * cols + c));
         } else {
-            const int c = int(integer(*col, child(path, "grid_column"), 0, cols - 1));
+            const int c = int(integer(*col, jsonChild(path, "grid_column"), 0, cols - 1));
             for (int r = 0; r < rows; ++r) out.push_back(std::uint32_t(r * cols + c));
         }
         return out;
@@ -478,9 +311,9 @@ public:
         if (it.key() == "sample") ++it;
         const std::string kind = it.key();
         const Json& s = it.value();
-        const std::string p = child(path, kind);
+        const std::string p = jsonChild(path, kind);
         if (kind == "vdb") {
-            if (v.contains("sample")) valueError(child(path, "sample"), "applies to analytic shapes only (a vdb is already a grid)");
+            if (v.contains("sample")) valueError(jsonChild(path, "sample"), "applies to analytic shapes only (a vdb is already a grid)");
             return VdbColliderDesc{filePath(s, p)};
         }
         if (kind == "union") {
@@ -489,12 +322,12 @@ public:
                 valueError(p, "must list 2 to " + std::to_string(kMaxUnionMembers) + " shapes, got " + std::to_string(s.size()));
             UnionColliderDesc u;
             for (std::size_t i = 0; i < s.size(); ++i) {
-                const std::string q = child(p, i);
+                const std::string q = jsonChild(p, i);
                 requireObject(s[i], q);
                 checkKeys(s[i], q, {"plane", "sphere", "box", "capsule", "torus", "cone"});
                 if (s[i].size() != 1) valueError(q, "must name exactly one analytic shape, got " + std::to_string(s[i].size()));
                 const auto m = s[i].begin();
-                u.members.push_back(analyticShape(m.key(), m.value(), child(q, m.key())));
+                u.members.push_back(analyticShape(m.key(), m.value(), jsonChild(q, m.key())));
             }
             return u;
         }
@@ -506,16 +339,16 @@ public:
     {
         checkKeys(v, path, {"voxel_size", "exterior_voxels", "interior_voxels", "region"});
         ColliderSampleDesc d;
-        d.voxelSizeM = positive(require(v, path, "voxel_size"), child(path, "voxel_size"));
+        d.voxelSizeM = positive(require(v, path, "voxel_size"), jsonChild(path, "voxel_size"));
         opt(v, path, "exterior_voxels", [&](const Json& x, const std::string& q) { d.exteriorVoxels = positive(x, q); });
         opt(v, path, "interior_voxels", [&](const Json& x, const std::string& q) { d.interiorVoxels = positive(x, q); });
         opt(v, path, "region", [&](const Json& x, const std::string& q) {
             checkKeys(x, q, {"min", "max"});
             BBox3f b;
-            b.min = vec3(require(x, q, "min"), child(q, "min"));
-            b.max = vec3(require(x, q, "max"), child(q, "max"));
+            b.min = vec3(require(x, q, "min"), jsonChild(q, "min"));
+            b.max = vec3(require(x, q, "max"), jsonChild(q, "max"));
             for (int a = 0; a < 3; ++a)
-                if (!(b.min[a] < b.max[a])) valueError(child(child(q, "max"), std::size_t(a)), "must be > min, got " + fmt(b.max[a]));
+                if (!(b.min[a] < b.max[a])) valueError(jsonChild(jsonChild(q, "max"), std::size_t(a)), "must be > min, got " + formatNumber(b.max[a]));
             d.region = b;
         });
         return d;
@@ -534,41 +367,41 @@ public:
             checkKeys(s, p, {"center", "radius"});
             SphereColliderDesc d;
             opt(s, p, "center", [&](const Json& x, const std::string& q) { d.centerM = vec3(x, q); });
-            d.radiusM = positive(require(s, p, "radius"), child(p, "radius"));
+            d.radiusM = positive(require(s, p, "radius"), jsonChild(p, "radius"));
             return d;
         }
         if (kind == "box") {
             checkKeys(s, p, {"center", "half_extents", "rounding"});
             BoxColliderDesc d;
             opt(s, p, "center", [&](const Json& x, const std::string& q) { d.centerM = vec3(x, q); });
-            const std::string hp = child(p, "half_extents");
+            const std::string hp = jsonChild(p, "half_extents");
             d.halfExtentsM = vec3(require(s, p, "half_extents"), hp);
             for (int i = 0; i < 3; ++i)
-                if (!(d.halfExtentsM[i] > 0.f)) valueError(child(hp, std::size_t(i)), "must be > 0, got " + fmt(d.halfExtentsM[i]));
+                if (!(d.halfExtentsM[i] > 0.f)) valueError(jsonChild(hp, std::size_t(i)), "must be > 0, got " + formatNumber(d.halfExtentsM[i]));
             opt(s, p, "rounding", [&](const Json& x, const std::string& q) {
                 d.roundingM = nonNegative(x, q);
                 const float m = std::min({d.halfExtentsM.x, d.halfExtentsM.y, d.halfExtentsM.z});
-                if (d.roundingM > m) valueError(q, "must be <= the smallest half extent (" + fmt(m) + "), got " + fmt(d.roundingM));
+                if (d.roundingM > m) valueError(q, "must be <= the smallest half extent (" + formatNumber(m) + "), got " + formatNumber(d.roundingM));
             });
             return d;
         }
         if (kind == "capsule") {
             checkKeys(s, p, {"a", "b", "radius"});
             CapsuleColliderDesc d;
-            d.aM = vec3(require(s, p, "a"), child(p, "a"));
-            d.bM = vec3(require(s, p, "b"), child(p, "b"));
-            d.radiusM = positive(require(s, p, "radius"), child(p, "radius"));
+            d.aM = vec3(require(s, p, "a"), jsonChild(p, "a"));
+            d.bM = vec3(require(s, p, "b"), jsonChild(p, "b"));
+            d.radiusM = positive(require(s, p, "radius"), jsonChild(p, "radius"));
             return d;
         }
         if (kind == "cone") {
             checkKeys(s, p, {"base", "apex", "base_radius"});
             ConeColliderDesc d;
-            d.baseM = vec3(require(s, p, "base"), child(p, "base"));
-            d.apexM = vec3(require(s, p, "apex"), child(p, "apex"));
-            d.baseRadiusM = positive(require(s, p, "base_radius"), child(p, "base_radius"));
+            d.baseM = vec3(require(s, p, "base"), jsonChild(p, "base"));
+            d.apexM = vec3(require(s, p, "apex"), jsonChild(p, "apex"));
+            d.baseRadiusM = positive(require(s, p, "base_radius"), jsonChild(p, "base_radius"));
             const float h = length(d.apexM - d.baseM);
             if (!(h > 0.f) || !std::isfinite(h))
-                valueError(child(p, "apex"), "must differ from base (the cone needs a non-zero, finite height)");
+                valueError(jsonChild(p, "apex"), "must differ from base (the cone needs a non-zero, finite height)");
             return d;
         }
         // torus (checkKeys allowed nothing else)
@@ -576,8 +409,8 @@ public:
         checkKeys(s, p, {"center", "major_radius", "minor_radius"});
         TorusColliderDesc d;
         opt(s, p, "center", [&](const Json& x, const std::string& q) { d.centerM = vec3(x, q); });
-        d.majorRadiusM = positive(require(s, p, "major_radius"), child(p, "major_radius"));
-        d.minorRadiusM = positive(require(s, p, "minor_radius"), child(p, "minor_radius"));
+        d.majorRadiusM = positive(require(s, p, "major_radius"), jsonChild(p, "major_radius"));
+        d.minorRadiusM = positive(require(s, p, "minor_radius"), jsonChild(p, "minor_radius"));
         return d;
     }
 
@@ -617,7 +450,7 @@ public:
         opt(v, path, "wind", [&](const Json& x, const std::string& p) {
             checkKeys(x, p, {"velocity", "drag", "lift", "air_density"});
             WindDesc w;
-            w.velocityMPerS = vec3(require(x, p, "velocity"), child(p, "velocity"));
+            w.velocityMPerS = vec3(require(x, p, "velocity"), jsonChild(p, "velocity"));
             opt(x, p, "drag", [&](const Json& y, const std::string& q) { w.drag = nonNegative(y, q); });
             opt(x, p, "lift", [&](const Json& y, const std::string& q) { w.lift = nonNegative(y, q); });
             opt(x, p, "air_density", [&](const Json& y, const std::string& q) { w.airDensityKgPerM3 = positive(y, q); });
@@ -633,9 +466,9 @@ public:
                     s.strainLimit.reset();
                     return;
                 }
-                if (!y.is_number()) formatError(q, std::string("must be a number (the largest strain, e.g. 0.08) or false, got ") + typeName(y));
+                if (!y.is_number()) formatError(q, std::string("must be a number (the largest strain, e.g. 0.08) or false, got ") + jsonTypeName(y));
                 const float limit = positive(y, q);
-                if (limit > kMaxStrainLimit) valueError(q, "must be <= " + fmt(kMaxStrainLimit) + " (a fraction: 0.08 is 8 %), got " + fmt(y.get<double>()));
+                if (limit > kMaxStrainLimit) valueError(q, "must be <= " + formatNumber(kMaxStrainLimit) + " (a fraction: 0.08 is 8 %), got " + formatNumber(y.get<double>()));
                 s.strainLimit = limit;
             });
             e.stretch = s;
@@ -667,7 +500,7 @@ public:
         opt(v, path, "pins", [&](const Json& x, const std::string& p) {
             requireArray(x, p);
             for (std::size_t i = 0; i < x.size(); ++i) {
-                const std::string q = child(p, i);
+                const std::string q = jsonChild(p, i);
                 checkKeys(x[i], q, {"vertices", "grid_row", "grid_column"});
                 PinDesc pin{selection(x[i], q, cloth)};
                 claim(pin.vertices, q);
@@ -677,11 +510,11 @@ public:
         opt(v, path, "kinematic_pins", [&](const Json& x, const std::string& p) {
             requireArray(x, p);
             for (std::size_t i = 0; i < x.size(); ++i) {
-                const std::string q = child(p, i);
+                const std::string q = jsonChild(p, i);
                 checkKeys(x[i], q, {"vertices", "grid_row", "grid_column", "keys"});
                 KinematicPinDesc pin;
                 pin.vertices = selection(x[i], q, cloth);
-                pin.keys = keys(require(x[i], q, "keys"), child(q, "keys"), false);
+                pin.keys = keys(require(x[i], q, "keys"), jsonChild(q, "keys"), false);
                 claim(pin.vertices, q);
                 e.kinematicPins.push_back(std::move(pin));
             }
@@ -689,14 +522,14 @@ public:
         opt(v, path, "colliders", [&](const Json& x, const std::string& p) {
             requireArray(x, p);
             for (std::size_t i = 0; i < x.size(); ++i) {
-                const std::string q = child(p, i);
+                const std::string q = jsonChild(p, i);
                 checkKeys(x[i], q, {"sdf", "thickness", "friction", "static_friction", "dynamic_friction", "contacts",
                                     "response", "search", "margin", "max_contacts", "element_slack", "motion",
                                     "interpolation", "read_path",
                                     "far_field", "max_depenetration_speed"});
                 ColliderDesc c;
-                c.shape = colliderShape(require(x[i], q, "sdf"), child(q, "sdf"));
-                if (x[i]["sdf"].contains("sample")) c.sample = colliderSample(x[i]["sdf"]["sample"], child(child(q, "sdf"), "sample"));
+                c.shape = colliderShape(require(x[i], q, "sdf"), jsonChild(q, "sdf"));
+                if (x[i]["sdf"].contains("sample")) c.sample = colliderSample(x[i]["sdf"]["sample"], jsonChild(jsonChild(q, "sdf"), "sample"));
                 ColliderSettings& cs = c.settings;
                 ContactDetectSettings& cd = cs.detect;
                 cd.thickness = mat.thicknessM;
@@ -764,9 +597,9 @@ public:
                 });
                 opt(x[i], q, "motion", [&](const Json& y, const std::string& r) {
                     checkKeys(y, r, {"keys"});
-                    c.motion = keys(require(y, r, "keys"), child(r, "keys"), true);
+                    c.motion = keys(require(y, r, "keys"), jsonChild(r, "keys"), true);
                 });
-                if (const SettingCheck issue = cs.check()) valueError(child(q, issue->key), issue->problem);
+                if (const SettingCheck issue = cs.check()) valueError(jsonChild(q, issue->key), issue->problem);
                 e.colliders.push_back(std::move(c));
             }
         });
@@ -798,14 +631,14 @@ public:
             opt(x, p, "collider", [&](const Json& y, const std::string& q) {
                 j.collider = std::size_t(integer(y, q, 0, (long long)colliders - 1));
             });
-            const std::string vp = child(p, "vertex");
+            const std::string vp = jsonChild(p, "vertex");
             const Json& vertex = require(x, p, "vertex");
             if (vertex.is_object()) {
                 checkKeys(vertex, vp, {"grid_row", "grid_column"});
                 if (!s.cloth.rectangle) valueError(vp, "grid_row/grid_column need a rectangle cloth (give an index for a mesh)");
                 const int rows = s.cloth.rectangle->rows, cols = s.cloth.rectangle->columns;
-                const int r = int(integer(require(vertex, vp, "grid_row"), child(vp, "grid_row"), 0, rows - 1));
-                const int c = int(integer(require(vertex, vp, "grid_column"), child(vp, "grid_column"), 0, cols - 1));
+                const int r = int(integer(require(vertex, vp, "grid_row"), jsonChild(vp, "grid_row"), 0, rows - 1));
+                const int c = int(integer(require(vertex, vp, "grid_column"), jsonChild(vp, "grid_column"), 0, cols - 1));
                 j.vertex = std::uint32_t(r * cols + c);
             } else if (vertex.is_number_integer()) {
                 const std::size_t n = s.cloth.knownVertexCount();
@@ -815,11 +648,11 @@ public:
                 j.vertex = std::uint32_t(integer(vertex, vp, 0, n ? (long long)n - 1 : (long long)UINT32_MAX));
             } else {
                 formatError(vp, std::string("must be a vertex index or {\"grid_row\": r, \"grid_column\": c}, got ") +
-                                    typeName(vertex));
+                                    jsonTypeName(vertex));
             }
             opt(x, p, "start", [&](const Json& y, const std::string& q) {
                 j.startS = number(y, q);
-                if (j.startS < 0.0) valueError(q, "must be >= 0 s, got " + fmt(j.startS));
+                if (j.startS < 0.0) valueError(q, "must be >= 0 s, got " + formatNumber(j.startS));
             });
             opt(x, p, "contact_distance", [&](const Json& y, const std::string& q) { j.contactDistanceM = nonNegative(y, q); });
             m.jitter = j;
@@ -829,12 +662,12 @@ public:
 
     SceneDesc scene(const Json& root) const
     {
-        if (!root.is_object()) formatError("", std::string("a scene must be a JSON object, got ") + typeName(root));
+        if (!root.is_object()) formatError("", std::string("a scene must be a JSON object, got ") + jsonTypeName(root));
         checkKeys(root, "", {"version", "description", "frame_rate", "frames", "substeps", "cloth", "material", "effects", "output",
                             "metrics", "quality"});
         SceneDesc s;
-        s.sourceName = mSource;
-        s.baseDir = mBase;
+        s.sourceName = source();
+        s.baseDir = baseDir();
         opt(root, "", "version", [&](const Json& x, const std::string& p) {
             const long long v = integer(x, p, 0, 1'000'000);
             if (v != kSceneFormatVersion)
@@ -845,7 +678,7 @@ public:
         opt(root, "", "frame_rate", [&](const Json& x, const std::string& p) {
             s.frameRateHz = number(x, p);
             if (!(s.frameRateHz > 0.0) || s.frameRateHz > kMaxFrameRate)
-                valueError(p, "must be in (0, " + fmt(kMaxFrameRate) + "] Hz, got " + fmt(s.frameRateHz));
+                valueError(p, "must be in (0, " + formatNumber(kMaxFrameRate) + "] Hz, got " + formatNumber(s.frameRateHz));
         });
         opt(root, "", "frames", [&](const Json& x, const std::string& p) { s.frames = int(integer(x, p, 1, kMaxFrames)); });
         opt(root, "", "substeps", [&](const Json& x, const std::string& p) { s.substeps = int(integer(x, p, 1, kMaxSubsteps)); });
@@ -866,97 +699,10 @@ public:
         return s;
     }
 
-private:
-    std::string mSource, mBase;
 };
 
-/// "line L, column C" of byte offset `pos` in `text` (1-based).
-std::string lineColumn(const std::string& text, std::size_t pos)
-{
-    pos = std::min(pos, text.size());
-    std::size_t line = 1, col = 1;
-    for (std::size_t i = 0; i < pos; ++i) {
-        if (text[i] == '\n') { ++line; col = 1; }
-        else ++col;
-    }
-    return "line " + std::to_string(line) + ", column " + std::to_string(col);
-}
 
-/// nlohmann's message without its "[json.exception.xxx.nnn] " prefix.
-std::string stripPrefix(const std::string& what)
-{
-    const auto close = what.find("] ");
-    return (what.rfind("[json.exception.", 0) == 0 && close != std::string::npos) ? what.substr(close + 2) : what;
-}
 
-/// Parses with a nesting limit and refuses duplicate keys (nlohmann would keep the last),
-/// reporting the duplicate's key path.
-Json parseJson(const std::string& text, const std::string& source)
-{
-    struct Frame {
-        bool isArray = false;
-        std::size_t count = 0;    // arrays: elements completed so far
-        std::string key;          // objects: the key being read
-        std::set<std::string> keys;
-    };
-    std::vector<Frame> stack;
-    const auto pathOf = [&](std::size_t upTo) {
-        std::string p;
-        for (std::size_t i = 0; i < upTo; ++i) {
-            const Frame& f = stack[i];
-            p = f.isArray ? child(p, f.count) : child(p, f.key);
-        }
-        return p;
-    };
-    const auto elementDone = [&] {
-        if (!stack.empty() && stack.back().isArray) ++stack.back().count;
-    };
-    const Json::parser_callback_t cb = [&](int /*depth*/, Json::parse_event_t ev, Json& parsed) {
-        switch (ev) {
-        case Json::parse_event_t::object_start:
-        case Json::parse_event_t::array_start:
-            if (int(stack.size()) >= kSceneMaxDepth)
-                throw FormatError(source + ": " + (stack.empty() ? std::string("(root)") : pathOf(stack.size())) +
-                                  ": nested deeper than " + std::to_string(kSceneMaxDepth) + " levels");
-            stack.push_back(Frame{ev == Json::parse_event_t::array_start, 0, {}, {}});
-            break;
-        case Json::parse_event_t::key: { // `parsed` is the key, as a JSON string
-            Frame& f = stack.back();
-            std::string k = parsed.get<std::string>();
-            if (!f.keys.insert(k).second)
-                throw FormatError(source + ": " + child(pathOf(stack.size() - 1), k) + ": duplicate key");
-            f.key = std::move(k);
-            break;
-        }
-        case Json::parse_event_t::object_end:
-        case Json::parse_event_t::array_end:
-            stack.pop_back();
-            elementDone();
-            break;
-        case Json::parse_event_t::value:
-            elementDone();
-            break;
-        }
-        return true;
-    };
-    try {
-        return Json::parse(text, cb, /*allow_exceptions=*/true, /*ignore_comments=*/false);
-    } catch (const Json::parse_error& e) {
-        throw FormatError(source + ": " + stripPrefix(e.what()));
-    } catch (const Json::out_of_range& e) {
-        // "number overflow parsing '1e999'": find the literal to say where it is.
-        std::string msg = stripPrefix(e.what());
-        const auto q0 = msg.find('\''), q1 = msg.rfind('\'');
-        std::string where;
-        if (q0 != std::string::npos && q1 > q0) {
-            const auto pos = text.find(msg.substr(q0 + 1, q1 - q0 - 1));
-            if (pos != std::string::npos) where = lineColumn(text, pos) + ": ";
-        }
-        throw FormatError(source + ": " + where + msg + " (numbers must be finite)");
-    } catch (const Json::exception& e) {
-        throw FormatError(source + ": " + stripPrefix(e.what()));
-    }
-}
 
 } // namespace
 
@@ -965,7 +711,7 @@ SceneDesc parseScene(const std::string& jsonText, const std::string& baseDir, co
     if (jsonText.size() > kSceneMaxFileBytes)
         throw FormatError(sourceName + ": " + std::to_string(jsonText.size()) + " bytes, more than the scene limit of " +
                           std::to_string(kSceneMaxFileBytes));
-    const Json root = parseJson(jsonText, sourceName);
+    const Json root = parseJsonDocument(jsonText, sourceName, kSceneMaxDepth);
     return Parser(sourceName, baseDir).scene(root);
 }
 
@@ -988,10 +734,10 @@ SceneDesc loadScene(const std::string& path)
 }
 
 namespace {
-std::string v3(const Vec3f& v) { return "[" + fmt(v.x) + ", " + fmt(v.y) + ", " + fmt(v.z) + "]"; }
+std::string v3(const Vec3f& v) { return "[" + formatNumber(v.x) + ", " + formatNumber(v.y) + ", " + formatNumber(v.z) + "]"; }
 std::string keysText(const std::vector<MotionKey>& keys, bool rot)
 {
-    std::string s = std::to_string(keys.size()) + " key(s), t = " + fmt(keys.front().timeS) + " .. " + fmt(keys.back().timeS) +
+    std::string s = std::to_string(keys.size()) + " key(s), t = " + formatNumber(keys.front().timeS) + " .. " + formatNumber(keys.back().timeS) +
                     " s, final translate " + v3(keys.back().translateM) + " m";
     if (rot) s += ", rotate " + v3(keys.back().rotateDeg) + " deg";
     return s;
@@ -1001,30 +747,30 @@ std::string keysText(const std::vector<MotionKey>& keys, bool rot)
 std::string describeScene(const SceneDesc& s)
 {
     std::ostringstream o;
-    o << "scene " << s.sourceName << ": " << s.frames << " frames at " << fmt(s.frameRateHz) << " Hz ("
-      << fmt(s.durationS()) << " s), " << s.substeps << " substeps of " << fmt(s.substepDtS()) << " s\n";
+    o << "scene " << s.sourceName << ": " << s.frames << " frames at " << formatNumber(s.frameRateHz) << " Hz ("
+      << formatNumber(s.durationS()) << " s), " << s.substeps << " substeps of " << formatNumber(s.substepDtS()) << " s\n";
     if (s.cloth.rectangle) {
         const auto& r = *s.cloth.rectangle;
-        o << "cloth: rectangle " << fmt(r.width) << " x " << fmt(r.height) << " m, " << r.columns << " x " << r.rows
+        o << "cloth: rectangle " << formatNumber(r.width) << " x " << formatNumber(r.height) << " m, " << r.columns << " x " << r.rows
           << " vertices, center " << v3(r.center) << " m\n";
     } else if (s.cloth.mesh) {
-        o << "cloth: mesh " << s.cloth.mesh->path << ", scale " << fmt(s.cloth.mesh->scale) << ", translate "
+        o << "cloth: mesh " << s.cloth.mesh->path << ", scale " << formatNumber(s.cloth.mesh->scale) << ", translate "
           << v3(s.cloth.mesh->translate) << " m\n";
     }
     const auto& m = s.material;
-    o << "material: density " << fmt(m.densityKgPerM2) << " kg/m^2, thickness " << fmt(m.thicknessM) << " m, friction "
-      << fmt(m.friction) << "\n";
+    o << "material: density " << formatNumber(m.densityKgPerM2) << " kg/m^2, thickness " << formatNumber(m.thicknessM) << " m, friction "
+      << formatNumber(m.friction) << "\n";
     const auto& e = s.effects;
     if (e.gravity) o << "gravity: " << v3(e.gravity->accelerationMPerS2) << " m/s^2\n";
-    if (e.damping) o << "damping: " << fmt(e.damping->coefficientPerS) << " 1/s\n";
+    if (e.damping) o << "damping: " << formatNumber(e.damping->coefficientPerS) << " 1/s\n";
     if (e.wind)
-        o << "wind: " << v3(e.wind->velocityMPerS) << " m/s, drag " << fmt(e.wind->drag) << ", lift " << fmt(e.wind->lift)
-          << ", air " << fmt(e.wind->airDensityKgPerM3) << " kg/m^3\n";
+        o << "wind: " << v3(e.wind->velocityMPerS) << " m/s, drag " << formatNumber(e.wind->drag) << ", lift " << formatNumber(e.wind->lift)
+          << ", air " << formatNumber(e.wind->airDensityKgPerM3) << " kg/m^3\n";
     if (e.stretch)
-        o << "stretch: compliance " << fmt(e.stretch->compliance) << " m/N, " << e.stretch->iterations << " iterations, "
-          << (e.stretch->strainLimit ? "strain limit " + fmt(*e.stretch->strainLimit) : std::string("no strain limit")) << "\n";
-    if (e.shear) o << "shear: compliance " << fmt(e.shear->compliance) << " m/N, " << e.shear->iterations << " iterations\n";
-    if (e.bending) o << "bending: " << toString(e.bending->model) << ", compliance " << fmt(e.bending->compliance) << " 1/(N m)\n";
+        o << "stretch: compliance " << formatNumber(e.stretch->compliance) << " m/N, " << e.stretch->iterations << " iterations, "
+          << (e.stretch->strainLimit ? "strain limit " + formatNumber(*e.stretch->strainLimit) : std::string("no strain limit")) << "\n";
+    if (e.shear) o << "shear: compliance " << formatNumber(e.shear->compliance) << " m/N, " << e.shear->iterations << " iterations\n";
+    if (e.bending) o << "bending: " << toString(e.bending->model) << ", compliance " << formatNumber(e.bending->compliance) << " 1/(N m)\n";
     for (const auto& p : e.pins) o << "pin: " << p.vertices.size() << " vertices\n";
     for (const auto& p : e.kinematicPins) o << "kinematic pin: " << p.vertices.size() << " vertices, " << keysText(p.keys, false) << "\n";
     for (const auto& c : e.colliders) {
@@ -1033,34 +779,34 @@ std::string describeScene(const SceneDesc& s)
             [&](const auto& d) {
                 using T = std::decay_t<decltype(d)>;
                 if constexpr (std::is_same_v<T, VdbColliderDesc>) o << "vdb " << d.path;
-                else if constexpr (std::is_same_v<T, PlaneColliderDesc>) o << "plane normal " << v3(d.normal) << ", offset " << fmt(d.offsetM) << " m";
-                else if constexpr (std::is_same_v<T, SphereColliderDesc>) o << "sphere center " << v3(d.centerM) << " m, radius " << fmt(d.radiusM) << " m";
+                else if constexpr (std::is_same_v<T, PlaneColliderDesc>) o << "plane normal " << v3(d.normal) << ", offset " << formatNumber(d.offsetM) << " m";
+                else if constexpr (std::is_same_v<T, SphereColliderDesc>) o << "sphere center " << v3(d.centerM) << " m, radius " << formatNumber(d.radiusM) << " m";
                 else if constexpr (std::is_same_v<T, BoxColliderDesc>)
-                    o << "box center " << v3(d.centerM) << " m, half extents " << v3(d.halfExtentsM) << " m, rounding " << fmt(d.roundingM) << " m";
+                    o << "box center " << v3(d.centerM) << " m, half extents " << v3(d.halfExtentsM) << " m, rounding " << formatNumber(d.roundingM) << " m";
                 else if constexpr (std::is_same_v<T, CapsuleColliderDesc>)
-                    o << "capsule " << v3(d.aM) << " - " << v3(d.bM) << " m, radius " << fmt(d.radiusM) << " m";
+                    o << "capsule " << v3(d.aM) << " - " << v3(d.bM) << " m, radius " << formatNumber(d.radiusM) << " m";
                 else if constexpr (std::is_same_v<T, ConeColliderDesc>)
-                    o << "cone base " << v3(d.baseM) << " m, apex " << v3(d.apexM) << " m, base radius " << fmt(d.baseRadiusM) << " m";
+                    o << "cone base " << v3(d.baseM) << " m, apex " << v3(d.apexM) << " m, base radius " << formatNumber(d.baseRadiusM) << " m";
                 else if constexpr (std::is_same_v<T, TorusColliderDesc>)
-                    o << "torus center " << v3(d.centerM) << " m, radii " << fmt(d.majorRadiusM) << " / " << fmt(d.minorRadiusM) << " m";
+                    o << "torus center " << v3(d.centerM) << " m, radii " << formatNumber(d.majorRadiusM) << " / " << formatNumber(d.minorRadiusM) << " m";
                 else o << "union of " << d.members.size() << " shapes";
             },
             c.shape);
-        if (c.sample) o << ", sampled at " << fmt(c.sample->voxelSizeM) << " m voxels";
-        o << ", thickness " << fmt(c.settings.detect.thickness) << " m, friction ";
-        if (c.settings.staticFriction == c.settings.dynamicFriction) o << fmt(c.settings.staticFriction);
-        else o << "static " << fmt(c.settings.staticFriction) << " / dynamic " << fmt(c.settings.dynamicFriction);
+        if (c.sample) o << ", sampled at " << formatNumber(c.sample->voxelSizeM) << " m voxels";
+        o << ", thickness " << formatNumber(c.settings.detect.thickness) << " m, friction ";
+        if (c.settings.staticFriction == c.settings.dynamicFriction) o << formatNumber(c.settings.staticFriction);
+        else o << "static " << formatNumber(c.settings.staticFriction) << " / dynamic " << formatNumber(c.settings.dynamicFriction);
         o << ", contacts " << toString(c.settings.detect.set) << ", response " << toString(c.settings.response);
         if (c.settings.detect.set != ContactSet::Vertex)
             o << ", search " << toString(c.settings.detect.search.optimizer) << " (" << c.settings.detect.search.iterations << " iterations, step "
-              << fmt(c.settings.detect.search.stepSize) << ", tolerance " << fmt(c.settings.detect.search.tolerance) << ", culling "
+              << formatNumber(c.settings.detect.search.stepSize) << ", tolerance " << formatNumber(c.settings.detect.search.tolerance) << ", culling "
               << (c.settings.detect.culling ? "on" : "off") << ", warm start " << (c.settings.detect.warmStart ? "on" : "off") << ")";
-        o << ", margin " << fmt(c.settings.detect.margin) << " m, max contacts ";
+        o << ", margin " << formatNumber(c.settings.detect.margin) << " m, max contacts ";
         if (c.settings.detect.maxContacts) o << c.settings.detect.maxContacts;
         else o << "unlimited";
-        if (c.settings.detect.set != ContactSet::Vertex) o << ", element slack " << fmt(c.settings.detect.elementSlack);
+        if (c.settings.detect.set != ContactSet::Vertex) o << ", element slack " << formatNumber(c.settings.detect.elementSlack);
         if (c.settings.response != ContactResponse::Velocity && c.settings.maxDepenetrationSpeed != ColliderSettings{}.maxDepenetrationSpeed)
-            o << ", max depenetration speed " << fmt(c.settings.maxDepenetrationSpeed) << " m/s";
+            o << ", max depenetration speed " << formatNumber(c.settings.maxDepenetrationSpeed) << " m/s";
         if (!c.motion.empty()) o << ", moving: " << keysText(c.motion, true);
         o << "\n";
     }
@@ -1068,8 +814,8 @@ std::string describeScene(const SceneDesc& s)
     if (s.metrics.jitter) {
         const auto& j = *s.metrics.jitter;
         o << "metrics: jitter against collider " << j.collider << ", traced vertex " << j.vertex << ", measured from "
-          << fmt(j.startS) << " s, contact distance ";
-        if (j.contactDistanceM) o << fmt(*j.contactDistanceM) << " m\n";
+          << formatNumber(j.startS) << " s, contact distance ";
+        if (j.contactDistanceM) o << formatNumber(*j.contactDistanceM) << " m\n";
         else o << "= thickness\n";
     }
     return o.str();
