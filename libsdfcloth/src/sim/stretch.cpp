@@ -4,6 +4,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
@@ -173,6 +174,21 @@ void StrainLimitEffect::project(const ClothModel& model, ClothState& state, cons
     checkVertexCount("strain limit", mVertexCount, model, state);
     Vec3f* x = state.x.data();
     const float* w = model.invMass.data();
+    // Most substeps leave every edge within the limit. One pass (the kernel's own test) finds
+    // that and skips the sweeps, whose colour-by-colour launches cost more than the tests on a
+    // small cloth; the result is the same bits either way.
+    const bool anyOver = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, mColoredPairs.size(), 16384), false,
+        [&](const tbb::blocked_range<std::size_t>& r, bool found) {
+            for (std::size_t i = r.begin(); i != r.end() && !found; ++i) {
+                const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+                Correction2 unused;
+                found = strainLimitCorrection(x[a], x[b], 1.f, 1.f, mColoredRest[i], mMaxStrain, &unused);
+            }
+            return found;
+        },
+        [](bool p, bool q) { return p || q; });
+    if (!anyOver) return;
     for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep) {
         sweepColours(mColoring, [&](std::size_t i) {
             const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
