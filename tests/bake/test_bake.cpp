@@ -256,12 +256,28 @@ TEST(Bake, RefusesBadSettingsUpFront)
     expectValueError(s, "budget");
     s = {};
     s.maxActiveVoxels = 1000;
-    expectValueError(s, "budget");
+    expectValueError(s, "raise the budget (sdfbake --max-voxels, BakeSettings::maxActiveVoxels)");
 
     TriMesh flat;
     flat.positions = {{1, 1, 1}, {1, 1, 1}, {1, 1, 1}};
     flat.triangles = {{0, 1, 2}};
     EXPECT_THROW(bakeMesh(flat, BakeSettings{}), ValueError);
+
+    // A flat sheet (two triangles, no thickness) encloses no volume: refused with the mesh's
+    // name, not baked into a field a cloth would pass through.
+    TriMesh sheet;
+    sheet.positions = {{-1, 0, -1}, {1, 0, -1}, {1, 0, 1}, {-1, 0, 1}};
+    sheet.triangles = {{0, 1, 2}, {0, 2, 3}};
+    BakeSettings coarse;
+    coarse.resolution = 32;
+    try {
+        bakeMesh(sheet, coarse, "sheet.obj");
+        ADD_FAILURE() << "baked a flat sheet";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("sheet.obj: encloses no volume: the baked field has no value below 0"),
+                  std::string::npos)
+            << e.what();
+    }
     TriMesh nan = mesh;
     nan.positions[3].y = NAN;
     EXPECT_THROW(bakeMesh(nan, BakeSettings{}), FormatError);

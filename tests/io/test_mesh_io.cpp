@@ -605,6 +605,23 @@ TEST(MeshIo, InputsAssimpMisreadsAreRefusedFirst)
     writeText(dir + "/blank_face.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n   \n3 0 1 2\n");
     expectFormatError(dir + "/blank_face.off", "corner count");
 
+    // OBJ cut mid-number and glued to the next line: assimp reads "v 0.051750v 1 2" as a vertex.
+    const std::string tet = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    writeText(dir + "/glued.obj", tet + "v 0.051750v 1 2\n");
+    expectFormatError(dir + "/glued.obj", "OBJ line 9: '0.051750v' is not a number: 'v 0.051750v 1 2'");
+    writeText(dir + "/short_vertex.obj", "v 0 0\n" + tet);
+    expectFormatError(dir + "/short_vertex.obj", "OBJ line 1: v takes 3 to 7 numbers, this one has 2");
+    writeText(dir + "/bad_corner.obj", tet + "f 1 2 x\n");
+    expectFormatError(dir + "/bad_corner.obj", "OBJ line 9: 'x' is not a corner");
+    writeText(dir + "/zero_index.obj", tet + "f 0 1 2\n");
+    expectFormatError(dir + "/zero_index.obj", "'0' is not a corner");
+    // What exporters write is fine: corners with texture and normal indices, negative
+    // (relative) indices, comments, colours after the position, CRLF.
+    writeText(dir + "/exporters.obj", "# a comment\r\nmtllib a.mtl\r\no thing\r\nv 0 0 0 1 0 0\r\nv 1 0 0 # x\r\n"
+                                      "v 0 1 0\r\nv 0 0 1\r\nvt 0 0\r\nvn 0 0 1\r\ns off\r\n"
+                                      "f 1/1/1 3/1/1 2/1/1\r\nf -4 -3 -1\r\nf 1//1 4//1 3//1\r\nf 2/1 3/1 4/1\r\n");
+    EXPECT_EQ(loadMesh(dir + "/exporters.obj").triangles.size(), 4u);
+
     // ASCII STL cut after a complete facet: without "endsolid" it would load as a smaller mesh.
     const std::string stl = boxStlAscii();
     writeText(dir + "/cut.stl", stl.substr(0, stl.find("endfacet", stl.size() / 2) + 9));

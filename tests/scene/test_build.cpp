@@ -517,6 +517,29 @@ TEST(BuildSimulation, RefusesALevelSetThatMeansSomethingElse)
         "effects": { "colliders": [ { "sdf": { "vdb": "right.vdb" } } ] } })", dir, "right.json")));
 }
 
+TEST(BuildSimulation, RefusesAClothSoFarFromTheOriginThatFloatsCannotHoldIt)
+{
+    // 1e5 m out, floats are 7.8 mm apart: more than the 5 mm contact thickness itself.
+    const auto sceneAt = [](const std::string& x) {
+        return parseScene(R"({ "cloth": { "rectangle": { "columns": 11, "rows": 11, "center": [)" + x + R"(, 1, 0] } },
+            "effects": { "gravity": {}, "stretch": {},
+                         "colliders": [ { "sdf": { "plane": {} } } ] } })",
+                          "", "far.json");
+    };
+    try {
+        buildSimulation(sceneAt("1e5"));
+        ADD_FAILURE() << "accepted a cloth 1e5 m out";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("far.json: cloth: the cloth reaches 1e+05 m from the origin, where 32-bit "
+                                             "float positions are 7.81 mm apart: more than 1/16 of a collider's "
+                                             "contact thickness (5 mm)"),
+                  std::string::npos)
+            << e.what();
+    }
+    // 1 km out they are 0.06 mm apart: a scene there is fine.
+    EXPECT_NO_THROW(buildSimulation(sceneAt("1000")));
+}
+
 TEST(BuildSimulation, MeshClothIsTransformedAndItsPinsAreChecked)
 {
     const std::string meshPath = test::sourceDir() + "/data/meshes/uv-sphere.obj";

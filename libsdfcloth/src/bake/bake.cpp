@@ -10,6 +10,7 @@
 #include <sdfcloth/version.h>
 
 #include <openvdb/tools/ChangeBackground.h>
+#include <openvdb/tools/Count.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -249,10 +250,11 @@ BakeResult bakeMesh(const TriMesh& mesh, const BakeSettings& s, const std::strin
                          " voxels along the longest axis: beyond OpenVDB's coordinate range");
     }
     if (estimate > double(s.maxActiveVoxels)) {
-        char buf[256];
+        char buf[320];
         std::snprintf(buf, sizeof buf,
                       "voxel size %g would make about %.3g active voxels (%.1f GB), over the budget of %llu; "
-                      "use a larger voxel size or a lower resolution, or raise the budget",
+                      "use a larger voxel size or a lower resolution, or raise the budget (sdfbake --max-voxels, "
+                      "BakeSettings::maxActiveVoxels)",
                       h, estimate, estimate * 6.0 / 1e9, (unsigned long long)s.maxActiveVoxels);
         throw ValueError(buf);
     }
@@ -298,6 +300,20 @@ BakeResult bakeMesh(const TriMesh& mesh, const BakeSettings& s, const std::strin
         result.stats.signSeconds = secondsSince(ts);
     }
     interrupter.stage("finish", 0.98f, 0.02f);
+    // A mesh that encloses no volume (one flat sheet, a surface the winding number finds no
+    // inside of) bakes to a field with nothing below 0: a collider every cloth passes through.
+    // Refused here, where the mesh is named, rather than at a scene's load.
+    if (grid->activeVoxelCount() > 0) {
+        const float least = tools::minMax(grid->tree()).min();
+        if (!(least < 0.f)) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf, "the baked field has no value below 0 (least %g voxels)", double(least / h));
+            throw ValueError((sourceName.empty() ? std::string("mesh") : sourceName) +
+                             ": encloses no volume: " + buf +
+                             ", so a cloth would pass through it; a flat or open sheet needs a thickness (solidify "
+                             "it) or closing");
+        }
+    }
 
     grid->setName("surface");
     grid->setGridClass(GRID_LEVEL_SET);

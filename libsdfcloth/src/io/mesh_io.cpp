@@ -108,6 +108,7 @@ void checkFile(const std::string& path, const MeshLoadSettings& settings,
     if (ext == "ply") precheckPly(path, size);
     if (ext == "off") precheckOff(path, size);
     if (ext == "stl") precheckStl(path, size);
+    if (ext == "obj") precheckObj(path, size);
 }
 
 /// Position key for welding: the bits of the three floats, with -0 folded into +0 (the same

@@ -321,4 +321,68 @@ void precheckOff(const std::string& path, std::uintmax_t fileSize)
     checkOffBytes(path, readBytes(path, 0, fileSize));
 }
 
+/// OBJ: assimp reads "v 0.051750v 1 2" (a file cut mid-number and glued to the next line) as
+/// a vertex without complaint. Checks the lines that carry geometry: v (3 to 7 numbers: x y z,
+/// an optional w or an r g b colour), vn (3), vt (1 to 3), and f (3 or more corners, each
+/// v, v/vt, v//vn or v/vt/vn with non-zero integer indices). Other lines (comments, groups,
+/// materials, lines, points), lines continued with a trailing backslash and anything after a '#'
+/// are left to assimp. Lines are numbered as in a text editor.
+void precheckObj(const std::string& path, std::uintmax_t fileSize)
+{
+    const std::string bytes = readBytes(path, 0, fileSize);
+    if (bytes.find('\0') != std::string::npos) malformed(path, "OBJ: NUL byte in a text file");
+    const auto isIndex = [](std::string_view t) {
+        if (!t.empty() && t[0] == '-') t.remove_prefix(1);
+        std::uint64_t v = 0;
+        return isUnsigned(t, v) && v > 0;
+    };
+    const auto isCorner = [&](std::string_view t) {
+        const std::size_t a = t.find('/');
+        if (a == std::string_view::npos) return isIndex(t);
+        const std::size_t b = t.find('/', a + 1);
+        const std::string_view vt = t.substr(a + 1, b == std::string_view::npos ? std::string_view::npos : b - a - 1);
+        if (!isIndex(t.substr(0, a))) return false;
+        if (b == std::string_view::npos) return isIndex(vt);                  // v/vt
+        return (vt.empty() || isIndex(vt)) && isIndex(t.substr(b + 1));      // v//vn, v/vt/vn
+    };
+    std::size_t line = 1;
+    std::size_t pos = 0;
+    bool continued = false; // the line before ended in '\': this one is part of it, unchecked
+    while (pos < bytes.size()) {
+        std::size_t end = pos;
+        while (end < bytes.size() && bytes[end] != '\n') ++end;
+        std::string_view text(bytes.data() + pos, end - pos);
+        while (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+        const bool skip = continued;
+        continued = !text.empty() && text.back() == '\\';
+        std::vector<std::string_view> tok = splitTokens(text);
+        const auto comment = std::find_if(tok.begin(), tok.end(), [](std::string_view t) { return t[0] == '#'; });
+        tok.erase(comment, tok.end());
+        if (!tok.empty() && !skip && !continued) {
+            const std::string_view key = tok[0];
+            const auto bad = [&](const std::string& why) {
+                malformed(path, "OBJ line " + std::to_string(line) + ": " + why + ": " + quoted(text));
+            };
+            std::size_t lo = 0, hi = 0;
+            if (key == "v") lo = 3, hi = 7;
+            else if (key == "vn") lo = 3, hi = 3;
+            else if (key == "vt") lo = 1, hi = 3;
+            if (hi > 0) {
+                const std::size_t n = tok.size() - 1;
+                for (std::size_t k = 1; k < tok.size(); ++k)
+                    if (!isNumber(tok[k])) bad(quoted(tok[k]) + " is not a number");
+                if (n < lo || n > hi)
+                    bad(std::string(key) + " takes " + (lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi)) +
+                        " numbers, this one has " + std::to_string(n));
+            } else if (key == "f") {
+                if (tok.size() < 4) bad("a face needs 3 or more corners");
+                for (std::size_t k = 1; k < tok.size(); ++k)
+                    if (!isCorner(tok[k])) bad(quoted(tok[k]) + " is not a corner (v, v/vt, v//vn or v/vt/vn)");
+            }
+        }
+        pos = end + 1;
+        ++line;
+    }
+}
+
 } // namespace sdfcloth

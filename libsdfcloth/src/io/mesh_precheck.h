@@ -12,5 +12,6 @@ namespace sdfcloth {
 void precheckPly(const std::string& path, std::uintmax_t fileSize);
 void precheckOff(const std::string& path, std::uintmax_t fileSize);
 void precheckStl(const std::string& path, std::uintmax_t fileSize);
+void precheckObj(const std::string& path, std::uintmax_t fileSize);
 
 } // namespace sdfcloth

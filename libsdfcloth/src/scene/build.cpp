@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -245,6 +246,36 @@ SdfPtr colliderSdf(const SceneDesc& scene, const ColliderDesc& c, const std::str
 }
 
 
+/// Positions are 32-bit floats: 2^-23 of their magnitude apart (7.8 mm at 1e5 m from the origin).
+/// Where that spacing reaches a sixteenth of the cloth's shortest edge or of a collider's
+/// contact thickness, edges and contacts are lost in round-off (the cloth shakes or explodes),
+/// so the scene is refused, saying how far out it is and how to fix it.
+void checkFloatSpacing(const SceneDesc& scene, const ClothModel& model)
+{
+    float farthest = 0.f;
+    for (const Vec3f& p : model.rest.positions)
+        farthest = std::max({farthest, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+    if (!(farthest > 0.f) || !std::isfinite(farthest)) return;
+    const double spacing = double(std::nextafter(farthest, INFINITY) - farthest);
+    double shortest = INFINITY;
+    std::string what;
+    for (const Edge& e : model.edges) {
+        const double l = length(model.rest.positions[e[0]] - model.rest.positions[e[1]]);
+        if (l > 0.0 && l < shortest) shortest = l, what = "its shortest edge";
+    }
+    for (const ColliderDesc& c : scene.effects.colliders) {
+        const double t = c.settings.detect.thickness;
+        if (t > 0.0 && t < shortest) shortest = t, what = "a collider's contact thickness";
+    }
+    if (!(spacing * 16.0 > shortest)) return;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "the cloth reaches %.3g m from the origin, where 32-bit float positions are %.3g mm apart: more "
+                  "than 1/16 of %s (%.3g mm); move the scene nearer the origin",
+                  double(farthest), spacing * 1e3, what.c_str(), shortest * 1e3);
+    throw ValueError(where(scene, "cloth") + buf);
+}
+
 } // namespace
 
 SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index)
@@ -264,6 +295,7 @@ Simulation buildSimulation(const SceneDesc& scene)
     ClothModel model = buildModel(scene);
     const EffectsDesc& fx = scene.effects;
     const std::size_t nv = model.vertexCount();
+    checkFloatSpacing(scene, model);
 
     // Vertex selections are checked against the cloth actually built (a mesh cloth's vertex
     // count is only known now) before anything else is constructed.
