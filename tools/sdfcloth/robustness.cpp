@@ -120,7 +120,7 @@ struct CaseParser : JsonReader {
                     "threshold_reasons", "labels", "expect", "reason", "quality"});
         Case k;
         for (const char* req : {"name", "what", "scene", "kind"})
-            if (!c.contains(req)) fail(p + "." + req, "missing required key");
+            require(c, p, req);
         k.name = string(c["name"], p + ".name");
         if (k.name.empty() || k.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-.") != std::string::npos)
             fail(p + ".name", "must be lower-case letters, digits, '-' and '.', got '" + k.name + "'");
@@ -143,11 +143,11 @@ struct CaseParser : JsonReader {
             const std::string q = p + ".bake";
             checkKeys(b, q, {"collider", "mesh", "scale", "translate", "voxel_size", "exterior_voxels", "interior_voxels"});
             Bake d;
-            if (!b.contains("mesh")) fail(q + ".mesh", "missing required key");
-            if (!b.contains("voxel_size")) fail(q + ".voxel_size", "missing required key");
+            require(b, q, "mesh");
+            require(b, q, "voxel_size");
             d.mesh = path(b["mesh"], q + ".mesh");
             d.voxelSizeM = numberIn(b["voxel_size"], q + ".voxel_size", 1e-6, 1e3);
-            if (b.contains("collider")) d.collider = std::size_t(numberIn(b["collider"], q + ".collider", 0, 1e6));
+            if (b.contains("collider")) d.collider = std::size_t(integer(b["collider"], q + ".collider", 0, 1000000));
             if (b.contains("scale")) d.scale = float(numberIn(b["scale"], q + ".scale", 1e-9, 1e9));
             if (b.contains("translate")) {
                 const Json& t = b["translate"];
@@ -170,12 +170,12 @@ struct CaseParser : JsonReader {
             if (w.contains("late")) k.late = window(w["late"], q + ".late");
             if (k.early.has_value() != k.late.has_value()) fail(q, "early and late come together");
         }
-        if (c.contains("jitter_collider")) k.jitterCollider = std::size_t(numberIn(c["jitter_collider"], p + ".jitter_collider", 0, 1e6));
+        if (c.contains("jitter_collider")) k.jitterCollider = std::size_t(integer(c["jitter_collider"], p + ".jitter_collider", 0, 1000000));
         if (c.contains("measure")) {
             const Json& m = c["measure"];
             checkKeys(m, p + ".measure", {"samples_per_edge", "every"});
-            if (m.contains("samples_per_edge")) k.samplesPerEdge = int(numberIn(m["samples_per_edge"], p + ".measure.samples_per_edge", 1, 64));
-            if (m.contains("every")) k.measureEvery = int(numberIn(m["every"], p + ".measure.every", 1, 1e6));
+            if (m.contains("samples_per_edge")) k.samplesPerEdge = int(integer(m["samples_per_edge"], p + ".measure.samples_per_edge", 1, 64));
+            if (m.contains("every")) k.measureEvery = int(integer(m["every"], p + ".measure.every", 1, 1000000));
         }
         std::set<std::string> overridden;
         if (c.contains("thresholds")) {
