@@ -5,12 +5,12 @@
 #include <sdfcloth/io/mesh_io.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/mesh/winding_number.h>
+#include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/util/errors.h>
 #include <sdfcloth/util/hash.h>
 #include <sdfcloth/version.h>
 
 #include <openvdb/tools/ChangeBackground.h>
-#include <openvdb/tools/Count.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -304,7 +304,7 @@ BakeResult bakeMesh(const TriMesh& mesh, const BakeSettings& s, const std::strin
     // inside of) bakes to a field with nothing below 0: a collider every cloth passes through.
     // Refused here, where the mesh is named, rather than at a scene's load.
     if (grid->activeVoxelCount() > 0) {
-        const float least = tools::minMax(grid->tree()).min();
+        const float least = leastActiveValue(*grid);
         if (!(least < 0.f)) {
             char buf[160];
             std::snprintf(buf, sizeof buf, "the baked field has no value below 0 (least %g voxels)", double(least / h));

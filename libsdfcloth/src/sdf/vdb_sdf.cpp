@@ -7,6 +7,7 @@
 #include <nanovdb/NanoVDB.h>
 #include <nanovdb/util/GridHandle.h>
 #include <nanovdb/util/OpenToNanoVDB.h>
+#include <openvdb/tools/Count.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/collaborative_call_once.h>
@@ -615,6 +616,12 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
     f.info.note = kFarNotYet;
 }
 
+float leastActiveValue(const openvdb::FloatGrid& grid)
+{
+    if (grid.activeVoxelCount() == 0) return std::numeric_limits<float>::infinity();
+    return openvdb::tools::minMax(grid.tree()).min();
+}
+
 std::string levelSetMeaningProblem(const openvdb::FloatGrid& grid)
 {
     const auto fmt = [](double v) {
@@ -628,8 +635,7 @@ std::string levelSetMeaningProblem(const openvdb::FloatGrid& grid)
         return "has background " + fmt(background) +
                ": a level set is positive outside, so its sign is inverted (negate its values, or rebake it with sdfbake)";
     }
-    float least = std::numeric_limits<float>::infinity();
-    for (auto it = grid.cbeginValueOn(); it; ++it) least = std::min(least, *it);
+    const float least = leastActiveValue(grid);
     if (!(least < 0.f)) {
         return "has no value below 0 (least " + fmt(least) +
                "): an unsigned distance field, with no inside for the cloth to stay out of (bake it with sdfbake, "

@@ -50,6 +50,10 @@ struct VdbFarFieldInfo {
     std::string note;
 };
 
+/// The least active value of `grid` (its own units; +infinity when it has no active voxels).
+/// One parallel pass over the active values.
+float leastActiveValue(const openvdb::FloatGrid& grid);
+
 /// What is wrong with `grid` as a collider's level set, when its data parse but mean something
 /// else: empty ("has no active voxels: the collider would be nowhere"), an inverted sign (a
 /// background <= 0: outside must be positive), or no inside (no value below 0: an unsigned
