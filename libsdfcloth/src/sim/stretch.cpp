@@ -53,6 +53,24 @@ void checkVertexCount(const std::string& name, std::size_t builtFor, const Cloth
                          std::to_string(state.x.size()) + " and a model of " + std::to_string(model.invMass.size()));
 }
 
+/// Colours (P, 2) pairs over vertexCount vertices (range-checking the indices) and writes the
+/// pairs and their (P) rest lengths in colour order: a colour's sweep then streams through
+/// memory instead of gathering from all of it.
+Coloring colourOrder(const std::vector<Edge>& pairs, const std::vector<float>& rest, std::size_t vertexCount,
+                     std::vector<Edge>* colouredPairs, std::vector<float>* colouredRest)
+{
+    Coloring coloring = colorConstraints(pairs.empty() ? nullptr : pairs.front().data(), pairs.size(), 2, vertexCount);
+    colouredPairs->clear();
+    colouredRest->clear();
+    colouredPairs->reserve(pairs.size());
+    colouredRest->reserve(pairs.size());
+    for (const std::uint32_t k : coloring.order) {
+        colouredPairs->push_back(pairs[k]);
+        colouredRest->push_back(rest[k]);
+    }
+    return coloring;
+}
+
 /// One Gauss-Seidel sweep: f(i) for every constraint i in colour order, each colour in
 /// parallel. Within a colour no two constraints share a vertex, so each reads and writes only
 /// its own positions: any split of the range gives the same bits.
@@ -89,14 +107,8 @@ DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs,
             throw ValueError(mName + ": rest length " + std::to_string(k) + " must be finite and >= 0 m");
     }
     // Also range-checks the indices.
-    mColoring = colorConstraints(mPairs.empty() ? nullptr : mPairs.front().data(), mPairs.size(), 2, mVertexCount);
-    mColoredPairs.reserve(mPairs.size());
-    mColoredRest.reserve(mPairs.size());
+    mColoring = colourOrder(mPairs, mRest, mVertexCount, &mColoredPairs, &mColoredRest);
     mLambda.assign(mPairs.size(), 0.f);
-    for (const std::uint32_t k : mColoring.order) {
-        mColoredPairs.push_back(mPairs[k]);
-        mColoredRest.push_back(mRest[k]);
-    }
 }
 
 std::string DistanceEffect::describe() const
@@ -150,15 +162,7 @@ StrainLimitEffect::StrainLimitEffect(const ClothModel& model, float maxStrain)
 {
     if (!std::isfinite(maxStrain) || !(maxStrain > 0.f))
         throw ValueError("strain limit: the largest strain must be finite and > 0, got " + std::to_string(maxStrain));
-    const std::vector<float> rest = restLengthsOf(model, model.edges);
-    mColoring = colorConstraints(model.edges.empty() ? nullptr : model.edges.front().data(), model.edges.size(), 2,
-                                 mVertexCount);
-    mColoredPairs.reserve(model.edges.size());
-    mColoredRest.reserve(model.edges.size());
-    for (const std::uint32_t k : mColoring.order) {
-        mColoredPairs.push_back(model.edges[k]);
-        mColoredRest.push_back(rest[k]);
-    }
+    mColoring = colourOrder(model.edges, restLengthsOf(model, model.edges), mVertexCount, &mColoredPairs, &mColoredRest);
 }
 
 std::string StrainLimitEffect::describe() const
