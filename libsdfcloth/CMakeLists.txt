@@ -27,6 +27,7 @@ add_library(sdfcloth
   src/bake/bake.cpp
   src/bake/accuracy.cpp
   src/cloth/constraints.cpp
+  src/cloth/chains.cpp
   src/cloth/coloring.cpp
   src/sim/stretch.cpp
   src/sim/bending.cpp

@@ -1,3 +1,4 @@
 sdfcloth_add_test(test_constraints test_constraints.cpp)
 sdfcloth_add_test(test_coloring test_coloring.cpp)
 sdfcloth_add_test(test_model test_model.cpp)
+sdfcloth_add_test(test_chains test_chains.cpp)

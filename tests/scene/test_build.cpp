@@ -676,7 +676,8 @@ TEST(BuildSimulation, HangingClothKeepsItsPinsToTheBit)
     }
     ASSERT_TRUE(allFinite(sim.state));
     // The cloth already hangs at full length from its corners, so (nearly inextensible) it can
-    // only sag a little: gravity pulled the top edge down between the pins, and nothing moved far.
+    // only sag a little: gravity pulled the top edge down between the pins, by less than the
+    // 2 cm that would stretch the top edge by 0.1 %, and nothing moved far.
     float highest = -INFINITY, moved = 0.f;
     for (std::size_t i = 0; i < sim.state.x.size(); ++i) {
         highest = std::max(highest, sim.state.x[i].y);
@@ -684,7 +685,8 @@ TEST(BuildSimulation, HangingClothKeepsItsPinsToTheBit)
     }
     std::printf("hang after 1 s: top-edge middle sagged %.4f m, largest displacement %.4f m\n",
                 middle0.y - sim.state.x[430].y, moved);
-    EXPECT_LT(sim.state.x[430].y, middle0.y - 1e-3f);
+    EXPECT_LT(sim.state.x[430].y, middle0.y);
+    EXPECT_GT(sim.state.x[430].y, middle0.y - 0.02f);
     EXPECT_LT(moved, 0.1f);
     EXPECT_LE(highest, start[0].y + 1e-3f);
 }

@@ -210,6 +210,12 @@ TEST(SceneParse, StretchAndShearIterationsDefaultAndRange)
     const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"iterations": 5}, "shear": {"iterations": 1}}})");
     EXPECT_EQ(s.effects.stretch->iterations, 5);
     EXPECT_EQ(s.effects.shear->iterations, 1);
+    // Both solve by chains unless the scene names Gauss-Seidel.
+    EXPECT_EQ(d.effects.stretch->solver, DistanceSolver::Chains);
+    EXPECT_EQ(d.effects.shear->solver, DistanceSolver::Chains);
+    const SceneDesc g = parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"solver": "gauss-seidel"}, "shear": {"solver": "gauss-seidel"}}})");
+    EXPECT_EQ(g.effects.stretch->solver, DistanceSolver::GaussSeidel);
+    EXPECT_EQ(g.effects.shear->solver, DistanceSolver::GaussSeidel);
     // The strain limit comes with stretch unless the scene turns it off or sets its own.
     ASSERT_TRUE(d.effects.stretch->strainLimit.has_value());
     EXPECT_EQ(*d.effects.stretch->strainLimit, kDefaultStrainLimit);
@@ -598,6 +604,9 @@ const std::vector<BadCase> kBadCases = {
      "effects.stretch.strain_limit: must be > 0, got 0"},
     {"PercentStrainLimit", withEffects(R"({"stretch": {"strain_limit": 15}})"), Kind::Value,
      "effects.stretch.strain_limit: must be <= 10 (a fraction: 0.08 is 8 %), got 15"},
+    {"UnknownStretchSolver", withEffects(R"({"stretch": {"solver": "jacobi"}})"), Kind::Value,
+     "effects.stretch.solver: unknown value \"jacobi\" (expected one of \"chains\", \"gauss-seidel\")"},
+    {"StretchSolverNumber", withEffects(R"({"shear": {"solver": 1}})"), Kind::Format, "effects.shear.solver: must be a string"},
     {"StrainLimitTrue", withEffects(R"({"stretch": {"strain_limit": true}})"), Kind::Format,
      "effects.stretch.strain_limit: must be a number (the largest strain, e.g. 0.08) or false, got a boolean"},
     {"ZeroDensity", "{" + kRect + R"(, "material": {"density": 0}})", Kind::Value, "material.density: must be > 0, got 0"},

@@ -100,7 +100,8 @@ struct ChainResult {
 /// Settles a hanging chain for 4 s at 5, 10 and 20 substeps of a 1/60 s frame, XPBD (the
 /// DistanceEffect) and plain PBD: the rigid projection scaled by a per-iteration stiffness,
 /// which has no notion of time, so its effective stiffness changes with the substep.
-ChainResult hangingChain(int links, float linkLength, float mass, float alpha)
+ChainResult hangingChain(int links, float linkLength, float mass, float alpha,
+                         DistanceSolver solver = DistanceSolver::GaussSeidel)
 {
     const ClothModel m = chain(links, linkLength, mass);
     ChainResult out;
@@ -108,7 +109,7 @@ ChainResult hangingChain(int links, float linkLength, float mass, float alpha)
     const std::vector<float> rest(std::size_t(links), linkLength);
     const int counts[3] = {5, 10, 20};
     for (int i = 0; i < 3; ++i) {
-        DistanceEffect e(m, m.edges, rest, alpha, "stretch", "links");
+        DistanceEffect e(m, m.edges, rest, alpha, "stretch", "links", 1, solver);
         ClothState s = makeRestState(m);
         simulate(m, s, counts[i], 4.0, [&](ClothState& st, const SubstepContext& c) { e.project(m, st, c); });
         out.xpbd[i] = -s.x.back().y - double(linkLength) * links;
@@ -261,6 +262,50 @@ TEST(Stretch, XpbdStiffChainConvergesToStaticsPbdDoesNot)
     EXPECT_GT(r.pbd[0] / r.pbd[1], 3.0);
     EXPECT_GT(r.pbd[1] / r.pbd[2], 3.0);
     EXPECT_LT(r.pbd[2], 0.25 * r.statics);
+}
+
+TEST(Stretch, ChainsSolveAStiffChainToItsStaticsAtAnySubstepCount)
+{
+    // The chain above, where one Gauss-Seidel sweep per substep leaves the sag too large: the
+    // chain solve is the substep's linearised system solved exactly (implicit Euler on a
+    // straight chain), so it settles at the statics at 5 substeps already.
+    const ChainResult r = hangingChain(10, 0.1f, 0.01f, 1e-3f, DistanceSolver::Chains);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.xpbd[i], r.statics, 0.01 * r.statics) << i;
+}
+
+TEST(Stretch, ChainsHoldAHangingClothThatSinglePairSweepsLetSag)
+{
+    // A vertical 41 x 41, 0.8 m cloth hanging from its top row, inextensible stretch and shear,
+    // 4 sweeps per substep at 5 substeps of a 1/60 s frame: Gauss-Seidel over single edges
+    // moves a correction a few edges per sweep, so the 40 rows below the pins stretch; a chain
+    // sweep carries it down each whole column.
+    RectangleSettings r;
+    r.rows = 41;
+    r.columns = 41;
+    r.width = 0.8f;
+    r.height = 0.8f;
+    r.center = {0.f, 0.f, 0.f};
+    r.uAxis = {1.f, 0.f, 0.f};
+    r.vAxis = {0.f, -1.f, 0.f}; // row 0 at the top
+    ClothModel m = makeRectangleModel(r, 0.1f);
+    for (int c = 0; c < r.columns; ++c) m.invMass[std::size_t(c)] = 0.f;
+    double strain[2];
+    const DistanceSolver solvers[2] = {DistanceSolver::GaussSeidel, DistanceSolver::Chains};
+    for (int i = 0; i < 2; ++i) {
+        const auto stretch = makeStretchEffect(m, 0.f, 4, solvers[i]);
+        const auto shear = makeShearEffect(m, 0.f, 4, solvers[i]);
+        ClothState s = makeRestState(m);
+        simulate(m, s, 5, 2.0, [&](ClothState& st, const SubstepContext& c) {
+            stretch->project(m, st, c);
+            shear->project(m, st, c);
+        });
+        for (const Vec3f& p : s.x) ASSERT_TRUE(isFinite(p));
+        strain[i] = maxRelativeStretch(*stretch, s);
+    }
+    std::printf("hanging 41 x 41 cloth, 5 substeps: largest strain %.4f (gauss-seidel) vs %.4f (chains)\n", strain[0],
+                strain[1]);
+    EXPECT_LT(strain[1], 0.01);
+    EXPECT_GT(strain[0], 3.0 * strain[1]);
 }
 
 TEST(Stretch, XpbdHangingClothStripIsSubstepInvariant)
@@ -425,6 +470,9 @@ TEST(Effects, ProjectionIsBitwiseIdenticalAtOneAndTwoThreads)
     effects.push_back(makeBendingEffect(m, 1e-3f, BendingModel::Dihedral));
     effects.push_back(makeBendingEffect(m, 1e-3f, BendingModel::Isometric));
     effects.push_back(std::make_unique<StrainLimitEffect>(m, 0.001f));
+    effects.push_back(makeStretchEffect(m, 1e-5f, 2, DistanceSolver::Chains));
+    effects.push_back(makeShearEffect(m, 1e-4f, 2, DistanceSolver::Chains));
+    effects.push_back(std::make_unique<StrainLimitEffect>(m, 0.001f, DistanceSolver::Chains));
     ClothState start = makeRestState(m);
     std::mt19937 rng(8);
     std::uniform_real_distribution<float> u(-0.004f, 0.004f);

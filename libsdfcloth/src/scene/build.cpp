@@ -325,12 +325,13 @@ Simulation buildSimulation(const SceneDesc& scene)
     }
     if (fx.stretch) {
         effects.push_back(withKeyPath(scene, "effects.stretch", [&] {
-            return std::unique_ptr<Effect>(makeStretchEffect(model, fx.stretch->compliance, fx.stretch->iterations));
+            return std::unique_ptr<Effect>(makeStretchEffect(model, fx.stretch->compliance, fx.stretch->iterations,
+                                                                    fx.stretch->solver));
         }));
     }
     if (fx.shear) {
         effects.push_back(withKeyPath(scene, "effects.shear", [&] {
-            return std::unique_ptr<Effect>(makeShearEffect(model, fx.shear->compliance, fx.shear->iterations));
+            return std::unique_ptr<Effect>(makeShearEffect(model, fx.shear->compliance, fx.shear->iterations, fx.shear->solver));
         }));
     }
     if (fx.bending) {
@@ -368,7 +369,8 @@ Simulation buildSimulation(const SceneDesc& scene)
     // After the colliders: the last say on an edge's length in a substep (sim/stretch.h).
     if (fx.stretch && fx.stretch->strainLimit) {
         effects.push_back(withKeyPath(scene, "effects.stretch.strain_limit", [&] {
-            return std::unique_ptr<Effect>(std::make_unique<StrainLimitEffect>(model, *fx.stretch->strainLimit));
+            return std::unique_ptr<Effect>(std::make_unique<StrainLimitEffect>(model, *fx.stretch->strainLimit,
+                                                                                     fx.stretch->solver));
         }));
     }
     if (fx.damping) {

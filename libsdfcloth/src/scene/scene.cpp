@@ -197,6 +197,11 @@ public:
         return enumValue<BendingModel>(v, path, {{"dihedral", BendingModel::Dihedral}, {"isometric", BendingModel::Isometric}});
     }
 
+    DistanceSolver distanceSolver(const Json& v, const std::string& path) const
+    {
+        return enumValue<DistanceSolver>(v, path, {{"chains", DistanceSolver::Chains}, {"gauss-seidel", DistanceSolver::GaussSeidel}});
+    }
+
     /// The bending model a cloth gets unless its material names one (MaterialDesc::bending).
     static BendingModel defaultBending(const ClothDesc& cloth)
     {
@@ -457,10 +462,11 @@ public:
             e.wind = w;
         });
         opt(v, path, "stretch", [&](const Json& x, const std::string& p) {
-            checkKeys(x, p, {"compliance", "iterations", "strain_limit"});
+            checkKeys(x, p, {"compliance", "iterations", "solver", "strain_limit"});
             StretchDesc s{mat.stretchCompliance};
             opt(x, p, "compliance", [&](const Json& y, const std::string& q) { s.compliance = nonNegative(y, q); });
             opt(x, p, "iterations", [&](const Json& y, const std::string& q) { s.iterations = int(integer(y, q, 1, kMaxStretchIterations)); });
+            opt(x, p, "solver", [&](const Json& y, const std::string& q) { s.solver = distanceSolver(y, q); });
             opt(x, p, "strain_limit", [&](const Json& y, const std::string& q) {
                 if (y.is_boolean() && !y.get<bool>()) {
                     s.strainLimit.reset();
@@ -474,11 +480,12 @@ public:
             e.stretch = s;
         });
         opt(v, path, "shear", [&](const Json& x, const std::string& p) {
-            checkKeys(x, p, {"compliance", "iterations"});
+            checkKeys(x, p, {"compliance", "iterations", "solver"});
             if (!cloth.rectangle) valueError(p, "needs a rectangle cloth (shear acts on the grid's quad diagonals)");
             ShearDesc s{mat.shearCompliance};
             opt(x, p, "compliance", [&](const Json& y, const std::string& q) { s.compliance = nonNegative(y, q); });
             opt(x, p, "iterations", [&](const Json& y, const std::string& q) { s.iterations = int(integer(y, q, 1, kMaxStretchIterations)); });
+            opt(x, p, "solver", [&](const Json& y, const std::string& q) { s.solver = distanceSolver(y, q); });
             e.shear = s;
         });
         opt(v, path, "bending", [&](const Json& x, const std::string& p) {

@@ -84,12 +84,33 @@ void sweepColours(const Coloring& coloring, F&& f)
                           });
 }
 
+/// One chain sweep: f(k, vertices, vertexCount, firstLink) for every chain k, batch by batch,
+/// each batch in parallel. A batch's chains share no vertex: any split gives the same bits.
+template <class F>
+void sweepChains(const ChainSet& chains, F&& f)
+{
+    for (std::size_t b = 0; b < chains.batchCount(); ++b)
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(chains.batchOffsets[b], chains.batchOffsets[b + 1], 4),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                                  const std::size_t v0 = chains.vertexOffsets[k];
+                                  f(chains.vertices.data() + v0, chains.vertexOffsets[k + 1] - v0, chains.linkOffset(k));
+                              }
+                          });
+}
+
 } // namespace
 
+const char* toString(DistanceSolver s)
+{
+    return s == DistanceSolver::Chains ? "chains" : "gauss-seidel";
+}
+
 DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs, std::vector<float> restLengths,
-                               float compliance, std::string name, std::string what, int iterations)
+                               float compliance, std::string name, std::string what, int iterations,
+                               DistanceSolver solver)
     : mPairs(std::move(pairs)), mRest(std::move(restLengths)), mCompliance(compliance), mName(std::move(name)),
-      mWhat(std::move(what)), mVertexCount(model.vertexCount()), mIterations(iterations)
+      mWhat(std::move(what)), mVertexCount(model.vertexCount()), mIterations(iterations), mSolver(solver)
 {
     checkCompliance(mName.c_str(), compliance);
     if (iterations < 1) throw ValueError(mName + ": iterations must be >= 1, got " + std::to_string(iterations));
@@ -106,17 +127,33 @@ DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs,
         if (!std::isfinite(mRest[k]) || mRest[k] < 0.f)
             throw ValueError(mName + ": rest length " + std::to_string(k) + " must be finite and >= 0 m");
     }
-    // Also range-checks the indices.
-    mColoring = colourOrder(mPairs, mRest, mVertexCount, &mColoredPairs, &mColoredRest);
+    if (mSolver == DistanceSolver::Chains) {
+        if (model.rest.positions.size() != mVertexCount)
+            throw ValueError(mName + ": model has " + std::to_string(model.rest.positions.size()) +
+                             " rest positions for " + std::to_string(mVertexCount) + " vertices");
+        // Also range-checks the indices.
+        mChains = buildChains(mPairs.data(), mPairs.size(), model.rest.positions.data(), mVertexCount);
+        mChainRest.reserve(mPairs.size());
+        for (const std::uint32_t k : mChains.links) mChainRest.push_back(mRest[k]);
+        mScratch.assign(kChainScratchPerLink * mPairs.size(), 0.0);
+    } else {
+        // Also range-checks the indices.
+        mColoring = colourOrder(mPairs, mRest, mVertexCount, &mColoredPairs, &mColoredRest);
+    }
     mLambda.assign(mPairs.size(), 0.f);
 }
 
 std::string DistanceEffect::describe() const
 {
-    char buf[192];
-    std::snprintf(buf, sizeof buf, "%s: %zu %s, compliance %g m/N, %zu colours%s", mName.c_str(), mPairs.size(),
-                  mWhat.c_str(), double(mCompliance), mColoring.colorCount(),
-                  mIterations > 1 ? (", " + std::to_string(mIterations) + " iterations").c_str() : "");
+    char buf[224];
+    const std::string its = mIterations > 1 ? ", " + std::to_string(mIterations) + " iterations" : "";
+    if (mSolver == DistanceSolver::Chains)
+        std::snprintf(buf, sizeof buf, "%s: %zu %s, compliance %g m/N, %zu chains in %zu batches%s", mName.c_str(),
+                      mPairs.size(), mWhat.c_str(), double(mCompliance), mChains.chainCount(), mChains.batchCount(),
+                      its.c_str());
+    else
+        std::snprintf(buf, sizeof buf, "%s: %zu %s, compliance %g m/N, %zu colours%s", mName.c_str(), mPairs.size(),
+                      mWhat.c_str(), double(mCompliance), mColoring.colorCount(), its.c_str());
     return buf;
 }
 
@@ -131,9 +168,17 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
     // compliance means the same). A single iteration starts every multiplier at 0, which gives
     // the same bits without touching mLambda.
     float* lambda = nullptr;
-    if (ctx.iterations > 1 || mIterations > 1) {
+    if (ctx.iterations > 1 || mIterations > 1 || mSolver == DistanceSolver::Chains) {
         if (ctx.iteration == 0) std::fill(mLambda.begin(), mLambda.end(), 0.f);
         lambda = mLambda.data();
+    }
+    if (mSolver == DistanceSolver::Chains) {
+        for (int sweep = 0; sweep < mIterations; ++sweep)
+            sweepChains(mChains, [&](const std::uint32_t* v, std::size_t n, std::size_t l0) {
+                chainDistanceSolve(v, n, x, w, mChainRest.data() + l0, lambda + l0, alpha, h,
+                                   mScratch.data() + kChainScratchPerLink * l0);
+            });
+        return;
     }
     for (int sweep = 0; sweep < mIterations; ++sweep) {
         sweepColours(mColoring, [&](std::size_t i) {
@@ -149,27 +194,44 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
     }
 }
 
-std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance, int iterations)
+std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance, int iterations,
+                                                  DistanceSolver solver)
 {
     checkCompliance("stretch", compliance);
     std::vector<float> rest = restLengthsOf(model, model.edges);
     return std::make_unique<DistanceEffect>(model, model.edges, std::move(rest), compliance, "stretch", "edges",
-                                            iterations);
+                                            iterations, solver);
 }
 
-StrainLimitEffect::StrainLimitEffect(const ClothModel& model, float maxStrain)
-    : mMaxStrain(maxStrain), mVertexCount(model.vertexCount())
+StrainLimitEffect::StrainLimitEffect(const ClothModel& model, float maxStrain, DistanceSolver solver)
+    : mMaxStrain(maxStrain), mVertexCount(model.vertexCount()), mSolver(solver)
 {
     if (!std::isfinite(maxStrain) || !(maxStrain > 0.f))
         throw ValueError("strain limit: the largest strain must be finite and > 0, got " + std::to_string(maxStrain));
-    mColoring = colourOrder(model.edges, restLengthsOf(model, model.edges), mVertexCount, &mColoredPairs, &mColoredRest);
+    std::vector<float> rest = restLengthsOf(model, model.edges);
+    if (mSolver == DistanceSolver::Chains) {
+        mChains = buildChains(model.edges.data(), model.edges.size(), model.rest.positions.data(), mVertexCount);
+        for (const std::uint32_t k : mChains.links) {
+            mColoredPairs.push_back(model.edges[k]);
+            mColoredRest.push_back(rest[k]);
+        }
+        mScratch.assign(kChainScratchPerLink * model.edges.size(), 0.0);
+    } else {
+        mColoring = colourOrder(model.edges, rest, mVertexCount, &mColoredPairs, &mColoredRest);
+    }
 }
 
 std::string StrainLimitEffect::describe() const
 {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "strain limit: %zu edges at most %g %% longer than at rest, %d sweeps, %zu colours",
-                  mColoredPairs.size(), double(mMaxStrain) * 100.0, kStrainLimitSweeps, mColoring.colorCount());
+    const int n = std::snprintf(buf, sizeof buf, "strain limit: %zu edges at most %g %% longer than at rest, %d sweeps",
+                                mColoredPairs.size(), double(mMaxStrain) * 100.0, kStrainLimitSweeps);
+    const std::size_t used = std::size_t(std::max(0, std::min(n, int(sizeof buf) - 1)));
+    if (mSolver == DistanceSolver::Chains)
+        std::snprintf(buf + used, sizeof buf - used, ", %zu chains in %zu batches", mChains.chainCount(),
+                      mChains.batchCount());
+    else
+        std::snprintf(buf + used, sizeof buf - used, ", %zu colours", mColoring.colorCount());
     return buf;
 }
 
@@ -193,6 +255,14 @@ void StrainLimitEffect::project(const ClothModel& model, ClothState& state, cons
         },
         [](bool p, bool q) { return p || q; });
     if (!anyOver) return;
+    if (mSolver == DistanceSolver::Chains) {
+        for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep)
+            sweepChains(mChains, [&](const std::uint32_t* v, std::size_t n, std::size_t l0) {
+                chainStrainLimitSolve(v, n, x, w, mColoredRest.data() + l0, mMaxStrain,
+                                      mScratch.data() + kChainScratchPerLink * l0);
+            });
+        return;
+    }
     for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep) {
         sweepColours(mColoring, [&](std::size_t i) {
             const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
@@ -206,7 +276,8 @@ void StrainLimitEffect::project(const ClothModel& model, ClothState& state, cons
     }
 }
 
-std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance, int iterations)
+std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance, int iterations,
+                                                DistanceSolver solver)
 {
     checkCompliance("shear", compliance);
     const int rows = model.gridRows, cols = model.gridColumns;
@@ -234,7 +305,7 @@ std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float c
         }
     std::vector<float> rest = restLengthsOf(model, pairs);
     return std::make_unique<DistanceEffect>(model, std::move(pairs), std::move(rest), compliance, "shear",
-                                            "diagonals", iterations);
+                                            "diagonals", iterations, solver);
 }
 
 } // namespace sdfcloth

@@ -19,6 +19,7 @@
 #include <sdfcloth/sdf/sdf.h>
 #include <sdfcloth/sim/bending.h>
 #include <sdfcloth/sim/collider.h>
+#include <sdfcloth/sim/stretch.h>
 #include <sdfcloth/util/vec.h>
 
 #include <cstddef>
@@ -105,6 +106,8 @@ constexpr double kDefaultSubstepS = 1.0 / 2000.0;
 /// sets "iterations" (docs/method.md, "Substeps").
 constexpr int kDefaultStretchIterations = 4;
 constexpr int kMaxStretchIterations = 100;
+/// How stretch and shear sweep unless the scene sets "solver" (docs/method.md, "Stretch solve").
+constexpr DistanceSolver kDefaultDistanceSolver = DistanceSolver::Chains;
 
 /// The largest edge strain a cloth with stretch keeps unless the scene sets "strain_limit"
 /// (a fraction; StrainLimitEffect, docs/method.md "Strain limit"), and the largest it may set.
@@ -114,12 +117,14 @@ constexpr float kMaxStrainLimit = 10.f;
 struct StretchDesc {
     float compliance = 0.f; ///< m/N, >= 0 (from material.stretch_compliance unless given)
     int iterations = kDefaultStretchIterations; ///< sweeps per substep, 1 .. kMaxStretchIterations
+    DistanceSolver solver = kDefaultDistanceSolver;
     /// Largest edge strain (fraction, (0, kMaxStrainLimit]) held after the colliders; none: off.
     std::optional<float> strainLimit = kDefaultStrainLimit;
 };
 struct ShearDesc {
     float compliance = 0.f; ///< m/N, >= 0 (from material.shear_compliance unless given)
     int iterations = kDefaultStretchIterations; ///< sweeps per substep, 1 .. kMaxStretchIterations
+    DistanceSolver solver = kDefaultDistanceSolver;
 };
 struct BendingDesc {
     float compliance = 0.f;                      ///< 1/(N m), >= 0
