@@ -94,7 +94,7 @@ std::unique_ptr<Solver> makeFullSolver(int side)
     std::vector<std::unique_ptr<Effect>> fx;
     fx.push_back(makePinEffect(m, {0u, std::uint32_t(side - 1)}));
     fx.push_back(makeGravityEffect());
-    fx.push_back(makeStretchEffect(m, kStretchCompliance));
+    fx.push_back(makeStretchEffect(m, kStretchCompliance, 1, DistanceSolver::GaussSeidel));
     fx.push_back(makeBendingEffect(m, kBendCompliance, BendingModel::Dihedral));
     return std::make_unique<Solver>(std::move(m), std::move(fx), SolverSettings{kSubsteps});
 }
@@ -224,7 +224,7 @@ std::unique_ptr<Solver> makeRowSolver(int side, const std::string& row)
     std::vector<std::unique_ptr<Effect>> fx;
     if (row == "b2_gravity_stretch") {
         fx.push_back(makeGravityEffect());
-        fx.push_back(makeStretchEffect(m, kStretchCompliance));
+        fx.push_back(makeStretchEffect(m, kStretchCompliance, 1, DistanceSolver::GaussSeidel));
     } else {
         int level = 0;
         for (const char* r : kRows) {
@@ -232,8 +232,8 @@ std::unique_ptr<Solver> makeRowSolver(int side, const std::string& row)
             ++level;
         }
         if (level >= 1) fx.push_back(makeGravityEffect());
-        if (level >= 2) fx.push_back(makeStretchEffect(m, kStretchCompliance));
-        if (level >= 3) fx.push_back(makeShearEffect(m, kStretchCompliance));
+        if (level >= 2) fx.push_back(makeStretchEffect(m, kStretchCompliance, 1, DistanceSolver::GaussSeidel));
+        if (level >= 3) fx.push_back(makeShearEffect(m, kStretchCompliance, 1, DistanceSolver::GaussSeidel));
         if (level >= 4) fx.push_back(makeBendingEffect(m, kBendCompliance, BendingModel::Dihedral));
         if (level >= 5) fx.push_back(makeDampingEffect(0.1f));
         if (level >= 6) fx.push_back(makeWindEffect(m, Vec3f(3.f, 0.f, 1.f), 1.f, 0.5f, 1.2f));

@@ -8,6 +8,8 @@
 #   vertex-pbd-trilinear  the baseline reading it trilinearly (the cheapest contacts)
 #   no-culling     the defaults with culling off (what culling buys)
 #   no-strain-limit  the defaults without the strain limit (what it costs)
+#   gauss-seidel   the defaults with stretch, shear and the strain limit swept edge by edge
+#                  instead of by chains (what the chain solve costs)
 # at 1 and 2 threads, interleaved, best of N runs (other processes only slow a run down).
 # Prints ms/frame (median of the frames' step times, so a one-off far-field build does not
 # count) and each variant's ratio to the baseline; writes the table to OUT/contacts.md.
@@ -35,7 +37,7 @@ mkdir -p "$out"
 py=/usr/bin/python3
 for m in "${meshes[@]}"; do
   "$root/tools/bake-character.sh" "$m" "$out" # placed as the suite places it, then baked
-  for v in defaults vertex-pbd trilinear vertex-pbd-trilinear no-culling no-strain-limit; do
+  for v in defaults vertex-pbd trilinear vertex-pbd-trilinear no-culling no-strain-limit gauss-seidel; do
     "$py" - "$root/tests/character/scenes/drop-$m.json" "$out/$m-$v.json" "$out/$m.vdb" "$v" "$frames" <<'EOF'
 import json, sys
 src, dst, vdb, variant, frames = sys.argv[1:6]
@@ -54,6 +56,9 @@ if variant == "no-culling":
         col["search"] = {"culling": False}
 if variant == "no-strain-limit":
     s["effects"]["stretch"]["strain_limit"] = False
+if variant == "gauss-seidel":
+    s["effects"]["stretch"]["solver"] = "gauss-seidel"
+    s["effects"]["shear"]["solver"] = "gauss-seidel"
 json.dump(s, open(dst, "w"))
 EOF
   done
@@ -63,7 +68,7 @@ echo "mesh,variant,threads,run,ms_per_frame" > "$results"
 for r in $(seq 1 "$runs"); do
   for m in "${meshes[@]}"; do
     for t in 1 2; do
-      for v in vertex-pbd defaults trilinear vertex-pbd-trilinear no-culling no-strain-limit; do
+      for v in vertex-pbd defaults trilinear vertex-pbd-trilinear no-culling no-strain-limit gauss-seidel; do
         d="$out/run-$m-$v-$t"
         "$sdfcloth" simulate "$out/$m-$v.json" -o "$d" --threads "$t" --overwrite > /dev/null
         ms=$("$root/tools/median-step-ms.sh" "$d/metrics.csv")
@@ -81,15 +86,15 @@ for r in rows:
     k = (r["mesh"], r["variant"], r["threads"])
     best[k] = min(best.get(k, 1e30), float(r["ms_per_frame"]))
 meshes = sorted({r["mesh"] for r in rows}, key=[r["mesh"] for r in rows].index)
-out = ["| mesh (256^3) | threads | vertex + pbd (baseline) ms/frame | defaults ms/frame | defaults / baseline | defaults, trilinear ms/frame | defaults / trilinear | vertex + pbd, trilinear ms/frame | defaults / vertex + pbd trilinear | culling off ms/frame | culling off / defaults | strain limit off ms/frame | defaults / strain limit off |",
-       "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+out = ["| mesh (256^3) | threads | vertex + pbd (baseline) ms/frame | defaults ms/frame | defaults / baseline | defaults, trilinear ms/frame | defaults / trilinear | vertex + pbd, trilinear ms/frame | defaults / vertex + pbd trilinear | culling off ms/frame | culling off / defaults | strain limit off ms/frame | defaults / strain limit off | Gauss-Seidel stretch ms/frame | defaults / Gauss-Seidel |",
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for m in meshes:
     for t in ("1", "2"):
         b, d, n = best[(m, "vertex-pbd", t)], best[(m, "defaults", t)], best[(m, "no-culling", t)]
         tl, btl = best[(m, "trilinear", t)], best[(m, "vertex-pbd-trilinear", t)]
-        sl = best[(m, "no-strain-limit", t)]
-        out.append("| %s | %s | %.2f | %.2f | %.2fx | %.2f | %.2fx | %.2f | %.2fx | %.2f | %.2fx | %.2f | %.2fx |" % (
-            m, t, b, d, d / b, tl, d / tl, btl, d / btl, n, n / d, sl, d / sl))
+        sl, gs = best[(m, "no-strain-limit", t)], best[(m, "gauss-seidel", t)]
+        out.append("| %s | %s | %.2f | %.2f | %.2fx | %.2f | %.2fx | %.2f | %.2fx | %.2f | %.2fx | %.2f | %.2fx | %.2f | %.2fx |" % (
+            m, t, b, d, d / b, tl, d / tl, btl, d / btl, n, n / d, sl, d / sl, gs, d / gs))
 text = "\n".join(out) + "\n\nBest of %s interleaved runs, %s frames each, median frame; defaults: 20 substeps per 10 ms.\n" % (sys.argv[3], sys.argv[4])
 open(sys.argv[2], "w").write(text)
 print(text)

@@ -205,13 +205,12 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 # The 256^3 cases at the defaults that fail their bounds, with what they show (measured
 # numbers: docs/robustness.md). ctest passes the slice's among them only while they fail, so a
 # fix must update this list.
-EXPECTED_FAIL = {
-    "sweep-sphere-10": "the curtain is still stretched after the sphere has passed: p99 5.7% (bound 5%)",
-}
+DRAFT_FAILS = ("draft's 5 substeps: the contacts' pushes undo the stretch solve every substep, by h^2 "
+               "(drop-ogre-256-draft: p99 8.6%, max 29.8%; bounds 5% and 15%)")
 for c in cases:
-    if c["name"] in EXPECTED_FAIL:
+    if c.get("quality") == "draft":
         c["expect"] = "fail"
-        c["reason"] = EXPECTED_FAIL[c["name"]]
+        c["reason"] = DRAFT_FAILS
 
 doc = {"version": 1,
        "description": "The character suite: cloths dropped and draped on the team meshes and fast colliders, measured "

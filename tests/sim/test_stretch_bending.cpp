@@ -133,10 +133,10 @@ ChainResult hangingChain(int links, float linkLength, float mass, float alpha,
 
 } // namespace
 
-TEST(Stretch, OneConstraintPerEdgeWithFewColours)
+TEST(Stretch, OneConstraintPerEdgeWithFewColoursOrChains)
 {
     const ClothModel m = grid(21, 21);
-    const auto e = makeStretchEffect(m, 0.f);
+    const auto e = makeStretchEffect(m, 0.f, 1, DistanceSolver::GaussSeidel);
     ASSERT_EQ(e->pairs().size(), m.edges.size());
     EXPECT_EQ(e->name(), "stretch");
     EXPECT_EQ(e->phases(), unsigned(Effect::Constraints));
@@ -151,6 +151,16 @@ TEST(Stretch, OneConstraintPerEdgeWithFewColours)
                                  std::to_string(e->coloring().colorCount()) + " colours";
     EXPECT_EQ(e->describe(), expected);
     std::printf("%s\n", e->describe().c_str());
+    // By chains (the default): the same pairs, no colouring, a grid's rows, columns and diagonals.
+    const auto c = makeStretchEffect(m, 0.f);
+    EXPECT_EQ(c->solver(), DistanceSolver::Chains);
+    EXPECT_EQ(c->pairs(), e->pairs());
+    EXPECT_EQ(c->coloring().colorCount(), 0u);
+    EXPECT_EQ(c->chains().links.size(), m.edges.size());
+    EXPECT_EQ(c->describe(), "stretch: " + std::to_string(m.edges.size()) + " edges, compliance 0 m/N, " +
+                                 std::to_string(c->chains().chainCount()) + " chains in " +
+                                 std::to_string(c->chains().batchCount()) + " batches");
+    std::printf("%s\n", c->describe().c_str());
     EXPECT_THROW(makeStretchEffect(m, -1.f), ValueError);
     EXPECT_THROW(makeStretchEffect(m, NAN), ValueError);
 }

@@ -106,8 +106,6 @@ constexpr double kDefaultSubstepS = 1.0 / 2000.0;
 /// sets "iterations" (docs/method.md, "Substeps").
 constexpr int kDefaultStretchIterations = 4;
 constexpr int kMaxStretchIterations = 100;
-/// How stretch and shear sweep unless the scene sets "solver" (docs/method.md, "Stretch solve").
-constexpr DistanceSolver kDefaultDistanceSolver = DistanceSolver::Chains;
 
 /// The largest edge strain a cloth with stretch keeps unless the scene sets "strain_limit"
 /// (a fraction; StrainLimitEffect, docs/method.md "Strain limit"), and the largest it may set.
@@ -117,7 +115,7 @@ constexpr float kMaxStrainLimit = 10.f;
 struct StretchDesc {
     float compliance = 0.f; ///< m/N, >= 0 (from material.stretch_compliance unless given)
     int iterations = kDefaultStretchIterations; ///< sweeps per substep, 1 .. kMaxStretchIterations
-    DistanceSolver solver = kDefaultDistanceSolver;
+    DistanceSolver solver = kDefaultDistanceSolver; ///< stretch's and the strain limit's (docs/method.md, "Stretch solve")
     /// Largest edge strain (fraction, (0, kMaxStrainLimit]) held after the colliders; none: off.
     std::optional<float> strainLimit = kDefaultStrainLimit;
 };

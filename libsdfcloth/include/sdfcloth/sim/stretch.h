@@ -28,6 +28,9 @@ enum class DistanceSolver {
 };
 /// "chains", "gauss-seidel".
 const char* toString(DistanceSolver s);
+/// The solver stretch, shear and the strain limit take unless told otherwise (the scene's
+/// "solver" keys, the constructors and factories below).
+constexpr DistanceSolver kDefaultDistanceSolver = DistanceSolver::Chains;
 
 /// Distance constraints C_k = |x_a - x_b| - rest_k between (P, 2) vertex pairs, one shared
 /// compliance. Joins the Constraints phase: one XPBD iteration per substep.
@@ -40,7 +43,7 @@ public:
     /// iterations (>= 1): sweeps per projection (see project()); solver: how a sweep goes.
     DistanceEffect(const ClothModel& model, std::vector<Edge> pairs, std::vector<float> restLengths,
                    float compliance, std::string name = "distance", std::string what = "pairs", int iterations = 1,
-                   DistanceSolver solver = DistanceSolver::GaussSeidel);
+                   DistanceSolver solver = kDefaultDistanceSolver);
 
     std::string name() const override { return mName; }
     /// e.g. "stretch: 840 edges, compliance 0 m/N, 7 colours" (Gauss-Seidel) or "stretch: 840
@@ -105,7 +108,7 @@ constexpr int kStrainLimitSweeps = 2;
 class StrainLimitEffect : public Effect {
 public:
     /// maxStrain: a fraction (0.08 = 8 %), finite and > 0. Throws ValueError otherwise.
-    StrainLimitEffect(const ClothModel& model, float maxStrain, DistanceSolver solver = DistanceSolver::GaussSeidel);
+    StrainLimitEffect(const ClothModel& model, float maxStrain, DistanceSolver solver = kDefaultDistanceSolver);
 
     std::string name() const override { return "strain_limit"; }
     /// e.g. "strain limit: 840 edges at most 8 % longer than at rest, 2 sweeps, 7 colours" (or
@@ -132,7 +135,7 @@ private:
 /// Stretch: one distance constraint per model edge (model.edges), rest lengths from
 /// model.rest. compliance in m/N. Throws ValueError for compliance < 0 or non-finite.
 std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float compliance, int iterations = 1,
-                                                  DistanceSolver solver = DistanceSolver::GaussSeidel);
+                                                  DistanceSolver solver = kDefaultDistanceSolver);
 
 /// Shear: distance constraints along the diagonals of a grid model's quads (vertex
 /// r * gridColumns + c) that are not already edges. makeRectangleMesh splits each quad along one
@@ -141,6 +144,6 @@ std::unique_ptr<DistanceEffect> makeStretchEffect(const ClothModel& model, float
 /// Throws ValueError for a model without a grid (gridRows or gridColumns < 2, or
 /// gridRows * gridColumns != vertexCount) or a compliance < 0 or non-finite.
 std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance, int iterations = 1,
-                                                DistanceSolver solver = DistanceSolver::GaussSeidel);
+                                                DistanceSolver solver = kDefaultDistanceSolver);
 
 } // namespace sdfcloth
