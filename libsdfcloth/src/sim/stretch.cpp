@@ -84,7 +84,7 @@ void sweepColours(const Coloring& coloring, F&& f)
                           });
 }
 
-/// One chain sweep: f(k, vertices, vertexCount, firstLink) for every chain k, batch by batch,
+/// One chain sweep: f(vertices, vertexCount, firstLink) for every chain, batch by batch,
 /// each batch in parallel. A batch's chains share no vertex: any split gives the same bits.
 template <class F>
 void sweepChains(const ChainSet& chains, F&& f)
