@@ -225,6 +225,39 @@ TEST(ChainSolve, TheStrainLimitTouchesOnlyLinksOverIt)
     for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(length(y[i] - start[i]), 0.f);
 }
 
+TEST(ChainSolve, ATautRunBetweenTwoPinsStaysBounded)
+{
+    // Pins 2.2 m apart, the middle vertex 0.1 mm off the line, links of rest 1: both links
+    // 10 % long and nearly parallel, so the linearised system is nearly singular (its exact
+    // solve would move the middle about 220 m). The solve falls back to the links one by one.
+    const std::vector<std::uint32_t> chain{0, 1, 2};
+    const std::vector<float> w{0.f, 1.f, 0.f}, rest{1.f, 1.f};
+    std::vector<double> scratch(kChainScratchPerLink * 2);
+    for (const float offset : {1e-4f, 0.f}) {
+        const std::vector<Vec3f> start{{0.f, 0.f, 0.f}, {1.1f, offset, 0.f}, {2.2f, 0.f, 0.f}};
+        std::vector<Vec3f> x = start;
+        chainStrainLimitSolve(chain.data(), 3, x.data(), w.data(), rest.data(), 0.08f, scratch.data());
+        EXPECT_LT(length(x[1] - start[1]), 0.05f) << offset;
+        std::vector<Vec3f> y = start;
+        std::vector<float> lambda(2, 0.f);
+        chainDistanceSolve(chain.data(), 3, y.data(), w.data(), rest.data(), lambda.data(), 0.f, 0.01f,
+                           scratch.data());
+        EXPECT_LT(length(y[1] - start[1]), 0.2f) << offset;
+        for (const Vec3f& p : y) EXPECT_TRUE(isFinite(p));
+        for (const float l : lambda) EXPECT_TRUE(std::isfinite(l));
+        EXPECT_EQ(y[0][0], 0.f);
+        EXPECT_EQ(y[2][0], 2.2f);
+    }
+    // A V that is not taut (the middle 0.5 m off the line) is solved together: both links at rest.
+    std::vector<Vec3f> v{{0.f, 0.f, 0.f}, {0.8f, 0.9f, 0.f}, {1.6f, 0.f, 0.f}};
+    std::vector<float> lambda(2, 0.f);
+    for (int it = 0; it < 4; ++it)
+        chainDistanceSolve(chain.data(), 3, v.data(), w.data(), rest.data(), lambda.data(), 0.f, 0.01f,
+                           scratch.data());
+    EXPECT_NEAR(length(v[1] - v[0]), 1.f, 1e-4f);
+    EXPECT_NEAR(length(v[2] - v[1]), 1.f, 1e-4f);
+}
+
 TEST(ChainSolve, DegenerateInputChangesNothingAndStaysFinite)
 {
     std::vector<double> scratch(kChainScratchPerLink * 3);

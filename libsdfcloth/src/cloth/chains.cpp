@@ -1,4 +1,5 @@
 #include <sdfcloth/cloth/chains.h>
+#include <sdfcloth/cloth/constraints.h>
 #include <sdfcloth/util/errors.h>
 
 #include <algorithm>
@@ -43,7 +44,7 @@ ChainSet buildChains(const Edge* pairs, std::size_t pairCount, const Vec3f* rest
     out.vertices.reserve(pairCount + pairCount / 4 + 2);
     out.links.reserve(pairCount);
     std::vector<char> used(pairCount, 0);
-    // The batch a vertex was last taken in (+1; 0: never): free in batch b when != b + 1.
+    // The batch a vertex was last taken in (batches count from 1; 0: never).
     std::vector<std::uint32_t> takenIn(vertexCount, 0);
     std::vector<std::uint32_t> frontV, frontL; // the chain's growth before its seed, reversed
     std::size_t remaining = pairCount, firstUnused = 0;
@@ -104,10 +105,16 @@ ChainSet buildChains(const Edge* pairs, std::size_t pairCount, const Vec3f* rest
 
 namespace {
 
+/// A pivot of the elimination below this fraction of its row's diagonal means the links are
+/// (nearly) dependent: a taut run held straight between two pinned vertices, whose interior
+/// uniform tension cannot move. The linearised solve there moves the interior without bound.
+constexpr double kMinRelativePivot = 1e-6;
+
 /// One solve of a chain's linearised links: row i is active when row(i, len_i, &rhs_i) says so
 /// (rhs_i: the right-hand side -C_i - alpha~ lambda_i); an inactive row (and a link of zero
 /// length, or with both ends pinned and alpha~ = 0) keeps dlambda_i = 0 and couples to nothing.
-/// Writes dlambda into scratch + 5 m and returns false (x untouched) when the solve is not finite.
+/// Writes dlambda into scratch + 5 m and moves x. Returns false, x untouched, where the solve
+/// is not to be trusted: a pivot below kMinRelativePivot of its diagonal or a non-finite result.
 template <class Row>
 bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const float* w, double at, double* scratch,
                 Row&& row)
@@ -119,6 +126,7 @@ bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const floa
     double* cp = scratch + 3 * m;
     double* dp = scratch + 4 * m;
     double* dl = scratch + 5 * m;
+    double violation = 0.0;
     for (std::size_t i = 0; i < m; ++i) {
         const Vec3f& p = x[vertex[i]];
         const Vec3f& q = x[vertex[i + 1]];
@@ -131,10 +139,16 @@ bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const floa
             nrm[3 * i + 1] = dy / len;
             nrm[3 * i + 2] = dz / len;
             dp[i] = rhs;
+            violation += std::fabs(rhs);
         } else {
             nrm[3 * i] = nrm[3 * i + 1] = nrm[3 * i + 2] = 0.0;
             dp[i] = 0.0;
         }
+    }
+    if (!std::isfinite(violation)) return false;
+    if (!(violation > 0.0)) { // nothing to do
+        for (std::size_t i = 0; i < m; ++i) dl[i] = 0.0;
+        return true;
     }
     // Thomas elimination: row i has a_i = w_i + w_{i+1} + alpha~ (1 for an inactive row),
     // e_i = -w_{i+1} n_i . n_{i+1} to its right and e_{i-1} to its left.
@@ -147,7 +161,7 @@ bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const floa
                                                                   nrm[3 * i + 2] * nrm[3 * i + 5])
                                    : 0.0;
         const double den = a - prevE * prevC;
-        if (!(den > 0.0) || !std::isfinite(den)) return false;
+        if (!(den > kMinRelativePivot * a) || !std::isfinite(den)) return false;
         cp[i] = e / den;
         dp[i] = (dp[i] - prevE * prevD) / den;
         prevC = cp[i];
@@ -156,20 +170,28 @@ bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const floa
     }
     dl[m - 1] = dp[m - 1];
     for (std::size_t i = m - 1; i-- > 0;) dl[i] = dp[i] - cp[i] * dl[i + 1];
-    for (std::size_t i = 0; i < m; ++i)
-        if (!std::isfinite(dl[i])) return false;
-    for (std::size_t j = 0; j < n; ++j) {
-        const double wj = w[vertex[j]];
-        if (!(wj > 0.0)) continue;
-        double c[3] = {0.0, 0.0, 0.0};
+    // The moves w_j (n_{j-1} dlambda_{j-1} - n_j dlambda_j): checked in full before any is applied.
+    auto move = [&](std::size_t j, double c[3]) {
+        c[0] = c[1] = c[2] = 0.0;
         if (j > 0)
             for (int k = 0; k < 3; ++k) c[k] += nrm[3 * (j - 1) + k] * dl[j - 1];
         if (j < m)
             for (int k = 0; k < 3; ++k) c[k] -= nrm[3 * j + k] * dl[j];
+        const double wj = w[vertex[j]];
+        for (int k = 0; k < 3; ++k) c[k] *= wj;
+    };
+    for (std::size_t j = 0; j < n; ++j) {
+        if (!(w[vertex[j]] > 0.f)) continue;
+        double c[3];
+        move(j, c);
+        if (!std::isfinite(c[0] + c[1] + c[2])) return false;
+    }
+    for (std::size_t j = 0; j < n; ++j) {
+        if (!(w[vertex[j]] > 0.f)) continue;
+        double c[3];
+        move(j, c);
         Vec3f& p = x[vertex[j]];
-        const Vec3f moved{float(double(p[0]) + wj * c[0]), float(double(p[1]) + wj * c[1]),
-                          float(double(p[2]) + wj * c[2])};
-        if (isFinite(moved)) p = moved;
+        p = Vec3f{float(double(p[0]) + c[0]), float(double(p[1]) + c[1]), float(double(p[2]) + c[2])};
     }
     return true;
 }
@@ -180,14 +202,24 @@ void chainDistanceSolve(const std::uint32_t* vertex, std::size_t n, Vec3f* x, co
                         float* lambda, float compliance, float h, double* scratch)
 {
     if (n < 2) return;
-    const double at = double(compliance) / (double(h) * double(h));
+    const double at = constraints_detail::alphaTilde(compliance, h);
     const bool solved = solveChain(vertex, n, x, w, at, scratch, [&](std::size_t i, double len, double* rhs) {
         *rhs = -(len - double(rest[i])) - at * double(lambda[i]);
-        return true;
+        return std::isfinite(*rhs);
     });
-    if (!solved) return;
-    const double* dl = scratch + 5 * (n - 1);
-    for (std::size_t i = 0; i + 1 < n; ++i) lambda[i] += float(dl[i]);
+    if (solved) {
+        const double* dl = scratch + 5 * (n - 1);
+        for (std::size_t i = 0; i + 1 < n; ++i) lambda[i] += float(dl[i]);
+        return;
+    }
+    // Not solvable together: the links one by one, in chain order (Gauss-Seidel), which stays
+    // bounded where the links are dependent.
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+        const std::uint32_t a = vertex[i], b = vertex[i + 1];
+        const Correction2 d = distanceCorrection(x[a], x[b], w[a], w[b], rest[i], compliance, h, lambda[i]);
+        x[a] += d.dx0;
+        x[b] += d.dx1;
+    }
 }
 
 void chainStrainLimitSolve(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const float* w, const float* rest,
@@ -195,11 +227,19 @@ void chainStrainLimitSolve(const std::uint32_t* vertex, std::size_t n, Vec3f* x,
 {
     if (n < 2) return;
     const double stretchFactor = 1.0 + double(maxStrain);
-    solveChain(vertex, n, x, w, 0.0, scratch, [&](std::size_t i, double len, double* rhs) {
+    const bool solved = solveChain(vertex, n, x, w, 0.0, scratch, [&](std::size_t i, double len, double* rhs) {
         const double c = len - stretchFactor * double(rest[i]);
         *rhs = -c;
         return c > 0.0;
     });
+    if (solved) return;
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+        const std::uint32_t a = vertex[i], b = vertex[i + 1];
+        Correction2 d;
+        if (!strainLimitCorrection(x[a], x[b], w[a], w[b], rest[i], maxStrain, &d)) continue;
+        x[a] += d.dx0;
+        x[b] += d.dx1;
+    }
 }
 
 } // namespace sdfcloth

@@ -3,6 +3,7 @@
 #include <sdfcloth/util/errors.h>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
@@ -12,6 +13,27 @@
 #include <unordered_set>
 
 namespace sdfcloth {
+
+/// Each thread's scratch for one chain solve at a time, room for the longest chain. It carries
+/// nothing between solves (each writes what it reads), so which thread solves which chain
+/// changes no bit.
+struct ChainScratch {
+    explicit ChainScratch(const ChainSet& chains)
+    {
+        std::size_t longest = 0;
+        for (std::size_t k = 0; k < chains.chainCount(); ++k)
+            longest = std::max<std::size_t>(longest, chains.vertexOffsets[k + 1] - chains.vertexOffsets[k] - 1);
+        size = kChainScratchPerLink * longest;
+    }
+    std::size_t size = 0;
+    tbb::enumerable_thread_specific<std::vector<double>> perThread;
+    double* local()
+    {
+        std::vector<double>& v = perThread.local();
+        if (v.size() < size) v.assign(size, 0.0);
+        return v.data();
+    }
+};
 
 namespace {
 
@@ -84,17 +106,19 @@ void sweepColours(const Coloring& coloring, F&& f)
                           });
 }
 
-/// One chain sweep: f(vertices, vertexCount, firstLink) for every chain, batch by batch,
-/// each batch in parallel. A batch's chains share no vertex: any split gives the same bits.
+/// One chain sweep: f(vertices, vertexCount, firstLink, scratch) for every chain, batch by
+/// batch, each batch in parallel. A batch's chains share no vertex: any split gives the same bits.
 template <class F>
-void sweepChains(const ChainSet& chains, F&& f)
+void sweepChains(const ChainSet& chains, ChainScratch& scratch, F&& f)
 {
     for (std::size_t b = 0; b < chains.batchCount(); ++b)
         tbb::parallel_for(tbb::blocked_range<std::size_t>(chains.batchOffsets[b], chains.batchOffsets[b + 1], 4),
                           [&](const tbb::blocked_range<std::size_t>& r) {
+                              double* sc = scratch.local();
                               for (std::size_t k = r.begin(); k != r.end(); ++k) {
                                   const std::size_t v0 = chains.vertexOffsets[k];
-                                  f(chains.vertices.data() + v0, chains.vertexOffsets[k + 1] - v0, chains.linkOffset(k));
+                                  f(chains.vertices.data() + v0, chains.vertexOffsets[k + 1] - v0, chains.linkOffset(k),
+                                    sc);
                               }
                           });
 }
@@ -135,13 +159,15 @@ DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs,
         mChains = buildChains(mPairs.data(), mPairs.size(), model.rest.positions.data(), mVertexCount);
         mChainRest.reserve(mPairs.size());
         for (const std::uint32_t k : mChains.links) mChainRest.push_back(mRest[k]);
-        mScratch.assign(kChainScratchPerLink * mPairs.size(), 0.0);
+        mScratch = std::make_unique<ChainScratch>(mChains);
     } else {
         // Also range-checks the indices.
         mColoring = colourOrder(mPairs, mRest, mVertexCount, &mColoredPairs, &mColoredRest);
     }
     mLambda.assign(mPairs.size(), 0.f);
 }
+
+DistanceEffect::~DistanceEffect() = default;
 
 std::string DistanceEffect::describe() const
 {
@@ -174,9 +200,8 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
     }
     if (mSolver == DistanceSolver::Chains) {
         for (int sweep = 0; sweep < mIterations; ++sweep)
-            sweepChains(mChains, [&](const std::uint32_t* v, std::size_t n, std::size_t l0) {
-                chainDistanceSolve(v, n, x, w, mChainRest.data() + l0, lambda + l0, alpha, h,
-                                   mScratch.data() + kChainScratchPerLink * l0);
+            sweepChains(mChains, *mScratch, [&](const std::uint32_t* v, std::size_t n, std::size_t l0, double* sc) {
+                chainDistanceSolve(v, n, x, w, mChainRest.data() + l0, lambda + l0, alpha, h, sc);
             });
         return;
     }
@@ -215,11 +240,13 @@ StrainLimitEffect::StrainLimitEffect(const ClothModel& model, float maxStrain, D
             mColoredPairs.push_back(model.edges[k]);
             mColoredRest.push_back(rest[k]);
         }
-        mScratch.assign(kChainScratchPerLink * model.edges.size(), 0.0);
+        mScratch = std::make_unique<ChainScratch>(mChains);
     } else {
         mColoring = colourOrder(model.edges, rest, mVertexCount, &mColoredPairs, &mColoredRest);
     }
 }
+
+StrainLimitEffect::~StrainLimitEffect() = default;
 
 std::string StrainLimitEffect::describe() const
 {
@@ -257,9 +284,8 @@ void StrainLimitEffect::project(const ClothModel& model, ClothState& state, cons
     if (!anyOver) return;
     if (mSolver == DistanceSolver::Chains) {
         for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep)
-            sweepChains(mChains, [&](const std::uint32_t* v, std::size_t n, std::size_t l0) {
-                chainStrainLimitSolve(v, n, x, w, mColoredRest.data() + l0, mMaxStrain,
-                                      mScratch.data() + kChainScratchPerLink * l0);
+            sweepChains(mChains, *mScratch, [&](const std::uint32_t* v, std::size_t n, std::size_t l0, double* sc) {
+                chainStrainLimitSolve(v, n, x, w, mColoredRest.data() + l0, mMaxStrain, sc);
             });
         return;
     }

@@ -56,11 +56,14 @@ constexpr std::size_t kChainScratchPerLink = 6;
 ///   (J W J^T + alpha~ I) dlambda = -C - alpha~ lambda,   alpha~ = compliance / h^2,
 /// which is tridiagonal on a path: diagonal w_i + w_{i+1} + alpha~, off-diagonal
 /// -w_{i+1} n_i . n_{i+1}; then x_i += w_i (n_{i-1} dlambda_{i-1} - n_i dlambda_i) and
-/// lambda += dlambda. A one-link chain is distanceCorrection's projection. The matrix is
-/// symmetric positive definite where every link has a movable end, so the Thomas elimination
-/// needs no pivoting; a link with both ends pinned (and alpha~ = 0), or of zero or non-finite
-/// length, keeps dlambda = 0 and couples to nothing. A chain whose solve is not finite is left
-/// unchanged.
+/// lambda += dlambda. A one-link chain is distanceCorrection's projection (up to rounding). A
+/// link with both ends pinned (and alpha~ = 0), or of zero or non-finite length, keeps
+/// dlambda = 0 and couples to nothing. The matrix is symmetric positive semi-definite, so the
+/// Thomas elimination needs no pivoting; where a pivot falls below 1e-6 of its diagonal (links
+/// dependent: a run pulled taut and straight between two pinned vertices, whose linearised
+/// solve would move the interior without bound) the links are projected one by one in chain
+/// order instead (distanceCorrection). A chain only nearly that taut is still solved together,
+/// and may move its interior by many times its violation.
 ///
 /// vertex: (n) indices into x and w; x: positions, m, updated in place; w: inverse masses, 1/kg;
 /// rest: (m) m; lambda: (m) N s^2, carried between iterations of one substep (start at 0);
@@ -70,8 +73,9 @@ void chainDistanceSolve(const std::uint32_t* vertex, std::size_t n, Vec3f* x, co
 
 /// The strain limit of strainLimitCorrection on a chain's links together: the links with
 /// C_i = |x_{i+1} - x_i| - (1 + maxStrain) rest_i > 0 (at entry) solved rigidly (alpha~ = 0) as
-/// the tridiagonal system above restricted to them, the others left out. maxStrain a fraction
-/// (0.08 = 8 %). Arguments as chainDistanceSolve's.
+/// the tridiagonal system above restricted to them, the others left out; where that system is
+/// ill conditioned, strainLimitCorrection link by link. maxStrain a fraction (0.08 = 8 %).
+/// Arguments as chainDistanceSolve's.
 void chainStrainLimitSolve(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const float* w, const float* rest,
                            float maxStrain, double* scratch);
 

@@ -18,6 +18,9 @@ namespace sdfcloth {
 /// DistanceEffect::project.
 constexpr float kMaxDistanceMassRatio = 100.f;
 
+/// Per-thread scratch of the chain solves (defined in stretch.cpp; sized to the longest chain).
+struct ChainScratch;
+
 /// How a DistanceEffect sweeps its constraints (docs/method.md, "Stretch solve").
 enum class DistanceSolver {
     /// Chains (cloth/chains.h): each straight run of pairs solved together by one tridiagonal
@@ -44,6 +47,7 @@ public:
     DistanceEffect(const ClothModel& model, std::vector<Edge> pairs, std::vector<float> restLengths,
                    float compliance, std::string name = "distance", std::string what = "pairs", int iterations = 1,
                    DistanceSolver solver = kDefaultDistanceSolver);
+    ~DistanceEffect() override;
 
     std::string name() const override { return mName; }
     /// e.g. "stretch: 840 edges, compliance 0 m/N, 7 colours" (Gauss-Seidel) or "stretch: 840
@@ -85,7 +89,7 @@ private:
     Coloring mColoring;
     ChainSet mChains;
     std::vector<float> mChainRest;   // (P) rest lengths in chain link order (chains)
-    std::vector<double> mScratch;    // (kChainScratchPerLink * P) chain solve scratch (chains)
+    std::unique_ptr<ChainScratch> mScratch; // chains
     // The pairs and rest lengths again, in colour order (mColoring.order): a colour's sweep
     // then streams through memory instead of gathering from all of it, which on a 1M-vertex
     // cloth (3M pairs, 36 MB) is what decides the speed.
@@ -94,7 +98,7 @@ private:
     std::vector<float> mLambda; // (P) multipliers of the current substep, colour or link order (scratch)
 };
 
-/// Gauss-Seidel sweeps of the strain limit per substep (docs/method.md, "Strain limit").
+/// Sweeps of the strain limit per substep (docs/method.md, "Strain limit").
 constexpr int kStrainLimitSweeps = 2;
 
 /// A strain limit on every model edge: |x_a - x_b| <= (1 + maxStrain) rest_k, rest lengths from
@@ -109,6 +113,7 @@ class StrainLimitEffect : public Effect {
 public:
     /// maxStrain: a fraction (0.08 = 8 %), finite and > 0. Throws ValueError otherwise.
     StrainLimitEffect(const ClothModel& model, float maxStrain, DistanceSolver solver = kDefaultDistanceSolver);
+    ~StrainLimitEffect() override;
 
     std::string name() const override { return "strain_limit"; }
     /// e.g. "strain limit: 840 edges at most 8 % longer than at rest, 2 sweeps, 7 colours" (or
@@ -129,7 +134,7 @@ private:
     std::vector<Edge> mColoredPairs; // model.edges in colour order (Gauss-Seidel) or chain link order
     std::vector<float> mColoredRest;
     ChainSet mChains;                // chains
-    std::vector<double> mScratch;    // chains
+    std::unique_ptr<ChainScratch> mScratch; // chains
 };
 
 /// Stretch: one distance constraint per model edge (model.edges), rest lengths from
