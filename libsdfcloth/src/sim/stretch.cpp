@@ -93,6 +93,26 @@ Coloring colourOrder(const std::vector<Edge>& pairs, const std::vector<float>& r
     return coloring;
 }
 
+/// Splits (P, 2) pairs into chains (buildChains, which range-checks the indices) and writes the
+/// pairs and their (P) rest lengths in chain link order, so a chain's links are contiguous.
+ChainSet chainOrder(const std::vector<Edge>& pairs, const std::vector<float>& rest, const ClothModel& model,
+                    const std::string& name, std::vector<Edge>* chainPairs, std::vector<float>* chainRest)
+{
+    if (model.rest.positions.size() != model.vertexCount())
+        throw ValueError(name + ": model has " + std::to_string(model.rest.positions.size()) + " rest positions for " +
+                         std::to_string(model.vertexCount()) + " vertices");
+    ChainSet chains = buildChains(pairs.data(), pairs.size(), model.rest.positions.data(), model.vertexCount());
+    chainPairs->clear();
+    chainRest->clear();
+    chainPairs->reserve(pairs.size());
+    chainRest->reserve(pairs.size());
+    for (const std::uint32_t k : chains.links) {
+        chainPairs->push_back(pairs[k]);
+        chainRest->push_back(rest[k]);
+    }
+    return chains;
+}
+
 /// One Gauss-Seidel sweep: f(i) for every constraint i in colour order, each colour in
 /// parallel. Within a colour no two constraints share a vertex, so each reads and writes only
 /// its own positions: any split of the range gives the same bits.
@@ -151,18 +171,12 @@ DistanceEffect::DistanceEffect(const ClothModel& model, std::vector<Edge> pairs,
         if (!std::isfinite(mRest[k]) || mRest[k] < 0.f)
             throw ValueError(mName + ": rest length " + std::to_string(k) + " must be finite and >= 0 m");
     }
+    // Either also range-checks the indices.
     if (mSolver == DistanceSolver::Chains) {
-        if (model.rest.positions.size() != mVertexCount)
-            throw ValueError(mName + ": model has " + std::to_string(model.rest.positions.size()) +
-                             " rest positions for " + std::to_string(mVertexCount) + " vertices");
-        // Also range-checks the indices.
-        mChains = buildChains(mPairs.data(), mPairs.size(), model.rest.positions.data(), mVertexCount);
-        mChainRest.reserve(mPairs.size());
-        for (const std::uint32_t k : mChains.links) mChainRest.push_back(mRest[k]);
+        mChains = chainOrder(mPairs, mRest, model, mName, &mSweepPairs, &mSweepRest);
         mScratch = std::make_unique<ChainScratch>(mChains);
     } else {
-        // Also range-checks the indices.
-        mColoring = colourOrder(mPairs, mRest, mVertexCount, &mColoredPairs, &mColoredRest);
+        mColoring = colourOrder(mPairs, mRest, mVertexCount, &mSweepPairs, &mSweepRest);
     }
     mLambda.assign(mPairs.size(), 0.f);
 }
@@ -201,18 +215,18 @@ void DistanceEffect::project(const ClothModel& model, ClothState& state, const S
     if (mSolver == DistanceSolver::Chains) {
         for (int sweep = 0; sweep < mIterations; ++sweep)
             sweepChains(mChains, *mScratch, [&](const std::uint32_t* v, std::size_t n, std::size_t l0, double* sc) {
-                chainDistanceSolve(v, n, x, w, mChainRest.data() + l0, lambda + l0, alpha, h, sc);
+                chainDistanceSolve(v, n, x, w, mSweepRest.data() + l0, lambda + l0, alpha, h, sc);
             });
         return;
     }
     for (int sweep = 0; sweep < mIterations; ++sweep) {
         sweepColours(mColoring, [&](std::size_t i) {
-            const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+            const std::uint32_t a = mSweepPairs[i][0], b = mSweepPairs[i][1];
             float wa = w[a], wb = w[b];
             clampMassRatio(wa, wb);
             float none = 0.f;
             const Correction2 d =
-                distanceCorrection(x[a], x[b], wa, wb, mColoredRest[i], alpha, h, lambda ? lambda[i] : none);
+                distanceCorrection(x[a], x[b], wa, wb, mSweepRest[i], alpha, h, lambda ? lambda[i] : none);
             x[a] += d.dx0;
             x[b] += d.dx1;
         });
@@ -235,14 +249,10 @@ StrainLimitEffect::StrainLimitEffect(const ClothModel& model, float maxStrain, D
         throw ValueError("strain limit: the largest strain must be finite and > 0, got " + std::to_string(maxStrain));
     std::vector<float> rest = restLengthsOf(model, model.edges);
     if (mSolver == DistanceSolver::Chains) {
-        mChains = buildChains(model.edges.data(), model.edges.size(), model.rest.positions.data(), mVertexCount);
-        for (const std::uint32_t k : mChains.links) {
-            mColoredPairs.push_back(model.edges[k]);
-            mColoredRest.push_back(rest[k]);
-        }
+        mChains = chainOrder(model.edges, rest, model, "strain limit", &mSweepPairs, &mSweepRest);
         mScratch = std::make_unique<ChainScratch>(mChains);
     } else {
-        mColoring = colourOrder(model.edges, rest, mVertexCount, &mColoredPairs, &mColoredRest);
+        mColoring = colourOrder(model.edges, rest, mVertexCount, &mSweepPairs, &mSweepRest);
     }
 }
 
@@ -252,7 +262,7 @@ std::string StrainLimitEffect::describe() const
 {
     char buf[160];
     const int n = std::snprintf(buf, sizeof buf, "strain limit: %zu edges at most %g %% longer than at rest, %d sweeps",
-                                mColoredPairs.size(), double(mMaxStrain) * 100.0, kStrainLimitSweeps);
+                                mSweepPairs.size(), double(mMaxStrain) * 100.0, kStrainLimitSweeps);
     const std::size_t used = std::size_t(std::max(0, std::min(n, int(sizeof buf) - 1)));
     if (mSolver == DistanceSolver::Chains)
         std::snprintf(buf + used, sizeof buf - used, ", %zu chains in %zu batches", mChains.chainCount(),
@@ -271,12 +281,12 @@ void StrainLimitEffect::project(const ClothModel& model, ClothState& state, cons
     // that and skips the sweeps, whose colour-by-colour launches cost more than the tests on a
     // small cloth; the result is the same bits either way.
     const bool anyOver = tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, mColoredPairs.size(), 16384), false,
+        tbb::blocked_range<std::size_t>(0, mSweepPairs.size(), 16384), false,
         [&](const tbb::blocked_range<std::size_t>& r, bool found) {
             for (std::size_t i = r.begin(); i != r.end() && !found; ++i) {
-                const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+                const std::uint32_t a = mSweepPairs[i][0], b = mSweepPairs[i][1];
                 Correction2 unused;
-                found = strainLimitCorrection(x[a], x[b], 1.f, 1.f, mColoredRest[i], mMaxStrain, &unused);
+                found = strainLimitCorrection(x[a], x[b], 1.f, 1.f, mSweepRest[i], mMaxStrain, &unused);
             }
             return found;
         },
@@ -285,17 +295,17 @@ void StrainLimitEffect::project(const ClothModel& model, ClothState& state, cons
     if (mSolver == DistanceSolver::Chains) {
         for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep)
             sweepChains(mChains, *mScratch, [&](const std::uint32_t* v, std::size_t n, std::size_t l0, double* sc) {
-                chainStrainLimitSolve(v, n, x, w, mColoredRest.data() + l0, mMaxStrain, sc);
+                chainStrainLimitSolve(v, n, x, w, mSweepRest.data() + l0, mMaxStrain, sc);
             });
         return;
     }
     for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep) {
         sweepColours(mColoring, [&](std::size_t i) {
-            const std::uint32_t a = mColoredPairs[i][0], b = mColoredPairs[i][1];
+            const std::uint32_t a = mSweepPairs[i][0], b = mSweepPairs[i][1];
             float wa = w[a], wb = w[b];
             clampMassRatio(wa, wb);
             Correction2 d;
-            if (!strainLimitCorrection(x[a], x[b], wa, wb, mColoredRest[i], mMaxStrain, &d)) return;
+            if (!strainLimitCorrection(x[a], x[b], wa, wb, mSweepRest[i], mMaxStrain, &d)) return;
             x[a] += d.dx0;
             x[b] += d.dx1;
         });

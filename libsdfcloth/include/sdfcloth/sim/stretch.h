@@ -86,15 +86,14 @@ private:
     std::size_t mVertexCount;
     int mIterations;
     DistanceSolver mSolver;
-    Coloring mColoring;
-    ChainSet mChains;
-    std::vector<float> mChainRest;   // (P) rest lengths in chain link order (chains)
+    Coloring mColoring;                     // Gauss-Seidel
+    ChainSet mChains;                       // chains
     std::unique_ptr<ChainScratch> mScratch; // chains
-    // The pairs and rest lengths again, in colour order (mColoring.order): a colour's sweep
-    // then streams through memory instead of gathering from all of it, which on a 1M-vertex
-    // cloth (3M pairs, 36 MB) is what decides the speed.
-    std::vector<Edge> mColoredPairs;
-    std::vector<float> mColoredRest;
+    // The pairs and rest lengths again, in sweep order (colour order, or chain link order): a
+    // sweep then streams through memory instead of gathering from all of it, which on a
+    // 1M-vertex cloth (3M pairs, 36 MB) is what decides the speed.
+    std::vector<Edge> mSweepPairs;
+    std::vector<float> mSweepRest;
     std::vector<float> mLambda; // (P) multipliers of the current substep, colour or link order (scratch)
 };
 
@@ -130,10 +129,10 @@ private:
     float mMaxStrain;
     std::size_t mVertexCount;
     DistanceSolver mSolver;
-    Coloring mColoring;              // Gauss-Seidel
-    std::vector<Edge> mColoredPairs; // model.edges in colour order (Gauss-Seidel) or chain link order
-    std::vector<float> mColoredRest;
-    ChainSet mChains;                // chains
+    Coloring mColoring;            // Gauss-Seidel
+    std::vector<Edge> mSweepPairs; // model.edges in sweep order (colour order, or chain link order)
+    std::vector<float> mSweepRest;
+    ChainSet mChains;              // chains
     std::unique_ptr<ChainScratch> mScratch; // chains
 };
 
