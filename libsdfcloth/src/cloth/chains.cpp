@@ -170,28 +170,21 @@ bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const floa
     }
     dl[m - 1] = dp[m - 1];
     for (std::size_t i = m - 1; i-- > 0;) dl[i] = dp[i] - cp[i] * dl[i + 1];
-    // The moves w_j (n_{j-1} dlambda_{j-1} - n_j dlambda_j): checked in full before any is applied.
-    auto move = [&](std::size_t j, double c[3]) {
-        c[0] = c[1] = c[2] = 0.0;
+    // With every n_i unit or 0 and every w finite, the moves are finite where dlambda is: checked
+    // in full before any vertex moves.
+    for (std::size_t i = 0; i < m; ++i)
+        if (!std::isfinite(dl[i])) return false;
+    // x_j += w_j (n_{j-1} dlambda_{j-1} - n_j dlambda_j).
+    for (std::size_t j = 0; j < n; ++j) {
+        const double wj = w[vertex[j]];
+        if (!(wj > 0.0)) continue;
+        double c[3] = {0.0, 0.0, 0.0};
         if (j > 0)
             for (int k = 0; k < 3; ++k) c[k] += nrm[3 * (j - 1) + k] * dl[j - 1];
         if (j < m)
             for (int k = 0; k < 3; ++k) c[k] -= nrm[3 * j + k] * dl[j];
-        const double wj = w[vertex[j]];
-        for (int k = 0; k < 3; ++k) c[k] *= wj;
-    };
-    for (std::size_t j = 0; j < n; ++j) {
-        if (!(w[vertex[j]] > 0.f)) continue;
-        double c[3];
-        move(j, c);
-        if (!std::isfinite(c[0] + c[1] + c[2])) return false;
-    }
-    for (std::size_t j = 0; j < n; ++j) {
-        if (!(w[vertex[j]] > 0.f)) continue;
-        double c[3];
-        move(j, c);
         Vec3f& p = x[vertex[j]];
-        p = Vec3f{float(double(p[0]) + c[0]), float(double(p[1]) + c[1]), float(double(p[2]) + c[2])};
+        p = Vec3f{float(double(p[0]) + wj * c[0]), float(double(p[1]) + wj * c[1]), float(double(p[2]) + wj * c[2])};
     }
     return true;
 }
