@@ -8,6 +8,8 @@
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/util/errors.h>
 
+#include "cloth/rectangle_grid.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,15 +22,6 @@ using namespace sdfcloth;
 
 namespace {
 
-ClothModel grid(int rows, int cols, float w = 1.f, float h = 1.f)
-{
-    RectangleSettings r;
-    r.rows = rows;
-    r.columns = cols;
-    r.width = w;
-    r.height = h;
-    return makeRectangleModel(r, 0.2f);
-}
 
 /// Every pair is one chain's link exactly once, consecutive chain vertices are the link's
 /// ends, and no vertex is in two chains of one batch.
@@ -73,7 +66,7 @@ double maxStrain(const std::vector<Vec3f>& x, const std::vector<std::uint32_t>& 
 TEST(Chains, AGridsEdgesBecomeItsRowsColumnsAndDiagonals)
 {
     const int rows = 7, cols = 9;
-    const ClothModel m = grid(rows, cols);
+    const ClothModel m = test::rectangleGrid(rows, cols);
     const ChainSet cs = buildChains(m.edges.data(), m.edges.size(), m.rest.positions.data(), m.vertexCount());
     expectValidChains(cs, m.edges, m.vertexCount());
     // Every chain is straight at rest (each link's direction the chain's first link's).
@@ -98,7 +91,7 @@ TEST(Chains, AGridsEdgesBecomeItsRowsColumnsAndDiagonals)
 TEST(Chains, AnIrregularMeshGetsValidChainsToo)
 {
     // A grid with jittered vertices and a few edges removed: no straight rows.
-    ClothModel m = grid(12, 12);
+    ClothModel m = test::rectangleGrid(12, 12);
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> jitter(-0.03f, 0.03f);
     for (Vec3f& p : m.rest.positions) p = p + Vec3f{jitter(rng), 0.f, jitter(rng)};

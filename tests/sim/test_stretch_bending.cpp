@@ -7,6 +7,8 @@
 #include <sdfcloth/sim/stretch.h>
 #include <sdfcloth/util/errors.h>
 
+#include "cloth/rectangle_grid.h"
+
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -21,15 +23,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-ClothModel grid(int rows, int cols, float w = 1.f, float h = 1.f)
-{
-    RectangleSettings r;
-    r.rows = rows;
-    r.columns = cols;
-    r.width = w;
-    r.height = h;
-    return makeRectangleModel(r, 0.2f);
-}
 
 void expectValidColoring(const Coloring& col, const std::vector<std::vector<std::uint32_t>>& verts)
 {
@@ -135,7 +128,7 @@ ChainResult hangingChain(int links, float linkLength, float mass, float alpha,
 
 TEST(Stretch, OneConstraintPerEdgeWithFewColoursOrChains)
 {
-    const ClothModel m = grid(21, 21);
+    const ClothModel m = test::rectangleGrid(21, 21);
     const auto e = makeStretchEffect(m, 0.f, 1, DistanceSolver::GaussSeidel);
     ASSERT_EQ(e->pairs().size(), m.edges.size());
     EXPECT_EQ(e->name(), "stretch");
@@ -168,7 +161,7 @@ TEST(Stretch, OneConstraintPerEdgeWithFewColoursOrChains)
 TEST(Shear, AddsTheOtherDiagonalOfEveryQuad)
 {
     const int rows = 9, cols = 13;
-    const ClothModel m = grid(rows, cols, 1.2f, 0.8f);
+    const ClothModel m = test::rectangleGrid(rows, cols, 1.2f, 0.8f);
     const auto e = makeShearEffect(m, 1e-4f);
     ASSERT_EQ(e->pairs().size(), std::size_t((rows - 1) * (cols - 1)));
     EXPECT_EQ(e->name(), "shear");
@@ -195,7 +188,7 @@ TEST(Shear, AddsTheOtherDiagonalOfEveryQuad)
 
 TEST(Stretch, StretchedRectangleRelaxesToRestLengths)
 {
-    const ClothModel m = grid(25, 25);
+    const ClothModel m = test::rectangleGrid(25, 25);
     const auto stretch = makeStretchEffect(m, 0.f);
     const auto shear = makeShearEffect(m, 0.f);
     ClothState s = makeRestState(m);
@@ -223,7 +216,7 @@ TEST(Stretch, IterationsAreThatManySweepsInOneProjection)
 {
     // k sweeps in one projection are k single sweeps in a row (rigid: no multiplier to carry),
     // to the bit; and they leave less stretch than one.
-    const ClothModel m = grid(25, 25);
+    const ClothModel m = test::rectangleGrid(25, 25);
     const auto one = makeStretchEffect(m, 0.f), four = makeStretchEffect(m, 0.f, 4);
     EXPECT_EQ(four->iterations(), 4);
     EXPECT_NE(four->describe().find("4 iterations"), std::string::npos) << four->describe();
@@ -355,7 +348,7 @@ TEST(Stretch, XpbdHangingClothStripIsSubstepInvariant)
 
 TEST(Bending, BuildsOnePerHingeWithRestData)
 {
-    const ClothModel m = grid(15, 15);
+    const ClothModel m = test::rectangleGrid(15, 15);
     const auto d = makeBendingEffect(m, 0.f, BendingModel::Dihedral);
     const auto q = makeBendingEffect(m, 1e-2f, BendingModel::Isometric);
     ASSERT_EQ(d->hinges().size(), m.hinges.size());
@@ -372,7 +365,7 @@ TEST(Bending, BuildsOnePerHingeWithRestData)
 
 TEST(Bending, WrinkledClothFlattensAndKeepsMomentum)
 {
-    const ClothModel m = grid(20, 20);
+    const ClothModel m = test::rectangleGrid(20, 20);
     for (BendingModel kind : {BendingModel::Dihedral, BendingModel::Isometric}) {
         const auto b = makeBendingEffect(m, 0.f, kind);
         ClothState s = makeRestState(m);
@@ -417,7 +410,7 @@ double maxEdgeStrain(const ClothModel& m, const ClothState& s)
 
 TEST(StrainLimit, CapsEveryEdgeAndTouchesNoEdgeWithinIt)
 {
-    const ClothModel m = grid(25, 25);
+    const ClothModel m = test::rectangleGrid(25, 25);
     StrainLimitEffect limit(m, 0.08f);
     EXPECT_EQ(limit.name(), "strain_limit");
     EXPECT_EQ(limit.phases(), unsigned(Effect::Constraints));
@@ -458,7 +451,7 @@ TEST(StrainLimit, CapsEveryEdgeAndTouchesNoEdgeWithinIt)
 
 TEST(StrainLimit, PinnedVerticesStay)
 {
-    ClothModel m = grid(9, 9);
+    ClothModel m = test::rectangleGrid(9, 9);
     m.invMass[0] = 0.f;
     m.invMass[8] = 0.f;
     ClothState s = makeRestState(m);
@@ -473,7 +466,7 @@ TEST(StrainLimit, PinnedVerticesStay)
 
 TEST(Effects, ProjectionIsBitwiseIdenticalAtOneAndTwoThreads)
 {
-    const ClothModel m = grid(64, 64);
+    const ClothModel m = test::rectangleGrid(64, 64);
     std::vector<std::unique_ptr<Effect>> effects;
     effects.push_back(makeStretchEffect(m, 1e-5f));
     effects.push_back(makeShearEffect(m, 1e-4f));
@@ -502,7 +495,7 @@ TEST(Effects, ProjectionIsBitwiseIdenticalAtOneAndTwoThreads)
 
 TEST(Effects, RejectMismatchedStates)
 {
-    const ClothModel m = grid(5, 5);
+    const ClothModel m = test::rectangleGrid(5, 5);
     const auto e = makeStretchEffect(m, 0.f);
     ClothState s = makeRestState(m);
     s.x.pop_back();
