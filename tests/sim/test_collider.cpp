@@ -3,6 +3,7 @@
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sim/collider.h>
+#include <sdfcloth/sim/damping.h>
 #include <sdfcloth/sim/gravity.h>
 #include <sdfcloth/sim/solver.h>
 #include <sdfcloth/util/errors.h>
@@ -110,6 +111,55 @@ TEST(VertexCollider, FrictionHoldsOnASlopeOrLetsGo)
         const float moved = std::fabs(s.x[4].x - solver.model().rest.positions[4].x);
         if (mu > std::tan(a)) EXPECT_LT(moved, 1e-3f) << mu;
         else EXPECT_GT(moved, 0.1f) << mu;
+    }
+}
+
+TEST(Collider, FrictionHoldsAStripOverARodAsTheCapstanEquationSays)
+{
+    // A 0.8 m strip dropped off-centre over a horizontal rod (r 5 cm) hangs 0.22 m on one side
+    // and 0.42 m on the other: tension ratio 1.9. Over half a turn friction holds up to
+    // exp(mu pi): mu = 0.6 (6.6) holds it, mu = 0.1 (1.37) lets it slide off. "split"'s
+    // velocity-level friction must hold as position friction does: applied to the velocity
+    // only, it stops the sliding from the next substep on, and the strip creeps (2.3 mm/s with
+    // edge and face contacts).
+    const auto rod = std::make_shared<CapsuleSdf>(Vec3f{0.f, 0.f, -0.2f}, Vec3f{0.f, 0.f, 0.2f}, 0.05f);
+    for (const ContactResponse response : {ContactResponse::Pbd, ContactResponse::Split}) {
+        for (const ContactSet set : {ContactSet::Vertex, ContactSet::VertexEdgeFace}) {
+            for (const float mu : {0.6f, 0.1f}) {
+                ColliderSettings cs;
+                cs.response = response;
+                cs.detect.set = set;
+                cs.detect.thickness = 0.005f;
+                cs.staticFriction = cs.dynamicFriction = mu;
+                RectangleSettings r;
+                r.columns = 41;
+                r.rows = 3;
+                r.width = 0.8f;
+                r.height = 0.04f;
+                r.center = {0.1f, 0.07f, 0.f};
+                ClothModel model = makeRectangleModel(r, 0.1f);
+                std::vector<std::unique_ptr<Effect>> effects;
+                effects.push_back(makeGravityEffect());
+                effects.push_back(makeStretchEffect(model, 0.f));
+                effects.push_back(makeDampingEffect(2.f));
+                effects.push_back(makeColliderEffect(model, rod, cs));
+                Solver solver(std::move(model), std::move(effects));
+                ClothState s = makeRestState(solver.model());
+                for (int i = 0; i < 200; ++i) solver.step(s, 0.01f);
+                // The vertex on top of the rod now, and how far it slides over the next second
+                // (the hanging ends may still swing; the top only moves if the strip slides).
+                std::size_t top = 0;
+                for (std::size_t i = 1; i < s.x.size(); ++i)
+                    if (s.x[i].y > s.x[top].y) top = i;
+                const Vec3f before = s.x[top];
+                for (int i = 0; i < 100; ++i) solver.step(s, 0.01f);
+                const float drift = length(s.x[top] - before);
+                const std::string what = std::string(toString(response)) + " " + toString(set) + " mu " + std::to_string(mu);
+                if (mu < 0.5f) EXPECT_GT(drift, 1.f) << what; // slid off and fell
+                // "pbd" with edge and face contacts creeps 2.4 mm/s here (method.md, Limitations).
+                else if (response == ContactResponse::Split || set == ContactSet::Vertex) EXPECT_LT(drift, 1e-3) << what;
+            }
+        }
     }
 }
 

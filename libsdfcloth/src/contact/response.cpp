@@ -34,8 +34,10 @@ Vec3f frictionChange(const Vec3f& vtRel, float dvNormal, const Friction& f)
 }
 
 Vec3f splitPointChange(const Vec3f& v, const Vec3f& n, float C, float h, const Vec3f& vSurface,
-                       const Friction& friction, bool* applied, Vec3f* landing, bool projected)
+                       const Friction& friction, bool* applied, Vec3f* landing, bool projected,
+                       Vec3f* frictionPart)
 {
+    if (frictionPart) *frictionPart = Vec3f{};
     const Vec3f rel = v - vSurface;
     const float vn = dot(rel, n);
     const float target = -C / h; // normal speed (relative) that ends the substep on the shell
@@ -51,7 +53,9 @@ Vec3f splitPointChange(const Vec3f& v, const Vec3f& n, float C, float h, const V
     const Vec3f vt = rel - n * vn;
     // The normal impulse that friction scales with: stopping the approach, not the lift.
     const float real = dvn - lift > 0.f ? dvn - lift : 0.f;
-    return n * dvn + frictionChange(vt, real, friction);
+    const Vec3f slip = frictionChange(vt, real, friction);
+    if (frictionPart) *frictionPart = slip;
+    return n * dvn + slip;
 }
 
 } // namespace sdfcloth

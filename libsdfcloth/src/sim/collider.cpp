@@ -66,6 +66,7 @@ public:
         if (mDetector.settings().continuous && mS.detect.set != ContactSet::Vertex) mStart.resize(nv);
         if (mS.response == ContactResponse::Split) {
             mLandingSlot.resize(cap * 3);
+            mFrictionSlot.resize(cap * 3);
             mProjected.resize(cap);
         }
     }
@@ -313,14 +314,14 @@ private:
             const Vec3f vp = pointValue(p.s.v, *k.vi, k.w, k.count);
             const Vec3f vs = p.moving ? surfaceVelocity(p.now.apply(mBuffer.point[c]), p.now, p.before, p.h) : Vec3f{};
             bool applied = false;
-            Vec3f landing;
+            Vec3f landing, slip;
             // Projected this substep and still on or in the shell: the normal velocity
             // there is the projection's. A contact that other contacts' projections
             // lifted clear of the shell (C > 0) is free to fall back onto it.
             // "On the shell" up to the round-off the projection leaves (its sign is
             // a coin toss, and a point a hair above would keep the projection's jitter).
             const bool projected = mProjected[c] && C <= kOnShell * mS.detect.thickness;
-            *d = splitPointChange(vp, k.n, C, p.h, vs, p.friction, &applied, &landing, projected);
+            *d = splitPointChange(vp, k.n, C, p.h, vs, p.friction, &applied, &landing, projected, &slip);
             if (!applied) return false;
             // The landing of a point inside since the substep's start is recovery too:
             // capped the same way (the rest stays for the next substeps).
@@ -332,7 +333,10 @@ private:
                 landing -= cut;
                 *d -= cut;
             }
-            for (int i = 0; i < k.count; ++i) mLandingSlot[3 * c + i] = landing * k.scale[i];
+            for (int i = 0; i < k.count; ++i) {
+                mLandingSlot[3 * c + i] = landing * k.scale[i];
+                mFrictionSlot[3 * c + i] = slip * k.scale[i];
+            }
             return true;
         });
     }
@@ -387,11 +391,19 @@ private:
                     // as velocity it would launch the point off the surface once there. It
                     // is applied as the position change it stands for, now: the same
                     // trajectory, and the state's velocity stays the cloth's real motion.
-                    Vec3f lift = mLandingSlot[mEntry[lo]];
-                    for (std::uint32_t j = lo + 1; j < hi; ++j) lift += mLandingSlot[mEntry[j]];
-                    if (hi - lo > 1) lift = lift / float(hi - lo);
+                    // The friction part acts on this substep's motion too (splitPointChange):
+                    // the position moves by it times h, the velocity keeps it.
+                    Vec3f lift = mLandingSlot[mEntry[lo]], slip = mFrictionSlot[mEntry[lo]];
+                    for (std::uint32_t j = lo + 1; j < hi; ++j) {
+                        lift += mLandingSlot[mEntry[j]];
+                        slip += mFrictionSlot[mEntry[j]];
+                    }
+                    if (hi - lo > 1) {
+                        lift = lift / float(hi - lo);
+                        slip = slip / float(hi - lo);
+                    }
                     s.v[i] -= lift;
-                    s.x[i] += lift * h;
+                    s.x[i] += (lift + slip) * h;
                 }
             }
         });
@@ -543,6 +555,7 @@ private:
     std::vector<std::uint32_t> mEntry;    // (3 * capacity) contact slots grouped by vertex
     std::vector<Vec3f> mV0;               // (V) velocities before this response ("velocity")
     std::vector<Vec3f> mLandingSlot;      // (3 * capacity) landing part of each slot's change ("split")
+    std::vector<Vec3f> mFrictionSlot;     // (3 * capacity) friction part of each slot's change ("split")
     bool mCapDepenetration = false;       // maxDepenetrationSpeed finite, response not "velocity"
     std::vector<std::uint8_t> mCapped;    // (capacity) contact's push or landing was capped
     std::vector<std::uint8_t> mProjected; // (capacity) contact projected this substep ("split")

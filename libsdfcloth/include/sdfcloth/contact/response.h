@@ -57,9 +57,14 @@ struct Friction {
 /// projected: the point was just projected onto the shell (the collider's "split" does that
 /// first); then its normal velocity is what the projection left, an artifact that carries it
 /// off the surface again (the jitter), and it is replaced whatever its sign.
+/// *frictionPart (optional) receives the friction part of the change (tangential). Velocity
+/// friction alone acts from the next substep on: a point held on the shell would slide the
+/// substep's tangential motion (g h^2 sin(slope) at rest) before it sticks. The collider also
+/// applies this part, times h, to the position (so v = (x - x_prev) / h still holds), which
+/// makes it Coulomb friction on the substep's motion, as position-level friction is.
 Vec3f splitPointChange(const Vec3f& v, const Vec3f& n, float C, float h, const Vec3f& vSurface,
                        const Friction& friction, bool* applied = nullptr, Vec3f* landing = nullptr,
-                       bool projected = false);
+                       bool projected = false, Vec3f* frictionPart = nullptr);
 
 /// Velocity-level Coulomb friction for a normal velocity change of magnitude dvNormal >= 0:
 /// the change of the relative tangential velocity vtRel (perpendicular to the normal).
