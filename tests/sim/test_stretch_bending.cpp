@@ -413,7 +413,7 @@ TEST(StrainLimit, CapsEveryEdgeAndTouchesNoEdgeWithinIt)
     const ClothModel m = test::rectangleGrid(25, 25);
     StrainLimitEffect limit(m, 0.08f);
     EXPECT_EQ(limit.name(), "strain_limit");
-    EXPECT_EQ(limit.phases(), unsigned(Effect::Constraints));
+    EXPECT_EQ(limit.phases(), unsigned(Effect::Constraints | Effect::Velocities));
     EXPECT_NE(limit.describe().find(std::to_string(m.edges.size()) + " edges at most 8 % longer"), std::string::npos)
         << limit.describe();
     const SubstepContext ctx{1.f / 300.f, 0.0, 0};
@@ -444,6 +444,31 @@ TEST(StrainLimit, CapsEveryEdgeAndTouchesNoEdgeWithinIt)
     for (Vec3f& p : all.x) p = Vec3f{1.3f * p.x, p.y, 1.3f * p.z};
     for (int k = 0; k < 1000; ++k) limit.project(m, all, ctx);
     EXPECT_LT(maxEdgeStrain(m, all), 0.08 + 1e-3);
+    // In the Velocities phase (after what the colliders' velocity passes move) the same
+    // limit, with the velocities changed by the positions' change over h; within the limit,
+    // not a bit of either changes.
+    ClothState late = makeRestState(m);
+    late.x[v].y += 0.3f * length(m.rest.positions[v] - m.rest.positions[v + 1]) * 3.f;
+    for (Vec3f& u : late.v) u = Vec3f{0.f, -1.f, 0.f};
+    const ClothState start = late;
+    ClothState projected = late;
+    limit.project(m, projected, ctx);
+    limit.solveVelocities(m, late, ctx);
+    const float invH = 1.f / ctx.h;
+    bool moved = false;
+    for (std::size_t i = 0; i < late.x.size(); ++i) {
+        EXPECT_EQ(late.x[i], projected.x[i]) << i;
+        EXPECT_EQ(late.v[i], start.v[i] + (late.x[i] - start.x[i]) * invH) << i;
+        moved = moved || late.x[i] != start.x[i];
+    }
+    EXPECT_TRUE(moved);
+    ClothState within = makeRestState(m);
+    for (Vec3f& p : within.x) p = Vec3f{1.05f * p.x, p.y, 1.05f * p.z};
+    for (Vec3f& u : within.v) u = Vec3f{0.3f, -1.f, 0.2f};
+    const ClothState untouched = within;
+    limit.solveVelocities(m, within, ctx);
+    EXPECT_EQ(std::memcmp(untouched.x.data(), within.x.data(), within.x.size() * sizeof(Vec3f)), 0);
+    EXPECT_EQ(std::memcmp(untouched.v.data(), within.v.data(), within.v.size() * sizeof(Vec3f)), 0);
     EXPECT_THROW(StrainLimitEffect(m, 0.f), ValueError);
     EXPECT_THROW(StrainLimitEffect(m, -0.1f), ValueError);
     EXPECT_THROW(StrainLimitEffect(m, NAN), ValueError);

@@ -275,6 +275,21 @@ std::string StrainLimitEffect::describe() const
 void StrainLimitEffect::project(const ClothModel& model, ClothState& state, const SubstepContext&)
 {
     checkVertexCount("strain limit", mVertexCount, model, state);
+    limit(model, state, nullptr);
+}
+
+void StrainLimitEffect::solveVelocities(const ClothModel& model, ClothState& state, const SubstepContext& ctx)
+{
+    checkVertexCount("strain limit", mVertexCount, model, state);
+    if (!limit(model, state, &mBefore)) return;
+    const float invH = 1.f / ctx.h;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, state.x.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) state.v[i] += (state.x[i] - mBefore[i]) * invH;
+    });
+}
+
+bool StrainLimitEffect::limit(const ClothModel& model, ClothState& state, std::vector<Vec3f>* before)
+{
     Vec3f* x = state.x.data();
     const float* w = model.invMass.data();
     // Most substeps leave every edge within the limit. One pass (the kernel's own test) finds
@@ -291,13 +306,14 @@ void StrainLimitEffect::project(const ClothModel& model, ClothState& state, cons
             return found;
         },
         [](bool p, bool q) { return p || q; });
-    if (!anyOver) return;
+    if (!anyOver) return false;
+    if (before) *before = state.x;
     if (mSolver == DistanceSolver::Chains) {
         for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep)
             sweepChains(mChains, *mScratch, [&](const std::uint32_t* v, std::size_t n, std::size_t l0, double* sc) {
                 chainStrainLimitSolve(v, n, x, w, mSweepRest.data() + l0, mMaxStrain, sc);
             });
-        return;
+        return true;
     }
     for (int sweep = 0; sweep < kStrainLimitSweeps; ++sweep) {
         sweepColours(mColoring, [&](std::size_t i) {
@@ -310,6 +326,7 @@ void StrainLimitEffect::project(const ClothModel& model, ClothState& state, cons
             x[b] += d.dx1;
         });
     }
+    return true;
 }
 
 std::unique_ptr<DistanceEffect> makeShearEffect(const ClothModel& model, float compliance, int iterations,

@@ -118,9 +118,13 @@ public:
     /// e.g. "strain limit: 840 edges at most 8 % longer than at rest, 2 sweeps, 7 colours" (or
     /// ", 61 chains in 3 batches").
     std::string describe() const override;
-    unsigned phases() const override { return Constraints; }
+    /// Constraints (after the colliders' projection), and again in Velocities: after what the
+    /// colliders' velocity passes move ("split" lands points and applies friction as position
+    /// changes there), with the velocities given the same change over h.
+    unsigned phases() const override { return Constraints | Velocities; }
     /// Throws ValueError when the state or model does not have this effect's vertex count.
     void project(const ClothModel& model, ClothState& state, const SubstepContext& ctx) override;
+    void solveVelocities(const ClothModel& model, ClothState& state, const SubstepContext& ctx) override;
 
     float maxStrain() const { return mMaxStrain; }
     DistanceSolver solver() const { return mSolver; }
@@ -134,6 +138,11 @@ private:
     std::vector<float> mSweepRest;
     ChainSet mChains;              // chains
     std::unique_ptr<ChainScratch> mScratch; // chains
+    std::vector<Vec3f> mBefore;    // (V) positions before the Velocities-phase limit
+
+    /// The limit on state.x; false (x untouched) where no edge is over it. before (optional)
+    /// receives x as it was, where the limit acts.
+    bool limit(const ClothModel& model, ClothState& state, std::vector<Vec3f>* before);
 };
 
 /// Stretch: one distance constraint per model edge (model.edges), rest lengths from
