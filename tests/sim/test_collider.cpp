@@ -156,8 +156,9 @@ TEST(Collider, FrictionHoldsAStripOverARodAsTheCapstanEquationSays)
                 const float drift = length(s.x[top] - before);
                 const std::string what = std::string(toString(response)) + " " + toString(set) + " mu " + std::to_string(mu);
                 if (mu < 0.5f) EXPECT_GT(drift, 1.f) << what; // slid off and fell
-                // "pbd" with edge and face contacts creeps 2.4 mm/s here (method.md, Limitations).
                 else if (response == ContactResponse::Split || set == ContactSet::Vertex) EXPECT_LT(drift, 1e-3) << what;
+                // "pbd" with edge and face contacts creeps 2.4 mm/s here (method.md, Limitations).
+                else EXPECT_LT(drift, 1e-2) << what;
             }
         }
     }

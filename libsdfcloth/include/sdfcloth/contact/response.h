@@ -60,8 +60,8 @@ struct Friction {
 /// *frictionPart (optional) receives the friction part of the change (tangential). Velocity
 /// friction alone acts from the next substep on: a point held on the shell would slide the
 /// substep's tangential motion (g h^2 sin(slope) at rest) before it sticks. The collider also
-/// applies this part, times h, to the position (so v = (x - x_prev) / h still holds), which
-/// makes it Coulomb friction on the substep's motion, as position-level friction is.
+/// applies this part, times h, to the position, which makes it Coulomb friction on the
+/// substep's own motion, as position-level friction is.
 Vec3f splitPointChange(const Vec3f& v, const Vec3f& n, float C, float h, const Vec3f& vSurface,
                        const Friction& friction, bool* applied = nullptr, Vec3f* landing = nullptr,
                        bool projected = false, Vec3f* frictionPart = nullptr);

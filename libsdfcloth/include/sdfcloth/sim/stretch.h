@@ -103,10 +103,10 @@ constexpr int kStrainLimitSweeps = 2;
 /// A strain limit on every model edge: |x_a - x_b| <= (1 + maxStrain) rest_k, rest lengths from
 /// model.rest, projected rigidly in kStrainLimitSweeps sweeps: by chains (chainStrainLimitSolve,
 /// batch by batch) or Gauss-Seidel (strainLimitCorrection, colour by colour); bitwise identical
-/// at any thread count. Joins the Constraints
-/// phase; the scene builds it after the colliders, so an edge that a contact's push or friction
-/// left stretched past the limit is pulled back before the velocities are taken from the
-/// positions. Gauss-Seidel projects pairs with the inverse masses clamped as DistanceEffect
+/// at any thread count. Joins the Constraints phase and the Velocities phase; the scene builds
+/// it after the colliders, so an edge that a contact's push or friction left stretched past the
+/// limit is pulled back before the velocities are taken from the positions, and again after
+/// the colliders' velocity passes (which move contact points too). Gauss-Seidel projects pairs with the inverse masses clamped as DistanceEffect
 /// does (kMaxDistanceMassRatio); pinned ends stay put. An edge within the limit is not touched.
 class StrainLimitEffect : public Effect {
 public:
