@@ -75,26 +75,34 @@ void checkVertexCount(const std::string& name, std::size_t builtFor, const Cloth
                          std::to_string(state.x.size()) + " and a model of " + std::to_string(model.invMass.size()));
 }
 
+/// Writes (P, 2) pairs and their (P) rest lengths in `order` (P indices into them), so the
+/// sweep that follows streams through memory instead of gathering from all of it.
+void sweepOrder(const std::vector<Edge>& pairs, const std::vector<float>& rest, const std::vector<std::uint32_t>& order,
+                std::vector<Edge>* orderedPairs, std::vector<float>* orderedRest)
+{
+    orderedPairs->clear();
+    orderedRest->clear();
+    orderedPairs->reserve(order.size());
+    orderedRest->reserve(order.size());
+    for (const std::uint32_t k : order) {
+        orderedPairs->push_back(pairs[k]);
+        orderedRest->push_back(rest[k]);
+    }
+}
+
 /// Colours (P, 2) pairs over vertexCount vertices (range-checking the indices) and writes the
-/// pairs and their (P) rest lengths in colour order: a colour's sweep then streams through
-/// memory instead of gathering from all of it.
+/// pairs and their (P) rest lengths in colour order (sweepOrder).
 Coloring colourOrder(const std::vector<Edge>& pairs, const std::vector<float>& rest, std::size_t vertexCount,
                      std::vector<Edge>* colouredPairs, std::vector<float>* colouredRest)
 {
     Coloring coloring = colorConstraints(pairs.empty() ? nullptr : pairs.front().data(), pairs.size(), 2, vertexCount);
-    colouredPairs->clear();
-    colouredRest->clear();
-    colouredPairs->reserve(pairs.size());
-    colouredRest->reserve(pairs.size());
-    for (const std::uint32_t k : coloring.order) {
-        colouredPairs->push_back(pairs[k]);
-        colouredRest->push_back(rest[k]);
-    }
+    sweepOrder(pairs, rest, coloring.order, colouredPairs, colouredRest);
     return coloring;
 }
 
 /// Splits (P, 2) pairs into chains (buildChains, which range-checks the indices) and writes the
-/// pairs and their (P) rest lengths in chain link order, so a chain's links are contiguous.
+/// pairs and their (P) rest lengths in chain link order (sweepOrder), so a chain's links are
+/// contiguous.
 ChainSet chainOrder(const std::vector<Edge>& pairs, const std::vector<float>& rest, const ClothModel& model,
                     const std::string& name, std::vector<Edge>* chainPairs, std::vector<float>* chainRest)
 {
@@ -102,14 +110,7 @@ ChainSet chainOrder(const std::vector<Edge>& pairs, const std::vector<float>& re
         throw ValueError(name + ": model has " + std::to_string(model.rest.positions.size()) + " rest positions for " +
                          std::to_string(model.vertexCount()) + " vertices");
     ChainSet chains = buildChains(pairs.data(), pairs.size(), model.rest.positions.data(), model.vertexCount());
-    chainPairs->clear();
-    chainRest->clear();
-    chainPairs->reserve(pairs.size());
-    chainRest->reserve(pairs.size());
-    for (const std::uint32_t k : chains.links) {
-        chainPairs->push_back(pairs[k]);
-        chainRest->push_back(rest[k]);
-    }
+    sweepOrder(pairs, rest, chains.links, chainPairs, chainRest);
     return chains;
 }
 

@@ -84,9 +84,9 @@ struct ColliderStats {
 ///    the normal velocity the projection left at each contact point, which is what makes PBD
 ///    contacts jitter, is replaced by -C/h (C linearised at the projected positions), with
 ///    Coulomb friction, applied to the velocity and, times h, to the position (so it acts on
-///    this substep's motion, as position friction does). Where a point is still below the shell (C < 0)
-///    the landing part of that velocity, -C/h n, is applied as the position change it stands
-///    for (-C n) instead of being stored in the velocity: the point ends the next substep at
+///    this substep's motion, as position friction does). Where a point is still below the
+///    shell (C < 0) the landing part of that velocity, -C/h n, is applied as the position
+///    change it stands for (-C n) instead of being stored in the velocity: the point ends the next substep at
 ///    the same place, and the state's velocity remains the cloth's motion (a stored landing
 ///    velocity would also launch the point off the surface after it lands). Detection runs
 ///    once per substep.

@@ -106,8 +106,9 @@ constexpr int kStrainLimitSweeps = 2;
 /// at any thread count. Joins the Constraints phase and the Velocities phase; the scene builds
 /// it after the colliders, so an edge that a contact's push or friction left stretched past the
 /// limit is pulled back before the velocities are taken from the positions, and again after
-/// the colliders' velocity passes (which move contact points too). Gauss-Seidel projects pairs with the inverse masses clamped as DistanceEffect
-/// does (kMaxDistanceMassRatio); pinned ends stay put. An edge within the limit is not touched.
+/// the colliders' velocity passes (which move contact points too). Gauss-Seidel projects pairs
+/// with the inverse masses clamped as DistanceEffect does (kMaxDistanceMassRatio); pinned ends
+/// stay put. An edge within the limit is not touched.
 class StrainLimitEffect : public Effect {
 public:
     /// maxStrain: a fraction (0.08 = 8 %), finite and > 0. Throws ValueError otherwise.
