@@ -17,7 +17,8 @@
 //                              each row adding one effect to the row before:
 //                              a none, b gravity, c +stretch, d +shear, e +bending (dihedral),
 //                              f +damping, g +wind, h +sphere collider (analytic SphereSdf);
-//                              b2 = gravity + stretch built on its own (the same list as c).
+//                              b2 = gravity + stretch built on its own (the same list as c);
+//                              e2 = (d) + isometric bending instead of dihedral (against e).
 // The state keeps evolving across iterations (the cloth falls, swings, hits the sphere); a
 // non-finite position fails the benchmark.
 #include "common.h"
@@ -202,7 +203,7 @@ void BM_Serial(benchmark::State& state, int side, std::string cloth)
 }
 
 const char* const kRows[] = {"a_none", "b_gravity", "c_stretch", "d_shear", "e_bending",
-                             "f_damping", "g_wind", "h_collider", "b2_gravity_stretch"};
+                             "f_damping", "g_wind", "h_collider", "b2_gravity_stretch", "e2_isometric"};
 const char* rowLabel(const std::string& r)
 {
     static const std::map<std::string, const char*> labels{
@@ -214,7 +215,8 @@ const char* rowLabel(const std::string& r)
         {"f_damping", "(f) + damping"},
         {"g_wind", "(g) + wind"},
         {"h_collider", "(h) + sphere collider"},
-        {"b2_gravity_stretch", "(b') gravity + stretch, built alone"}};
+        {"b2_gravity_stretch", "(b') gravity + stretch, built alone"},
+        {"e2_isometric", "(e') (d) + bending (isometric) instead"}};
     return labels.at(r);
 }
 
@@ -225,6 +227,11 @@ std::unique_ptr<Solver> makeRowSolver(int side, const std::string& row)
     if (row == "b2_gravity_stretch") {
         fx.push_back(makeGravityEffect());
         fx.push_back(makeStretchEffect(m, kStretchCompliance, 1, DistanceSolver::GaussSeidel));
+    } else if (row == "e2_isometric") {
+        fx.push_back(makeGravityEffect());
+        fx.push_back(makeStretchEffect(m, kStretchCompliance, 1, DistanceSolver::GaussSeidel));
+        fx.push_back(makeShearEffect(m, kStretchCompliance, 1, DistanceSolver::GaussSeidel));
+        fx.push_back(makeBendingEffect(m, kBendCompliance, BendingModel::Isometric));
     } else {
         int level = 0;
         for (const char* r : kRows) {
@@ -323,12 +330,15 @@ void summarize(const std::map<std::string, SummaryReporter::Result>& results, st
         out << "| " << rowLabel(r);
         for (int t : {1, 2}) {
             const double s = secs(rowName(ec, r, t)) * 1e3;
-            const double base = r == "b2_gravity_stretch" ? secs(rowName(ec, "c_stretch", t)) * 1e3 : prev[t];
+            const bool alone = r == "b2_gravity_stretch" || r == "e2_isometric";
+            const char* against = r == "b2_gravity_stretch" ? "c_stretch" : "d_shear";
+            const double base = alone ? secs(rowName(ec, against, t)) * 1e3 : prev[t];
             out << " | " << fmt("%.3f", s) << " | ";
             if (r == "a_none") out << "-";
             else if (r == "b2_gravity_stretch") out << signedMs(s, base) << " vs (c)";
+            else if (r == "e2_isometric") out << signedMs(s, base) << " vs (d)";
             else out << signedMs(s, base);
-            if (r != "b2_gravity_stretch") prev[t] = s;
+            if (!alone) prev[t] = s;
         }
         out << " |\n";
     }

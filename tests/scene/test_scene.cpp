@@ -844,13 +844,13 @@ TEST(SceneParse, SampleKeyBesideAnAnalyticShape)
     ASSERT_TRUE(c[0].sample.has_value());
     EXPECT_TRUE(std::holds_alternative<BoxColliderDesc>(c[0].shape));
     EXPECT_FLOAT_EQ(c[0].sample->voxelSizeM, 0.004f);
-    EXPECT_FLOAT_EQ(c[0].sample->exteriorVoxels, 3.f); // defaults
+    EXPECT_FALSE(c[0].sample->exteriorVoxels.has_value()); // defaults: 3 voxels, or to the shell
     EXPECT_FLOAT_EQ(c[0].sample->interiorVoxels, 3.f);
     EXPECT_FALSE(c[0].sample->region.has_value());
     EXPECT_EQ(c[0].sample->interpolation, SdfInterpolation::Trilinear);
     ASSERT_TRUE(c[1].sample.has_value()); // "sample" before the shape key is fine too
     EXPECT_TRUE(std::holds_alternative<PlaneColliderDesc>(c[1].shape));
-    EXPECT_FLOAT_EQ(c[1].sample->exteriorVoxels, 5.f);
+    EXPECT_FLOAT_EQ(c[1].sample->exteriorVoxels.value_or(0.f), 5.f);
     EXPECT_FLOAT_EQ(c[1].sample->interiorVoxels, 2.5f);
     ASSERT_TRUE(c[1].sample->region.has_value());
     EXPECT_FLOAT_EQ(c[1].sample->region->min.y, -0.2f);

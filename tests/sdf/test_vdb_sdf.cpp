@@ -621,3 +621,68 @@ TEST(VdbSdf, ReaderGivesTheSdfsOwnBitsOnEveryPathAndItsFarField)
         }
     }
 }
+
+TEST(VdbSdf, ABandNarrowerThanTheContactShellIsWidenedToItAndKeepsItsInside)
+{
+    // A sphere (r 1) with a 2-voxel band, asked to hold distances out to 4.2 voxels: widened
+    // by whole voxels to at least 4.7 voxels, where the value is the distance to the sphere
+    // within a tenth of a voxel, with a gradient; inside, every query reads as before.
+    const auto grid = sphereGrid(1.f, 2.f);
+    const Vec3f c{0.1f, -0.2f, 0.05f};
+    VdbSdfSettings s;
+    s.interpolation = SdfInterpolation::TriquadraticBSpline;
+    s.minExteriorBandM = 4.2 * kVoxel;
+    const VdbSdf narrow(grid, {s.interpolation}), wide(grid, s);
+    EXPECT_FLOAT_EQ(wide.bakedBackground(), 2 * kVoxel);
+    EXPECT_GE(wide.background(), 4.7f * kVoxel);
+    EXPECT_LE(wide.background(), 5.01f * kVoxel);
+    EXPECT_NE(wide.describe().find("widened"), std::string::npos);
+    EXPECT_EQ(narrow.background(), narrow.bakedBackground());
+    std::mt19937 rng(5);
+    std::normal_distribution<float> g;
+    for (int i = 0; i < 500; ++i) {
+        const Vec3f dir = normalizedOrZero(Vec3f{g(rng), g(rng), g(rng)});
+        // Out to the shell: a distance with a gradient.
+        const float d = (1.f + 4.2f * kVoxel * float(i % 50) / 49.f);
+        Vec3f grad;
+        const float phi = wide.wsValueAndGradient(c + dir * d, &grad);
+        EXPECT_NEAR(phi, d - 1.f, 0.1f * kVoxel) << i;
+        // |grad| 1 where the B-spline's stencil (1.5 voxels) stays in the band; at the shell
+        // it reads a saturated voxel or two and starts to fade.
+        if (d - 1.f <= 3.4f * kVoxel) EXPECT_NEAR(length(grad), 1.f, 0.05f) << i;
+        else EXPECT_GT(length(grad), 0.85f) << i;
+        // Inside the sphere past the band's first voxel, the same bits as the grid as given.
+        const Vec3f in = c + dir * (1.f - 2.5f * kVoxel * float(i % 7) / 6.f - 1.5f * kVoxel);
+        Vec3f g0, g1;
+        EXPECT_EQ(wide.wsValueAndGradient(in, &g1), narrow.wsValueAndGradient(in, &g0)) << i;
+        EXPECT_EQ(g1, g0);
+    }
+    // A grid already wide enough is left as it is, bit for bit.
+    const VdbSdf enough(grid, {s.interpolation, VdbReadPath::NanoVdb, true, std::size_t(1) << 21, 1.4 * kVoxel});
+    EXPECT_EQ(enough.background(), 2 * kVoxel);
+    EXPECT_EQ(&enough.grid(), grid.get());
+}
+
+TEST(VdbSdf, AWidenedBandIsBitwiseTheSameAtAnyThreadCount)
+{
+    const auto grid = sphereGrid(1.f, 2.f);
+    VdbSdfSettings s;
+    s.minExteriorBandM = 6 * kVoxel;
+    std::vector<Vec3f> pts = shellPoints(20000, 1.f, 6 * kVoxel, 3);
+    for (auto& p : pts) p += Vec3f{0.1f, -0.2f, 0.05f};
+    std::vector<float> phi1;
+    for (const int threads : {1, 2, 8}) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+        tbb::task_arena arena(threads);
+        std::vector<float> phi(pts.size());
+        arena.execute([&] {
+            const VdbSdf sdf(grid, s);
+            sdf.wsSample(pts.data(), pts.size(), phi.data(), nullptr);
+        });
+        if (threads == 1) {
+            phi1 = phi;
+            continue;
+        }
+        for (std::size_t i = 0; i < pts.size(); ++i) ASSERT_EQ(phi[i], phi1[i]) << threads << " threads, point " << i;
+    }
+}

@@ -3,6 +3,8 @@
 #include "cli_common.h"
 
 #include <sdfcloth/bake/bake.h>
+#include <sdfcloth/contact/closest_point.h>
+#include <sdfcloth/contact/contact.h>
 #include <sdfcloth/io/mesh_io.h>
 #include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/run/run.h>
@@ -28,6 +30,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 namespace fs = std::filesystem;
 
@@ -53,6 +56,11 @@ constexpr double kStrainMax = 0.15;             // largest edge strain of the ru
 constexpr double kEnergyGainPercent = 1.0;      // max_t E(t) - E(0), % of E(0) (static colliders only)
 constexpr double kSettleSpeedMPerS = 0.01;      // fastest vertex after windows.settle (damped scenes)
 constexpr double kMinLag1 = -0.2;               // contact normal motion's lag-1 correlation, rest window
+// Culling audit (edge and face contacts with culling on): of the elements whose centre lies
+// farther from the exact surface than their bounding radius plus the shell, this share at
+// least must be culled; and culling may drop no contact that detection without it finds.
+constexpr double kMinCulledFarShare = 0.9;
+constexpr int kCullAuditEvery = 5;              // frames between audits (each costs two detections)
 constexpr int kSkipped = 77;                    // ctest SKIP_RETURN_CODE
 
 struct Thresholds {
@@ -65,6 +73,7 @@ struct Thresholds {
     double energyGainPercent = kEnergyGainPercent;
     double settleSpeedMPerS = kSettleSpeedMPerS;
     double minLag1 = kMinLag1;
+    double culledFarShare = kMinCulledFarShare;
 };
 
 /// Kinds whose strain, energy, settling and lag-1 bounds are asserted (the others report them).
@@ -182,7 +191,7 @@ struct CaseParser : JsonReader {
             const Json& t = c["thresholds"];
             const std::string q = p + ".thresholds";
             checkKeys(t, q, {"penetration_extra_voxels", "drift_percent", "jitter_thickness_fraction", "jitter_growth", "min_y_m",
-                        "strain_p99", "strain_max", "energy_gain_percent", "settle_speed", "min_lag1"});
+                        "strain_p99", "strain_max", "energy_gain_percent", "settle_speed", "min_lag1", "culled_far_share"});
             Thresholds& h = k.thresholds;
             for (auto it = t.begin(); it != t.end(); ++it) overridden.insert(it.key());
             if (t.contains("penetration_extra_voxels")) h.penetrationExtraVoxels = numberIn(t["penetration_extra_voxels"], q + ".penetration_extra_voxels", 0, 1e6);
@@ -195,6 +204,7 @@ struct CaseParser : JsonReader {
             if (t.contains("energy_gain_percent")) h.energyGainPercent = numberIn(t["energy_gain_percent"], q + ".energy_gain_percent", 0, 1e6);
             if (t.contains("settle_speed")) h.settleSpeedMPerS = numberIn(t["settle_speed"], q + ".settle_speed", 0, 1e6);
             if (t.contains("min_lag1")) h.minLag1 = numberIn(t["min_lag1"], q + ".min_lag1", -1, 1);
+            if (t.contains("culled_far_share")) h.culledFarShare = numberIn(t["culled_far_share"], q + ".culled_far_share", 0, 1);
         }
         overridden.erase("min_y_m"); // a scene's own geometry, not a loosened default
         std::set<std::string> reasons;
@@ -336,6 +346,10 @@ struct Result {
     // cloth's highest start point to its lowest point of the run.
     double maxSpeedMPerS = 0.0, freeFallMPerS = 0.0;
     std::optional<double> settleSpeedMPerS; ///< fastest vertex from windows.settle on
+    // Culling audits, summed over the audited frames and colliders: element checks farther
+    // than their radius plus the shell from the exact surface, those culled, and contacts of
+    // detection without culling that the culled detection lacks or answers differently.
+    std::size_t cullFar = 0, cullFarCulled = 0, cullMissed = 0, cullAudits = 0;
     double wallS = 0.0, bakeS = 0.0;
     std::vector<std::string> failures;
     bool passed() const { return failures.empty(); }
@@ -479,6 +493,64 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         }
         r.penMeasured = true;
     };
+    // The culling audit of collider i on the positions in local.x (in its frame): fresh
+    // detectors with and without culling on the same positions; the far elements measured on
+    // the exact surface.
+    std::vector<Vec3f> centers;
+    std::vector<float> radii, centerPhi;
+    ContactBuffer withCulling, without;
+    const auto auditCulling = [&](std::size_t i) {
+        const ContactDetectSettings& ds = scene.effects.colliders[i].settings.detect;
+        if (!exact[i].sdf || ds.set == ContactSet::Vertex || !ds.culling) return;
+        ContactDetectSettings off = ds;
+        off.culling = false;
+        ContactDetector culled(model, ds), full(model, off);
+        const Sdf& sdf = sim.colliders[i]->sdf();
+        culled.detect(model, sdf, local.x.data(), withCulling);
+        full.detect(model, sdf, local.x.data(), without);
+        const std::size_t ne = model.edges.size();
+        const std::size_t nel = ne + (ds.set == ContactSet::VertexEdgeFace ? model.rest.triangles.size() : 0);
+        centers.resize(nel);
+        radii.resize(nel);
+        centerPhi.resize(nel);
+        for (std::size_t e = 0; e < nel; ++e) {
+            const Vec3f* x = local.x.data();
+            const BoundingSphere b = e < ne ? boundingSphere(x[model.edges[e][0]], x[model.edges[e][1]])
+                                            : boundingSphere(x[model.rest.triangles[e - ne][0]], x[model.rest.triangles[e - ne][1]],
+                                                             x[model.rest.triangles[e - ne][2]]);
+            centers[e] = b.center;
+            radii[e] = b.radius;
+        }
+        exact[i].sdf->wsSample(centers.data(), nel, centerPhi.data(), nullptr);
+        const float shell = ds.thickness + ds.margin;
+        for (std::size_t e = 0; e < nel; ++e) {
+            const std::uint32_t* v = e < ne ? model.edges[e].data() : model.rest.triangles[e - ne].data();
+            bool movable = false;
+            for (int k = 0; k < (e < ne ? 2 : 3); ++k) movable = movable || model.invMass[v[k]] > 0.f;
+            if (!movable || !(centerPhi[e] > radii[e] + shell)) continue;
+            ++r.cullFar;
+            r.cullFarCulled += culled.culled(e);
+        }
+        // Both buffers list contacts in item order (vertices, edges, faces): walked together,
+        // a contact the culled one lacks, makes alone or answers differently counts (how many
+        // after the first difference is only a measure of how wrong; the bound is 0).
+        std::size_t a = 0;
+        for (std::size_t b = 0; b < without.size(); ++b) {
+            const auto key = [](const ContactBuffer& buf, std::size_t k) {
+                return std::make_tuple(int(buf.kind[k]), buf.vertices[k][0], buf.vertices[k][1], buf.vertices[k][2]);
+            };
+            if (a < withCulling.size() && key(withCulling, a) == key(without, b)) {
+                const bool same = withCulling.phi[a] == without.phi[b] && withCulling.point[a] == without.point[b] &&
+                                  withCulling.normal[a] == without.normal[b] && withCulling.weights[a] == without.weights[b];
+                r.cullMissed += !same;
+                ++a;
+            } else {
+                ++r.cullMissed;
+            }
+        }
+        r.cullMissed += withCulling.size() - a; // contacts that only the culled detection makes
+        ++r.cullAudits;
+    };
 
     for (int k = 1; k <= r.frames; ++k) {
         const FrameMetrics& m = run.step();
@@ -515,7 +587,16 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         if (c.restS && !eStart && sim.state.time >= *c.restS * ts - 0.5 * dt) eStart = e;
         eEnd = e;
         if (jitter) jitter->observe(sim.state, k);
-        if (sim.state.time >= penFrom - 0.5 * dt && (k % c.measureEvery == 0 || k == r.frames)) measurePen();
+        if (sim.state.time >= penFrom - 0.5 * dt && (k % c.measureEvery == 0 || k == r.frames)) {
+            measurePen();
+            if (k % kCullAuditEvery == 0 || k == r.frames)
+                for (std::size_t i = 0; i < exact.size(); ++i) {
+                    if (!exact[i].sdf) continue;
+                    const RigidTransform T = sim.colliders[i]->transformAt(sim.state.time);
+                    for (std::size_t v = 0; v < nv; ++v) local.x[v] = T.applyInverse(sim.state.x[v]);
+                    auditCulling(i);
+                }
+        }
         if (c.thresholds.minYM && sim.state.time >= penFrom - 0.5 * dt) {
             std::size_t below = 0;
             for (const Vec3f& x : sim.state.x) below += x.y < *c.thresholds.minYM;
@@ -552,6 +633,12 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
             r.failures.push_back("penetration " + num(penMax[i] * 1e3) + " mm > bound " + num(bound * 1e3) +
                                  " mm (collider " + std::to_string(i) + ")");
     }
+    if (r.cullMissed)
+        r.failures.push_back("culling dropped or changed " + std::to_string(r.cullMissed) +
+                             " contacts that detection without it finds (" + std::to_string(r.cullAudits) + " audits)");
+    if (r.cullFar && double(r.cullFarCulled) < c.thresholds.culledFarShare * double(r.cullFar))
+        r.failures.push_back("culling rejected " + num(100.0 * double(r.cullFarCulled) / double(r.cullFar)) + "% of " +
+                             std::to_string(r.cullFar) + " far element checks (< " + num(100 * c.thresholds.culledFarShare) + "%)");
     if (r.through) r.failures.push_back(std::to_string(r.through) + " vertices below min_y_m " + num(*c.thresholds.minYM) + " m (through the solid)");
     if (shotKind(c.kind) && !r.nonFinite) {
         const Thresholds& t = c.thresholds;
@@ -637,7 +724,7 @@ std::string csv(const std::vector<Result>& rows)
     o << "case,kind,what,verdict,expect,frames,frames_run,non_finite,penetration_m,penetration_voxels,bound_m,voxel_m,"
          "through,drift_percent,jitter_m,jitter_bound_m,jitter_early_m,jitter_late_m,jitter_lag1,jitter_early_lag1,"
          "jitter_late_lag1,strain_p99,strain_max,energy_gain_percent,driven,max_speed_m_per_s,free_fall_m_per_s,"
-         "settle_speed_m_per_s,wall_s,bake_s,failures\n";
+         "settle_speed_m_per_s,far_elements,far_culled,culling_missed,wall_s,bake_s,failures\n";
     for (const Result& r : rows) {
         const Case& c = *r.c;
         std::string fails;
@@ -659,7 +746,8 @@ std::string csv(const std::vector<Result>& rows)
           << (r.jitterLateLag1 ? num(*r.jitterLateLag1, "%.3f") : "") << ',' << num(r.strainP99, "%.4f") << ','
           << num(r.strainMax, "%.4f") << ',' << (r.energyGainPercent ? num(*r.energyGainPercent, "%.4g") : "") << ','
           << (r.driven ? "yes" : "no") << ',' << num(r.maxSpeedMPerS, "%.4g") << ',' << num(r.freeFallMPerS, "%.4g") << ','
-          << (r.settleSpeedMPerS ? num(*r.settleSpeedMPerS, "%.4g") : "") << ',' << num(r.wallS, "%.2f") << ',' << num(r.bakeS, "%.2f") << ',' << csvField(fails) << '\n';
+          << (r.settleSpeedMPerS ? num(*r.settleSpeedMPerS, "%.4g") : "") << ',' << r.cullFar << ',' << r.cullFarCulled
+          << ',' << r.cullMissed << ',' << num(r.wallS, "%.2f") << ',' << num(r.bakeS, "%.2f") << ',' << csvField(fails) << '\n';
     }
     return o.str();
 }
@@ -671,6 +759,14 @@ std::string penetrationCell(const Result& r)
     std::string out = num(r.penM * 1e3, "%.2f");
     if (r.voxelM > 0) out += " (" + num(r.penM / r.voxelM, "%.2f") + ")";
     return out + " / " + num(r.boundM * 1e3, "%.2f");
+}
+
+/// "culled % of far / missed", or - where no audit ran (vertex contacts, culling off).
+std::string cullingCell(const Result& r)
+{
+    if (!r.cullAudits) return "-";
+    const std::string share = r.cullFar ? num(100.0 * double(r.cullFarCulled) / double(r.cullFar), "%.1f") : std::string("-");
+    return share + " / " + std::to_string(r.cullMissed);
 }
 
 /// The "Notes:" list under a table: why each case failed, was skipped or is expected to fail.
@@ -696,13 +792,13 @@ std::string shotMarkdown(const std::vector<Result>& rows, const std::string& cas
 {
     std::ostringstream o;
     o << "| case | what it tests | penetration mm (voxels) / bound | strain p99 / max % | energy gain % | fastest m/s (free fall) "
-         "| settled mm/s | lag-1 | frames | wall s | result |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "| settled mm/s | lag-1 | far culled % / missed | frames | wall s | result |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Result& r : rows) {
         const Case& c = *r.c;
         o << "| `" << c.name << "` | " << mdEscape(c.what) << " | ";
         if (r.skipped) {
-            o << "- | - | - | - | - | - | - | - | SKIP |\n";
+            o << "- | - | - | - | - | - | - | - | - | SKIP |\n";
             continue;
         }
         o << penetrationCell(r);
@@ -710,7 +806,7 @@ std::string shotMarkdown(const std::vector<Result>& rows, const std::string& cas
           << (r.energyGainPercent ? num(*r.energyGainPercent, "%+.2f") : std::string("-")) << (r.driven ? " (driven)" : "")
           << " | " << num(r.maxSpeedMPerS, "%.2f") << " (" << num(r.freeFallMPerS, "%.2f") << ") | "
           << (r.settleSpeedMPerS ? num(*r.settleSpeedMPerS * 1e3, "%.2g") : std::string("-")) << " | "
-          << (r.jitterLag1 ? num(*r.jitterLag1, "%+.2f") : std::string("-")) << " | " << r.framesRun
+          << (r.jitterLag1 ? num(*r.jitterLag1, "%+.2f") : std::string("-")) << " | " << cullingCell(r) << " | " << r.framesRun
           << (r.framesRun < r.frames ? "/" + std::to_string(r.frames) : "") << " | " << num(r.wallS, "%.1f") << " | **"
           << verdict(r) << "** |\n";
     }
@@ -723,7 +819,10 @@ std::string shotMarkdown(const std::vector<Result>& rows, const std::string& cas
          "asserted where colliders, pins or wind drive the cloth). fastest: from the positions, |dx| / frame time; "
          "free fall from the cloth's highest start point to its lowest point. settled: fastest vertex after "
          "windows.settle (bound 10 mm/s). lag-1: the contact vertices' normal motion over the rest window (bound >= "
-         "-0.2 where it moves).\n";
+         "-0.2 where it moves). far culled: every 5th frame, fresh detectors with and without culling on the "
+         "same positions; of the elements whose centre lies farther from the exact surface than their bounding radius "
+         "plus the shell, the share culled (bound >= 90%), and missed: contacts found without culling that the culled "
+         "detection lacks or answers differently (bound 0).\n";
     return o.str();
 }
 
@@ -731,13 +830,13 @@ std::string markdown(const std::vector<Result>& rows, const std::string& casesFi
 {
     if (!rows.empty() && shotKind(rows.front().c->kind)) return shotMarkdown(rows, casesFile);
     std::ostringstream o;
-    o << "| case | what it tests | penetration mm (voxels) / bound mm | through | NaN | drift % | jitter mm/frame (bound) | frames | wall s | result |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|\n";
+    o << "| case | what it tests | penetration mm (voxels) / bound mm | through | NaN | drift % | jitter mm/frame (bound) | far culled % / missed | frames | wall s | result |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Result& r : rows) {
         const Case& c = *r.c;
         o << "| `" << c.name << "` | " << mdEscape(c.what) << " | ";
         if (r.skipped) {
-            o << "- | - | - | - | - | - | - | SKIP |\n";
+            o << "- | - | - | - | - | - | - | - | SKIP |\n";
             continue;
         }
         o << penetrationCell(r);
@@ -748,13 +847,15 @@ std::string markdown(const std::vector<Result>& rows, const std::string& casesFi
             o << (r.jitterM ? "; " : "") << "early " << num(*r.jitterEarlyM * 1e3, "%.3g") << ", late "
               << num(*r.jitterLateM * 1e3, "%.3g");
         if (!r.jitterM && !r.jitterEarlyM) o << "-";
-        o << " | " << r.framesRun << (r.framesRun < r.frames ? "/" + std::to_string(r.frames) : "") << " | "
+        o << " | " << cullingCell(r) << " | " << r.framesRun << (r.framesRun < r.frames ? "/" + std::to_string(r.frames) : "") << " | "
           << num(r.wallS, "%.1f") << " | **" << verdict(r) << "** |\n";
     }
     o << notesSection(rows);
     o << "\nCases: `" << casesFile << "`. Penetration: depth below the exact surface, sampled densely over the "
          "triangles; bound thickness + 0.5 voxel. through: vertices below the case's min_y_m. drift: 100 (E_end - "
-         "E_start) / (M |g| H) over the rest window. jitter: RMS normal motion of contact vertices per frame.\n";
+         "E_start) / (M |g| H) over the rest window. jitter: RMS normal motion of contact vertices per frame. far "
+         "culled / missed: as for the shot table (share of far elements culled, bound >= 90%; contacts culling "
+         "dropped, bound 0).\n";
     return o.str();
 }
 

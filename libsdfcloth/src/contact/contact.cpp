@@ -257,6 +257,13 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
     }
 }
 
+bool ContactDetector::culled(std::size_t element) const
+{
+    if (element >= mElementState.size()) return false;
+    const std::uint8_t state = mElementState[element];
+    return state == kCulled || state == kHeldClear;
+}
+
 void ContactDetector::resetWarmStart() { std::fill(mWarmValid.begin(), mWarmValid.end(), std::uint8_t(0)); }
 
 std::string ContactDetector::saveState() const

@@ -143,6 +143,7 @@ struct ShapeBuilder {
     const SceneDesc& scene;
     std::string key; // effects.colliders[i].sdf
     std::string* label;
+    double minExteriorBandM = 0.0; // the collider's contact shell (VdbSdfSettings)
 
     SdfPtr operator()(const VdbColliderDesc& d) const
     {
@@ -161,6 +162,7 @@ struct ShapeBuilder {
             vs.interpolation = d.interpolation;
             vs.readPath = d.readPath;
             vs.farField = d.farField;
+            vs.minExteriorBandM = minExteriorBandM;
             return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid), vs));
         });
     }
@@ -208,7 +210,8 @@ struct ShapeBuilder {
         std::vector<SdfPtr> members;
         for (std::size_t i = 0; i < d.members.size(); ++i) {
             std::string l;
-            members.push_back(std::visit(ShapeBuilder{scene, key + ".union[" + std::to_string(i) + "]", &l}, d.members[i]));
+            members.push_back(std::visit(
+                ShapeBuilder{scene, key + ".union[" + std::to_string(i) + "]", &l, minExteriorBandM}, d.members[i]));
         }
         *label = "union";
         return std::make_shared<UnionSdf>(std::move(members));
@@ -219,7 +222,9 @@ struct ShapeBuilder {
 /// bounds (or the given region) grown by the band, read as a VdbSdf.
 SdfPtr colliderSdf(const SceneDesc& scene, const ColliderDesc& c, const std::string& key, std::string* label)
 {
-    SdfPtr exact = std::visit(ShapeBuilder{scene, key, label}, c.shape);
+    // Grids hold distances at least out to the contact shell (VdbSdfSettings::minExteriorBandM).
+    const double shell = double(c.settings.detect.thickness) + double(c.settings.detect.margin);
+    SdfPtr exact = std::visit(ShapeBuilder{scene, key, label, shell}, c.shape);
     if (!c.sample) return exact;
     const ColliderSampleDesc& sd = *c.sample;
     BBox3f r = sd.region ? *sd.region : exact->wsBounds();
@@ -230,7 +235,10 @@ SdfPtr colliderSdf(const SceneDesc& scene, const ColliderDesc& c, const std::str
                          ") is unbounded: give sample.region {\"min\", \"max\"} to sample");
     }
     const double h = sd.voxelSizeM;
-    const double ext = h * sd.exteriorVoxels, in = h * sd.interiorVoxels;
+    // Unless the scene says, sampled out to the contact shell at least, as a baked grid is
+    // widened to it (exact values here, not a sweep).
+    const double ext = h * (sd.exteriorVoxels ? double(*sd.exteriorVoxels) : std::max(3.0, std::ceil((shell + 0.5 * h) / h)));
+    const double in = h * sd.interiorVoxels;
     const float pad = float(std::max(ext, in) + h);
     r.min = r.min - Vec3f{pad, pad, pad};
     r.max = r.max + Vec3f{pad, pad, pad};

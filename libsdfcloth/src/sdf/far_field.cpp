@@ -1,5 +1,7 @@
 #include "far_field.h"
 
+#include <openvdb/tools/ChangeBackground.h>
+#include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/VolumeToMesh.h>
@@ -208,6 +210,31 @@ FarFieldBuild buildFarField(const openvdb::FloatGrid& fine, std::size_t maxVoxel
     out.slope = slope;
     coarse->setName(fine.getName() + ":far");
     out.grid = coarse;
+    return out;
+}
+
+openvdb::FloatGrid::Ptr widenExteriorBand(const openvdb::FloatGrid& grid, int voxels)
+{
+    // dilateSdf sweeps the new voxels' distances but also resets the inactive values (inside
+    // too) to the largest distance it found: take only the new outside voxels from it, clamped
+    // to the new band, into a copy of the grid, and set the copy's outside background.
+    const openvdb::FloatGrid::Ptr swept = openvdb::tools::dilateSdf(
+        grid, voxels, openvdb::tools::NN_FACE_EDGE_VERTEX, 1, openvdb::tools::FastSweepingDomain::SWEEP_GREATER_THAN_ISOVALUE);
+    const float width = grid.background() + float(voxels) * float(grid.voxelSize()[0]);
+    float inside = grid.background(); // what the grid saturates to inside, as a width
+    for (auto it = grid.cbeginValueOff(); it; ++it)
+        if (*it < 0.f) {
+            inside = -*it;
+            break;
+        }
+    openvdb::FloatGrid::Ptr out = grid.deepCopy();
+    auto acc = out->getAccessor();
+    const auto given = grid.getConstAccessor();
+    for (auto it = swept->cbeginValueOn(); it; ++it) {
+        if (!(*it > 0.f) || given.isValueOn(it.getCoord())) continue;
+        acc.setValueOn(it.getCoord(), std::min(*it, width));
+    }
+    openvdb::tools::changeAsymmetricLevelSetBackground(out->tree(), width, -inside);
     return out;
 }
 

@@ -1,5 +1,6 @@
-// The far field of a VdbSdf: a coarse level set whose interior band fills the whole inside of a
-// narrow-band grid, so queries deeper than the band still get a distance and a direction.
+// Beyond a VdbSdf's narrow band: the far field, a coarse level set whose interior band fills the
+// whole inside of a narrow-band grid, so queries deeper than the band still get a distance and a
+// direction; and outside, the band widened to the reach its colliders need.
 // Private to the sdf module (VdbSdf builds and reads it); the heavy OpenVDB tools
 // (volumeToMesh, meshToVolume: precompiled in libopenvdb) are called from here only.
 #pragma once
@@ -41,5 +42,11 @@ FarFieldScan scanFarField(const openvdb::FloatGrid& fine);
 /// most `maxVoxels` coarse voxels over the fine grid's active index box (picks the factor, 4 at
 /// least). Never throws for a grid without a closed interior: returns a null grid and why.
 FarFieldBuild buildFarField(const openvdb::FloatGrid& fine, std::size_t maxVoxels);
+
+/// `grid` with its exterior band `voxels` voxels wider: the new voxels' distances from
+/// OpenVDB's dilateSdf (fast sweeping of the eikonal equation from the band's values, outside
+/// only), clamped to the new width, which becomes the background; the given voxels and the
+/// inside's inactive value are kept bit for bit.
+openvdb::FloatGrid::Ptr widenExteriorBand(const openvdb::FloatGrid& grid, int voxels);
 
 } // namespace sdfcloth::detail

@@ -514,6 +514,7 @@ struct VdbSdf::Impl {
     mutable LazyFarField far;
     // The least voxel values per cell and block (wsBoxFloor).
     detail::ValueFloor floor;
+    float bakedBackground = 0.f; ///< before VdbSdfSettings::minExteriorBandM widened the band
 };
 
 namespace {
@@ -545,6 +546,15 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
     }
 
     Impl& d = *mImpl;
+    d.bakedBackground = grid->background();
+    if (settings.minExteriorBandM > 0.0 && xf.hasUniformScale()) {
+        const double h = xf.voxelSize()[0];
+        const double reach = settings.minExteriorBandM + 0.5 * h;
+        if (double(grid->background()) < reach) {
+            const int voxels = int(std::ceil((reach - double(grid->background())) / h));
+            grid = detail::widenExteriorBand(*grid, voxels);
+        }
+    }
     d.grid = grid;
     d.settings = settings;
 
@@ -889,6 +899,11 @@ std::string VdbSdf::describe() const
                                                                                 : "triquadratic",
                   mImpl->nano ? "nanovdb" : "openvdb");
     std::string out = buf;
+    if (mImpl->grid->background() != mImpl->bakedBackground) {
+        std::snprintf(buf, sizeof buf, ", exterior band widened from %g to %g to reach the contact shell",
+                      double(mImpl->bakedBackground), double(mImpl->grid->background()));
+        out += buf;
+    }
     const VdbFarFieldInfo f = farField();
     if (f.built) {
         std::snprintf(buf, sizeof buf, ", far field voxel %g (%dx), %llu voxels, built in %.1f ms", f.voxelSize,
@@ -909,6 +924,7 @@ const openvdb::FloatGrid& VdbSdf::grid() const { return *mImpl->grid; }
 const VdbSdfSettings& VdbSdf::settings() const { return mImpl->settings; }
 double VdbSdf::voxelSize() const { return mImpl->voxelSize; }
 float VdbSdf::background() const { return mImpl->grid->background(); }
+float VdbSdf::bakedBackground() const { return mImpl->bakedBackground; }
 std::size_t VdbSdf::queryMemoryBytes() const
 {
     return (mImpl->nano ? mImpl->nanoHandle.size() : 0) + farField().memoryBytes + mImpl->floor.memoryBytes();

@@ -145,6 +145,12 @@ public:
 
     const ContactDetectSettings& settings() const { return mSettings; }
 
+    /// Whether the last detect() culled element `element` (edges in model.edges order, then
+    /// triangles), by a test or a hold, so that its closest point was not searched. False for
+    /// an element it searched or skipped as immovable, and for every element of a set that
+    /// detects only vertices. For audits: what culling spared, against the exact surface.
+    bool culled(std::size_t element) const;
+
     /// The state one detection leaves for the next, as bytes for a checkpoint: per edge, then
     /// per face, the weights of its last search (settings.warmStart) and the holds of culling
     /// (settings.culling: where the field was shown to stay above the shell around the element,

@@ -205,7 +205,9 @@ using ColliderShape = std::variant<VdbColliderDesc, PlaneColliderDesc, SphereCol
 /// baked .vdb: any resolution without a bake, with the exact shape known beside it.
 struct ColliderSampleDesc {
     float voxelSizeM = 0.f;     ///< m, > 0
-    float exteriorVoxels = 3.f; ///< band outside the surface, voxels, > 0
+    /// Band outside the surface, voxels, > 0; unset: 3, or as many more as reach half a voxel
+    /// past the collider's contact shell (thickness + margin), as a baked grid is widened to.
+    std::optional<float> exteriorVoxels;
     float interiorVoxels = 3.f; ///< band inside the surface, voxels, > 0
     /// Sampled box, m; unset: the shape's bounds (refused for unbounded shapes, e.g. a plane).
     /// The band is added around it either way.

@@ -28,6 +28,14 @@ struct VdbSdfSettings {
     /// Most coarse voxels the far field may hold over the band's index box: the coarse voxel
     /// is 4 fine voxels, or larger where the box would hold more (2^21 floats: <= 8 MB).
     std::size_t farFieldMaxVoxels = std::size_t(1) << 21;
+    /// How far outside the surface the field must hold distances [m]: a grid whose exterior
+    /// band (its background) is narrower than this plus half a voxel is widened on load, by
+    /// whole voxels, with OpenVDB's dilateSdf (fast sweeping from the band's own values; the
+    /// inside is left as it is). A collider sets its contact shell (thickness + margin), so
+    /// the shell lies inside the band, where values are distances with a gradient, and the
+    /// value floor can show an element to be above it. 0: the band as baked. Grids whose
+    /// transform is not a uniform scale are left as they are.
+    double minExteriorBandM = 0.0;
 };
 
 /// What VdbSdf built as its far field (VdbSdfSettings::farField).
@@ -120,6 +128,9 @@ public:
     double voxelSize() const;
     /// The grid's background value (world units): what the value saturates to outside.
     float background() const;
+    /// The background of the grid as given, before VdbSdfSettings::minExteriorBandM widened it
+    /// (world units; the same as background() where it did not).
+    float bakedBackground() const;
     /// Bytes held by the query structures (the NanoVDB copy, if any, the far field and the
     /// value floor of wsBoxFloor()), not the OpenVDB grid.
     std::size_t queryMemoryBytes() const;
