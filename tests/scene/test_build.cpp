@@ -16,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include <openvdb/tools/LevelSetSphere.h>
+
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
@@ -153,6 +155,37 @@ TEST(BuildSimulation, BakedBoxSceneBuildsFromAFreshBake)
     EXPECT_NE(sim.solver->explain().find("box.vdb"), std::string::npos) << sim.solver->explain();
     for (int f = 0; f < 5; ++f) sim.solver->step(sim.state, sim.frameDt);
     EXPECT_TRUE(allFinite(sim.state));
+}
+
+TEST(BuildSimulation, AGridWhoseBandIsNarrowerThanTheContactShellIsWidenedToIt)
+{
+    // A sphere baked with a 2 mm band, under the default 5 mm thickness: the collider's grid
+    // reaches half a voxel past the shell; with a 1 mm thickness the grid is used as given.
+    initializeOpenVdb();
+    const std::string dir = test::scratchDir("BuildSimulation.WidenedBand");
+    writeVdb(dir + "/narrow.vdb", {openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+                                      0.1f, openvdb::Vec3f(0.f, 0.5f, 0.f), 0.001f, 2.f)});
+    const auto build = [&](const char* thickness) {
+        return buildSimulation(parseScene(std::string(R"({ "cloth": { "rectangle": { "columns": 5, "rows": 5 } },
+            "material": { "thickness": )") + thickness + R"( },
+            "effects": { "colliders": [ { "sdf": { "vdb": "narrow.vdb" } } ] } })", dir, "narrow.json"));
+    };
+    const Simulation shell = build("0.005");
+    const auto* wide = dynamic_cast<const VdbSdf*>(&shell.colliders[0]->sdf());
+    ASSERT_NE(wide, nullptr);
+    EXPECT_FLOAT_EQ(wide->bakedBackground(), 0.002f);
+    EXPECT_GE(wide->background(), 0.0055f);
+    EXPECT_LE(wide->background(), 0.0065f);
+    EXPECT_NE(shell.solver->explain().find("widened"), std::string::npos) << shell.solver->explain();
+    Vec3f g;
+    EXPECT_NEAR(wide->wsValueAndGradient({0.f, 0.5f + 0.1f + 0.004f, 0.f}, &g), 0.004f, 1e-4f);
+    EXPECT_GT(length(g), 0.9f);
+
+    const Simulation thin = build("0.001");
+    const auto* given = dynamic_cast<const VdbSdf*>(&thin.colliders[0]->sdf());
+    ASSERT_NE(given, nullptr);
+    EXPECT_EQ(given->background(), given->bakedBackground());
+    EXPECT_EQ(thin.solver->explain().find("widened"), std::string::npos);
 }
 
 TEST(BuildSimulation, OnlyTheNamedEffectsAreBuilt)
