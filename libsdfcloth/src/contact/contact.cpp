@@ -326,7 +326,11 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
     const auto& edges = model.edges;
     const auto& tris = model.rest.triangles;
 
-    out.clear();
+    // The arrays keep their size until the compaction resizes them to the contacts found, so a
+    // detection finding about as many as the last one initialises no entries serially (every
+    // kept entry is written by the compaction).
+    out.overflow = 0;
+    out.stats = {};
     sdf.wsSample(x, nv, mVertexPhi.data(), mVertexGrad.data());
 
     if (nel) {
