@@ -346,9 +346,10 @@ struct Result {
     // cloth's highest start point to its lowest point of the run.
     double maxSpeedMPerS = 0.0, freeFallMPerS = 0.0;
     std::optional<double> settleSpeedMPerS; ///< fastest vertex from windows.settle on
-    // Culling audits, summed over the audited frames and colliders: element checks farther
-    // than their radius plus the shell from the exact surface, those culled, and contacts of
-    // detection without culling that the culled detection lacks or answers differently.
+    // Culling audits (fresh detectors: no holds), summed over the audited frames and colliders:
+    // element checks farther than their radius plus the shell from the exact surface, those
+    // culled, and contacts of detection without culling that the culled one lacks, adds or
+    // answers differently.
     std::size_t cullFar = 0, cullFarCulled = 0, cullMissed = 0, cullAudits = 0;
     double wallS = 0.0, bakeS = 0.0;
     std::vector<std::string> failures;
@@ -634,7 +635,7 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
                                  " mm (collider " + std::to_string(i) + ")");
     }
     if (r.cullMissed)
-        r.failures.push_back("culling dropped or changed " + std::to_string(r.cullMissed) +
+        r.failures.push_back("culling dropped, added or changed " + std::to_string(r.cullMissed) +
                              " contacts that detection without it finds (" + std::to_string(r.cullAudits) + " audits)");
     if (r.cullFar && double(r.cullFarCulled) < c.thresholds.culledFarShare * double(r.cullFar))
         r.failures.push_back("culling rejected " + num(100.0 * double(r.cullFarCulled) / double(r.cullFar)) + "% of " +
@@ -724,7 +725,7 @@ std::string csv(const std::vector<Result>& rows)
     o << "case,kind,what,verdict,expect,frames,frames_run,non_finite,penetration_m,penetration_voxels,bound_m,voxel_m,"
          "through,drift_percent,jitter_m,jitter_bound_m,jitter_early_m,jitter_late_m,jitter_lag1,jitter_early_lag1,"
          "jitter_late_lag1,strain_p99,strain_max,energy_gain_percent,driven,max_speed_m_per_s,free_fall_m_per_s,"
-         "settle_speed_m_per_s,far_elements,far_culled,culling_missed,wall_s,bake_s,failures\n";
+         "settle_speed_m_per_s,far_element_checks,far_culled_checks,culling_missed,wall_s,bake_s,failures\n";
     for (const Result& r : rows) {
         const Case& c = *r.c;
         std::string fails;
@@ -819,10 +820,11 @@ std::string shotMarkdown(const std::vector<Result>& rows, const std::string& cas
          "asserted where colliders, pins or wind drive the cloth). fastest: from the positions, |dx| / frame time; "
          "free fall from the cloth's highest start point to its lowest point. settled: fastest vertex after "
          "windows.settle (bound 10 mm/s). lag-1: the contact vertices' normal motion over the rest window (bound >= "
-         "-0.2 where it moves). far culled: every 5th frame, fresh detectors with and without culling on the "
-         "same positions; of the elements whose centre lies farther from the exact surface than their bounding radius "
-         "plus the shell, the share culled (bound >= 90%), and missed: contacts found without culling that the culled "
-         "detection lacks or answers differently (bound 0).\n";
+         "-0.2 where it moves). far culled: on the frames where penetration is measured whose number is a multiple of "
+         "5, fresh detectors (no holds carried from earlier detections) with and without culling on the same "
+         "positions; of the elements whose centre lies farther from the exact surface than their bounding radius "
+         "plus the shell, the share culled (bound >= 90% unless the case says), and missed: contacts found without "
+         "culling that the culled detection lacks, adds or answers differently (bound 0).\n";
     return o.str();
 }
 
@@ -854,8 +856,8 @@ std::string markdown(const std::vector<Result>& rows, const std::string& casesFi
     o << "\nCases: `" << casesFile << "`. Penetration: depth below the exact surface, sampled densely over the "
          "triangles; bound thickness + 0.5 voxel. through: vertices below the case's min_y_m. drift: 100 (E_end - "
          "E_start) / (M |g| H) over the rest window. jitter: RMS normal motion of contact vertices per frame. far "
-         "culled / missed: as for the shot table (share of far elements culled, bound >= 90%; contacts culling "
-         "dropped, bound 0).\n";
+         "culled / missed: as for the shot table (share of far elements culled, bound >= 90% unless the case says; "
+         "contacts culling dropped, added or changed, bound 0).\n";
     return o.str();
 }
 

@@ -237,7 +237,9 @@ SdfPtr colliderSdf(const SceneDesc& scene, const ColliderDesc& c, const std::str
     const double h = sd.voxelSizeM;
     // Unless the scene says, sampled out to the contact shell at least, as a baked grid is
     // widened to it (exact values here, not a sweep).
-    const double ext = h * (sd.exteriorVoxels ? double(*sd.exteriorVoxels) : std::max(3.0, std::ceil((shell + 0.5 * h) / h)));
+    // (At most 35 voxels, as a grid is widened by at most 32.)
+    const double ext =
+        h * (sd.exteriorVoxels ? double(*sd.exteriorVoxels) : std::clamp(std::ceil((shell + 0.5 * h) / h), 3.0, 35.0));
     const double in = h * sd.interiorVoxels;
     const float pad = float(std::max(ext, in) + h);
     r.min = r.min - Vec3f{pad, pad, pad};

@@ -221,7 +221,9 @@ openvdb::FloatGrid::Ptr widenExteriorBand(const openvdb::FloatGrid& grid, int vo
     const openvdb::FloatGrid::Ptr swept = openvdb::tools::dilateSdf(
         grid, voxels, openvdb::tools::NN_FACE_EDGE_VERTEX, 1, openvdb::tools::FastSweepingDomain::SWEEP_GREATER_THAN_ISOVALUE);
     const float width = grid.background() + float(voxels) * float(grid.voxelSize()[0]);
-    float inside = grid.background(); // what the grid saturates to inside, as a width
+    // What the grid saturates to inside, as a width (a level set's inactive inside values are
+    // all this one value).
+    float inside = grid.background();
     for (auto it = grid.cbeginValueOff(); it; ++it)
         if (*it < 0.f) {
             inside = -*it;

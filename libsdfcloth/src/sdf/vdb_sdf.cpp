@@ -515,12 +515,16 @@ struct VdbSdf::Impl {
     // The least voxel values per cell and block (wsBoxFloor).
     detail::ValueFloor floor;
     float bakedBackground = 0.f; ///< before VdbSdfSettings::minExteriorBandM widened the band
+    std::string widenNote;       ///< for describe(): how the band was widened, or why not
 };
 
 namespace {
 /// The value floor's dense cell box holds at most this many 8^3 cells (8 bytes each): 64 MB,
 /// a 2048^3 index box. Larger (a grid with tiles far from its band) gets none.
 constexpr std::size_t kFloorMaxCells = std::size_t(1) << 23;
+/// The most voxels a band is widened by (VdbSdfSettings::minExteriorBandM): a contact margin
+/// of many voxels would otherwise sweep, and hold, a band of that width.
+constexpr int kMaxWidenVoxels = 32;
 } // namespace
 
 VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings)
@@ -547,12 +551,23 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
 
     Impl& d = *mImpl;
     d.bakedBackground = grid->background();
-    if (settings.minExteriorBandM > 0.0 && xf.hasUniformScale()) {
-        const double h = xf.voxelSize()[0];
+    // xf is the given grid's: it stays alive while the constructor reads it.
+    const openvdb::FloatGrid::ConstPtr given = grid;
+    if (settings.minExteriorBandM > 0.0) {
+        const openvdb::Vec3d vs = xf.voxelSize();
+        const double h = std::min({vs[0], vs[1], vs[2]});
         const double reach = settings.minExteriorBandM + 0.5 * h;
-        if (double(grid->background()) < reach) {
-            const int voxels = int(std::ceil((reach - double(grid->background())) / h));
+        if (double(grid->background()) < reach && !xf.hasUniformScale()) {
+            d.widenNote = ", exterior band inside the contact reach, not widened (voxels not cubic)";
+        } else if (double(grid->background()) < reach) {
+            const double wanted = std::ceil((reach - double(grid->background())) / h);
+            const int voxels = int(std::min(wanted, double(kMaxWidenVoxels)));
             grid = detail::widenExteriorBand(*grid, voxels);
+            char buf[160];
+            std::snprintf(buf, sizeof buf, ", exterior band widened from %g m to %g m%s", double(d.bakedBackground),
+                          double(grid->background()),
+                          wanted > kMaxWidenVoxels ? " (by the most it may be widened; short of the reach asked for)" : "");
+            d.widenNote = buf;
         }
     }
     d.grid = grid;
@@ -899,11 +914,7 @@ std::string VdbSdf::describe() const
                                                                                 : "triquadratic",
                   mImpl->nano ? "nanovdb" : "openvdb");
     std::string out = buf;
-    if (mImpl->grid->background() != mImpl->bakedBackground) {
-        std::snprintf(buf, sizeof buf, ", exterior band widened from %g to %g to reach the contact shell",
-                      double(mImpl->bakedBackground), double(mImpl->grid->background()));
-        out += buf;
-    }
+    out += mImpl->widenNote;
     const VdbFarFieldInfo f = farField();
     if (f.built) {
         std::snprintf(buf, sizeof buf, ", far field voxel %g (%dx), %llu voxels, built in %.1f ms", f.voxelSize,

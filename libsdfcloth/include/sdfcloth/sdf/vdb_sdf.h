@@ -34,7 +34,8 @@ struct VdbSdfSettings {
     /// inside is left as it is). A collider sets its contact shell (thickness + margin), so
     /// the shell lies inside the band, where values are distances with a gradient, and the
     /// value floor can show an element to be above it. 0: the band as baked. Grids whose
-    /// transform is not a uniform scale are left as they are.
+    /// transform is not a uniform scale are left as they are, and no band is widened by more
+    /// than 32 voxels; describe() says either.
     double minExteriorBandM = 0.0;
 };
 
