@@ -77,4 +77,20 @@ TEST(FuzzRegressions, PlyWithAnElementDeclaredTwiceIsRefused)
     fs::remove(copy);
 }
 
+TEST(FuzzRegressions, PlyWithAControlCharacterInItsHeaderIsRefused)
+{
+    // NULs in a header's names made assimp 5.2.5 ask for 80 GB (ASan: out of memory).
+    const std::string path =
+        kFuzzDir + "/regressions/fuzz_mesh_ply/crash-3fbd6ac08f03ec95f29e2c657726f34423b6b191";
+    const std::string copy = fs::temp_directory_path() / "sdfcloth-nul-header.ply";
+    fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
+    try {
+        sdfcloth::loadMesh(copy);
+        ADD_FAILURE() << "loaded";
+    } catch (const sdfcloth::FormatError& e) {
+        EXPECT_NE(std::string(e.what()).find("control character (byte 0) in header line 2"), std::string::npos) << e.what();
+    }
+    fs::remove(copy);
+}
+
 } // namespace

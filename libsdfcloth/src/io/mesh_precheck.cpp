@@ -137,6 +137,13 @@ void precheckPly(const std::string& path, std::uintmax_t fileSize)
         pos = eol + 1;
         ++lineNo;
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        // assimp 5.2.5 reads a header name up to a NUL and then allocates from the bytes after
+        // it (an 80 GB request; found by fuzz_mesh_ply): a header is printable text.
+        for (const char ch : line) {
+            const unsigned char u = static_cast<unsigned char>(ch);
+            if ((u < 0x20 && u != '\t') || u == 0x7f)
+                bad("control character (byte " + std::to_string(int(u)) + ") in header line " + std::to_string(lineNo));
+        }
         const std::vector<std::string_view> tok = splitTokens(line);
         if (lineNo == 1) {
             if (line != "ply") bad("does not start with a 'ply' line");
@@ -149,14 +156,16 @@ void precheckPly(const std::string& path, std::uintmax_t fileSize)
         }
         if (tok[0] == "format") {
             if (tok.size() != 3 || (tok[1] != "ascii" && tok[1] != "binary_little_endian" &&
-                                    tok[1] != "binary_big_endian"))
-                bad("bad format line " + quoted(line));
+                                    tok[1] != "binary_big_endian") || tok[2] != "1.0")
+                bad("bad format line " + quoted(line) + " (PLY 1.0: format ascii|binary_little_endian|binary_big_endian 1.0)");
             ascii = tok[1] == "ascii";
             sawFormat = true;
         } else if (tok[0] == "element") {
             Element e;
             if (tok.size() != 3 || !isUnsigned(tok[2], e.count)) bad("bad element line " + quoted(line));
             e.name = std::string(tok[1]);
+            const unsigned char first = static_cast<unsigned char>(e.name[0]);
+            if (!(std::isalpha(first) || first == '_')) bad("element name " + quoted(tok[1]) + " does not start with a letter");
             // assimp 5.2.5 merges same-named elements into one and then reads past them (heap
             // corruption under ASan; found by fuzz_mesh_ply, fuzz/regressions/fuzz_mesh_ply/).
             for (const Element& other : elements) {
