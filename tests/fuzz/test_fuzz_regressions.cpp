@@ -61,36 +61,37 @@ INSTANTIATE_TEST_SUITE_P(Harnesses, FuzzRegressions,
 
 // Without ASan the harness cannot tell a heap corruption from a clean refusal: the found
 // crashes are also pinned to the refusal that fixed them.
+
+/// loadMesh's FormatError message for a kept fuzz_mesh_ply input (copied under a .ply name);
+/// empty, with a failure, if it loads or throws anything else.
+std::string plyRefusal(const std::string& crash)
+{
+    const std::string path = kFuzzDir + "/regressions/fuzz_mesh_ply/" + crash;
+    const std::string copy = fs::temp_directory_path() / ("sdfcloth-" + crash + ".ply");
+    fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
+    std::string what;
+    try {
+        sdfcloth::loadMesh(copy);
+        ADD_FAILURE() << crash << " loaded";
+    } catch (const sdfcloth::FormatError& e) {
+        what = e.what();
+    }
+    fs::remove(copy);
+    return what;
+}
+
 TEST(FuzzRegressions, PlyWithAnElementDeclaredTwiceIsRefused)
 {
     // assimp 5.2.5 corrupts its heap on such a header (ASan: new-delete-type-mismatch).
-    const std::string path =
-        kFuzzDir + "/regressions/fuzz_mesh_ply/crash-da0c01c02d2949568736cd09b31910ad1c239af2";
-    const std::string copy = fs::temp_directory_path() / "sdfcloth-dup-element.ply";
-    fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
-    try {
-        sdfcloth::loadMesh(copy);
-        ADD_FAILURE() << "loaded";
-    } catch (const sdfcloth::FormatError& e) {
-        EXPECT_NE(std::string(e.what()).find("element 'face' declared twice"), std::string::npos) << e.what();
-    }
-    fs::remove(copy);
+    const std::string what = plyRefusal("crash-da0c01c02d2949568736cd09b31910ad1c239af2");
+    EXPECT_NE(what.find("element 'face' declared twice"), std::string::npos) << what;
 }
 
 TEST(FuzzRegressions, PlyWithAControlCharacterInItsHeaderIsRefused)
 {
     // NULs in a header's names made assimp 5.2.5 ask for 80 GB (ASan: out of memory).
-    const std::string path =
-        kFuzzDir + "/regressions/fuzz_mesh_ply/crash-3fbd6ac08f03ec95f29e2c657726f34423b6b191";
-    const std::string copy = fs::temp_directory_path() / "sdfcloth-nul-header.ply";
-    fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
-    try {
-        sdfcloth::loadMesh(copy);
-        ADD_FAILURE() << "loaded";
-    } catch (const sdfcloth::FormatError& e) {
-        EXPECT_NE(std::string(e.what()).find("control character (byte 0) in header line 2"), std::string::npos) << e.what();
-    }
-    fs::remove(copy);
+    const std::string what = plyRefusal("crash-3fbd6ac08f03ec95f29e2c657726f34423b6b191");
+    EXPECT_NE(what.find("control character (byte 0) in header line 2"), std::string::npos) << what;
 }
 
 } // namespace

@@ -479,21 +479,6 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
     std::vector<double> penMax(exact.size(), 0.0);
     ClothState local;
 
-    const auto measurePen = [&] {
-        for (std::size_t i = 0; i < exact.size(); ++i) {
-            if (!exact[i].sdf) continue;
-            // Into the collider's own frame (its exact shape is there).
-            const RigidTransform T = sim.colliders[i]->transformAt(sim.state.time);
-            local.x.resize(nv);
-            for (std::size_t v = 0; v < nv; ++v) local.x[v] = T.applyInverse(sim.state.x[v]);
-            local.v = sim.state.v;
-            local.xPrev = local.x;
-            local.time = sim.state.time;
-            const PenetrationStats p = measurePenetration(*exact[i].sdf, model, local, c.samplesPerEdge);
-            penMax[i] = std::max(penMax[i], double(p.maxPenetration));
-        }
-        r.penMeasured = true;
-    };
     // The culling audit of collider i on the positions in local.x (in its frame): fresh
     // detectors with and without culling on the same positions; the far elements measured on
     // the exact surface.
@@ -552,7 +537,24 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         r.cullMissed += withCulling.size() - a; // contacts that only the culled detection makes
         ++r.cullAudits;
     };
-
+    // Penetration of every collider with an exact shape, and with `audit` its culling audit
+    // on the same positions.
+    const auto measurePen = [&](bool audit) {
+        for (std::size_t i = 0; i < exact.size(); ++i) {
+            if (!exact[i].sdf) continue;
+            // Into the collider's own frame (its exact shape is there).
+            const RigidTransform T = sim.colliders[i]->transformAt(sim.state.time);
+            local.x.resize(nv);
+            for (std::size_t v = 0; v < nv; ++v) local.x[v] = T.applyInverse(sim.state.x[v]);
+            local.v = sim.state.v;
+            local.xPrev = local.x;
+            local.time = sim.state.time;
+            const PenetrationStats p = measurePenetration(*exact[i].sdf, model, local, c.samplesPerEdge);
+            penMax[i] = std::max(penMax[i], double(p.maxPenetration));
+            if (audit) auditCulling(i);
+        }
+        r.penMeasured = true;
+    };
     for (int k = 1; k <= r.frames; ++k) {
         const FrameMetrics& m = run.step();
         r.framesRun = k;
@@ -588,16 +590,8 @@ Result runCase(const Case& c, double framesScale, const std::string& outDir, Pro
         if (c.restS && !eStart && sim.state.time >= *c.restS * ts - 0.5 * dt) eStart = e;
         eEnd = e;
         if (jitter) jitter->observe(sim.state, k);
-        if (sim.state.time >= penFrom - 0.5 * dt && (k % c.measureEvery == 0 || k == r.frames)) {
-            measurePen();
-            if (k % kCullAuditEvery == 0 || k == r.frames)
-                for (std::size_t i = 0; i < exact.size(); ++i) {
-                    if (!exact[i].sdf) continue;
-                    const RigidTransform T = sim.colliders[i]->transformAt(sim.state.time);
-                    for (std::size_t v = 0; v < nv; ++v) local.x[v] = T.applyInverse(sim.state.x[v]);
-                    auditCulling(i);
-                }
-        }
+        if (sim.state.time >= penFrom - 0.5 * dt && (k % c.measureEvery == 0 || k == r.frames))
+            measurePen(k % kCullAuditEvery == 0 || k == r.frames);
         if (c.thresholds.minYM && sim.state.time >= penFrom - 0.5 * dt) {
             std::size_t below = 0;
             for (const Vec3f& x : sim.state.x) below += x.y < *c.thresholds.minYM;
