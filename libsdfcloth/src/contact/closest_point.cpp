@@ -220,7 +220,12 @@ void projectedGradient(Q& sdf, const Element<N>& e, const ClosestPointSettings& 
                     return;
                 }
                 evaluate(sdf, e, &trial);
-                if (!(trial.phi < cur->phi)) continue;
+                if (!(trial.phi < cur->phi)) {
+                    // No weight moved by the tolerance and phi did not fall: a shorter step
+                    // would end the search by the tolerance anyway (below), so it ends here.
+                    if (dw < s.tolerance && di + 1 == ndirs) return;
+                    continue;
+                }
                 *cur = trial;
                 accepted = true;
                 usedBundle = di + 1 < ndirs;

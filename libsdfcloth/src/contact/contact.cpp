@@ -46,8 +46,15 @@ constexpr float kClearGrowthOfRadius = 0.25f;
 constexpr std::uint8_t kClearRetry = 8;
 /// A margin over the round-off of the corners' distances.
 constexpr float kNearShare = 0.99f;
-// mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections.
-enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
+/// An element whose last search ended less than this times the thickness above the shell
+/// is searched again without a box test (nor its holds' bookkeeping), until a search ends
+/// farther: its box reaches the shell where the search ended, so the test would fail. Exact
+/// either way: skipping a test only means searching, which culling must agree with.
+constexpr float kNearSearchThicknesses = 1.f;
+// mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections, kClearNear
+// the last search ended near the shell.
+enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2, kClearNear = 255 };
+static_assert(kClearWait + kClearRetry < kClearNear, "the wait states and kClearNear overlap");
 
 /// Where an element's box reaches the shell, the boxes of its parts may not: an edge is split
 /// in halves, a face in quarters by its edge midpoints, this many times at most, only where a
@@ -405,6 +412,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             for (int k = 0; k < count; ++k) p[k] = x[v[k]], box.expand(p[k]);
             if (reuse) {
                 std::uint8_t& state = mClearState[e];
+                if (state == kClearNear) return false;
                 if (state == kClearNone) {
                     const float grow = std::max(s.thickness, kClearGrowthOfRadius * mRadii[e]);
                     const Vec3f g{grow, grow, grow};
@@ -431,6 +439,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             return true;
         };
         const float interior = s.interiorWeight;
+        const float nearSearch = elementLimit + kNearSearchThicknesses * s.thickness;
         const bool warmStart = !mWarmValid.empty();
         const bool sweep = s.continuous && xStart != nullptr;
         const BBox3f solidBounds = sweep ? sdf.wsBounds() : BBox3f{};
@@ -539,6 +548,11 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // solid reaches in between them (phi dips below the corners' interpolation).
                 const bool dips = hit.phi < interpolated - kLinearTolerance * mRadii[e];
                 mElementState[e] = (inside && dips && hit.phi < elementLimit && usable(hit.gradient)) ? kContact : kSearched;
+                if (reuse) {
+                    std::uint8_t& state = mClearState[e];
+                    if (hit.phi < nearSearch) state = kClearNear;
+                    else if (state == kClearNear) state = kClearNone;
+                }
                 trySweep(mElementState[e] == kContact);
             }
         });
