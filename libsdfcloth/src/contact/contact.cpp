@@ -47,9 +47,9 @@ constexpr std::uint8_t kClearRetry = 8;
 /// A margin over the round-off of the corners' distances.
 constexpr float kNearShare = 0.99f;
 /// An element whose last search ended less than this times the thickness above the shell
-/// is searched again without a box test (nor its holds' bookkeeping), until a search ends
-/// farther: its box reaches the shell where the search ended, so the test would fail. Exact
-/// either way: skipping a test only means searching, which culling must agree with.
+/// is searched again without a test (nor its holds' bookkeeping), until a search ends
+/// farther: its box and sphere reach the shell where the search ended, so the tests would
+/// fail. Exact either way: skipping a test only means searching, which culling must agree with.
 constexpr float kNearSearchThicknesses = 1.f;
 // mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections, kClearNear
 // the last search ended near the shell.
@@ -390,10 +390,11 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         });
         if (s.culling) {
             // phi at the centres of the elements still to test (in element order, serially:
-            // a gather, cheap next to the sampling).
+            // a gather, cheap next to the sampling); not of those searched without a test.
             mCenterIndex.clear();
             for (std::size_t e = 0; e < nel; ++e)
-                if (mElementState[e] == kSearched) mCenterIndex.push_back(std::uint32_t(e));
+                if (mElementState[e] == kSearched && !(reuse && mClearState[e] == kClearNear))
+                    mCenterIndex.push_back(std::uint32_t(e));
             const std::size_t n = mCenterIndex.size();
             mCenterPoint.resize(n);
             mCenterSampled.resize(n);
@@ -412,7 +413,6 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             for (int k = 0; k < count; ++k) p[k] = x[v[k]], box.expand(p[k]);
             if (reuse) {
                 std::uint8_t& state = mClearState[e];
-                if (state == kClearNear) return false;
                 if (state == kClearNone) {
                     const float grow = std::max(s.thickness, kClearGrowthOfRadius * mRadii[e]);
                     const Vec3f g{grow, grow, grow};
@@ -509,8 +509,9 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // whose band saturates before the sphere's radius: see Sdf::wsBoxFloor). Both
                 // are exact: a culled element has no point below the shell.
                 // (A centre already inside the shell rules the second test out.)
+                const bool tested = s.culling && !(reuse && mClearState[e] == kClearNear);
                 if (heldClear ||
-                    (s.culling && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
+                    (tested && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
                                    (mCenterPhi[e] >= elementLimit && boxClear(e))))) {
                     if (!heldClear) mElementState[e] = kCulled;
                     trySweep(false);
