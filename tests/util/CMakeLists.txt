@@ -1,1 +1,2 @@
 sdfcloth_add_test(test_atomic_file test_atomic_file.cpp)
+sdfcloth_add_test(test_rounding test_rounding.cpp)

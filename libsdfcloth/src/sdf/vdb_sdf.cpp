@@ -1,5 +1,6 @@
 #include <sdfcloth/sdf/vdb_sdf.h>
 #include <sdfcloth/util/errors.h>
+#include <sdfcloth/util/rounding.h>
 
 #include "far_field.h"
 #include "value_floor.h"
@@ -274,7 +275,7 @@ SDFCLOTH_INLINE void readStraddling(Src& src, int i0, int j0, int k0, float* v)
 template <typename Src, typename FarT>
 SDFCLOTH_INLINE float trilinear(Src& src, float x, float y, float z, float* g /* 3 or null */, FarT* far)
 {
-    const float fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+    const float fx = floorExact(x), fy = floorExact(y), fz = floorExact(z);
     const int i = int(fx), j = int(fy), k = int(fz);
     const float tx = x - fx, ty = y - fy, tz = z - fz;
     float v[8]; // v[(di<<2)|(dj<<1)|dk]
@@ -326,7 +327,7 @@ inline void bsplineWeights(float t, float w[3], float dw[3])
 template <typename Src, typename FarT>
 SDFCLOTH_INLINE float triquadratic(Src& src, float x, float y, float z, float* g, FarT* far)
 {
-    const float rx = std::nearbyint(x), ry = std::nearbyint(y), rz = std::nearbyint(z);
+    const float rx = nearbyintExact(x), ry = nearbyintExact(y), rz = nearbyintExact(z);
     const int i = int(rx), j = int(ry), k = int(rz);
     float wx[3], wy[3], wz[3], dx[3], dy[3], dz[3];
     bsplineWeights(x - rx, wx, dx);
@@ -765,11 +766,11 @@ float VdbSdf::wsBoxFloor(const BBox3f& wsBox, float level) const
         if (!(l > -kFar && u < kFar)) return kNone; // NaN, or beyond the index range
         ls[a] = l, us[a] = u;
         if (d.settings.interpolation == SdfInterpolation::Trilinear) {
-            lo[a] = int(std::floor(l));
-            hi[a] = int(std::floor(u)) + 1;
+            lo[a] = int(floorExact(l));
+            hi[a] = int(floorExact(u)) + 1;
         } else {
-            lo[a] = int(std::nearbyint(l)) - 1; // the kernel's own rounding (monotone)
-            hi[a] = int(std::nearbyint(u)) + 1;
+            lo[a] = int(nearbyintExact(l)) - 1; // the kernel's own rounding (monotone)
+            hi[a] = int(nearbyintExact(u)) + 1;
         }
     }
     // Padded for the round-off of the kernels' weighted sums (relative 1e-7 of values that are
