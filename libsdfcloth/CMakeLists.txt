@@ -16,6 +16,7 @@ add_library(sdfcloth
   src/io/vdb_precheck.cpp
   src/io/frame_writer.cpp
   src/run/checkpoint.cpp
+  src/run/resume.cpp
   src/run/run.cpp
   src/run/run_folder.cpp
   src/sdf/analytic.cpp

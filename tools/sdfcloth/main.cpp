@@ -35,6 +35,7 @@
 
 #include <sdfcloth/io/frame_writer.h>
 #include <sdfcloth/run/checkpoint.h>
+#include <sdfcloth/run/resume.h>
 #include <sdfcloth/run/run.h>
 #include <sdfcloth/run/run_folder.h>
 #include <sdfcloth/scene/build.h>
@@ -77,34 +78,12 @@ struct SimulateOptions {
 /// A run that writes checkpoints (simulate; compare's runs do not), and the checkpoint it
 /// continues from, if any.
 struct Checkpointing {
-    std::string path;      ///< out/checkpoint.bin
-    std::string scenePath; ///< absolute
-    CheckpointKey key;
+    RunFolder::Origin origin;
     const Checkpoint* from = nullptr;
 };
 
 /// The command-line overrides of a run, as stored in its checkpoint.
-std::vector<std::pair<std::string, std::string>> overridesOf(const SimulateOptions& o)
-{
-    std::vector<std::pair<std::string, std::string>> v;
-    if (o.frames > 0) v.emplace_back("frames", std::to_string(o.frames));
-    if (!o.format.empty()) v.emplace_back("format", o.format);
-    if (!o.quality.empty()) v.emplace_back("quality", o.quality);
-    return v;
-}
-
-/// Applies overrides (as overridesOf() lists them) to a loaded scene.
-void applyOverrides(SceneDesc& scene, const std::vector<std::pair<std::string, std::string>>& overrides,
-                    const std::string& what)
-{
-    for (const auto& [name, value] : overrides) {
-        if (name == "frames") scene.frames = std::stoi(value);
-        else if (name == "format" && value == "obj") scene.output.format = OutputFormat::Obj;
-        else if (name == "format" && value == "ply") scene.output.format = OutputFormat::Ply;
-        else if (name == "quality") applyQualityPreset(scene, qualityPresetFromString(value), true);
-        else throw FormatError(what + ": unknown override '" + name + "' = '" + value + "'");
-    }
-}
+RunOverrides overridesOf(const SimulateOptions& o) { return runOverrides(o.frames, o.format, o.quality); }
 
 double secondsSince(std::chrono::steady_clock::time_point t0)
 {
@@ -177,66 +156,22 @@ void warnContactOverflow(const Simulation& sim)
 int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::steady_clock::time_point tStart,
              cli::RunReport* report, const Checkpointing* cp = nullptr);
 
-/// `simulate --resume out/`: reads out/checkpoint.bin, checks the scene (given or stored) and
-/// the overrides against it, removes temp files a kill stranded, and runs on from it.
+/// `simulate --resume out/`: the checkpoint checked against the scene (given or stored) and
+/// the overrides (planResume), then the run continued from it.
 int resume(const SimulateOptions& o, std::chrono::steady_clock::time_point tStart)
 {
-    const std::string out = o.resume;
-    std::error_code ec;
-    if (!fs::is_directory(out, ec)) throw IoError(out + ": --resume: not a folder");
-    Checkpointing cp;
-    cp.path = RunFolder::checkpointPath(out);
-    if (!fs::exists(cp.path, ec)) {
-        throw IoError(cp.path + ": no checkpoint to resume from (a run writes one at frame 0)");
-    }
-    const Checkpoint saved = readCheckpoint(cp.path);
-    // Overrides come from the checkpoint; any given again must say the same, but --frames,
-    // which moves the run's end (extends a finished run): the frames before it are the same
-    // either way.
-    std::vector<std::pair<std::string, std::string>> overrides = saved.key.overrides;
-    const bool newEnd = o.frames > 0 && o.frames != saved.frames;
-    if (newEnd) {
-        const auto it = std::find_if(overrides.begin(), overrides.end(), [](const auto& p) { return p.first == "frames"; });
-        if (it != overrides.end()) it->second = std::to_string(o.frames);
-        else overrides.insert(overrides.begin(), {"frames", std::to_string(o.frames)});
-    }
-    for (const auto& given : overridesOf(o)) {
-        if (given.first == "frames") continue;
-        bool same = false;
-        for (const auto& s : saved.key.overrides) same = same || s == given;
-        if (!same) {
-            throw CheckpointError(CheckpointError::Kind::Mismatch,
-                                  cp.path + ": --" + given.first + " " + given.second +
-                                      " differs from the overrides the run was started with (leave it out to "
-                                      "resume with the run's own)");
-        }
-    }
-    const std::string scenePath = o.scene.empty() ? saved.scenePath : o.scene;
-    SceneDesc scene = loadScene(scenePath);
-    applyOverrides(scene, overrides, cp.path);
-    cp.scenePath = fs::absolute(scenePath).lexically_normal().string();
-    cp.key = makeCheckpointKey(scenePath, scene, overrides);
-    CheckpointKey expected = saved.key;
-    expected.overrides = overrides;
-    checkCheckpointKey(expected, cp.key, cp.path + " (scene " + scenePath + ")");
-    if (newEnd && !(scene.frames > saved.frame)) {
-        throw CheckpointError(CheckpointError::Kind::Mismatch, cp.path + ": --frames " + std::to_string(o.frames) +
-                                                                   ": the run is already at frame " +
-                                                                   std::to_string(saved.frame) + " (give more to extend it)");
-    }
-    if (!newEnd && saved.frames != scene.frames) {
-        throw CheckpointError(CheckpointError::Kind::Mismatch, cp.path + ": the run has " + std::to_string(saved.frames) +
-                                                                   " frames, the scene " + std::to_string(scene.frames));
-    }
-    if (saved.frame == scene.frames) {
-        if (!o.quiet) std::printf("sdfcloth: %s: the run is complete (%d frames); nothing to resume\n", out.c_str(), saved.frames);
+    const ResumePlan plan = planResume(o.resume, o.scene, overridesOf(o), o.frames);
+    if (plan.complete()) {
+        if (!o.quiet)
+            std::printf("sdfcloth: %s: the run is complete (%d frames); nothing to resume\n", o.resume.c_str(),
+                        plan.saved.frames);
         return cli::kExitOk;
     }
-    cp.from = &saved;
+    const Checkpointing cp{plan.origin, &plan.saved};
     SimulateOptions ro = o;
-    ro.scene = scenePath;
-    ro.output = out;
-    return runScene(ro, scene, tStart, nullptr, &cp);
+    ro.scene = plan.scenePath;
+    ro.output = o.resume;
+    return runScene(ro, plan.scene, tStart, nullptr, &cp);
 }
 
 int simulate(const SimulateOptions& o)
@@ -246,12 +181,11 @@ int simulate(const SimulateOptions& o)
     if (!o.explain) checkSimulateOutput(o.output, o.overwrite); // before a long load; nothing is created yet
 
     SceneDesc scene = loadScene(o.scene);
-    applyOverrides(scene, overridesOf(o), o.scene);
+    applyRunOverrides(scene, overridesOf(o), o.scene);
     if (o.explain) return runScene(o, scene, tStart, nullptr);
     Checkpointing cp;
-    cp.path = RunFolder::checkpointPath(o.output);
-    cp.scenePath = fs::absolute(o.scene).lexically_normal().string();
-    cp.key = makeCheckpointKey(o.scene, scene, overridesOf(o));
+    cp.origin.scenePath = fs::absolute(o.scene).lexically_normal().string();
+    cp.origin.key = makeCheckpointKey(o.scene, scene, overridesOf(o));
     return runScene(o, scene, tStart, nullptr, &cp);
 }
 
@@ -272,8 +206,8 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
     // The earlier run goes only now, once the scene has loaded and built: bad input loses nothing.
     if (o.overwrite && !(cp && cp->from)) RunFolder::removeRun(o.output);
     std::optional<RunFolder> folder;
-    if (cp && cp->from) folder.emplace(run, o.output, RunFolder::Origin{cp->scenePath, cp->key}, *cp->from);
-    else if (cp) folder.emplace(run, o.output, RunFolder::Origin{cp->scenePath, cp->key});
+    if (cp && cp->from) folder.emplace(run, o.output, cp->origin, *cp->from);
+    else if (cp) folder.emplace(run, o.output, cp->origin);
     else folder.emplace(run, o.output, std::nullopt);
 
     cli::ProgressBar bar("sdfcloth", !o.quiet);
