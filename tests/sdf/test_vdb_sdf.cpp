@@ -220,6 +220,32 @@ TEST(VdbSdf, AffineTransformsAreHonoured)
     EXPECT_GE(aligned, pts.size() * 99 / 100); // gradient rotated with the grid
 }
 
+TEST(VdbSdf, VoxelsThatAreNotCubesAreRefusedNamingTheirSizes)
+{
+    // A level set's values are distances whichever way they are read, and its band is so many
+    // voxels: stretched voxels make neither true. A rotated grid with cubic voxels is fine
+    // (AffineTransformsAreHonoured); one stretched along y, or sheared, is not.
+    auto stretched = sphereGrid()->deepCopy();
+    auto xf = openvdb::math::Transform::createLinearTransform(kVoxel);
+    xf->postScale(openvdb::Vec3d(1.0, 2.0, 1.0));
+    stretched->setTransform(xf);
+    stretched->setName("stretched");
+    try {
+        const VdbSdf sdf(stretched);
+        ADD_FAILURE() << "a grid of 1 x 2 x 1 voxels was taken";
+    } catch (const ValueError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("grid 'stretched' has voxels of"), std::string::npos) << m;
+        EXPECT_NE(m.find("not cubic"), std::string::npos) << m;
+    }
+    auto sheared = sphereGrid()->deepCopy();
+    openvdb::math::Mat4d shear = openvdb::math::Mat4d::identity();
+    shear.setToScale(openvdb::Vec3d(kVoxel));
+    shear(1, 0) = 0.5 * kVoxel;
+    sheared->setTransform(openvdb::math::Transform::createLinearTransform(shear));
+    EXPECT_THROW(VdbSdf{sheared}, ValueError);
+}
+
 TEST(VdbSdf, BatchedIsBitwiseTheSameAtAnyThreadCount)
 {
     const auto grid = sphereGrid();

@@ -537,6 +537,15 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
         throw ValueError("VdbSdf: grid '" + grid->getName() +
                          "' has a non-linear (frustum) transform; only affine transforms are supported");
     }
+    if (!xf.hasUniformScale()) {
+        // A level set's values are distances along any direction, and its band is so many
+        // voxels: both need cubic voxels (OpenVDB's own level-set check asks the same).
+        const openvdb::Vec3d vs = xf.voxelSize();
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "' has voxels of %g x %g x %g m, not cubic: a level set needs cubic voxels "
+                      "(resample it to one voxel size, or bake the mesh again)", vs[0], vs[1], vs[2]);
+        throw ValueError("VdbSdf: grid '" + grid->getName() + buf);
+    }
     // Make delayed-loaded leaf buffers resident once, so queries never touch the file.
     grid->tree().readNonresidentBuffers();
 
@@ -555,12 +564,9 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
     // xf is the given grid's: it stays alive while the constructor reads it.
     const openvdb::FloatGrid::ConstPtr given = grid;
     if (settings.minExteriorBandM > 0.0) {
-        const openvdb::Vec3d vs = xf.voxelSize();
-        const double h = std::min({vs[0], vs[1], vs[2]});
+        const double h = xf.voxelSize()[0];
         const double reach = settings.minExteriorBandM + 0.5 * h;
-        if (double(grid->background()) < reach && !xf.hasUniformScale()) {
-            d.widenNote = ", exterior band inside the contact reach, not widened (voxels not cubic)";
-        } else if (double(grid->background()) < reach) {
+        if (double(grid->background()) < reach) {
             const double wanted = std::ceil((reach - double(grid->background())) / h);
             const int voxels = int(std::min(wanted, double(kMaxWidenVoxels)));
             grid = detail::widenExteriorBand(*grid, voxels);

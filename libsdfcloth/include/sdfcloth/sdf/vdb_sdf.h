@@ -33,9 +33,8 @@ struct VdbSdfSettings {
     /// whole voxels, with OpenVDB's dilateSdf (fast sweeping from the band's own values; the
     /// inside is left as it is). A collider sets its contact shell (thickness + margin), so
     /// the shell lies inside the band, where values are distances with a gradient, and the
-    /// value floor can show an element to be above it. 0: the band as baked. Grids whose
-    /// transform is not a uniform scale are left as they are, and no band is widened by more
-    /// than 32 voxels; describe() says either.
+    /// value floor can show an element to be above it. 0: the band as baked. No band is
+    /// widened by more than 32 voxels; describe() says when one falls short.
     double minExteriorBandM = 0.0;
 };
 
@@ -70,7 +69,8 @@ float leastActiveValue(const openvdb::FloatGrid& grid);
 std::string levelSetMeaningProblem(const openvdb::FloatGrid& grid);
 
 /// An Sdf over an openvdb::FloatGrid holding signed distances in world units (a level set:
-/// negative inside). Any linear (affine) transform is supported; frustum maps are refused.
+/// negative inside). Any linear (affine) transform with cubic voxels is supported (rotated,
+/// translated); frustum maps and voxels that are not cubes are refused.
 ///
 /// Outside the narrow band values saturate at +background (the grid's inactive values). The
 /// gradient there is the gradient of the same interpolant, so it fades to exactly zero where
@@ -88,7 +88,8 @@ std::string levelSetMeaningProblem(const openvdb::FloatGrid& grid);
 /// the value saturates at -background inside as outside.
 class VdbSdf final : public Sdf {
 public:
-    /// Throws ValueError for a null grid, a non-linear transform or non-finite voxel values.
+    /// Throws ValueError for a null grid, a non-linear transform, voxels that are not cubes
+    /// (naming their sizes) or non-finite voxel values.
     explicit VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings = {});
     ~VdbSdf() override;
     VdbSdf(const VdbSdf&) = delete;
