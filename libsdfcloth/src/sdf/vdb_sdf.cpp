@@ -537,14 +537,47 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
         throw ValueError("VdbSdf: grid '" + grid->getName() +
                          "' has a non-linear (frustum) transform; only affine transforms are supported");
     }
-    if (!xf.hasUniformScale()) {
-        // A level set's values are distances along any direction, and its band is so many
-        // voxels: both need cubic voxels (OpenVDB's own level-set check asks the same).
-        const openvdb::Vec3d vs = xf.voxelSize();
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "' has voxels of %g x %g x %g m, not cubic: a level set needs cubic voxels "
-                      "(resample it to one voxel size, or bake the mesh again)", vs[0], vs[1], vs[2]);
-        throw ValueError("VdbSdf: grid '" + grid->getName() + buf);
+    // Extract the affine index->world map from the transform itself (convention-free), invert.
+    const openvdb::Vec3d o = xf.indexToWorld(openvdb::Vec3d(0, 0, 0));
+    double a[9]; // columns: world image of index axes
+    for (int c = 0; c < 3; ++c) {
+        openvdb::Vec3d e(0, 0, 0);
+        e[c] = 1.0;
+        const openvdb::Vec3d w = xf.indexToWorld(e) - o;
+        for (int r = 0; r < 3; ++r) a[3 * r + c] = w[r];
+    }
+    const double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+                       a[2] * (a[3] * a[7] - a[4] * a[6]);
+    if (!(std::fabs(det) > 0.0) || !std::isfinite(det)) {
+        throw ValueError("VdbSdf: grid '" + grid->getName() + "' has a singular transform");
+    }
+    const double inv[9] = {(a[4] * a[8] - a[5] * a[7]) / det, (a[2] * a[7] - a[1] * a[8]) / det,
+                           (a[1] * a[5] - a[2] * a[4]) / det, (a[5] * a[6] - a[3] * a[8]) / det,
+                           (a[0] * a[8] - a[2] * a[6]) / det, (a[2] * a[3] - a[0] * a[5]) / det,
+                           (a[3] * a[7] - a[4] * a[6]) / det, (a[1] * a[6] - a[0] * a[7]) / det,
+                           (a[0] * a[4] - a[1] * a[3]) / det};
+    // A level set's values are distances whichever way they are read, and its band is so many
+    // voxels: both need cubic voxels, the index axes' world images orthogonal and of one length
+    // (OpenVDB's own level-set check asks the same; Transform::hasUniformScale is not used: it
+    // calls a rotated 1 cm grid non-uniform).
+    {
+        const double h = std::cbrt(std::fabs(det));
+        double worst = 0.0;
+        for (int c = 0; c < 3; ++c) {
+            for (int k = c; k < 3; ++k) {
+                const double dot = a[c] * a[k] + a[3 + c] * a[3 + k] + a[6 + c] * a[6 + k];
+                worst = std::max(worst, std::fabs(dot - (c == k ? h * h : 0.0)) / (h * h));
+            }
+        }
+        if (!(worst <= 1e-6)) {
+            const openvdb::Vec3d vs = xf.voxelSize();
+            char buf[200];
+            std::snprintf(buf, sizeof buf,
+                          "' has voxels of %g x %g x %g m%s, not cubic: a level set needs cubic voxels (resample it "
+                          "to one voxel size, or bake the mesh again)",
+                          vs[0], vs[1], vs[2], vs[0] == vs[1] && vs[1] == vs[2] ? " (sheared)" : "");
+            throw ValueError("VdbSdf: grid '" + grid->getName() + buf);
+        }
     }
     // Make delayed-loaded leaf buffers resident once, so queries never touch the file.
     grid->tree().readNonresidentBuffers();
@@ -580,25 +613,6 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
     d.grid = grid;
     d.settings = settings;
 
-    // Extract the affine index->world map from the transform itself (convention-free), invert.
-    const openvdb::Vec3d o = xf.indexToWorld(openvdb::Vec3d(0, 0, 0));
-    double a[9]; // columns: world image of index axes
-    for (int c = 0; c < 3; ++c) {
-        openvdb::Vec3d e(0, 0, 0);
-        e[c] = 1.0;
-        const openvdb::Vec3d w = xf.indexToWorld(e) - o;
-        for (int r = 0; r < 3; ++r) a[3 * r + c] = w[r];
-    }
-    const double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
-                       a[2] * (a[3] * a[7] - a[4] * a[6]);
-    if (!(std::fabs(det) > 0.0) || !std::isfinite(det)) {
-        throw ValueError("VdbSdf: grid '" + grid->getName() + "' has a singular transform");
-    }
-    const double inv[9] = {(a[4] * a[8] - a[5] * a[7]) / det, (a[2] * a[7] - a[1] * a[8]) / det,
-                           (a[1] * a[5] - a[2] * a[4]) / det, (a[5] * a[6] - a[3] * a[8]) / det,
-                           (a[0] * a[8] - a[2] * a[6]) / det, (a[2] * a[3] - a[0] * a[5]) / det,
-                           (a[3] * a[7] - a[4] * a[6]) / det, (a[1] * a[6] - a[0] * a[7]) / det,
-                           (a[0] * a[4] - a[1] * a[3]) / det};
     for (int n = 0; n < 9; ++n) d.m[n] = float(inv[n]);
     for (int n = 0; n < 3; ++n) d.t[n] = float(o[n]);
     d.axisAligned = inv[1] == 0 && inv[2] == 0 && inv[3] == 0 && inv[5] == 0 && inv[6] == 0 && inv[7] == 0;
