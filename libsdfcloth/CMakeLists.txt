@@ -39,6 +39,7 @@ add_library(sdfcloth
   src/sim/gravity.cpp
   src/sim/damping.cpp
   src/sim/pins.cpp
+  src/sim/tethers.cpp
   src/contact/contact.cpp
   src/contact/response.cpp
   src/contact/sweep.cpp

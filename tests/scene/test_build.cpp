@@ -69,6 +69,7 @@ std::vector<std::string> expectedNames(const SceneDesc& scene)
     if (e.bending) n.push_back("bending");
     for (std::size_t i = 0; i < e.pins.size(); ++i) n.push_back("pins");
     for (std::size_t i = 0; i < e.kinematicPins.size(); ++i) n.push_back("kinematic_pins");
+    if (e.tethers && e.stretch && !(e.pins.empty() && e.kinematicPins.empty())) n.push_back("tethers");
     for (std::size_t i = 0; i < e.colliders.size(); ++i) n.push_back("collider");
     if (e.stretch && e.stretch->strainLimit) n.push_back("strain_limit");
     if (e.damping) n.push_back("damping");
@@ -109,12 +110,12 @@ TEST(BuildSimulation, EveryShippedSceneBuildsExactlyTheEffectsItNames)
         std::vector<std::string> names;
     };
     const std::vector<Case> cases = {
-        {"drag-plane.json", {"gravity", "stretch", "shear", "bending", "kinematic_pins", "collider", "strain_limit"}},
+        {"drag-plane.json", {"gravity", "stretch", "shear", "bending", "kinematic_pins", "tethers", "collider", "strain_limit"}},
         {"drape-box.json", {"gravity", "stretch", "shear", "bending", "collider", "collider", "strain_limit"}},
         {"drape-sphere.json",
          {"gravity", "stretch", "shear", "bending", "collider", "collider", "strain_limit", "damping"}},
-        {"flag-wind.json", {"gravity", "wind", "stretch", "shear", "bending", "pins", "strain_limit"}},
-        {"hang.json", {"gravity", "stretch", "shear", "bending", "pins", "strain_limit", "damping"}},
+        {"flag-wind.json", {"gravity", "wind", "stretch", "shear", "bending", "pins", "tethers", "strain_limit"}},
+        {"hang.json", {"gravity", "stretch", "shear", "bending", "pins", "tethers", "strain_limit", "damping"}},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.file);
@@ -225,7 +226,8 @@ TEST(BuildSimulation, EffectsComeInTheDocumentedOrderWhateverTheFileOrder)
     const Simulation sim = buildSimulation(scene);
     EXPECT_EQ(effectNames(sim),
               (std::vector<std::string>{"gravity", "wind", "stretch", "shear", "bending", "pins", "pins",
-                                        "kinematic_pins", "collider", "collider", "strain_limit", "damping"}));
+                                        "kinematic_pins", "tethers", "collider", "collider", "strain_limit",
+                                        "damping"}));
     EXPECT_EQ(sim.solver->settings().substeps, 3);
     EXPECT_EQ(sim.frameDt, float(1.0 / 50.0));
     // Pins and kinematic pins took the vertices' inverse mass; no other vertex lost it.
@@ -581,7 +583,7 @@ TEST(BuildSimulation, MeshClothIsTransformedAndItsPinsAreChecked)
     const SceneDesc ok = parseScene(base + R"( "effects": { "gravity": {}, "stretch": {}, "bending": {},
         "pins": [ { "vertices": [0, 1985] } ] } })", "", "mesh.json");
     const Simulation sim = buildSimulation(ok);
-    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "bending", "pins", "strain_limit"}));
+    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "bending", "pins", "tethers", "strain_limit"}));
     const ClothModel& m = sim.solver->model();
     ASSERT_EQ(m.vertexCount(), 1986u);
     EXPECT_EQ(m.gridRows, 0);

@@ -224,6 +224,11 @@ TEST(SceneParse, StretchAndShearIterationsDefaultAndRange)
     EXPECT_EQ(*parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"strain_limit": 0.2}}})")
                    .effects.stretch->strainLimit,
               0.2f);
+    // Tethers come with the pins unless the scene turns them off or sets their slack.
+    ASSERT_TRUE(d.effects.tethers.has_value());
+    EXPECT_EQ(d.effects.tethers->slack, 0.1f);
+    EXPECT_FALSE(parse(R"({"cloth": {"rectangle": {}}, "effects": {"tethers": false}})").effects.tethers.has_value());
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "effects": {"tethers": {"slack": 0.25}}})").effects.tethers->slack, 0.25f);
     // The default bending model follows the cloth: flat rectangles isometric, meshes dihedral.
     EXPECT_EQ(d.material.bending, BendingModel::Isometric);
     EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "material": {"bending": "dihedral"}})").material.bending,
@@ -600,6 +605,10 @@ const std::vector<BadCase> kBadCases = {
      Kind::Value, "effects.colliders[0].friction: must be >= 0, got -5"},
     {"ZeroSearchStep", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"step_size": 0}}]})"),
      Kind::Value, "effects.colliders[0].search.step_size: must be > 0, got 0"},
+    {"ZeroTetherSlack", withEffects(R"({"tethers": {"slack": 0}})"), Kind::Value, "effects.tethers.slack: must be > 0, got 0"},
+    {"TethersTrue", withEffects(R"({"tethers": true})"), Kind::Format,
+     "effects.tethers: must be an object ({\"slack\": 0.1}) or false, got a boolean"},
+    {"UnknownTetherKey", withEffects(R"({"tethers": {"stiffness": 1}})"), Kind::Format, "effects.tethers.stiffness: unknown key"},
     {"ZeroStrainLimit", withEffects(R"({"stretch": {"strain_limit": 0}})"), Kind::Value,
      "effects.stretch.strain_limit: must be > 0, got 0"},
     {"PercentStrainLimit", withEffects(R"({"stretch": {"strain_limit": 15}})"), Kind::Value,

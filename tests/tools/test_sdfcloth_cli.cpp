@@ -78,10 +78,10 @@ TEST(SdfclothCli, ExplainListsExactlyTheScenesEffects)
     const auto r = runCommand({kExe, "simulate", test::shippedScene("hang.json"), "--explain"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     // hang.json names gravity, stretch (with its default strain limit), shear, bending, damping
-    // and one pin set; the builder's fixed order puts the strain limit after the pins and
-    // colliders, and damping last.
-    const std::vector<std::string> expected = {"gravity:", "stretch:",      "shear:",  "bending:",
-                                               "pins:",    "strain limit:", "damping:"};
+    // and one pin set (with the default tethers); the builder's fixed order puts the tethers
+    // after the pins, the strain limit after the colliders, and damping last.
+    const std::vector<std::string> expected = {"gravity:", "stretch:", "shear:",         "bending:",
+                                               "pins:",    "tethers:", "strain limit:", "damping:"};
     std::vector<std::string> effects;
     for (const std::string& l : lines(r.out)) {
         const std::size_t dot = l.find(". ");

@@ -11,6 +11,7 @@
 #include <sdfcloth/sim/gravity.h>
 #include <sdfcloth/sim/keyframes.h>
 #include <sdfcloth/sim/pins.h>
+#include <sdfcloth/sim/tethers.h>
 #include <sdfcloth/sim/stretch.h>
 #include <sdfcloth/sim/wind.h>
 #include <sdfcloth/util/errors.h>
@@ -350,18 +351,20 @@ Simulation buildSimulation(const SceneDesc& scene)
         }));
     }
     // Pins set invMass = 0 in the model, so they come before the Solver takes it. With stretch
-    // they tether the cloth too (sim/pins.h).
-    const bool tethers = fx.stretch.has_value();
+    // the cloth is tethered to them, after every pin (sim/tethers.h): the anchors are all the
+    // pinned vertices, however the pins list them.
     for (std::size_t i = 0; i < fx.pins.size(); ++i) {
         effects.push_back(withKeyPath(scene, "effects.pins[" + std::to_string(i) + "]",
-                                      [&] { return makePinEffect(model, fx.pins[i].vertices, std::nullopt, tethers); }));
+                                      [&] { return makePinEffect(model, fx.pins[i].vertices); }));
     }
     for (std::size_t i = 0; i < fx.kinematicPins.size(); ++i) {
         const KinematicPinDesc& k = fx.kinematicPins[i];
         const std::string key = "effects.kinematic_pins[" + std::to_string(i) + "]";
         RigidTrack track = withKeyPath(scene, key + ".keys", [&] { return makeTrack(k.keys, false); });
-        effects.push_back(withKeyPath(scene, key, [&] { return makePinEffect(model, k.vertices, track, tethers); }));
+        effects.push_back(withKeyPath(scene, key, [&] { return makePinEffect(model, k.vertices, track); }));
     }
+    if (fx.tethers && fx.stretch && !(fx.pins.empty() && fx.kinematicPins.empty()))
+        effects.push_back(withKeyPath(scene, "effects.tethers", [&] { return makeTetherEffect(model, *fx.tethers); }));
     for (std::size_t i = 0; i < fx.colliders.size(); ++i) {
         const ColliderDesc& c = fx.colliders[i];
         const std::string key = "effects.colliders[" + std::to_string(i) + "]";

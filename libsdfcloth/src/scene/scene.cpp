@@ -438,7 +438,8 @@ public:
 
     EffectsDesc effects(const Json& v, const std::string& path, const ClothDesc& cloth, const MaterialDesc& mat) const
     {
-        checkKeys(v, path, {"gravity", "damping", "wind", "stretch", "shear", "bending", "pins", "kinematic_pins", "colliders"});
+        checkKeys(v, path, {"gravity", "damping", "wind", "stretch", "shear", "bending", "pins", "kinematic_pins", "tethers",
+                            "colliders"});
         EffectsDesc e;
         opt(v, path, "gravity", [&](const Json& x, const std::string& p) {
             checkKeys(x, p, {"acceleration"});
@@ -494,6 +495,19 @@ public:
             opt(x, p, "compliance", [&](const Json& y, const std::string& q) { b.compliance = nonNegative(y, q); });
             opt(x, p, "model", [&](const Json& y, const std::string& q) { b.model = bendingModel(y, q); });
             e.bending = b;
+        });
+
+        opt(v, path, "tethers", [&](const Json& x, const std::string& p) {
+            if (x.is_boolean() && !x.get<bool>()) {
+                e.tethers.reset();
+                return;
+            }
+            if (!x.is_object()) formatError(p, std::string("must be an object ({\"slack\": 0.1}) or false, got ") + jsonTypeName(x));
+            checkKeys(x, p, {"slack"});
+            TetherSettings t;
+            opt(x, p, "slack", [&](const Json& y, const std::string& q) { t.slack = floatValue(y, q); });
+            if (const SettingCheck issue = t.check()) valueError(jsonChild(p, issue->key), issue->problem);
+            e.tethers = t;
         });
 
         // A vertex is held by at most one pin: fixed and moved at once is a contradiction.
@@ -780,6 +794,8 @@ std::string describeScene(const SceneDesc& s)
     if (e.bending) o << "bending: " << toString(e.bending->model) << ", compliance " << formatNumber(e.bending->compliance) << " 1/(N m)\n";
     for (const auto& p : e.pins) o << "pin: " << p.vertices.size() << " vertices\n";
     for (const auto& p : e.kinematicPins) o << "kinematic pin: " << p.vertices.size() << " vertices, " << keysText(p.keys, false) << "\n";
+    if (e.tethers && e.stretch && !(e.pins.empty() && e.kinematicPins.empty()))
+        o << "tethers: to the nearest pin, slack " << formatNumber(e.tethers->slack) << "\n";
     for (const auto& c : e.colliders) {
         o << "collider: ";
         std::visit(

@@ -20,6 +20,7 @@
 #include <sdfcloth/sim/bending.h>
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/stretch.h>
+#include <sdfcloth/sim/tethers.h>
 #include <sdfcloth/util/vec.h>
 
 #include <cstddef>
@@ -246,6 +247,11 @@ struct EffectsDesc {
     std::optional<BendingDesc> bending;
     std::vector<PinDesc> pins;
     std::vector<KinematicPinDesc> kinematicPins;
+    /// The "tethers" key: every free vertex kept within (1 + slack) of its rest path length
+    /// from the nearest pinned vertex (sim/tethers.h). On by default; built where the scene
+    /// has pins and a stretch effect (a cloth without stretch falls freely); `false` (unset
+    /// here) turns them off.
+    std::optional<TetherSettings> tethers = TetherSettings{};
     std::vector<ColliderDesc> colliders;
 };
 
