@@ -76,7 +76,7 @@ public:
             else throw sdfcloth::ValueError("write_frame: format: must be \"obj\" or \"ply\", got \"" + *format + "\"");
         }
         py::gil_scoped_release nogil;
-        sdfcloth::writeFrame(path, f, state().x, model().rest.triangles);
+        sdfcloth::writeFrame(path, f, state().x, model().rest.triangles, &state().v);
     }
 
     py::dict metrics() const
@@ -241,8 +241,8 @@ void bindSimulation(py::module_& m)
             "returning False stops. Returns the number of frames stepped. Ctrl-C raises KeyboardInterrupt "
             "between frames.")
         .def("write_frame", &PySimulation::writeFrame, py::arg("path"), py::arg("format") = py::none(),
-             "Writes the current positions as `sdfcloth simulate` writes a frame file (OBJ with normals or binary "
-             "PLY; format None: the scene's output.format), atomically.")
+             "Writes the current positions as `sdfcloth simulate` writes a frame file (OBJ with normals, or binary "
+             "PLY with normals and velocities vx vy vz in m/s; format None: the scene's output.format), atomically.")
         .def("frame_file_name",
              [](const PySimulation& s, py::object dir, std::optional<int> frame) {
                  return frameFileName(fspath(dir), frame ? *frame : s.frame(), s.scene().output.format);

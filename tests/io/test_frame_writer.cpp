@@ -175,6 +175,41 @@ TEST(FrameWriter, PlyRoundTripsThroughLoadMesh)
     }
 }
 
+TEST(FrameWriter, PlyCarriesVelocitiesAfterTheNormalsWhenGiven)
+{
+    const std::string dir = test::scratchDir("frame_ply_velocity");
+    const TriMesh m = bentCloth();
+    std::vector<Vec3f> v(m.positions.size());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = Vec3f{0.5f * float(i), -1.25f, 3e-7f * float(i)};
+    const std::string path = frameFileName(dir, 3, OutputFormat::Ply);
+    writeFrame(path, OutputFormat::Ply, m.positions, m.triangles, &v);
+    expectSameMesh(m, loadMesh(path), 0.f); // readers that know no velocity still read the mesh
+    const std::string bytes = test::readFile(path);
+    const std::size_t start = bytes.find("end_header\n") + 11;
+    const std::string header = bytes.substr(0, start);
+    EXPECT_NE(header.find("property float nz\nproperty float vx\nproperty float vy\nproperty float vz\nelement face"),
+              std::string::npos)
+        << header;
+    ASSERT_EQ(bytes.size(), start + m.positions.size() * 36 + m.triangles.size() * 13);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        float f[3];
+        std::memcpy(f, bytes.data() + start + 36 * i + 24, sizeof f);
+        EXPECT_EQ((Vec3f{f[0], f[1], f[2]}), v[i]) << i;
+    }
+    // Another count, or a non-finite one: nothing written.
+    const std::string bad = frameFileName(dir, 4, OutputFormat::Ply);
+    std::vector<Vec3f> shortList(v.begin(), v.end() - 1);
+    EXPECT_THROW(writeFramePly(bad, m.positions, m.triangles, &shortList), ValueError);
+    v[2].y = NAN;
+    EXPECT_THROW(writeFramePly(bad, m.positions, m.triangles, &v), ValueError);
+    EXPECT_EQ(filesIn(dir), 1u);
+    // OBJ has no place for them: the same file as without.
+    const std::string a = dir + "/a.obj", b = dir + "/b.obj";
+    writeFrame(a, OutputFormat::Obj, m.positions, m.triangles, &shortList);
+    writeFrameObj(b, m.positions, m.triangles);
+    EXPECT_EQ(test::readFile(a), test::readFile(b));
+}
+
 TEST(FrameWriter, Names)
 {
     EXPECT_EQ(frameFileName("out", 0, OutputFormat::Obj), "out/frame.0000.obj");

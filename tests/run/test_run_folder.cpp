@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -64,6 +65,28 @@ TEST(RunFolder, WritesTheFramesMetricsAndCheckpointsTheSceneAsksFor)
     EXPECT_EQ(c.frames, 12);
     EXPECT_EQ(c.framesWritten, 4);
     EXPECT_EQ(c.scenePath, "/abs/folder.json");
+}
+
+TEST(RunFolder, PlyFramesCarryTheVelocitiesOfTheirFrame)
+{
+    const std::string dir = test::scratchDir("run-folder-ply") + "/out";
+    SceneDesc s = scene();
+    s.output.format = OutputFormat::Ply;
+    sdfcloth::Run run(s);
+    RunFolder folder(run, dir, origin());
+    EXPECT_TRUE(runToEnd(run, folder, nullptr));
+    const std::string bytes = test::readFile(dir + "/frame.0012.ply");
+    const std::size_t start = bytes.find("end_header\n") + 11;
+    ASSERT_NE(bytes.substr(0, start).find("property float vx"), std::string::npos);
+    const std::vector<Vec3f>& v = run.simulation().state.v;
+    float moving = 0.f;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        float f[3];
+        std::memcpy(f, bytes.data() + start + 36 * i + 24, sizeof f);
+        ASSERT_EQ((Vec3f{f[0], f[1], f[2]}), v[i]) << i;
+        moving = std::max(moving, length(v[i]));
+    }
+    EXPECT_GT(moving, 0.f); // the cloth is still falling onto the sphere at frame 12
 }
 
 TEST(RunFolder, AStoppedRunResumesToTheUninterruptedFramesBitwise)

@@ -34,7 +34,7 @@ def read_obj(path):
 
 def read_ply(path):
     """(V,3) positions and (T,3) triangles of a frame PLY written by sdfcloth (binary little
-    endian: float x y z nx ny nz per vertex, uchar 3 + uint indices per face)."""
+    endian: float x y z nx ny nz [vx vy vz] per vertex, uchar 3 + uint indices per face)."""
     with open(path, "rb") as f:
         data = f.read()
     end = data.index(b"end_header\n") + len(b"end_header\n")

@@ -125,21 +125,33 @@ void writeFrameObj(const std::string& path, const std::vector<Vec3f>& positions,
     writeFileAtomically(path, [&](const std::string& temp) { writeBytes(path, temp, out); });
 }
 
-void writeFramePly(const std::string& path, const std::vector<Vec3f>& positions, const std::vector<Tri>& triangles)
+void writeFramePly(const std::string& path, const std::vector<Vec3f>& positions, const std::vector<Tri>& triangles,
+                   const std::vector<Vec3f>* velocities)
 {
     checkInputs(path, positions, triangles);
+    if (velocities) {
+        if (velocities->size() != positions.size()) {
+            throw ValueError(path + ": " + std::to_string(velocities->size()) + " velocities for " +
+                             std::to_string(positions.size()) + " vertices");
+        }
+        for (std::size_t i = 0; i < velocities->size(); ++i)
+            if (!isFinite((*velocities)[i]))
+                throw ValueError(path + ": the velocity of vertex " + std::to_string(i) + " is not finite (NaN or inf)");
+    }
     const std::vector<Vec3f> normals = computeVertexNormals(positions, triangles);
     std::string out = "ply\nformat binary_little_endian 1.0\ncomment sdfcloth frame\nelement vertex " +
                       std::to_string(positions.size()) +
                       "\nproperty float x\nproperty float y\nproperty float z\n"
-                      "property float nx\nproperty float ny\nproperty float nz\n"
-                      "element face " +
-                      std::to_string(triangles.size()) +
+                      "property float nx\nproperty float ny\nproperty float nz\n" +
+                      (velocities ? "property float vx\nproperty float vy\nproperty float vz\n" : "") +
+                      "element face " + std::to_string(triangles.size()) +
                       "\nproperty list uchar uint vertex_indices\nend_header\n";
-    out.reserve(out.size() + positions.size() * 24 + triangles.size() * 13);
+    out.reserve(out.size() + positions.size() * (velocities ? 36 : 24) + triangles.size() * 13);
     for (std::size_t i = 0; i < positions.size(); ++i) {
         for (int k = 0; k < 3; ++k) appendF32LE(out, positions[i][k]);
         for (int k = 0; k < 3; ++k) appendF32LE(out, normals[i][k]);
+        if (velocities)
+            for (int k = 0; k < 3; ++k) appendF32LE(out, (*velocities)[i][k]);
     }
     for (const Tri& t : triangles) {
         out.push_back(char(3));
@@ -149,9 +161,9 @@ void writeFramePly(const std::string& path, const std::vector<Vec3f>& positions,
 }
 
 void writeFrame(const std::string& path, OutputFormat format, const std::vector<Vec3f>& positions,
-                const std::vector<Tri>& triangles)
+                const std::vector<Tri>& triangles, const std::vector<Vec3f>* velocities)
 {
-    if (format == OutputFormat::Ply) writeFramePly(path, positions, triangles);
+    if (format == OutputFormat::Ply) writeFramePly(path, positions, triangles, velocities);
     else writeFrameObj(path, positions, triangles);
 }
 

@@ -105,7 +105,8 @@ RunFolder::RunFolder(Run& run, std::string dir, Origin origin, const Checkpoint&
 void RunFolder::writeFrameFile()
 {
     const OutputFormat format = mRun.scene().output.format;
-    writeFrame(frameFileName(mDir, mRun.frame(), format), format, mRun.simulation().state.x, mRun.model().rest.triangles);
+    const ClothState& state = mRun.simulation().state;
+    writeFrame(frameFileName(mDir, mRun.frame(), format), format, state.x, mRun.model().rest.triangles, &state.v);
     ++mWritten;
 }
 

@@ -29,13 +29,16 @@ std::vector<Vec3f> computeVertexNormals(const std::vector<Vec3f>& positions, con
 /// (an index out of range, a non-finite position).
 void writeFrameObj(const std::string& path, const std::vector<Vec3f>& positions, const std::vector<Tri>& triangles);
 
-/// Binary little-endian PLY: vertex x y z nx ny nz (float), face "list uchar uint
-/// vertex_indices". Same errors as writeFrameObj.
-void writeFramePly(const std::string& path, const std::vector<Vec3f>& positions, const std::vector<Tri>& triangles);
+/// Binary little-endian PLY: vertex x y z nx ny nz (float) and, given `velocities` (one per
+/// vertex, [m/s]), vx vy vz after them (the names PLY readers map to a velocity: Houdini's
+/// v, for motion blur); face "list uchar uint vertex_indices". Same errors as writeFrameObj,
+/// and ValueError for velocities of another count or not finite.
+void writeFramePly(const std::string& path, const std::vector<Vec3f>& positions, const std::vector<Tri>& triangles,
+                   const std::vector<Vec3f>* velocities = nullptr);
 
-/// writeFrameObj or writeFramePly by format.
+/// writeFrameObj or writeFramePly by format; OBJ has no place for `velocities` (ignored).
 void writeFrame(const std::string& path, OutputFormat format, const std::vector<Vec3f>& positions,
-                const std::vector<Tri>& triangles);
+                const std::vector<Tri>& triangles, const std::vector<Vec3f>* velocities = nullptr);
 
 /// "<dir>/frame.0001.obj": the frame index zero-padded to at least 4 digits (more when needed:
 /// frame.12345.ply), the extension from the format. Throws ValueError for a negative index.
