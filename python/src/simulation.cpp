@@ -245,10 +245,11 @@ void bindSimulation(py::module_& m)
              "PLY with normals and velocities vx vy vz in m/s; format None: the scene's output.format), atomically.")
         .def("frame_file_name",
              [](const PySimulation& s, py::object dir, std::optional<int> frame) {
-                 return frameFileName(fspath(dir), frame ? *frame : s.frame(), s.scene().output.format);
+                 return frameFileName(fspath(dir), s.scene().output.startFrame + (frame ? *frame : s.frame()), s.scene().output.format);
              },
              py::arg("dir"), py::arg("frame") = py::none(),
-             "'<dir>/frame.0001.obj': the CLI's file name for a frame (default: the current one).")
+             "'<dir>/frame.0001.obj': the CLI's file name for run frame `frame` (default: the current one), numbered from "
+             "output.start_frame.")
         .def_property_readonly(
             "positions",
             [](py::object self) {

@@ -67,6 +67,22 @@ TEST(RunFolder, WritesTheFramesMetricsAndCheckpointsTheSceneAsksFor)
     EXPECT_EQ(c.scenePath, "/abs/folder.json");
 }
 
+TEST(RunFolder, FrameFilesAreNumberedFromTheScenesStartFrame)
+{
+    const std::string dir = test::scratchDir("run-folder-start") + "/out";
+    SceneDesc s = parseScene(std::string(kScene).replace(std::string(kScene).find("\"every\": 5"), 10,
+                                                         "\"every\": 5, \"start_frame\": 1001"),
+                             "", "folder.json");
+    ASSERT_EQ(s.output.startFrame, 1001);
+    sdfcloth::Run run(s);
+    RunFolder folder(run, dir, origin());
+    EXPECT_TRUE(runToEnd(run, folder, nullptr));
+    // Run frames 0, 5, 10 and the last (12), each under its shot number.
+    EXPECT_EQ(names(dir), (std::vector<std::string>{"checkpoint.bin", "frame.1001.obj", "frame.1006.obj",
+                                                    "frame.1011.obj", "frame.1013.obj", "jitter.csv", "metrics.csv"}));
+    EXPECT_EQ(RunFolder::runFiles(dir).size(), 7u);
+}
+
 TEST(RunFolder, PlyFramesCarryTheVelocitiesOfTheirFrame)
 {
     const std::string dir = test::scratchDir("run-folder-ply") + "/out";

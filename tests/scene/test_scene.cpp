@@ -605,6 +605,8 @@ const std::vector<BadCase> kBadCases = {
      Kind::Value, "effects.colliders[0].friction: must be >= 0, got -5"},
     {"ZeroSearchStep", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"step_size": 0}}]})"),
      Kind::Value, "effects.colliders[0].search.step_size: must be > 0, got 0"},
+    {"NegativeStartFrame", "{" + kRect + R"(, "output": {"start_frame": -1}})", Kind::Value,
+     "output.start_frame: must be in [0, 10000000], got -1"},
     {"ZeroTetherSlack", withEffects(R"({"tethers": {"slack": 0}})"), Kind::Value, "effects.tethers.slack: must be > 0, got 0"},
     {"TethersTrue", withEffects(R"({"tethers": true})"), Kind::Format,
      "effects.tethers: must be an object ({\"slack\": 0.1}) or false, got a boolean"},

@@ -98,7 +98,8 @@ RunFolder::RunFolder(Run& run, std::string dir, Origin origin, const Checkpoint&
     // longer run, which writes no file there: that one goes, so the folder is the longer run's.
     const int every = std::max(1, mRun.scene().output.every);
     if (from.frame == from.frames && mRun.scene().frames > from.frames && from.frame % every != 0) {
-        if (fs::remove(frameFileName(mDir, from.frame, mRun.scene().output.format), ec)) --mWritten;
+        if (fs::remove(frameFileName(mDir, mRun.scene().output.startFrame + from.frame, mRun.scene().output.format), ec))
+            --mWritten;
     }
 }
 
@@ -106,7 +107,8 @@ void RunFolder::writeFrameFile()
 {
     const OutputFormat format = mRun.scene().output.format;
     const ClothState& state = mRun.simulation().state;
-    writeFrame(frameFileName(mDir, mRun.frame(), format), format, state.x, mRun.model().rest.triangles, &state.v);
+    writeFrame(frameFileName(mDir, mRun.scene().output.startFrame + mRun.frame(), format), format, state.x,
+               mRun.model().rest.triangles, &state.v);
     ++mWritten;
 }
 

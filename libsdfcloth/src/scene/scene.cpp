@@ -629,12 +629,13 @@ public:
 
     OutputDesc output(const Json& v, const std::string& path) const
     {
-        checkKeys(v, path, {"format", "every", "checkpoint_every"});
+        checkKeys(v, path, {"format", "every", "start_frame", "checkpoint_every"});
         OutputDesc o;
         opt(v, path, "format", [&](const Json& x, const std::string& p) {
             o.format = enumValue<OutputFormat>(x, p, {{"obj", OutputFormat::Obj}, {"ply", OutputFormat::Ply}});
         });
         opt(v, path, "every", [&](const Json& x, const std::string& p) { o.every = int(integer(x, p, 1, kMaxFrames)); });
+        opt(v, path, "start_frame", [&](const Json& x, const std::string& p) { o.startFrame = int(integer(x, p, 0, kMaxFrames)); });
         opt(v, path, "checkpoint_every",
             [&](const Json& x, const std::string& p) { o.checkpointEvery = int(integer(x, p, 0, kMaxFrames)); });
         return o;

@@ -258,6 +258,9 @@ struct EffectsDesc {
 struct OutputDesc {
     OutputFormat format = OutputFormat::Obj;
     int every = 1; ///< write every n-th frame, >= 1
+    /// The number the rest state's frame file carries, >= 0: frame k of the run is written as
+    /// frame.<startFrame + k> (a shot's first frame, e.g. 1001). output.every counts run frames.
+    int startFrame = 0;
     /// `sdfcloth simulate` writes checkpoint.bin (run/checkpoint.h) every n-th frame, >= 0
     /// (0: only at frame 0, on interrupt and at the end).
     int checkpointEvery = 10;
