@@ -31,10 +31,10 @@ FIT = {
 }
 RESOLUTIONS = [128, 256, 512]
 SLICE_RES = 256
-# The meshes whose drop is in the slice: a character (thin limbs, a face), a smooth organic
-# shape, a part with holes and a CAD part with sharp creases. The other three repeat those
-# shapes; they run in the whole suite.
-SLICE_MESHES = ["ogre", "spot", "rocker-arm", "fandisk"]
+# The meshes whose drop is in the slice: a character (thin limbs, a face), a part with holes
+# and a CAD part with sharp creases. The other four repeat those shapes or smooth ones (which
+# the mannequin and the drape have too); they run in the whole suite, outside CI's 30 minutes.
+SLICE_MESHES = ["ogre", "rocker-arm", "fandisk"]
 SETTINGS = [None, "draft", "production", "hero"]
 
 FLOOR = {"sdf": {"plane": {}}}
