@@ -46,15 +46,8 @@ constexpr float kClearGrowthOfRadius = 0.25f;
 constexpr std::uint8_t kClearRetry = 8;
 /// A margin over the round-off of the corners' distances.
 constexpr float kNearShare = 0.99f;
-/// An element whose last search ended less than this times the thickness above the shell
-/// is searched again without a test (nor its holds' bookkeeping), until a search ends
-/// farther: its box and sphere reach the shell where the search ended, so the tests would
-/// fail. Exact either way: skipping a test only means searching, which culling must agree with.
-constexpr float kNearSearchThicknesses = 1.f;
-// mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections, kClearNear
-// the last search ended near the shell.
-enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2, kClearNear = 255 };
-static_assert(kClearWait + kClearRetry < kClearNear, "the wait states and kClearNear overlap");
+// mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections.
+enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
 
 /// Where an element's box reaches the shell, the boxes of its parts may not: an edge is split
 /// in halves, a face in quarters by its edge midpoints, this many times at most, only where a
@@ -390,11 +383,10 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         });
         if (s.culling) {
             // phi at the centres of the elements still to test (in element order, serially:
-            // a gather, cheap next to the sampling); not of those searched without a test.
+            // a gather, cheap next to the sampling).
             mCenterIndex.clear();
             for (std::size_t e = 0; e < nel; ++e)
-                if (mElementState[e] == kSearched && !(reuse && mClearState[e] == kClearNear))
-                    mCenterIndex.push_back(std::uint32_t(e));
+                if (mElementState[e] == kSearched) mCenterIndex.push_back(std::uint32_t(e));
             const std::size_t n = mCenterIndex.size();
             mCenterPoint.resize(n);
             mCenterSampled.resize(n);
@@ -439,7 +431,6 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             return true;
         };
         const float interior = s.interiorWeight;
-        const float nearSearch = elementLimit + kNearSearchThicknesses * s.thickness;
         const bool warmStart = !mWarmValid.empty();
         const bool sweep = s.continuous && xStart != nullptr;
         const BBox3f solidBounds = sweep ? sdf.wsBounds() : BBox3f{};
@@ -509,9 +500,8 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // whose band saturates before the sphere's radius: see Sdf::wsBoxFloor). Both
                 // are exact: a culled element has no point below the shell.
                 // (A centre already inside the shell rules the second test out.)
-                const bool tested = s.culling && !(reuse && mClearState[e] == kClearNear);
                 if (heldClear ||
-                    (tested && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
+                    (s.culling && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
                                    (mCenterPhi[e] >= elementLimit && boxClear(e))))) {
                     if (!heldClear) mElementState[e] = kCulled;
                     trySweep(false);
@@ -549,11 +539,6 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // solid reaches in between them (phi dips below the corners' interpolation).
                 const bool dips = hit.phi < interpolated - kLinearTolerance * mRadii[e];
                 mElementState[e] = (inside && dips && hit.phi < elementLimit && usable(hit.gradient)) ? kContact : kSearched;
-                if (reuse) {
-                    std::uint8_t& state = mClearState[e];
-                    if (hit.phi < nearSearch) state = kClearNear;
-                    else if (state == kClearNear) state = kClearNone;
-                }
                 trySweep(mElementState[e] == kContact);
             }
         });
