@@ -206,7 +206,7 @@ cases.append({"name": "rotating-box", "what": "box turning 90 deg in 1 s under a
 # numbers: docs/robustness.md). ctest passes the slice's among them only while they fail, so a
 # fix must update this list.
 DRAFT_FAILS = ("draft's 5 substeps: the stretch one substep of 2 ms leaves on a cloth hanging off a body "
-               "(drop-ogre-256-draft: p99 8.0%, max 23.5%; bounds 5% and 15%)")
+               "(drop-ogre-256-draft: p99 8.0%, max 23.2%; bounds 5% and 15%)")
 for c in cases:
     if c.get("quality") == "draft":
         c["expect"] = "fail"
