@@ -159,7 +159,9 @@ bool noDirection(const Vec3f& g)
 }
 
 /// Eq. 1 with a halving line search: phi never rises, and a step that cannot lower phi even at
-/// kMinStepFraction * L means a (local) minimum.
+/// kMinStepFraction * L means a (local) minimum; so does one that moves no weight by the
+/// tolerance and does not lower phi (the search would end by the tolerance after any shorter
+/// step, which could lower phi by at most that move times |grad phi|).
 ///
 /// Two additions keep normalised-gradient steps from stalling where phi is not smooth (a
 /// box's medial planes inside the solid, the sharp valley next to an edge or corner outside):

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 
 namespace fs = std::filesystem;
 
@@ -22,11 +23,13 @@ namespace {
 int framesValue(const std::string& value, const std::string& what)
 {
     // Digits only, as runOverrides writes them: no sign, no spaces, no exponent.
-    const bool digits = !value.empty() && value.size() <= 9 &&
+    const bool digits = !value.empty() && value.size() <= 10 &&
                         std::all_of(value.begin(), value.end(), [](char c) { return c >= '0' && c <= '9'; });
-    const int n = digits ? std::stoi(value) : 0;
-    if (n < 1) throw FormatError(what + ": override 'frames' = '" + value + "' is not a frame count >= 1");
-    return n;
+    const long long n = digits ? std::stoll(value) : 0;
+    if (n < 1 || n > std::numeric_limits<int>::max())
+        throw FormatError(what + ": override 'frames' = '" + value + "' is not a frame count in [1, " +
+                          std::to_string(std::numeric_limits<int>::max()) + "]");
+    return int(n);
 }
 
 } // namespace
