@@ -363,7 +363,7 @@ Simulation buildSimulation(const SceneDesc& scene)
         RigidTrack track = withKeyPath(scene, key + ".keys", [&] { return makeTrack(k.keys, false); });
         effects.push_back(withKeyPath(scene, key, [&] { return makePinEffect(model, k.vertices, track); }));
     }
-    if (fx.tethers && fx.stretch && !(fx.pins.empty() && fx.kinematicPins.empty()))
+    if (buildsTethers(fx))
         effects.push_back(withKeyPath(scene, "effects.tethers", [&] { return makeTetherEffect(model, *fx.tethers); }));
     for (std::size_t i = 0; i < fx.colliders.size(); ++i) {
         const ColliderDesc& c = fx.colliders[i];

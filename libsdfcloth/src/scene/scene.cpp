@@ -795,7 +795,7 @@ std::string describeScene(const SceneDesc& s)
     if (e.bending) o << "bending: " << toString(e.bending->model) << ", compliance " << formatNumber(e.bending->compliance) << " 1/(N m)\n";
     for (const auto& p : e.pins) o << "pin: " << p.vertices.size() << " vertices\n";
     for (const auto& p : e.kinematicPins) o << "kinematic pin: " << p.vertices.size() << " vertices, " << keysText(p.keys, false) << "\n";
-    if (e.tethers && e.stretch && !(e.pins.empty() && e.kinematicPins.empty()))
+    if (buildsTethers(e))
         o << "tethers: to the nearest pin, slack " << formatNumber(e.tethers->slack) << "\n";
     for (const auto& c : e.colliders) {
         o << "collider: ";

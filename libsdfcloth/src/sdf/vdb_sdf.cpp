@@ -560,8 +560,9 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
     // voxels: both need cubic voxels, the index axes' world images orthogonal and of one length
     // (OpenVDB's own level-set check asks the same; Transform::hasUniformScale is not used: it
     // calls a rotated 1 cm grid non-uniform).
+    const double cubeSide = std::cbrt(std::fabs(det)); // the voxel's edge, m
     {
-        const double h = std::cbrt(std::fabs(det));
+        const double h = cubeSide;
         double worst = 0.0;
         for (int c = 0; c < 3; ++c) {
             for (int k = c; k < 3; ++k) {
@@ -616,7 +617,7 @@ VdbSdf::VdbSdf(openvdb::FloatGrid::ConstPtr grid, const VdbSdfSettings& settings
     for (int n = 0; n < 9; ++n) d.m[n] = float(inv[n]);
     for (int n = 0; n < 3; ++n) d.t[n] = float(o[n]);
     d.axisAligned = inv[1] == 0 && inv[2] == 0 && inv[3] == 0 && inv[5] == 0 && inv[6] == 0 && inv[7] == 0;
-    d.voxelSize = std::cbrt(std::fabs(det));
+    d.voxelSize = cubeSide;
 
     const openvdb::CoordBBox ib = grid->evalActiveVoxelBoundingBox();
     if (!ib.empty()) {

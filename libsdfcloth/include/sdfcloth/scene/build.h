@@ -30,9 +30,10 @@ struct Simulation {
 SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index);
 
 /// Builds the cloth (rectangle or mesh file), then the effects in a fixed order: gravity,
-/// wind, stretch, shear, bending, pins, kinematic pins (each in file order), tethers,
-/// colliders (in file order), the strain limit, damping. Each collider gets its desc's settings, its label (the shape's name or the .vdb
-/// file name) and its motion, and is listed in Simulation::colliders. Throws the library's
+/// wind, stretch, shear, bending, pins, kinematic pins (each in file order), tethers
+/// (buildsTethers), colliders (in file order), the strain limit, damping. Each collider gets
+/// its desc's settings, its label (the shape's name or the .vdb file name) and its motion, and
+/// is listed in Simulation::colliders. Throws the library's
 /// typed errors (a .vdb that is not a level set, vertex indices out of range for a mesh cloth,
 /// ...), messages naming the scene's key path where they can.
 Simulation buildSimulation(const SceneDesc& scene);

@@ -255,6 +255,12 @@ struct EffectsDesc {
     std::vector<ColliderDesc> colliders;
 };
 
+/// Whether the build makes the tether effect: tethers on, a stretch effect, and some pin.
+inline bool buildsTethers(const EffectsDesc& e)
+{
+    return e.tethers && e.stretch && !(e.pins.empty() && e.kinematicPins.empty());
+}
+
 struct OutputDesc {
     OutputFormat format = OutputFormat::Obj;
     int every = 1; ///< write every n-th frame, >= 1
