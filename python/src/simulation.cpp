@@ -5,6 +5,7 @@
 
 #include <sdfcloth/io/frame_writer.h>
 #include <sdfcloth/run/run.h>
+#include <sdfcloth/run/run_folder.h>
 #include <sdfcloth/scene/build.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
@@ -245,7 +246,7 @@ void bindSimulation(py::module_& m)
              "PLY with normals and velocities vx vy vz in m/s; format None: the scene's output.format), atomically.")
         .def("frame_file_name",
              [](const PySimulation& s, py::object dir, std::optional<int> frame) {
-                 return frameFileName(fspath(dir), s.scene().output.startFrame + (frame ? *frame : s.frame()), s.scene().output.format);
+                 return sdfcloth::RunFolder::framePath(fspath(dir), s.scene(), frame ? *frame : s.frame());
              },
              py::arg("dir"), py::arg("frame") = py::none(),
              "'<dir>/frame.0001.obj': the CLI's file name for run frame `frame` (default: the current one), numbered from "

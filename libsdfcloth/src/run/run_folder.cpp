@@ -56,6 +56,11 @@ void RunFolder::removeRun(const std::string& dir)
     }
 }
 
+std::string RunFolder::framePath(const std::string& dir, const SceneDesc& scene, int runFrame)
+{
+    return frameFileName(dir, scene.output.startFrame + runFrame, scene.output.format);
+}
+
 std::string RunFolder::checkpointPath(const std::string& dir) { return (fs::path(dir) / "checkpoint.bin").string(); }
 
 RunFolder::RunFolder(Run& run, std::string dir, std::optional<Origin> origin, int)
@@ -98,16 +103,14 @@ RunFolder::RunFolder(Run& run, std::string dir, Origin origin, const Checkpoint&
     // longer run, which writes no file there: that one goes, so the folder is the longer run's.
     const int every = std::max(1, mRun.scene().output.every);
     if (from.frame == from.frames && mRun.scene().frames > from.frames && from.frame % every != 0) {
-        if (fs::remove(frameFileName(mDir, mRun.scene().output.startFrame + from.frame, mRun.scene().output.format), ec))
-            --mWritten;
+        if (fs::remove(framePath(mDir, mRun.scene(), from.frame), ec)) --mWritten;
     }
 }
 
 void RunFolder::writeFrameFile()
 {
-    const OutputFormat format = mRun.scene().output.format;
     const ClothState& state = mRun.simulation().state;
-    writeFrame(frameFileName(mDir, mRun.scene().output.startFrame + mRun.frame(), format), format, state.x,
+    writeFrame(framePath(mDir, mRun.scene(), mRun.frame()), mRun.scene().output.format, state.x,
                mRun.model().rest.triangles, &state.v);
     ++mWritten;
 }

@@ -59,6 +59,9 @@ public:
     /// The frame the folder started from: 0, or the resumed checkpoint's.
     int firstFrame() const { return mFirst; }
 
+    /// The frame file of run frame `runFrame` of `scene` in `dir`: numbered from
+    /// output.start_frame, in output.format (frameFileName).
+    static std::string framePath(const std::string& dir, const SceneDesc& scene, int runFrame);
     /// The path of checkpoint.bin in `dir`.
     static std::string checkpointPath(const std::string& dir);
     /// The files a run wrote in `dir` (frame.<digits>.obj|ply, metrics.csv, jitter.csv,
