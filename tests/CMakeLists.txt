@@ -89,6 +89,13 @@ add_test(NAME layers.ABackIncludeIsReported
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DEXTRA_FILE=${CMAKE_CURRENT_SOURCE_DIR}/layers/sim_includes_scene.h -DEXTRA_MODULE=sim
                  -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+# The build's own enforcement: a sim source sees only sim's headers and those below it
+# (libsdfcloth/CMakeLists.txt, "layers"), so the same back-include does not compile.
+add_test(NAME layers.ABackIncludeDoesNotCompile
+         COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -I${SDFCLOTH_LAYER_ROOT}/sim/include
+                 -x c++ ${CMAKE_CURRENT_SOURCE_DIR}/layers/sim_includes_scene.h)
+set_tests_properties(layers.ABackIncludeDoesNotCompile PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "sdfcloth/scene/scene[.]h: No such file")
 set_tests_properties(layers.NoModuleIncludesOneAboveIt PROPERTIES LABELS unit)
 set_tests_properties(layers.ABackIncludeIsReported PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "sim_includes_scene[.]h: #include <sdfcloth/scene/scene[.]h>: 'sim' may not include 'scene', which is above it")

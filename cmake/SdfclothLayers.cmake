@@ -1,0 +1,23 @@
+# sdfcloth_read_layers(<doc> <out_var>): the library's modules, lowest first, read from the one
+# line of <doc> (docs/ARCHITECTURE.md) that starts "Layers, lowest first:" and names them in
+# backticks. The build (libsdfcloth/CMakeLists.txt) and the include check (CheckLayers.cmake)
+# both read the order here, so the page and the build cannot disagree. Fails (a fatal error)
+# when the line is missing, repeated or names fewer than two modules.
+function(sdfcloth_read_layers doc out_var)
+  file(STRINGS "${doc}" _lines ENCODING UTF-8 REGEX "^Layers, lowest first:")
+  list(LENGTH _lines _count)
+  if(NOT _count EQUAL 1)
+    message(FATAL_ERROR "sdfcloth layers: ${doc} must have exactly one line starting \"Layers, lowest first:\" (found ${_count})")
+  endif()
+  string(REGEX MATCHALL "`[a-z_]+`" _ticked "${_lines}")
+  set(_layers "")
+  foreach(_t IN LISTS _ticked)
+    string(REPLACE "`" "" _t "${_t}")
+    list(APPEND _layers "${_t}")
+  endforeach()
+  list(LENGTH _layers _n)
+  if(_n LESS 2)
+    message(FATAL_ERROR "sdfcloth layers: ${doc}'s layer line names ${_n} modules")
+  endif()
+  set(${out_var} "${_layers}" PARENT_SCOPE)
+endfunction()
