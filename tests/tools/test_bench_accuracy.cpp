@@ -246,6 +246,11 @@ TEST(QualityPreset, SceneKeyFillsOnlyWhatTheFileLeavesOut)
     SceneDesc plain = parseScene(base, "", "s.json");
     EXPECT_FALSE(plain.quality);
     EXPECT_EQ(plain.substeps, 20);
+    // The parser records the file's own quality knobs, with their values, as an overlay.
+    EXPECT_FALSE(plain.fileSubsteps);
+    const ColliderQualityKnobs& fileKnobs = plain.effects.colliders[0].fileKnobs;
+    EXPECT_EQ(fileKnobs.iterations, 7);
+    EXPECT_FALSE(fileKnobs.contacts || fileKnobs.response || fileKnobs.optimizer || fileKnobs.culling);
 
     const auto with = [&](const std::string& extra) {
         return parseScene("{" + extra + base.substr(1), "", "s.json");
@@ -260,10 +265,15 @@ TEST(QualityPreset, SceneKeyFillsOnlyWhatTheFileLeavesOut)
     SceneDesc e = with(R"("quality": "hero", "substeps": 3, )");
     EXPECT_EQ(e.substeps, 3) << "the file's own key wins";
     EXPECT_EQ(e.effects.colliders[0].settings.detect.search.optimizer, qualitySettings(QualityPreset::Hero).optimizer);
-    // The command line (overrideGiven) wins over the file.
+    // The command line (overrideFile) wins over the file.
     applyQualityPreset(e, QualityPreset::Draft, true);
     EXPECT_EQ(e.substeps, draft.substeps);
     EXPECT_EQ(e.effects.colliders[0].settings.detect.search.iterations, draft.iterations);
+    // A preset applied under the file again gives the file's keys back.
+    applyQualityPreset(e, QualityPreset::Production);
+    EXPECT_EQ(e.substeps, 3);
+    EXPECT_EQ(e.effects.colliders[0].settings.detect.search.iterations, 7);
+    EXPECT_EQ(e.effects.colliders[0].settings.detect.search.optimizer, qualitySettings(QualityPreset::Production).optimizer);
     EXPECT_THROW(with(R"("quality": "best", )"), ValueError);
     EXPECT_EQ(qualityPresetFromString("production"), QualityPreset::Production);
     EXPECT_THROW(qualityPresetFromString("x"), ValueError);

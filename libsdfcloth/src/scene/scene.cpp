@@ -111,18 +111,23 @@ ContactSet qualityContacts(const SceneDesc& scene, const ColliderDesc& c, const 
     return qualityElementSagitta(scene, c) <= 0.25f * c.settings.detect.thickness ? ContactSet::Vertex : qs.contacts;
 }
 
-void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven)
+void overlay(ColliderSettings& s, const ColliderQualityKnobs& k)
+{
+    if (k.contacts) s.detect.set = *k.contacts;
+    if (k.response) s.response = *k.response;
+    if (k.optimizer) s.detect.search.optimizer = *k.optimizer;
+    if (k.iterations) s.detect.search.iterations = *k.iterations;
+    if (k.culling) s.detect.culling = *k.culling;
+}
+
+void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideFile)
 {
     const QualitySettings qs = qualitySettings(q);
-    const bool o = overrideGiven;
     scene.quality = q;
-    if (o || !scene.substepsGiven) scene.substeps = qs.substeps;
+    scene.substeps = scene.fileSubsteps && !overrideFile ? *scene.fileSubsteps : qs.substeps;
     for (ColliderDesc& c : scene.effects.colliders) {
-        if (o || !c.given.contacts) c.settings.detect.set = qualityContacts(scene, c, qs);
-        if (o || !c.given.response) c.settings.response = qs.response;
-        if (o || !c.given.optimizer) c.settings.detect.search.optimizer = qs.optimizer;
-        if (o || !c.given.iterations) c.settings.detect.search.iterations = qs.iterations;
-        if (o || !c.given.culling) c.settings.detect.culling = qs.culling;
+        overlay(c.settings, {qualityContacts(scene, c, qs), qs.response, qs.optimizer, qs.iterations, qs.culling});
+        if (!overrideFile) overlay(c.settings, c.fileKnobs);
     }
 }
 
@@ -577,12 +582,12 @@ public:
                 });
                 opt(x[i], q, "search", [&](const Json& y, const std::string& r) {
                     colliderSearch(y, r, cd);
-                    c.given.optimizer = y.contains("optimizer");
-                    c.given.iterations = y.contains("iterations");
-                    c.given.culling = y.contains("culling");
+                    if (y.contains("optimizer")) c.fileKnobs.optimizer = cd.search.optimizer;
+                    if (y.contains("iterations")) c.fileKnobs.iterations = cd.search.iterations;
+                    if (y.contains("culling")) c.fileKnobs.culling = cd.culling;
                 });
-                c.given.contacts = x[i].contains("contacts");
-                c.given.response = x[i].contains("response");
+                if (x[i].contains("contacts")) c.fileKnobs.contacts = cd.set;
+                if (x[i].contains("response")) c.fileKnobs.response = cs.response;
                 opt(x[i], q, "interpolation", [&](const Json& y, const std::string& r) {
                     auto* vdb = std::get_if<VdbColliderDesc>(&c.shape);
                     const SdfInterpolation m = enumValue<SdfInterpolation>(
@@ -704,8 +709,8 @@ public:
         });
         opt(root, "", "frames", [&](const Json& x, const std::string& p) { s.frames = int(integer(x, p, 1, kMaxFrames)); });
         opt(root, "", "substeps", [&](const Json& x, const std::string& p) { s.substeps = int(integer(x, p, 1, kMaxSubsteps)); });
-        s.substepsGiven = root.contains("substeps");
-        if (!s.substepsGiven)
+        if (root.contains("substeps")) s.fileSubsteps = s.substeps;
+        else
             s.substeps = int(std::min<double>(kMaxSubsteps, std::max(1.0, std::ceil(s.frameDtS() / kDefaultSubstepS - 1e-9))));
         s.cloth = cloth(require(root, "", "cloth"), "cloth");
         s.material.bending = defaultBending(s.cloth);

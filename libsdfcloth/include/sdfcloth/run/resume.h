@@ -19,7 +19,7 @@ namespace sdfcloth {
 ///   "frames"   scene.frames, an integer >= 1
 ///   "format"   output.format: "obj" or "ply"
 ///   "quality"  a preset name (qualityPresetFromString): applyQualityPreset, every knob of the
-///              preset winning over the scene's own (overrideGiven), as a command line wins
+///              preset winning over the scene's own (overrideFile), as a command line wins
 using RunOverrides = std::vector<std::pair<std::string, std::string>>;
 
 /// The overrides list of the given values: frames 0, empty format and quality are "not given".

@@ -217,16 +217,25 @@ struct ColliderSampleDesc {
     VdbReadPath readPath = VdbReadPath::NanoVdb;                  ///< the collider's "read_path"
 };
 
-/// Which of a collider's quality knobs the scene file set itself (a quality preset changes only
-/// the others).
-struct ColliderKeysGiven {
-    bool contacts = false, response = false, optimizer = false, iterations = false, culling = false;
+/// The collider knobs a quality preset sets, as an overlay: a set field replaces the value
+/// under it, an unset one leaves it (overlay()). A preset's are all set; a scene file's are
+/// the keys it has.
+struct ColliderQualityKnobs {
+    std::optional<ContactSet> contacts;        ///< "contacts"
+    std::optional<ContactResponse> response;   ///< "response"
+    std::optional<ContactOptimizer> optimizer; ///< "search.optimizer"
+    std::optional<int> iterations;             ///< "search.iterations"
+    std::optional<bool> culling;               ///< "search.culling"
 };
+/// Writes each set field of `k` into `s`.
+void overlay(ColliderSettings& s, const ColliderQualityKnobs& k);
 
 struct ColliderDesc {
     ColliderShape shape;
     std::optional<ColliderSampleDesc> sample; ///< set: an analytic shape read from a sampled grid
-    ColliderKeysGiven given; ///< filled by the parser; all false for a desc built in code
+    /// The quality knobs the scene file set itself, with their values (filled by the parser;
+    /// empty for a desc built in code): a preset goes under them (applyQualityPreset).
+    ColliderQualityKnobs fileKnobs;
     /// The collider's keys ("thickness", "friction", "static_friction", "dynamic_friction",
     /// "contacts", "response", "search", "margin", "max_contacts", "element_slack",
     /// "max_depenetration_speed"), checked by ColliderSettings::check(). The parser starts the
@@ -337,7 +346,8 @@ struct SceneDesc {
     MetricsDesc metrics;
     /// The quality preset in force (the "quality" key, or applyQualityPreset), if any.
     std::optional<QualityPreset> quality;
-    bool substepsGiven = false; ///< the file set "substeps" (filled by the parser)
+    /// The file's "substeps" key, if it has one (filled by the parser): a preset goes under it.
+    std::optional<int> fileSubsteps;
 
     double frameDtS() const { return 1.0 / frameRateHz; }
     double substepDtS() const { return 1.0 / (frameRateHz * substeps); }
@@ -355,12 +365,12 @@ SceneDesc loadScene(const std::string& path);
 SceneDesc parseScene(const std::string& jsonText, const std::string& baseDir,
                      const std::string& sourceName);
 
-/// Applies preset `q` to `scene` and sets scene.quality = q. By default (the scene's "quality"
-/// key) only the knobs of QualitySettings the file did not set itself (substepsGiven,
-/// ColliderDesc::given) take the preset's value; with overrideGiven (`simulate --quality`: the
-/// command line wins, as --frames does) every one of them does. Applying a second preset
-/// replaces the first.
-void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideGiven = false);
+/// Applies preset `q` to `scene` and sets scene.quality = q: the preset's knobs (substeps, and
+/// each collider's ColliderQualityKnobs) replace the defaults, and by default (the scene's
+/// "quality" key) the file's own keys (fileSubsteps, ColliderDesc::fileKnobs) go over them
+/// again. With overrideFile (`simulate --quality`: the command line wins, as --frames does) the
+/// preset's knobs replace the file's too. Applying a second preset replaces the first.
+void applyQualityPreset(SceneDesc& scene, QualityPreset q, bool overrideFile = false);
 
 /// A few lines summarising the scene: cloth, material and each effect with its units.
 std::string describeScene(const SceneDesc& scene);
