@@ -292,6 +292,7 @@ public:
     }
     float gradientBound() const override { return mInner->gradientBound(); }
     float wsBoxFloor(const BBox3f& box, float level) const override { return mInner->wsBoxFloor(box, level); }
+    float valueCeiling() const override { return mInner->valueCeiling(); }
     BBox3f wsBounds() const override { return mInner->wsBounds(); }
     std::string describe() const override { return mInner->describe() + ", per-query reads"; }
 

@@ -487,6 +487,7 @@ public:
     void wsSample(const Vec3f* p, std::size_t n, float* phi, Vec3f* g) const override { mInner.wsSample(p, n, phi, g); }
     float gradientBound() const override { return mInner.gradientBound(); }
     float wsBoxFloor(const BBox3f& box, float level) const override { return mInner.wsBoxFloor(box, level); }
+    float valueCeiling() const override { return mInner.valueCeiling(); }
     BBox3f wsBounds() const override { return mInner.wsBounds(); }
     std::string describe() const override { return mInner.describe(); }
 

@@ -167,6 +167,10 @@ TEST(VdbSdf, SaturatesOutsideTheBandWithZeroGradientAndNeverNaN)
             const VdbSdf sdf(grid, {interp, path, far});
             const float bg = sdf.background();
             EXPECT_FLOAT_EQ(bg, 3 * kVoxel);
+            // No value exceeds the ceiling: the background, padded for the kernels' round-off.
+            const float ceiling = sdf.valueCeiling();
+            EXPECT_GE(ceiling, bg);
+            EXPECT_LE(ceiling, bg + 1e-4f * (bg + kVoxel));
             Vec3f g{1, 1, 1};
             if (!far) {
                 // Without a far field deep inside is as flat as outside: what the far field fixes.
@@ -188,6 +192,7 @@ TEST(VdbSdf, SaturatesOutsideTheBandWithZeroGradientAndNeverNaN)
             for (float r = 1.f; r < 1.3f; r += 0.001f) {
                 const float v = sdf.wsValueAndGradient({0.1f + r, -0.2f + 0.013f, 0.05f + 0.007f}, &g);
                 EXPECT_LE(v, bg * (1.f + 1e-6f)); // interpolating equal values may round by an ulp
+                EXPECT_LE(v, ceiling);
                 EXPECT_LE(length(g), 1.05f);
             }
           }

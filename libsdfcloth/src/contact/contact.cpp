@@ -46,8 +46,15 @@ constexpr float kClearGrowthOfRadius = 0.25f;
 constexpr std::uint8_t kClearRetry = 8;
 /// A margin over the round-off of the corners' distances.
 constexpr float kNearShare = 0.99f;
-// mClearState values: 0 try a grown box, 1 holds one, 2 + k wait k more detections.
+// mClearState, low 4 bits: 0 try a grown box, 1 holds one, 2 + k wait k more detections; high
+// bits: how many more detections skip the box test (kBoxRetry after it failed).
 enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
+/// An element whose box test (tight box and parts) failed is searched without it for this many
+/// detections, then tested again. A box that reaches below the shell (an element resting on
+/// the surface) fails detection after detection, and its test cost half a search; the skipped
+/// tests only ever spare a search, so no contact depends on them.
+constexpr std::uint8_t kBoxRetry = 3;
+constexpr int kBoxRetryShift = 4;
 
 /// Where an element's box reaches the shell, the boxes of its parts may not: an edge is split
 /// in halves, a face in quarters by its edge midpoints, this many times at most, only where a
@@ -382,11 +389,19 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             }
         });
         if (s.culling) {
-            // phi at the centres of the elements still to test (in element order, serially:
-            // a gather, cheap next to the sampling).
+            // phi at the centres of the elements still to test where the centre test can pass
+            // (the field rises above the shell by gradientBound times the radius somewhere:
+            // not on a grid whose band is narrower than that); NaN, not sampled, elsewhere. In
+            // element order, serially: a gather, cheap next to the sampling.
+            const float ceiling = sdf.valueCeiling();
             mCenterIndex.clear();
-            for (std::size_t e = 0; e < nel; ++e)
-                if (mElementState[e] == kSearched) mCenterIndex.push_back(std::uint32_t(e));
+            for (std::size_t e = 0; e < nel; ++e) {
+                if (mElementState[e] != kSearched) continue;
+                if (canCull(ceiling, BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound))
+                    mCenterIndex.push_back(std::uint32_t(e));
+                else
+                    mCenterPhi[e] = std::numeric_limits<float>::quiet_NaN();
+            }
             const std::size_t n = mCenterIndex.size();
             mCenterPoint.resize(n);
             mCenterSampled.resize(n);
@@ -405,6 +420,10 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             for (int k = 0; k < count; ++k) p[k] = x[v[k]], box.expand(p[k]);
             if (reuse) {
                 std::uint8_t& state = mClearState[e];
+                if (state >> kBoxRetryShift) {
+                    state = std::uint8_t(state - (1 << kBoxRetryShift));
+                    return false;
+                }
                 if (state == kClearNone) {
                     const float grow = std::max(s.thickness, kClearGrowthOfRadius * mRadii[e]);
                     const Vec3f g{grow, grow, grow};
@@ -421,7 +440,10 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             }
             float floor = sdf.wsBoxFloor(box, elementLimit);
             if (!(floor >= elementLimit)) floor = partsFloor(sdf, p, count, elementLimit, kSplitDepth);
-            if (!(floor >= elementLimit)) return false;
+            if (!(floor >= elementLimit)) {
+                if (reuse) mClearState[e] = std::uint8_t(mClearState[e] | (kBoxRetry << kBoxRetryShift));
+                return false;
+            }
             // Clear while no corner moves farther than the bound allows (Sdf::wsBoxFloor).
             const float allow = kNearShare * (floor - elementLimit) / gradientBound;
             if (reuse && elementLimit > 0.f && allow > 0.f) {
@@ -499,10 +521,19 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // or else where the shape bounds phi over the element's box from below (a grid
                 // whose band saturates before the sphere's radius: see Sdf::wsBoxFloor). Both
                 // are exact: a culled element has no point below the shell.
-                // (A centre already inside the shell rules the second test out.)
+                // (A centre, or for an element whose centre was not sampled a corner, already
+                // inside the shell rules the second test out: the box holds it.)
+                const auto cornersAbove = [&] {
+                    const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
+                    const int count = e < ne ? 2 : 3;
+                    bool above = true;
+                    for (int k = 0; k < count; ++k) above = above && mVertexPhi[v[k]] >= elementLimit;
+                    return above;
+                };
                 if (heldClear ||
                     (s.culling && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
-                                   (mCenterPhi[e] >= elementLimit && boxClear(e))))) {
+                                   ((mCenterPhi[e] == mCenterPhi[e] ? mCenterPhi[e] >= elementLimit : cornersAbove()) &&
+                                    boxClear(e))))) {
                     if (!heldClear) mElementState[e] = kCulled;
                     trySweep(false);
                     continue;

@@ -50,7 +50,9 @@ ValueFloor::ValueFloor(const openvdb::FloatGrid& grid, std::size_t maxCells)
     for (int a = 0; a < 3; ++a) mDim[a] = hi[a] - lo[a] + 1;
     mCellMin.assign(std::size_t(cells), mBackground);
     mSlot.assign(std::size_t(cells), -1);
+    float ceiling = mBackground;
     for (const Tile& t : tiles) {
+        ceiling = std::max(ceiling, t.value);
         const openvdb::Coord a(cellOf(t.bbox.min().x()), cellOf(t.bbox.min().y()), cellOf(t.bbox.min().z()));
         const openvdb::Coord b(cellOf(t.bbox.max().x()), cellOf(t.bbox.max().y()), cellOf(t.bbox.max().z()));
         for (int i = a.x(); i <= b.x(); ++i)
@@ -63,12 +65,14 @@ ValueFloor::ValueFloor(const openvdb::FloatGrid& grid, std::size_t maxCells)
     // Each leaf writes its own cell and slot: no two leaves share one, so the result does not
     // depend on the thread count.
     mBlockMin.resize(leaves.size());
+    std::vector<float> leafMax(leaves.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t n = r.begin(); n != r.end(); ++n) {
             const float* v = leaves[n]->buffer().data();
             std::array<float, 64>& blocks = mBlockMin[n];
             blocks.fill(std::numeric_limits<float>::infinity());
             float all = std::numeric_limits<float>::infinity();
+            float most = -std::numeric_limits<float>::infinity();
             for (int i = 0; i < 8; ++i)
                 for (int j = 0; j < 8; ++j)
                     for (int k = 0; k < 8; ++k) {
@@ -76,13 +80,17 @@ ValueFloor::ValueFloor(const openvdb::FloatGrid& grid, std::size_t maxCells)
                         float& b = blocks[((i >> 1) << 4) | ((j >> 1) << 2) | (k >> 1)];
                         b = x < b ? x : b;
                         all = x < all ? x : all;
+                        most = x > most ? x : most;
                     }
+            leafMax[n] = most;
             const openvdb::Coord o = leaves[n]->origin();
             const std::size_t c = cellIndex(cellOf(o.x()) - lo.x(), cellOf(o.y()) - lo.y(), cellOf(o.z()) - lo.z());
             mCellMin[c] = all;
             mSlot[c] = std::int32_t(n);
         }
     });
+    for (const float m : leafMax) ceiling = std::max(ceiling, m);
+    mCeiling = ceiling;
 }
 
 float ValueFloor::leastAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, float level) const

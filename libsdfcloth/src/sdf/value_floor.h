@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace sdfcloth::detail {
@@ -40,12 +41,16 @@ public:
     /// says nothing. Reads at most (hi - lo) / 8 + 2 cells per axis; stops at the first value
     /// below level.
     float leastAtLeast(const openvdb::Coord& lo, const openvdb::Coord& hi, float level) const;
+    /// The largest value of the grid: its background, tiles and voxels, active and inactive;
+    /// +infinity when empty().
+    float ceiling() const { return mCeiling; }
     std::size_t memoryBytes() const;
 
 private:
     openvdb::Coord mOrigin; ///< cell coordinates (index >> 3) of cell (0, 0, 0)
     int mDim[3] = {0, 0, 0};
     float mBackground = 0.f;
+    float mCeiling = std::numeric_limits<float>::infinity();
     std::vector<float> mCellMin;          ///< (cells) in cellIndex() order: k fastest
     std::vector<std::int32_t> mSlot;      ///< (cells) the cell's leaf in mBlockMin, -1 for a tile
     std::vector<std::array<float, 64>> mBlockMin; ///< (leaves) minima of the 2^3 blocks

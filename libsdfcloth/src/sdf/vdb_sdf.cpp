@@ -953,6 +953,14 @@ std::string VdbSdf::describe() const
 
 float VdbSdf::gradientBound() const { return 1.7320508f; }
 
+float VdbSdf::valueCeiling() const
+{
+    // Trilinear and B-spline weights are a partition of unity, >= 0: the interpolant is a convex
+    // combination of the values it reads, up to the round-off of the sum (wsBoxFloor's pad).
+    const float c = mImpl->floor.ceiling();
+    return c + 1e-5f * (std::fabs(c) + float(mImpl->voxelSize));
+}
+
 const openvdb::FloatGrid& VdbSdf::grid() const { return *mImpl->grid; }
 const VdbSdfSettings& VdbSdf::settings() const { return mImpl->settings; }
 double VdbSdf::voxelSize() const { return mImpl->voxelSize; }

@@ -67,6 +67,12 @@ public:
     /// phi <= thickness from above, so the bound is not needed inside).
     virtual float gradientBound() const { return 1.f; }
 
+    /// No point's phi exceeds this, world units (the default: +infinity, for distances that
+    /// grow without bound). A narrow-band grid saturates at its background, so no centre test
+    /// (phi at an element's centre against gradientBound() times its radius) can pass for an
+    /// element wider than that: culling samples no centre there and goes to wsBoxFloor.
+    virtual float valueCeiling() const { return std::numeric_limits<float>::infinity(); }
+
     /// A lower bound of phi over the world box [world units] when the shape can show one of at
     /// least level: a value >= level with phi >= it at every point of the box. Any value below
     /// level (the default: -infinity) says nothing. An element inside the box cannot touch the

@@ -111,6 +111,9 @@ public:
     /// voxels per axis, the least of the trilinear interpolant over the box itself (exact: see
     /// the source), or of the B-spline's voxels.
     float wsBoxFloor(const BBox3f& wsBox, float level) const override;
+    /// The largest voxel, tile or background value, padded for the round-off of the kernels'
+    /// weighted sums; +infinity for a grid without a value floor.
+    float valueCeiling() const override;
     /// World box of the active voxels (the narrow band).
     BBox3f wsBounds() const override;
     /// sqrt(3): per axis the interpolant's slope is at most one sample difference per voxel,
