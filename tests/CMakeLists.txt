@@ -3,6 +3,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Extra compile options for the test programs alone (not the library they test): the sanitizer
+# build (tools/sanitize.sh) builds them at -O0, three times faster to compile.
+set(SDFCLOTH_TEST_COMPILE_OPTIONS "" CACHE STRING "Extra compile options of the test programs")
+add_compile_options(${SDFCLOTH_TEST_COMPILE_OPTIONS})
+
 # Meshes shared by the team live in ../shared/data/meshes beside the checkout. Tests that need
 # them carry the "shared" label and report themselves skipped when the folder is missing.
 get_filename_component(SDFCLOTH_SHARED_MESHES "${PROJECT_SOURCE_DIR}/../shared/data/meshes" ABSOLUTE)
@@ -95,7 +100,7 @@ add_test(NAME layers.ABackIncludeDoesNotCompile
          COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -I${SDFCLOTH_LAYER_ROOT}/sim/include
                  -x c++ ${CMAKE_CURRENT_SOURCE_DIR}/layers/sim_includes_scene.h)
 set_tests_properties(layers.ABackIncludeDoesNotCompile PROPERTIES LABELS unit
-  PASS_REGULAR_EXPRESSION "sdfcloth/scene/scene[.]h: No such file")
+  PASS_REGULAR_EXPRESSION "sdfcloth/scene/scene[.]h: No such file;sdfcloth/scene/scene[.]h' file not found")
 set_tests_properties(layers.NoModuleIncludesOneAboveIt PROPERTIES LABELS unit)
 set_tests_properties(layers.ABackIncludeIsReported PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "sim_includes_scene[.]h: #include <sdfcloth/scene/scene[.]h>: 'sim' may not include 'scene', which is above it")

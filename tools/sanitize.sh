@@ -12,13 +12,17 @@
 #                            loops Resume.Killed* (75-85 s each: the checkpoint and resume paths
 #                            run under ASan in Checkpoint.* and Resume.InterruptedRun..., the
 #                            bake's atomic write in AtomicFile.* and SdfbakeCli.*), and the
-#                            long drapes of the solver and contact tests (100-215 s each in an
-#                            ASan run on the 2-core VM while it also did other work: BuildSimulation.DrapeOnASphere... and
-#                            .UndampedSwinging..., HardContacts.ThinRod, .SharpBoxEdge and the
-#                            200-step bitwise run; the same solver, contact and response code
-#                            runs under ASan in HardContacts.ConeTip, .WarmStarts..., DeepInside.*,
-#                            ExtremeParameters.* and the short BuildSimulation.* tests, and the
-#                            threaded determinism under TSan);
+#                            long drapes and determinism runs of the solver, contact, far-field
+#                            and bake tests (10-215 s each under ASan: BuildSimulation.DrapeOnASphere...,
+#                            .UndampedSwinging... and .DragPlaneIsBitwise..., HardContacts.ThinRod,
+#                            .SharpBoxEdge, .ConeTip and the 200-step bitwise run, four of the six
+#                            DeepInside.* runs, three ExtremeParameters.*, JitterClaim.*,
+#                            VdbSdf.FarFieldGivesDistance..., Bake.BitwiseDeterministic... and
+#                            .WindingSignOnClosedMesh...; the same solver, contact, response,
+#                            far-field and bake code runs under ASan in HardContacts.WarmStarts...,
+#                            DeepInside.FarFieldPushes..., the other ExtremeParameters.*, the short
+#                            BuildSimulation.*, VdbSdf.* and Bake.* tests, and the threaded
+#                            determinism under TSan);
 #                            SANITIZE_LABELS='unit|hard|fuzz' adds the stability suite (10 more
 #                            minutes of 2 cores); any sanitizer report fails the run
 #   tools/sanitize.sh fuzz   the libFuzzer harnesses of the same build-san/, FUZZ_SECONDS each
@@ -32,7 +36,11 @@
 # One clang build serves ASan and fuzzing: fuzz/fuzzing.cmake compiles the whole tree with
 # -fsanitize=fuzzer-no-link,address,undefined, so the unit tests run under ASan + UBSan and the
 # harnesses link libFuzzer against the same library. -O1: sanitizer builds are mostly compile
-# time on 2 cores, and -O1 is what the sanitizer documentation recommends for useful stacks.
+# time on 2 cores, and -O1 is what the sanitizer documentation recommends for useful stacks;
+# line tables only (reports name file and line; full debug info made the OpenVDB-heavy units
+# 20 % slower to build). The test programs themselves build at -O0 (SDFCLOTH_TEST_COMPILE_OPTIONS):
+# they are most of the build (OpenVDB's grid types instantiated to make test grids and files:
+# test_vdb_io.cpp takes 160 s at -O1, 49 s at -O0), and what ASan checks runs in the library.
 # OpenVDB and assimp come from Debian uninstrumented: ASan still checks every access our code
 # makes and every allocation (malloc is intercepted process-wide).
 set -euo pipefail
@@ -60,28 +68,30 @@ common=(-DSDFCLOTH_BUILD_BENCH=OFF -DSDFCLOTH_BUILD_PYTHON=OFF)
 # minutes under TSan for the same threaded code). Tests that bake or build far
 # fields spend minutes matching OpenVDB's suppressed reports (tools/tsan.supp), so only the
 # batched-query tests of test_vdb_sdf run.
+# Longest first (they run one per core at a time).
 tsan_runs=(
-  "test_solver:*"
-  "test_stretch_bending:*"
+  "test_hard_contacts:HardContacts.*Bitwise*"
   "test_contact:*"
   "test_collider:*"
-  "test_hard_contacts:HardContacts.*Bitwise*"
-  "test_build:*Bitwise*:*Thread*"
   "test_vdb_sdf:*Batch*:*Thread*"
+  "test_build:*Bitwise*:*Thread*"
+  "test_stretch_bending:*"
+  "test_solver:*"
 )
 
 configure_san() {
   [ -f build-san/CMakeCache.txt ] && return 0
   command -v clang++-14 >/dev/null || { echo "sanitize: needs clang-14 and libclang-rt-14-dev (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 1; }
   cmake -S . -B build-san "${gen[@]}" "${launcher[@]}" "${common[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+    -DSDFCLOTH_TEST_COMPILE_OPTIONS=-O0 \
     -DSDFCLOTH_BUILD_FUZZERS=ON -DSDFCLOTH_BUILD_TESTS=ON -DSDFCLOTH_BUILD_TOOLS=ON >/dev/null
 }
 configure_tsan() {
   [ -f build-tsan/CMakeCache.txt ] && return 0
   local flags="-fsanitize=thread -fno-omit-frame-pointer"
   cmake -S . -B build-tsan "${gen[@]}" "${launcher[@]}" "${common[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DSDFCLOTH_BUILD_FUZZERS=OFF -DSDFCLOTH_BUILD_TOOLS=OFF \
+    -DSDFCLOTH_BUILD_FUZZERS=OFF -DSDFCLOTH_BUILD_TOOLS=OFF -DSDFCLOTH_TEST_COMPILE_OPTIONS=-O0 \
     -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
 }
 
@@ -98,7 +108,7 @@ for mode in "${modes[@]}"; do
   case "$mode" in
     asan)
       labels="${SANITIZE_LABELS:-unit|fuzz}"
-      exclude="${SANITIZE_EXCLUDE-^(BenchAccuracy[.]QuickSweep|HardContactsLong[.]|Resume[.]Killed|BuildSimulation[.](DrapeOnASphere|UndampedSwinging)|HardContacts[.](ThinRod|SharpBoxEdge|EveryHardSceneIsBitwise))}"
+      exclude="${SANITIZE_EXCLUDE-^(BenchAccuracy[.]QuickSweep|HardContactsLong[.]|Resume[.]Killed|BuildSimulation[.](DrapeOnASphere|UndampedSwinging|DragPlaneIsBitwise)|HardContacts[.](ThinRod|SharpBoxEdge|ConeTip$|EveryHardSceneIsBitwise)|DeepInside[.](RecoveryIsBitwise|TheDepenetrationCap|RecoveryDoesNotLaunch|WithoutTheFarField)|ExtremeParameters[.](VerySoft|ZeroCompliance|HeavyDrapeIsBitwise)|VdbSdf[.]FarFieldGivesDistance|JitterClaim[.]|Bake[.](BitwiseDeterministic|WindingSignOnClosedMeshMatchesExactSdfToo))}"
       echo "sanitize: ASan + UBSan (clang 14), suites '$labels', not '$exclude' (build-san)"
       cmake --build build-san -j "$jobs"
       # detect_leaks=0: OpenVDB's and TBB's process-lifetime singletons are reported as leaks.
@@ -116,14 +126,33 @@ for mode in "${modes[@]}"; do
       targets=()
       for r in "${tsan_runs[@]}"; do targets+=("${r%%:*}"); done
       cmake --build build-tsan -j "$jobs" --target "${targets[@]}"
+      # One run per core at a time (most of them are one or two threads at a time); each
+      # writes its own log, printed in list order once all have ended.
+      logs=build-tsan/logs
+      rm -rf "$logs" && mkdir -p "$logs"
+      n=0
       for r in "${tsan_runs[@]}"; do
+        while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
         t=${r%%:*}
         exe=$(find build-tsan/tests -name "$t" -type f -perm -u+x | head -n1)
-        echo "== $t --gtest_filter=${r#*:}"
-        LD_LIBRARY_PATH="$tbb${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
-        TSAN_OPTIONS="halt_on_error=1:abort_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tools/tsan.supp" \
-          "$exe" --gtest_filter="${r#*:}" --gtest_brief=1
+        log="$logs/$n"
+        n=$((n + 1))
+        (
+          echo "== $t --gtest_filter=${r#*:}"
+          rc=0
+          LD_LIBRARY_PATH="$tbb${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+          TSAN_OPTIONS="halt_on_error=1:abort_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tools/tsan.supp" \
+            "$exe" --gtest_filter="${r#*:}" --gtest_brief=1 || rc=$?
+          echo "$rc" > "$log.rc"
+        ) > "$log" 2>&1 &
       done
+      wait
+      failed=0
+      for ((k = 0; k < n; k++)); do
+        cat "$logs/$k"
+        [ "$(cat "$logs/$k.rc" 2>/dev/null)" = 0 ] || { echo "sanitize: tsan: the run above failed" >&2; failed=1; }
+      done
+      [ $failed -eq 0 ] || exit 1
       ;;
   esac
   echo "sanitize: $mode clean ($(( $(date +%s) - t0 )) s)"
