@@ -6,7 +6,8 @@ include(GoogleTest)
 # Extra compile options for the test programs alone (not the library they test): the sanitizer
 # build (tools/sanitize.sh) builds them at -O0, three times faster to compile.
 set(SDFCLOTH_TEST_COMPILE_OPTIONS "" CACHE STRING "Extra compile options of the test programs")
-add_compile_options(${SDFCLOTH_TEST_COMPILE_OPTIONS})
+separate_arguments(_sdfcloth_test_options UNIX_COMMAND "${SDFCLOTH_TEST_COMPILE_OPTIONS}")
+add_compile_options(${_sdfcloth_test_options})
 
 # Meshes shared by the team live in ../shared/data/meshes beside the checkout. Tests that need
 # them carry the "shared" label and report themselves skipped when the folder is missing.
@@ -94,6 +95,12 @@ add_test(NAME layers.ABackIncludeIsReported
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DEXTRA_FILE=${CMAKE_CURRENT_SOURCE_DIR}/layers/sim_includes_scene.h -DEXTRA_MODULE=sim
                  -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+add_test(NAME layers.AClimbingIncludeIsReported
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DEXTRA_FILE=${CMAKE_CURRENT_SOURCE_DIR}/layers/sim_climbs_to_scene.h -DEXTRA_MODULE=sim
+                 -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+set_tests_properties(layers.AClimbingIncludeIsReported PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "sim_climbs_to_scene[.]h: #include \"[.][.]/scene/scene[.]h\": a relative include that climbs")
 # The build's own enforcement: a sim source sees only sim's headers and those below it
 # (libsdfcloth/CMakeLists.txt, "layers"), so the same back-include does not compile.
 add_test(NAME layers.ABackIncludeDoesNotCompile
@@ -101,6 +108,11 @@ add_test(NAME layers.ABackIncludeDoesNotCompile
                  -x c++ ${CMAKE_CURRENT_SOURCE_DIR}/layers/sim_includes_scene.h)
 set_tests_properties(layers.ABackIncludeDoesNotCompile PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "sdfcloth/scene/scene[.]h: No such file;sdfcloth/scene/scene[.]h' file not found")
+# The control: the same tree compiles a sim file that includes sim and the modules below it.
+add_test(NAME layers.AnIncludeFromBelowCompiles
+         COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -I${SDFCLOTH_LAYER_ROOT}/sim/include
+                 -x c++ ${CMAKE_CURRENT_SOURCE_DIR}/layers/sim_includes_contact.h)
+set_tests_properties(layers.AnIncludeFromBelowCompiles PROPERTIES LABELS unit)
 set_tests_properties(layers.NoModuleIncludesOneAboveIt PROPERTIES LABELS unit)
 set_tests_properties(layers.ABackIncludeIsReported PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "sim_includes_scene[.]h: #include <sdfcloth/scene/scene[.]h>: 'sim' may not include 'scene', which is above it")

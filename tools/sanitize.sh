@@ -15,14 +15,15 @@
 #                            long drapes and determinism runs of the solver, contact, far-field
 #                            and bake tests (10-215 s each under ASan: BuildSimulation.DrapeOnASphere...,
 #                            .UndampedSwinging... and .DragPlaneIsBitwise..., HardContacts.ThinRod,
-#                            .SharpBoxEdge, .ConeTip and the 200-step bitwise run, four of the six
+#                            .SharpBoxEdge, .ConeTip and the 200-step bitwise run, four of the five
 #                            DeepInside.* runs, three ExtremeParameters.*, JitterClaim.*,
 #                            VdbSdf.FarFieldGivesDistance..., Bake.BitwiseDeterministic... and
 #                            .WindingSignOnClosedMesh...; the same solver, contact, response,
 #                            far-field and bake code runs under ASan in HardContacts.WarmStarts...,
 #                            DeepInside.FarFieldPushes..., the other ExtremeParameters.*, the short
-#                            BuildSimulation.*, VdbSdf.* and Bake.* tests, and the threaded
-#                            determinism under TSan);
+#                            BuildSimulation.*, VdbSdf.* and Bake.* tests; the determinism runs
+#                            compare bits, which the Release suite does, and TSan runs the solver,
+#                            contact and query tests at several thread counts);
 #                            SANITIZE_LABELS='unit|hard|fuzz' adds the stability suite (10 more
 #                            minutes of 2 cores); any sanitizer report fails the run
 #   tools/sanitize.sh fuzz   the libFuzzer harnesses of the same build-san/, FUZZ_SECONDS each
@@ -39,8 +40,9 @@
 # time on 2 cores, and -O1 is what the sanitizer documentation recommends for useful stacks;
 # line tables only (reports name file and line; full debug info made the OpenVDB-heavy units
 # 20 % slower to build). The test programs themselves build at -O0 (SDFCLOTH_TEST_COMPILE_OPTIONS):
-# they are most of the build (OpenVDB's grid types instantiated to make test grids and files:
-# test_vdb_io.cpp takes 160 s at -O1, 49 s at -O0), and what ASan checks runs in the library.
+# they are most of the build (OpenVDB's grid types instantiated to make test grids and files;
+# the whole ASan build took 1248 s of CPU with them at -O1, 775 s at -O0), and what ASan checks
+# runs in the library.
 # OpenVDB and assimp come from Debian uninstrumented: ASan still checks every access our code
 # makes and every allocation (malloc is intercepted process-wide).
 set -euo pipefail
@@ -60,6 +62,7 @@ command -v ninja >/dev/null && gen=(-G Ninja)
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 jobs="${JOBS:-$(nproc)}"
+[ "$jobs" -ge 1 ] 2>/dev/null || { echo "sanitize.sh: JOBS must be a whole number >= 1, got '$jobs'" >&2; exit 2; }
 common=(-DSDFCLOTH_BUILD_BENCH=OFF -DSDFCLOTH_BUILD_PYTHON=OFF)
 
 # TSan: the tests that run our parallel code (solver, effects, contacts, batched queries) at

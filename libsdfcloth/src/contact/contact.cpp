@@ -47,14 +47,17 @@ constexpr std::uint8_t kClearRetry = 8;
 /// A margin over the round-off of the corners' distances.
 constexpr float kNearShare = 0.99f;
 // mClearState, low 4 bits: 0 try a grown box, 1 holds one, 2 + k wait k more detections; high
-// bits: how many more detections skip the box test (kBoxRetry after it failed).
+// bits: how many more times the box test is skipped (kBoxRetry after it failed).
 enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
-/// An element whose box test (tight box and parts) failed is searched without it for this many
-/// detections, then tested again. A box that reaches below the shell (an element resting on
+/// An element whose box test (tight box and parts) failed is searched without it the next this
+/// many times it reaches that test (past the centre or corner pre-check), then tested again;
+/// the wait for the grown box (kClearRetry) does not count down meanwhile. A box that reaches below the shell (an element resting on
 /// the surface) fails detection after detection, and its test cost half a search; the skipped
 /// tests only ever spare a search, so no contact depends on them.
 constexpr std::uint8_t kBoxRetry = 3;
 constexpr int kBoxRetryShift = 4;
+static_assert(kClearWait + kClearRetry - 1 < (1 << kBoxRetryShift) && (kBoxRetry << kBoxRetryShift) < 256,
+              "the clear state and the box retry share one byte");
 
 /// Where an element's box reaches the shell, the boxes of its parts may not: an edge is split
 /// in halves, a face in quarters by its edge midpoints, this many times at most, only where a

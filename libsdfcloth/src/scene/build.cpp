@@ -112,6 +112,13 @@ public:
         }
         return best;
     }
+    /// phi = min of the members: no higher than the lowest of their ceilings.
+    float valueCeiling() const override
+    {
+        float c = INFINITY;
+        for (const SdfPtr& m : mMembers) c = std::min(c, m->valueCeiling());
+        return c;
+    }
     /// phi = min of the members: it changes no faster than the fastest of them.
     float gradientBound() const override
     {
