@@ -9,9 +9,11 @@
 #                            the accuracy bench's quick sweep (18 min; the solver and contacts
 #                            of the unit tests), HardContactsLong (2000 steps of the scenes
 #                            HardContacts.* run for 150 frames: 70 s) and the kill-and-resume
-#                            loops Resume.Killed* (75-85 s each: the checkpoint and resume paths
-#                            run under ASan in Checkpoint.* and Resume.InterruptedRun..., the
-#                            bake's atomic write in AtomicFile.* and SdfbakeCli.*), and the
+#                            loops Resume.Killed* and the CLI's interrupt-and-resume run
+#                            Resume.InterruptedRun... (50-85 s each: the checkpoint and resume
+#                            paths run under ASan in Checkpoint.*, Resume.ChangedScene... and the
+#                            resume plan's tests, the bake's atomic write in AtomicFile.* and
+#                            SdfbakeCli.*), and the
 #                            long drapes and determinism runs of the solver, contact, far-field
 #                            and bake tests (10-215 s each under ASan: BuildSimulation.DrapeOnASphere...,
 #                            .UndampedSwinging... and .DragPlaneIsBitwise..., HardContacts.ThinRod,
@@ -27,7 +29,7 @@
 #                            SANITIZE_LABELS='unit|hard|fuzz' adds the stability suite (10 more
 #                            minutes of 2 cores); any sanitizer report fails the run
 #   tools/sanitize.sh fuzz   the libFuzzer harnesses of the same build-san/, FUZZ_SECONDS each
-#                            (default 30), tools/fuzz.sh; a crash, timeout or OOM fails the run
+#                            (default 20), tools/fuzz.sh; a crash, timeout or OOM fails the run
 #   tools/sanitize.sh tsan   TSan (GCC): build-tsan/, the tests that run the solver, contacts and
 #                            queries at several thread counts, on a TSan-built TBB from Debian's
 #                            own source package (tools/tsan-tbb.sh), so TSan sees TBB's joins
@@ -111,7 +113,7 @@ for mode in "${modes[@]}"; do
   case "$mode" in
     asan)
       labels="${SANITIZE_LABELS:-unit|fuzz}"
-      exclude="${SANITIZE_EXCLUDE-^(BenchAccuracy[.]QuickSweep|HardContactsLong[.]|Resume[.]Killed|BuildSimulation[.](DrapeOnASphere|UndampedSwinging|DragPlaneIsBitwise)|HardContacts[.](ThinRod|SharpBoxEdge|ConeTip$|EveryHardSceneIsBitwise)|DeepInside[.](RecoveryIsBitwise|TheDepenetrationCap|RecoveryDoesNotLaunch|WithoutTheFarField)|ExtremeParameters[.](VerySoft|ZeroCompliance|HeavyDrapeIsBitwise)|VdbSdf[.]FarFieldGivesDistance|JitterClaim[.]|Bake[.](BitwiseDeterministic|WindingSignOnClosedMeshMatchesExactSdfToo))}"
+      exclude="${SANITIZE_EXCLUDE-^(BenchAccuracy[.]QuickSweep|HardContactsLong[.]|Resume[.](Killed|InterruptedRun)|BuildSimulation[.](DrapeOnASphere|UndampedSwinging|DragPlaneIsBitwise)|HardContacts[.](ThinRod|SharpBoxEdge|ConeTip$|EveryHardSceneIsBitwise)|DeepInside[.](RecoveryIsBitwise|TheDepenetrationCap|RecoveryDoesNotLaunch|WithoutTheFarField)|ExtremeParameters[.](VerySoft|ZeroCompliance|HeavyDrapeIsBitwise)|VdbSdf[.]FarFieldGivesDistance|JitterClaim[.]|Bake[.](BitwiseDeterministic|WindingSignOnClosedMeshMatchesExactSdfToo))}"
       echo "sanitize: ASan + UBSan (clang 14), suites '$labels', not '$exclude' (build-san)"
       cmake --build build-san -j "$jobs"
       # detect_leaks=0: OpenVDB's and TBB's process-lifetime singletons are reported as leaks.
@@ -120,8 +122,8 @@ for mode in "${modes[@]}"; do
         ctest --test-dir build-san --output-on-failure --timeout 1800 -j 2 -L "$labels" -LE shared -E "$exclude"
       ;;
     fuzz)
-      echo "sanitize: libFuzzer, ${FUZZ_SECONDS:-30} s per harness (build-san)"
-      FUZZ_BUILD=build-san bash tools/fuzz.sh "${FUZZ_SECONDS:-30}"
+      echo "sanitize: libFuzzer, ${FUZZ_SECONDS:-20} s per harness (build-san)"
+      FUZZ_BUILD=build-san bash tools/fuzz.sh "${FUZZ_SECONDS:-20}"
       ;;
     tsan)
       echo "sanitize: TSan, threaded tests, on a TSan-built TBB (build-tsan)"

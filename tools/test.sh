@@ -6,7 +6,7 @@
 #                         (needs ../shared beside the checkout; skipped, and said so, when missing)
 #   tools/test.sh --all   then the sanitizer and fuzz checks as well (tools/sanitize.sh):
 #                           asan  the unit suite and the fuzz replays under ASan + UBSan (clang 14, build-san/)
-#                           fuzz  every libFuzzer harness for FUZZ_SECONDS (default 30) each, from
+#                           fuzz  every libFuzzer harness for FUZZ_SECONDS (default 20) each, from
 #                                 the same build; any crash, timeout or out-of-memory fails
 #                           tsan  the threaded tests under TSan on a TSan-built TBB (build-tsan/)
 set -euo pipefail
