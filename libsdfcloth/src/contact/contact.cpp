@@ -49,11 +49,11 @@ constexpr float kNearShare = 0.99f;
 // mClearState, low 4 bits: 0 try a grown box, 1 holds one, 2 + k wait k more detections; high
 // bits: how many more times the box test is skipped (kBoxRetry after it failed).
 enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
-/// An element whose box test (tight box and parts) failed is searched without it the next this
-/// many times it reaches that test (past the centre or corner pre-check), then tested again;
-/// the wait for the grown box (kClearRetry) does not count down meanwhile. A box that reaches below the shell (an element resting on
-/// the surface) fails detection after detection, and its test cost half a search; the skipped
-/// tests only ever spare a search, so no contact depends on them.
+/// An element whose box test (tight box and parts) failed skips it, and is searched, the next
+/// kBoxRetry times it reaches the test (past the centre or corner pre-check); the grown box's
+/// wait (kClearRetry) does not count down meanwhile. A box that reaches below the shell (an
+/// element resting on the surface) fails detection after detection, and its test costs half a
+/// search; a skipped test only ever spares a search, so no contact depends on it.
 constexpr std::uint8_t kBoxRetry = 3;
 constexpr int kBoxRetryShift = 4;
 static_assert(kClearWait + kClearRetry - 1 < (1 << kBoxRetryShift) && (kBoxRetry << kBoxRetryShift) < 256,
