@@ -12,6 +12,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -530,4 +531,110 @@ TEST(ContactDetector, AGridReadThroughReadersGivesThePerQueryBits)
         EXPECT_GT(ba.stats.edgesSwept + ba.stats.facesSwept, 0u) << "no element was swept";
         EXPECT_TRUE(withReader.farFieldBuilt() && plain.farFieldBuilt()) << "no read went deeper than the band";
     }
+}
+
+TEST(ContactDetector, AStandingSearchIsNotRunAgainAndMissesNoContact)
+{
+    // A cloth settling onto the narrow-band torus: wrapped over its top ring, its vertices
+    // 0.2 mm above the shell where they reach it (3 cm cells: the tube reaches between the
+    // vertices of some elements and not of others), sinking 0.01 mm a detection with 0.005 mm
+    // of noise (10 mm/s at a 1 ms substep), its vertices held on the shell. A warm detector takes the searches
+    // that found their element above the shell as they stood while the corners stay close;
+    // every element it so spares has no point below the shell (a 16-per-side lattice of the
+    // grid's own phi), and it finds the edge and face contacts a warm detector that searches
+    // every element again finds.
+    const TorusSdf torus = cullingTorus();
+    const VdbSdf grid(narrowBand(torus));
+    const float thickness = 0.005f;
+    // Vertices 6 mm below the shell's top, then raised onto it: the cloth wraps the tube there.
+    const ClothModel m = coarseCloth(41, 1.2f, 0.1f + thickness - 0.006f);
+    const auto holdOnShell = [&](Vec3f& p, float level) {
+        for (int i = 0; i < 4; ++i) {
+            Vec3f g;
+            const float f = grid.wsValueAndGradient(p, &g);
+            if (f < level && lengthSq(g) > 0.f) p += g * ((level - f) / length(g));
+        }
+    };
+    ContactDetectSettings s;
+    s.set = ContactSet::VertexEdgeFace;
+    s.thickness = thickness;
+    ContactDetector warm(m, s);
+    s.reuseSearches = false;
+    ContactDetector again(m, s);
+    const float elementLimit = thickness * (1.f - s.elementSlack);
+    const std::size_t ne = m.edges.size(), nel = ne + m.rest.triangles.size();
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> noise(-0.000005f, 0.000005f);
+    std::vector<Vec3f> x = m.rest.positions;
+    for (Vec3f& p : x) holdOnShell(p, thickness + 0.0002f);
+    ContactBuffer a, b;
+    std::size_t searchedLater = 0, reusedLater = 0, elementContacts = 0;
+    // The searches' own accuracy: they stop where a step moves no weight by 1e-4.
+    const float tolerance = 0.01f * thickness;
+    float worst = -1.f; // deepest interior point of a reused element below the shell
+    std::size_t marginal = 0; // contacts found by one detector only
+    for (int k = 0; k < 40; ++k) {
+        for (Vec3f& p : x) {
+            p += Vec3f{noise(rng), -0.00001f + noise(rng), noise(rng)};
+            holdOnShell(p, thickness); // as the vertex contacts hold it
+        }
+        warm.detect(m, grid, x.data(), a);
+        again.detect(m, grid, x.data(), b);
+        // The same edge and face contacts, but for those within the searches' accuracy of the
+        // shell: two warm histories may end a search on either side of it.
+        for (const auto* pair : {&a, &b}) {
+            const ContactBuffer& one = *pair;
+            const ContactBuffer& other = pair == &a ? b : a;
+            for (std::size_t i = 0; i < one.size(); ++i) {
+                if (one.kind[i] == ContactKind::Vertex) continue;
+                bool both = false;
+                for (std::size_t j = 0; j < other.size() && !both; ++j) both = other.vertices[j] == one.vertices[i];
+                ASSERT_TRUE(both || one.phi[i] > elementLimit - tolerance)
+                    << "detection " << k << ": a contact " << (pair == &a ? "reusing" : "searching again")
+                    << " only, phi " << one.phi[i];
+                marginal += !both;
+            }
+        }
+        elementContacts += a.stats.edgeContacts + a.stats.faceContacts;
+        std::size_t reused = 0;
+        for (std::size_t e = 0; e < nel; ++e) {
+            if (!warm.reused(e)) continue;
+            ++reused;
+            const std::uint32_t* v = e < ne ? m.edges[e].data() : m.rest.triangles[e - ne].data();
+            const int count = e < ne ? 2 : 3;
+            // A contact belongs where a point strictly inside the element lies below the shell
+            // and below the corners' phi interpolated linearly (ContactDetectSettings).
+            constexpr int n = 16;
+            float corner[3] = {};
+            for (int c = 0; c < count; ++c) corner[c] = grid.wsValue(x[v[c]]);
+            for (int i = 1; i < n; ++i)
+                for (int j = count == 3 ? 1 : 0; j <= (count == 3 ? n - 1 - i : 0); ++j) {
+                    const float w[3] = {1.f - float(i + j) / n, float(i) / n, float(j) / n};
+                    Vec3f p = x[v[0]] * w[0] + x[v[1]] * w[1];
+                    if (count == 3) p += x[v[2]] * w[2];
+                    const float f = grid.wsValue(p);
+                    const float linear = w[0] * corner[0] + w[1] * corner[1] + w[2] * corner[2];
+                    if (f < linear) worst = std::max(worst, elementLimit - f);
+                    ASSERT_FALSE(f < elementLimit - tolerance && f < linear)
+                        << "detection " << k << ", element " << e << ": phi " << f << " at weights " << w[0] << ", "
+                        << w[1] << ", " << w[2];
+                }
+        }
+        EXPECT_EQ(reused, a.stats.searchesReused);
+        if (k == 0) EXPECT_EQ(reused, 0u);
+        if (k >= 5) {
+            searchedLater += a.stats.edgesSearched + a.stats.facesSearched;
+            reusedLater += reused;
+        }
+    }
+    EXPECT_GT(elementContacts, 0u);
+    std::printf("[ stats    ] settling cloth: %zu searches, %zu of them standing; deepest point of one below the shell: "
+                "%.3g mm; %zu of %zu element contacts found by one detector only\n",
+                searchedLater, reusedLater, double(worst) * 1e3, marginal, elementContacts);
+    // About half: the others found contacts, or their lowest point on a side, below the shell.
+    EXPECT_GT(double(reusedLater), 0.4 * double(searchedLater));
+    // Forgotten, no search stands.
+    warm.resetWarmStart();
+    warm.detect(m, grid, x.data(), a);
+    EXPECT_EQ(a.stats.searchesReused, 0u);
 }

@@ -346,7 +346,7 @@ TEST(SceneParse, ColliderContactKeys)
                     "warm_start": false}},
         {"sdf": {"plane": {}}, "contacts": "vertex+edge", "response": "velocity", "static_friction": 0.1},
         {"sdf": {"plane": {}}, "contacts": "vertex+edge+face", "response": "split", "dynamic_friction": 0.9,
-         "friction": 0.5, "search": {"iterations": 10000}}]}})");
+         "friction": 0.5, "search": {"iterations": 10000, "reuse": false}}]}})");
     const auto& c = s.effects.colliders;
     ASSERT_EQ(c.size(), 3u);
     EXPECT_EQ(c[0].settings.detect.set, ContactSet::Vertex);
@@ -360,6 +360,8 @@ TEST(SceneParse, ColliderContactKeys)
     EXPECT_FLOAT_EQ(c[0].settings.detect.search.stepSize, 0.5f);
     EXPECT_FALSE(c[0].settings.detect.warmStart);
     EXPECT_TRUE(c[1].settings.detect.warmStart); // the default
+    EXPECT_TRUE(c[1].settings.detect.reuseSearches); // the default
+    EXPECT_FALSE(c[2].settings.detect.reuseSearches);
     EXPECT_EQ(c[0].settings.detect.search.tolerance, 0.f);
     EXPECT_FALSE(c[0].settings.detect.culling);
 
@@ -382,7 +384,7 @@ TEST(SceneParse, ColliderContactKeys)
     EXPECT_NE(d.find("friction static 0.6 / dynamic 0.4, contacts vertex, response pbd, margin 0.002 m, max contacts 1000"),
               std::string::npos) << d;
     EXPECT_NE(d.find("contacts vertex+edge, response velocity, search pgd (20 iterations, step 1, tolerance 0.0001, "
-                     "culling on, warm start on), margin 0 m, max contacts unlimited"),
+                     "culling on, warm start on, reuse on), margin 0 m, max contacts unlimited"),
               std::string::npos) << d;
     EXPECT_NE(d.find("contacts vertex+edge+face, response split, search pgd (10000 iterations"), std::string::npos) << d;
 }
@@ -704,7 +706,7 @@ const std::vector<BadCase> kBadCases = {
     {"SearchNotAnObject", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": "pgd"}]})"), Kind::Format,
      "effects.colliders[0].search: must be an object, got a string"},
     {"SearchUnknownKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iters": 3}}]})"), Kind::Format,
-     "effects.colliders[0].search.iters: unknown key (allowed here: optimizer, iterations, step_size, tolerance, culling, warm_start)"},
+     "effects.colliders[0].search.iters: unknown key (allowed here: optimizer, iterations, step_size, tolerance, culling, warm_start, reuse)"},
     {"BadOptimizer", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"optimizer": "newton"}}]})"), Kind::Value,
      "effects.colliders[0].search.optimizer: unknown value \"newton\" (expected one of \"pgd\", \"frank-wolfe\")"},
     {"NegativeIterations", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iterations": -1}}]})"), Kind::Value,

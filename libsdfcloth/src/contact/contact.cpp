@@ -14,7 +14,7 @@ namespace sdfcloth {
 namespace {
 
 // mElementState values.
-enum : std::uint8_t { kSkipped = 0, kCulled = 1, kSearched = 2, kContact = 3, kHeldClear = 4 };
+enum : std::uint8_t { kSkipped = 0, kCulled = 1, kSearched = 2, kContact = 3, kHeldClear = 4, kReused = 5 };
 
 bool usable(const Vec3f& grad) { return lengthSq(grad) > 1e-12f; }
 
@@ -263,6 +263,10 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
         if (s.warmStart) {
             mWarmWeights.resize(nel);
             mWarmValid.assign(nel, 0);
+            if (s.reuseSearches) {
+                mReuseRef.resize(nel);
+                mReuseSq.assign(nel, -1.f);
+            }
         }
     }
 }
@@ -274,7 +278,16 @@ bool ContactDetector::culled(std::size_t element) const
     return state == kCulled || state == kHeldClear;
 }
 
-void ContactDetector::resetWarmStart() { std::fill(mWarmValid.begin(), mWarmValid.end(), std::uint8_t(0)); }
+bool ContactDetector::reused(std::size_t element) const
+{
+    return element < mElementState.size() && mElementState[element] == kReused;
+}
+
+void ContactDetector::resetWarmStart()
+{
+    std::fill(mWarmValid.begin(), mWarmValid.end(), std::uint8_t(0));
+    std::fill(mReuseSq.begin(), mReuseSq.end(), -1.f);
+}
 
 std::string ContactDetector::saveState() const
 {
@@ -286,6 +299,8 @@ std::string ContactDetector::saveState() const
     w.vec(mClearState);
     w.vec(mNearRef);
     w.vec(mNearSq);
+    w.vec(mReuseRef);
+    w.vec(mReuseSq);
     return w.take();
 }
 
@@ -302,10 +317,13 @@ void ContactDetector::restoreState(const std::string& state)
     auto clearState = r.vec<std::uint8_t>();
     auto nearRef = r.vec<std::array<Vec3f, 3>>();
     auto nearSq = r.vec<float>();
+    auto reuseRef = r.vec<std::array<Vec3f, 3>>();
+    auto reuseSq = r.vec<float>();
     r.finish();
     if (weights.size() != mWarmWeights.size() || valid.size() != mWarmValid.size() ||
         clearBox.size() != mClearBox.size() || clearState.size() != mClearState.size() ||
-        nearRef.size() != mNearRef.size() || nearSq.size() != mNearSq.size())
+        nearRef.size() != mNearRef.size() || nearSq.size() != mNearSq.size() || reuseRef.size() != mReuseRef.size() ||
+        reuseSq.size() != mReuseSq.size())
         throw FormatError("contact detector state: saved for " + std::to_string(std::max(valid.size(), clearState.size())) +
                           " elements with warm starts " + (valid.empty() ? "off" : "on") + " and culling " +
                           (clearState.empty() ? "off" : "on") + "; this detector has " +
@@ -317,8 +335,10 @@ void ContactDetector::restoreState(const std::string& state)
     mClearState = std::move(clearState);
     mNearRef = std::move(nearRef);
     mNearSq = std::move(nearSq);
-    mClearSdf = nullptr;
-    mClearAdopt = true;
+    mReuseRef = std::move(reuseRef);
+    mReuseSq = std::move(reuseSq);
+    mStateSdf = nullptr;
+    mStateAdopt = true;
 }
 
 void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3f* x, ContactBuffer& out,
@@ -344,17 +364,25 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
     sdf.wsSample(x, nv, mVertexPhi.data(), mVertexGrad.data());
 
     if (nel) {
-        // A hold is good only for the field it was found on (an Sdf never changes); restored
-        // holds are the next field's.
+        // A hold, and a kept search result, is good only for the field it was found on (an Sdf
+        // never changes); restored ones are the next field's.
         const bool reuse = s.culling && !mClearState.empty();
-        if (reuse && mClearSdf != &sdf) {
-            if (!mClearAdopt) {
+        const bool reuseSearch = !mReuseSq.empty();
+        if (mStateSdf != &sdf) {
+            if (!mStateAdopt) {
                 std::fill(mClearState.begin(), mClearState.end(), kClearNone);
                 std::fill(mNearSq.begin(), mNearSq.end(), -1.f);
+                std::fill(mReuseSq.begin(), mReuseSq.end(), -1.f);
             }
-            mClearSdf = &sdf;
+            mStateSdf = &sdf;
         }
-        mClearAdopt = false;
+        mStateAdopt = false;
+        // Corners k of element e within sqrt(allowSq) of ref[k].
+        const auto cornersNear = [&](const std::uint32_t* v, int count, const std::array<Vec3f, 3>& ref, float allowSq) {
+            bool near = true;
+            for (int k = 0; k < count; ++k) near = near && lengthSq(x[v[k]] - ref[std::size_t(k)]) <= allowSq;
+            return near;
+        };
         // Bounding spheres; an element none of whose vertices can move makes no contact, and
         // one whose corners are still in its clear box none either.
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -377,13 +405,18 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     mClearState[e] = kClearNone;
                 }
                 if (reuse && mNearSq[e] >= 0.f) {
-                    bool near = true;
-                    for (int k = 0; k < count; ++k) near = near && lengthSq(x[v[k]] - mNearRef[e][std::size_t(k)]) <= mNearSq[e];
-                    if (near) {
+                    if (cornersNear(v, count, mNearRef[e], mNearSq[e])) {
                         mElementState[e] = kHeldClear;
                         continue;
                     }
                     mNearSq[e] = -1.f;
+                }
+                if (reuseSearch && mReuseSq[e] >= 0.f) {
+                    if (cornersNear(v, count, mReuseRef[e], mReuseSq[e])) {
+                        mElementState[e] = kReused;
+                        continue;
+                    }
+                    mReuseSq[e] = -1.f;
                 }
                 const BoundingSphere b = count == 2 ? boundingSphere(x[v[0]], x[v[1]]) : boundingSphere(x[v[0]], x[v[1]], x[v[2]]);
                 mCenters[e] = b.center;
@@ -533,10 +566,30 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     for (int k = 0; k < count; ++k) above = above && mVertexPhi[v[k]] >= elementLimit;
                     return above;
                 };
-                if (heldClear ||
-                    (s.culling && (canCull(mCenterPhi[e], BoundingSphere{mCenters[e], mRadii[e]}, elementLimit, gradientBound) ||
-                                   ((mCenterPhi[e] == mCenterPhi[e] ? mCenterPhi[e] >= elementLimit : cornersAbove()) &&
-                                    boxClear(e))))) {
+                if (mElementState[e] == kReused) { // its last search still stands
+                    trySweep(false);
+                    continue;
+                }
+                bool culled = heldClear;
+                if (!culled && s.culling) {
+                    const BoundingSphere sphere{mCenters[e], mRadii[e]};
+                    if (canCull(mCenterPhi[e], sphere, elementLimit, gradientBound)) {
+                        culled = true;
+                        // Every point of the element lies within the radius of the centre, so
+                        // phi stays above the shell while no corner moves farther than the rest.
+                        const float allow =
+                            kNearShare * (mCenterPhi[e] - gradientBound * sphere.radius - elementLimit) / gradientBound;
+                        if (reuse && elementLimit > 0.f && allow > 0.f) {
+                            const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
+                            mNearSq[e] = allow * allow;
+                            for (int k = 0; k < (e < ne ? 2 : 3); ++k) mNearRef[e][std::size_t(k)] = x[v[k]];
+                        }
+                    } else {
+                        culled = (mCenterPhi[e] == mCenterPhi[e] ? mCenterPhi[e] >= elementLimit : cornersAbove()) &&
+                                 boxClear(e);
+                    }
+                }
+                if (culled) {
                     if (!heldClear) mElementState[e] = kCulled;
                     trySweep(false);
                     continue;
@@ -573,6 +626,18 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 // solid reaches in between them (phi dips below the corners' interpolation).
                 const bool dips = hit.phi < interpolated - kLinearTolerance * mRadii[e];
                 mElementState[e] = (inside && dips && hit.phi < elementLimit && usable(hit.gradient)) ? kContact : kSearched;
+                // A converged search that found the element above the shell stands while no
+                // corner moves far enough for phi to fall to it: the element's points move no
+                // farther than its corners, and phi falls at most gradientBound per unit moved.
+                if (reuseSearch && mElementState[e] == kSearched && hit.iterations < s.search.iterations &&
+                    usable(hit.gradient)) {
+                    const float allow = kNearShare * (hit.phi - elementLimit) / gradientBound;
+                    if (allow > 0.f) {
+                        const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
+                        mReuseSq[e] = allow * allow;
+                        for (int k = 0; k < (e < ne ? 2 : 3); ++k) mReuseRef[e][std::size_t(k)] = x[v[k]];
+                    }
+                }
                 trySweep(mElementState[e] == kContact);
             }
         });
@@ -608,6 +673,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 (isEdge ? bs.edgeContacts : bs.faceContacts) += contact;
                 const std::uint8_t state = mElementState[e];
                 bs.elementsHeldClear += state == kHeldClear;
+                bs.searchesReused += state == kReused;
                 if (state == kCulled || state == kHeldClear) ++(isEdge ? bs.edgesCulled : bs.facesCulled);
                 else if (state != kSkipped) ++(isEdge ? bs.edgesSearched : bs.facesSearched);
                 if (sweptStats) {
@@ -681,6 +747,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         st.facesSearched += bs.facesSearched;
         st.facesCulled += bs.facesCulled;
         st.elementsHeldClear += bs.elementsHeldClear;
+        st.searchesReused += bs.searchesReused;
         st.edgesSwept += bs.edgesSwept;
         st.facesSwept += bs.facesSwept;
         st.sweptContacts += bs.sweptContacts;

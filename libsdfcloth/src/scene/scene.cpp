@@ -427,7 +427,7 @@ public:
     /// The collider's "search" keys, into its detection settings (ranges: ContactDetectSettings::check()).
     void colliderSearch(const Json& v, const std::string& path, ContactDetectSettings& d) const
     {
-        checkKeys(v, path, {"optimizer", "iterations", "step_size", "tolerance", "culling", "warm_start"});
+        checkKeys(v, path, {"optimizer", "iterations", "step_size", "tolerance", "culling", "warm_start", "reuse"});
         opt(v, path, "optimizer", [&](const Json& x, const std::string& p) {
             d.search.optimizer = enumValue<ContactOptimizer>(x, p, {{"pgd", ContactOptimizer::ProjectedGradient},
                                                                     {"frank-wolfe", ContactOptimizer::FrankWolfe}});
@@ -439,6 +439,7 @@ public:
         opt(v, path, "tolerance", [&](const Json& x, const std::string& p) { d.search.tolerance = floatValue(x, p); });
         opt(v, path, "culling", [&](const Json& x, const std::string& p) { d.culling = boolean(x, p); });
         opt(v, path, "warm_start", [&](const Json& x, const std::string& p) { d.warmStart = boolean(x, p); });
+        opt(v, path, "reuse", [&](const Json& x, const std::string& p) { d.reuseSearches = boolean(x, p); });
     }
 
     EffectsDesc effects(const Json& v, const std::string& path, const ClothDesc& cloth, const MaterialDesc& mat) const
@@ -829,7 +830,7 @@ std::string describeScene(const SceneDesc& s)
         if (c.settings.detect.set != ContactSet::Vertex)
             o << ", search " << toString(c.settings.detect.search.optimizer) << " (" << c.settings.detect.search.iterations << " iterations, step "
               << formatNumber(c.settings.detect.search.stepSize) << ", tolerance " << formatNumber(c.settings.detect.search.tolerance) << ", culling "
-              << (c.settings.detect.culling ? "on" : "off") << ", warm start " << (c.settings.detect.warmStart ? "on" : "off") << ")";
+              << (c.settings.detect.culling ? "on" : "off") << ", warm start " << (c.settings.detect.warmStart ? (c.settings.detect.reuseSearches ? "on, reuse on" : "on, reuse off") : "off") << ")";
         o << ", margin " << formatNumber(c.settings.detect.margin) << " m, max contacts ";
         if (c.settings.detect.maxContacts) o << c.settings.detect.maxContacts;
         else o << "unlimited";

@@ -42,6 +42,14 @@ struct ContactDetectSettings {
     /// search that stopped short of a tip or an edge of the solid goes on from there and
     /// follows it; a cold search starts again from the corners and centroid every time.
     bool warmStart = true;
+    /// With warmStart, a search that converged with the element above the shell by a gap g
+    /// stands, and is not run again, while no corner moves farther than g /
+    /// Sdf::gradientBound() from where it was (phi falls no faster along any point's path;
+    /// "search.reuse"; the detector keeps 3 positions and a distance per element). An element
+    /// resting near the surface without touching it then costs three distance tests a
+    /// detection, not a search. Where the search found the element's lowest point, the
+    /// contacts are those of searching again.
+    bool reuseSearches = true;
     /// Distance the cloth keeps from the surface, m (>= 0; "thickness"): a contact is an
     /// element point with phi < thickness + margin.
     float thickness = 0.005f;
@@ -93,6 +101,10 @@ struct ContactDetectStats {
     /// Of the culled edges and faces, those still inside the clear box an earlier detection
     /// found for them: culled with no query of the field.
     std::size_t elementsHeldClear = 0;
+    /// Of the searched edges and faces, those whose last search still stands (warm starts:
+    /// it found the element above the shell, and no corner has moved far enough since for
+    /// phi to fall to it): no query of the field.
+    std::size_t searchesReused = 0;
     /// Elements swept (continuous: fast and within reach of the shell over their motion), and
     /// the edge and face contacts found by a sweep rather than at the end positions (counted
     /// before maxContacts).
@@ -150,14 +162,19 @@ public:
     /// an element it searched or skipped as immovable, and for every element of a set that
     /// detects only vertices. For audits: what culling spared, against the exact surface.
     bool culled(std::size_t element) const;
+    /// Whether the last detect() took element `element`'s last search as it stood
+    /// (ContactDetectStats::searchesReused) instead of running it again. For audits: such an
+    /// element must have no point below the shell.
+    bool reused(std::size_t element) const;
 
     /// The state one detection leaves for the next, as bytes for a checkpoint: per edge, then
-    /// per face, the weights of its last search (settings.warmStart) and the holds of culling
-    /// (settings.culling: where the field was shown to stay above the shell around the element,
-    /// which spares later detections its test); empty when it keeps neither. restoreState()
-    /// takes them back (FormatError for bytes from another model or settings) for the next
-    /// detection, whose Sdf must be the one they were found on. resetWarmStart() forgets the
-    /// warm starts (the next searches start cold), not the holds.
+    /// per face, the weights of its last search and whether that search stands
+    /// (settings.warmStart), and the holds of culling (settings.culling: where the field was
+    /// shown to stay above the shell around the element, which spares later detections its
+    /// test); empty when it keeps neither. restoreState() takes them back (FormatError for
+    /// bytes from another model or settings) for the next detection, whose Sdf must be the one
+    /// they were found on. resetWarmStart() forgets the warm starts and the standing searches
+    /// (the next searches start cold), not the holds.
     std::string saveState() const;
     void restoreState(const std::string& state);
     void resetWarmStart();
@@ -185,8 +202,13 @@ private:
     std::vector<std::uint8_t> mClearState;
     std::vector<std::array<Vec3f, 3>> mNearRef;
     std::vector<float> mNearSq;
-    const Sdf* mClearSdf = nullptr;
-    bool mClearAdopt = false; // restored holds: the next Sdf is theirs
+    // Warm starts: where the corners were when the element's last search found it above the
+    // shell, and the squared distance each may move from there before it is searched again
+    // (negative: none).
+    std::vector<std::array<Vec3f, 3>> mReuseRef;
+    std::vector<float> mReuseSq;
+    const Sdf* mStateSdf = nullptr;
+    bool mStateAdopt = false; // restored holds and searches: the next Sdf is theirs
     std::vector<std::uint32_t> mCenterIndex; // culling: elements whose centre is sampled
     std::vector<Vec3f> mCenterPoint;
     std::vector<float> mCenterSampled;

@@ -33,7 +33,7 @@ namespace sdfcloth {
 struct SceneDesc;
 class Solver;
 
-constexpr std::uint32_t kCheckpointVersion = 3; // 3: colliders keep culling holds; 2: warm starts
+constexpr std::uint32_t kCheckpointVersion = 4; // 4: colliders keep search results; 3: culling holds; 2: warm starts
 
 /// A checkpoint file that cannot be used, and why.
 class CheckpointError : public FormatError {
