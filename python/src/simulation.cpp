@@ -15,6 +15,7 @@
 
 #include <tbb/global_control.h>
 
+#include <array>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -188,6 +189,7 @@ public:
     ClothState& state() { return mRun->simulation().state; }
     int frame() const { return mRun->frame(); }
     const SceneDesc& scene() const { return mScene; }
+    Run& run() { return *mRun; }
     std::string explain() const { return mRun->simulation().solver->explain(); }
 
 private:
@@ -271,6 +273,21 @@ void bindSimulation(py::module_& m)
         .def("set_velocities",
              [](PySimulation& s, const py::object& a) { assignVec3(s.state().v, a, "set_velocities"); },
              py::arg("velocities"), "Overwrites the velocities, (V, 3) m/s (copied).")
+        .def(
+            "set_collider_pose",
+            [](PySimulation& s, std::size_t index, const std::array<float, 3>& translate,
+               const std::array<float, 3>& rotateDeg) {
+                s.run().setColliderPose(index, {translate[0], translate[1], translate[2]},
+                                        {rotateDeg[0], rotateDeg[1], rotateDeg[2]});
+            },
+            py::arg("index"), py::arg("translate") = std::array<float, 3>{0.f, 0.f, 0.f},
+            py::arg("rotate_deg") = std::array<float, 3>{0.f, 0.f, 0.f},
+            "Drives collider `index` (scene order) from the host: at the end of the next step() it stands at "
+            "translate (m) and rotate_deg (degrees about x, then y, then z), as a scene motion key's, moving there "
+            "as its track interpolates keys. The same poses written as keys, one per frame, give the same frames "
+            "bit for bit (linear keys). Raises ValueError for an index out of range, a collider whose scene keys "
+            "reach past the current time, or a key its track refuses (slerp: 180 degrees or more about one axis "
+            "from the last).")
         .def_property_readonly(
             "triangles",
             [](py::object self) {

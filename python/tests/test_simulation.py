@@ -106,3 +106,36 @@ def test_non_finite_stops(source_dir):
     sim.set_velocities(v)
     with pytest.raises(sdfcloth.ValueError, match=r"frame 1: vertex \d+ is not finite"):
         sim.step()
+
+
+PLATFORM = {
+    "frames": 30, "frame_rate": 100, "substeps": 5,
+    "cloth": {"rectangle": {"width": 0.3, "height": 0.3, "columns": 9, "rows": 9, "center": [0, 0.008, 0]}},
+    "material": {"friction": 0.8},
+    "effects": {"gravity": {}, "stretch": {}, "bending": {},
+                "colliders": [{"sdf": {"box": {"center": [0, -0.1, 0], "half_extents": [0.3, 0.1, 0.3]}}}]},
+}
+
+
+def test_a_collider_driven_from_python_matches_the_same_keys():
+    import copy
+    pose = lambda k: ([0.04 * np.sin(0.2 * k), 0.0, 0.0], [0.0, 3.0 * k, 0.0])
+    driven = sdfcloth.Simulation(sdfcloth.Scene.from_dict(PLATFORM, name="platform"))
+    frames, times = [], [driven.time]
+    for k in range(PLATFORM["frames"]):
+        t, r = pose(k + 1)
+        driven.set_collider_pose(0, translate=t, rotate_deg=r)
+        driven.step()
+        frames.append(driven.positions.copy())
+        times.append(driven.time)  # the key times the host's poses got
+    keyed = copy.deepcopy(PLATFORM)
+    keyed["effects"]["colliders"][0]["motion"] = {
+        "keys": [{"time": times[k], "translate": pose(k)[0], "rotate_deg": pose(k)[1]} for k in range(len(times))]}
+    written = sdfcloth.Simulation(sdfcloth.Scene.from_dict(keyed, name="keyed"))
+    for k in range(PLATFORM["frames"]):
+        written.step()
+        assert written.positions.tobytes() == frames[k].tobytes(), k
+    with pytest.raises(ValueError, match="collider 1: no such collider"):
+        driven.set_collider_pose(1)
+    with pytest.raises(ValueError, match="slerp takes the shorter way round"):
+        driven.set_collider_pose(0, rotate_deg=[0, 300, 0])

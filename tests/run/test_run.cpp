@@ -94,3 +94,132 @@ TEST(Run, RefusesTheCheckpointOfAnotherCloth)
         EXPECT_NE(std::string(e.what()).find("ck.bin"), std::string::npos) << e.what();
     }
 }
+
+namespace {
+
+/// A cloth dropped onto a box platform at y = 0 (0.6 m square top, friction 0.8), 100 Hz.
+const char* kPlatform = R"({
+  "frames": 160, "frame_rate": 100, "substeps": 10,
+  "cloth": { "rectangle": { "width": 0.3, "height": 0.3, "columns": 11, "rows": 11, "center": [0, 0.008, 0] } },
+  "material": { "friction": 0.8 },
+  "effects": {
+    "gravity": {}, "stretch": {}, "bending": {},
+    "colliders": [ { "sdf": { "box": { "center": [0, -0.1, 0], "half_extents": [0.3, 0.1, 0.3] } } } ]
+  }
+})";
+
+Vec3f centroid(const std::vector<Vec3f>& x)
+{
+    Vec3f c{};
+    for (const Vec3f& p : x) c += p;
+    return c / float(x.size());
+}
+
+} // namespace
+
+TEST(Run, AHostDrivenColliderGivesTheFramesOfTheSameMotionAsKeys)
+{
+    // The platform turned and swung frame by frame from code, against the same poses written
+    // as one key per frame: the same frames, to the bit.
+    const auto pose = [](int k, Vec3f* t, Vec3f* r) {
+        *t = {0.05f * std::sin(0.1f * float(k)), 0.f, 0.02f * float(k) / 40.f};
+        *r = {0.f, 2.f * float(k), 0.5f * float(k)};
+    };
+    SceneDesc scene = parseScene(kPlatform, "", "platform.json");
+    scene.frames = 40;
+    SceneDesc keyed = scene;
+    const float frameDt = scene.frameDtS();
+    double t = 0.0;
+    for (int k = 0; k <= scene.frames; ++k) {
+        MotionKey key;
+        key.timeS = t;
+        pose(k, &key.translateM, &key.rotateDeg);
+        keyed.effects.colliders[0].motion.push_back(key);
+        t += double(frameDt); // as Solver::step advances the state's time
+    }
+    sdfcloth::Run driven(scene), written(keyed);
+    for (int k = 0; k < scene.frames; ++k) {
+        Vec3f tr, rot;
+        pose(k + 1, &tr, &rot);
+        driven.setColliderPose(0, tr, rot);
+        driven.step();
+        written.step();
+        ASSERT_TRUE(sameBits(driven.simulation().state.x, written.simulation().state.x)) << "frame " << k + 1;
+    }
+    EXPECT_GT(written.last().contacts, 0u);
+    EXPECT_EQ(driven.simulation().colliders[0]->settings().motion->keys().size(), std::size_t(scene.frames + 1));
+
+    // Refused, with nothing changed: no such collider, a track with keys still ahead, a key
+    // half a turn from the last.
+    EXPECT_THROW(driven.setColliderPose(1, {}, {}), ValueError);
+    sdfcloth::Run ahead(keyed);
+    try {
+        ahead.setColliderPose(0, {}, {});
+        FAIL() << "a track with keys ahead took a host key";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("platform.json: collider 0: its track has keys up to"), std::string::npos)
+            << e.what();
+    }
+    sdfcloth::Run fresh(scene);
+    EXPECT_THROW(fresh.setColliderPose(0, {}, {0.f, 200.f, 0.f}), ValueError);
+    EXPECT_FALSE(fresh.simulation().colliders[0]->settings().motion.has_value());
+    fresh.setColliderPose(0, {}, {0.f, 100.f, 0.f});
+    EXPECT_EQ(fresh.simulation().colliders[0]->settings().motion->keys().size(), 2u);
+}
+
+TEST(Run, AClothRidesAMovingPlatformWithItsFriction)
+{
+    // Friction acts on the velocity relative to the collider's surface: a cloth resting on a
+    // platform that speeds up at 2 m/s^2 to 1 m/s (within what friction 0.8 can give, 7.8
+    // m/s^2) goes with it, and so does one on a platform spinning up to 90 degrees/s; each
+    // slips less than 1 % of the distance it is carried. Keys every frame (the motion's
+    // derivative steps by 0.02 m/s a frame, not from 0 to 1 m/s at once).
+    constexpr int kSettle = 30, kFrames = 160;
+    for (const bool spin : {false, true}) {
+        SceneDesc scene = parseScene(kPlatform, "", "platform.json");
+        scene.frames = kFrames;
+        const float frameDt = scene.frameDtS();
+        // Platform position (m) or angle (degrees) at frame k.
+        const auto travel = [&](int k) {
+            const double a = spin ? 180.0 : 2.0, top = spin ? 90.0 : 1.0; // per s^2, per s
+            const double ts = std::max(0, k - kSettle) * double(frameDt), ramp = top / a;
+            return ts < ramp ? 0.5 * a * ts * ts : 0.5 * a * ramp * ramp + top * (ts - ramp);
+        };
+        double t = 0.0;
+        for (int k = 0; k <= kFrames; ++k) {
+            MotionKey key;
+            key.timeS = t;
+            if (spin) key.rotateDeg = {0.f, float(travel(k)), 0.f};
+            else key.translateM = {float(travel(k)), 0.f, 0.f};
+            scene.effects.colliders[0].motion.push_back(key);
+            t += double(frameDt);
+        }
+        sdfcloth::Run run(scene);
+        for (int k = 0; k < kSettle; ++k) run.step();
+        const auto& x = run.simulation().state.x;
+        // Where the cloth sits in the platform's own frame, now and after the ride.
+        const auto local = [&](const sdfcloth::Run& r) {
+            const RigidTransform tr = r.simulation().colliders[0]->transformAt(r.simulation().state.time);
+            std::vector<Vec3f> p(x.size());
+            for (std::size_t i = 0; i < x.size(); ++i) p[i] = tr.applyInverse(x[i]);
+            return p;
+        };
+        const std::vector<Vec3f> before = local(run);
+        for (int k = kSettle; k < kFrames; ++k) run.step();
+        const std::vector<Vec3f> after = local(run);
+        // Distance carried: the platform's travel at the cloth (for the spin, the arc at the
+        // cloth's mean radius).
+        double radius = 0.0;
+        for (const Vec3f& p : before) radius += std::hypot(p.x, p.z);
+        radius /= double(before.size());
+        const double carried = spin ? travel(kFrames) * 3.14159265358979323846 / 180.0 * radius : travel(kFrames);
+        float slip = 0.f;
+        for (std::size_t i = 0; i < x.size(); ++i) slip = std::max(slip, length(after[i] - before[i]));
+        std::printf("[ stats    ] %s platform: carried %.3f m, largest slip %.3g mm (%.3g %%)\n", spin ? "spinning" : "sliding",
+                    carried, double(slip) * 1e3, 100.0 * double(slip) / carried);
+        EXPECT_GT(carried, spin ? 0.1 : 0.9);
+        EXPECT_LT(double(slip), 0.01 * carried) << (spin ? "spinning" : "sliding");
+        EXPECT_LT(length(centroid(after) - centroid(before)), 0.01f * float(carried));
+        EXPECT_EQ(run.last().nonFinite, 0u);
+    }
+}

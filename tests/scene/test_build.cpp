@@ -382,7 +382,7 @@ std::vector<FrameMetrics> contactMetricsPerFrame(const SceneDesc& scene, int fra
     for (int f = 0; f < frames; ++f) {
         sim.solver->step(sim.state, sim.frameDt);
         FrameMetrics m = measureFrame(sim.solver->model(), sim.state, {0.f, -9.81f, 0.f});
-        addContactMetrics(m, sim.colliders);
+        addContactMetrics(m, {sim.colliders.begin(), sim.colliders.end()});
         out.push_back(m);
     }
     EXPECT_TRUE(allFinite(sim.state));
@@ -456,7 +456,7 @@ TEST(BuildSimulation, ContactMetricsSumOverColliders)
     Simulation sim = buildSimulation(loadScene(scenePath("drape-sphere.json")));
     for (int f = 0; f < 40; ++f) sim.solver->step(sim.state, sim.frameDt);
     FrameMetrics m;
-    addContactMetrics(m, sim.colliders);
+    addContactMetrics(m, {sim.colliders.begin(), sim.colliders.end()});
     std::size_t contacts = 0, culled = 0;
     float maxPen = 0.f;
     for (const ColliderEffect* c : sim.colliders) {
@@ -500,6 +500,30 @@ TEST(BuildSimulation, RefusesAGridThatIsNotALevelSet)
         EXPECT_NE(what.find("fog.vdb"), std::string::npos) << what;
         EXPECT_NE(what.find("level set"), std::string::npos) << what;
     }
+}
+
+TEST(BuildSimulation, RefusesSlerpKeysHalfATurnApartNamingTheFileAndKey)
+{
+    const char* text = R"({
+        "cloth": { "rectangle": { "columns": 3, "rows": 3 } },
+        "effects": { "colliders": [ { "sdf": { "plane": {} } }, { "sdf": { "sphere": { "radius": 0.2 } },
+                       "motion": { "keys": [ { "time": 0 }, { "time": 1, "rotate_deg": [0, 0, 200] } ]ROT } } ] }
+    })";
+    const auto withRotation = [&](const std::string& rot) {
+        std::string s = text;
+        return parseScene(s.replace(s.find("ROT"), 3, rot), "", "spin.json");
+    };
+    try {
+        buildSimulation(withRotation(""));
+        FAIL() << "slerp took 200 degrees between two keys";
+    } catch (const ValueError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("spin.json: effects.colliders[1].motion.keys: keyframes: keys 0 and 1 turn by 200 degrees"),
+                  std::string::npos)
+            << what;
+    }
+    const Simulation sim = buildSimulation(withRotation(R"(, "rotation": "euler")"));
+    EXPECT_EQ(sim.colliders[1]->settings().motion->settings().rotation, RotationInterpolation::Euler);
 }
 
 TEST(BuildSimulation, RefusesALevelSetThatMeansSomethingElse)

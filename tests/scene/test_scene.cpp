@@ -393,7 +393,8 @@ TEST(SceneParse, EveryColliderShapeAndMotion)
 {
     const SceneDesc s = parse(R"({"cloth": {"rectangle": {}}, "effects": {"colliders": [
       {"sdf": {"capsule": {"a": [0, 0, 0], "b": [1, 0, 0], "radius": 0.1}},
-       "motion": {"keys": [{"time": 0}, {"time": 1.5, "translate": [0, 1, 0], "rotate_deg": [0, 90, 0]}]}},
+       "motion": {"keys": [{"time": 0}, {"time": 1.5, "translate": [0, 1, 0], "rotate_deg": [0, 90, 0]}],
+                  "pivot": [0.5, 0, 0], "interpolation": "catmull-rom", "rotation": "euler"}},
       {"sdf": {"torus": {"center": [0, 1, 0], "major_radius": 0.5, "minor_radius": 0.1}}},
       {"sdf": {"box": {"half_extents": [1, 2, 3], "rounding": 0.5}}}]}})");
     const auto& c = s.effects.colliders;
@@ -405,6 +406,11 @@ TEST(SceneParse, EveryColliderShapeAndMotion)
     EXPECT_EQ(c[0].motion[0].translateM, Vec3f());
     EXPECT_EQ(c[0].motion[1].rotateDeg, Vec3f(0, 90, 0));
     EXPECT_DOUBLE_EQ(c[0].motion[1].timeS, 1.5);
+    EXPECT_EQ(c[0].motionSettings.pivot, Vec3f(0.5f, 0, 0));
+    EXPECT_EQ(c[0].motionSettings.interpolation, KeyInterpolation::CatmullRom);
+    EXPECT_EQ(c[0].motionSettings.rotation, RotationInterpolation::Euler);
+    EXPECT_EQ(c[1].motionSettings.interpolation, KeyInterpolation::Linear); // the defaults
+    EXPECT_EQ(c[1].motionSettings.rotation, RotationInterpolation::Slerp);
     const auto* tor = std::get_if<TorusColliderDesc>(&c[1].shape);
     ASSERT_NE(tor, nullptr);
     EXPECT_FLOAT_EQ(tor->minorRadiusM, 0.1f);
@@ -707,6 +713,12 @@ const std::vector<BadCase> kBadCases = {
      "effects.colliders[0].search: must be an object, got a string"},
     {"SearchUnknownKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iters": 3}}]})"), Kind::Format,
      "effects.colliders[0].search.iters: unknown key (allowed here: optimizer, iterations, step_size, tolerance, culling, warm_start, reuse)"},
+    {"BadKeyInterpolation", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "motion": {"keys": [{"time": 0}], "interpolation": "cubic"}}]})"), Kind::Value,
+     "effects.colliders[0].motion.interpolation: unknown value \"cubic\" (expected one of \"linear\", \"catmull-rom\")"},
+    {"BadRotationInterpolation", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "motion": {"keys": [{"time": 0}], "rotation": "quat"}}]})"), Kind::Value,
+     "effects.colliders[0].motion.rotation: unknown value \"quat\" (expected one of \"slerp\", \"euler\")"},
+    {"MotionUnknownKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "motion": {"keys": [{"time": 0}], "pivot_m": [0, 0, 0]}}]})"), Kind::Format,
+     "effects.colliders[0].motion.pivot_m: unknown key (allowed here: keys, pivot, interpolation, rotation)"},
     {"BadOptimizer", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"optimizer": "newton"}}]})"), Kind::Value,
      "effects.colliders[0].search.optimizer: unknown value \"newton\" (expected one of \"pgd\", \"frank-wolfe\")"},
     {"NegativeIterations", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "search": {"iterations": -1}}]})"), Kind::Value,

@@ -1,6 +1,7 @@
 sdfcloth_add_test(test_solver test_solver.cpp)
 sdfcloth_add_test(test_collider test_collider.cpp)
 sdfcloth_add_test(test_jitter test_jitter.cpp)
+sdfcloth_add_test(test_keyframes test_keyframes.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stretch_bending.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/stretch_bending.cmake)
 endif()

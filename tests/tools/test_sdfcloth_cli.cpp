@@ -424,6 +424,7 @@ public:
     const Sdf& sdf() const override { return mSdf; }
     const ColliderSettings& settings() const override { return mSettings; }
     RigidTransform transformAt(double) const override { return {}; }
+    void appendMotionKey(const RigidKey&) override {}
     ColliderStats stats() const override { return mStats; }
 
 private:

@@ -20,7 +20,7 @@ Run::Run(SceneDesc scene) : mScene(std::move(scene))
 void Run::measure(double stepSeconds)
 {
     mLast = measureFrame(model(), mSim.state, mGravity);
-    addContactMetrics(mLast, mSim.colliders);
+    addContactMetrics(mLast, {mSim.colliders.begin(), mSim.colliders.end()});
     mLast.frame = mFrame;
     mLast.stepSeconds = stepSeconds;
 }
@@ -34,6 +34,34 @@ const FrameMetrics& Run::step()
     measure(stepSeconds);
     if (mJitter) mJitter->observe(mSim.state, mFrame);
     return mLast;
+}
+
+void Run::setColliderPose(std::size_t index, const Vec3f& translateM, const Vec3f& rotateDeg)
+{
+    const std::string who = mScene.sourceName + ": collider " + std::to_string(index);
+    if (index >= mSim.colliders.size())
+        throw ValueError(who + ": no such collider (the scene has " + std::to_string(mSim.colliders.size()) + ")");
+    ColliderEffect& c = *mSim.colliders[index];
+    const double now = mSim.state.time;
+    // The end of the next frame, as Solver::step will reach it.
+    const RigidKey next{now + double(mSim.frameDt), translateM, rotateDeg};
+    const auto& motion = c.settings().motion;
+    try {
+        if (motion && motion->keys().back().time > now)
+            throw ValueError("its track has keys up to t = " + std::to_string(motion->keys().back().time) +
+                             " s, past the current time " + std::to_string(now) + " s");
+        if (!motion || motion->keys().back().time < now) {
+            RigidKey hold = motion ? motion->keys().back() : RigidKey{};
+            hold.time = now;
+            // Both keys or neither: check the new one against the held pose first.
+            RigidTrack trial({hold}, motion ? motion->settings() : RigidTrackSettings{});
+            trial.append(next);
+            c.appendMotionKey(hold);
+        }
+        c.appendMotionKey(next);
+    } catch (const ValueError& e) {
+        throw ValueError(who + ": " + e.what());
+    }
 }
 
 void Run::throwIfNotFinite() const

@@ -74,7 +74,7 @@ void checkVertices(const SceneDesc& scene, const std::string& key, const std::ve
     }
 }
 
-RigidTrack makeTrack(const std::vector<MotionKey>& keys, bool withRotation)
+RigidTrack makeTrack(const std::vector<MotionKey>& keys, bool withRotation, const RigidTrackSettings& settings = {})
 {
     std::vector<RigidKey> out;
     out.reserve(keys.size());
@@ -85,7 +85,7 @@ RigidTrack makeTrack(const std::vector<MotionKey>& keys, bool withRotation)
         if (withRotation) r.rotateDegrees = k.rotateDeg;
         out.push_back(r);
     }
-    return RigidTrack(std::move(out));
+    return RigidTrack(std::move(out), settings);
 }
 
 std::string fileName(const std::string& path)
@@ -330,7 +330,7 @@ Simulation buildSimulation(const SceneDesc& scene)
     }
 
     std::vector<std::unique_ptr<Effect>> effects;
-    std::vector<const ColliderEffect*> colliders;
+    std::vector<ColliderEffect*> colliders;
     if (fx.gravity) {
         effects.push_back(withKeyPath(scene, "effects.gravity",
                                       [&] { return makeGravityEffect(fx.gravity->accelerationMPerS2); }));
@@ -380,7 +380,7 @@ Simulation buildSimulation(const SceneDesc& scene)
         ColliderSettings cs = c.settings;
         cs.label = label;
         if (!c.motion.empty())
-            cs.motion = withKeyPath(scene, key + ".motion.keys", [&] { return makeTrack(c.motion, true); });
+            cs.motion = withKeyPath(scene, key + ".motion.keys", [&] { return makeTrack(c.motion, true, c.motionSettings); });
         std::unique_ptr<ColliderEffect> collider =
             withKeyPath(scene, key, [&] { return makeColliderEffect(model, sdf, cs); });
         colliders.push_back(collider.get());

@@ -623,8 +623,18 @@ public:
                     else c.sample->readPath = m;
                 });
                 opt(x[i], q, "motion", [&](const Json& y, const std::string& r) {
-                    checkKeys(y, r, {"keys"});
+                    checkKeys(y, r, {"keys", "pivot", "interpolation", "rotation"});
                     c.motion = keys(require(y, r, "keys"), jsonChild(r, "keys"), true);
+                    RigidTrackSettings& ms = c.motionSettings;
+                    opt(y, r, "pivot", [&](const Json& z, const std::string& u) { ms.pivot = vec3(z, u); });
+                    opt(y, r, "interpolation", [&](const Json& z, const std::string& u) {
+                        ms.interpolation = enumValue<KeyInterpolation>(
+                            z, u, {{"linear", KeyInterpolation::Linear}, {"catmull-rom", KeyInterpolation::CatmullRom}});
+                    });
+                    opt(y, r, "rotation", [&](const Json& z, const std::string& u) {
+                        ms.rotation = enumValue<RotationInterpolation>(
+                            z, u, {{"slerp", RotationInterpolation::Slerp}, {"euler", RotationInterpolation::Euler}});
+                    });
                 });
                 if (const SettingCheck issue = cs.check()) valueError(jsonChild(q, issue->key), issue->problem);
                 e.colliders.push_back(std::move(c));
@@ -837,7 +847,9 @@ std::string describeScene(const SceneDesc& s)
         if (c.settings.detect.set != ContactSet::Vertex) o << ", element slack " << formatNumber(c.settings.detect.elementSlack);
         if (c.settings.response != ContactResponse::Velocity && c.settings.maxDepenetrationSpeed != ColliderSettings{}.maxDepenetrationSpeed)
             o << ", max depenetration speed " << formatNumber(c.settings.maxDepenetrationSpeed) << " m/s";
-        if (!c.motion.empty()) o << ", moving: " << keysText(c.motion, true);
+        if (!c.motion.empty())
+            o << ", moving: " << keysText(c.motion, true) << ", " << toString(c.motionSettings.interpolation) << ", rotation "
+              << toString(c.motionSettings.rotation) << ", pivot " << v3(c.motionSettings.pivot) << " m";
         o << "\n";
     }
     o << "output: " << toString(s.output.format) << " every " << s.output.every << " frame(s)\n";

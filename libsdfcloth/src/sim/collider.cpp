@@ -97,6 +97,11 @@ public:
     const Sdf& sdf() const override { return *mSdf; }
     const ColliderSettings& settings() const override { return mS; }
     RigidTransform transformAt(double t) const override { return mS.motion ? mS.motion->at(t) : RigidTransform{}; }
+    void appendMotionKey(const RigidKey& key) override
+    {
+        if (mS.motion) mS.motion->append(key);
+        else mS.motion = RigidTrack({key});
+    }
     ColliderStats stats() const override { return mStats; }
 
     // A collider keeps two things between steps: its stats (the run totals: overflowTotal

@@ -28,6 +28,21 @@ public:
     /// throwIfNotFinite.
     const FrameMetrics& step();
 
+    /// Drives collider `index` (scene order) from the host, frame by frame: it stands at the
+    /// pose (translate [m]; Euler angles about x, then y, then z [degrees], as a scene key's
+    /// "translate" and "rotate_deg") at the end of the next step(), moving there as its track
+    /// interpolates keys (ColliderSettings::motion: the scene's "motion" settings, or linear
+    /// with slerp for a collider the scene does not move). Its track gains a key at the end
+    /// of the next frame, and first one at the current time holding the pose it stands at
+    /// (its last key's, or the rest pose) when its last key is earlier. The same poses
+    /// written as the scene's keys, one per frame at the frame times, give the same frames,
+    /// bit for bit, with linear keys (Catmull-Rom's tangent at the newest key is one-sided
+    /// until the host sets the next). A checkpoint does not keep the host's keys: a resumed
+    /// run is driven again. ValueError (nothing changed) for an index out of range, a
+    /// collider whose track has keys past the current time, or a key its track refuses
+    /// (RigidTrack::append).
+    void setColliderPose(std::size_t index, const Vec3f& translateM, const Vec3f& rotateDeg);
+
     /// ValueError, "<scene source>: frame k: vertex v is not finite (NaN or inf); stopping
     /// before writing it", when last() has non-finite positions; nothing otherwise.
     void throwIfNotFinite() const;

@@ -20,8 +20,9 @@ struct Simulation {
     float frameDt = 0.01f; ///< s, one frame step (scene.frameDtS())
     /// The solver's colliders, one per effects.colliders[i], in scene order. Non-owning: the
     /// solver owns them, so they live as long as `solver` (moving a Simulation keeps them valid).
-    /// For tools and metrics: sdf(), transformAt(t), settings(), stats().
-    std::vector<const ColliderEffect*> colliders;
+    /// For tools and metrics: sdf(), transformAt(t), settings(), stats(); for a host driving
+    /// them, appendMotionKey (run/run.h: Run::setColliderPose).
+    std::vector<ColliderEffect*> colliders;
 };
 
 /// The Sdf of effects.colliders[index] as buildSimulation builds it (an analytic shape, or the

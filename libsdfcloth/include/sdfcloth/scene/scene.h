@@ -242,8 +242,10 @@ struct ColliderDesc {
     /// thickness and both friction coefficients from the material ("friction" sets both, the
     /// specific keys override it); motion and label are made by the build.
     ColliderSettings settings;
-    /// Rigid motion of the collider (empty: static).
+    /// Rigid motion of the collider (empty: static), and how it interpolates between its keys
+    /// ("motion": "keys", "pivot", "interpolation", "rotation").
     std::vector<MotionKey> motion;
+    RigidTrackSettings motionSettings;
 };
 
 /// The effects the scene asks for. Absent means not built.

@@ -97,6 +97,11 @@ public:
     virtual const ColliderSettings& settings() const = 0;
     /// Collider frame -> world at time t (identity when the collider does not move).
     virtual RigidTransform transformAt(double t) const = 0;
+    /// Adds a key after the last of the collider's motion (a host driving it; a collider with
+    /// none gets a track of this key, interpolated by the default RigidTrackSettings). The
+    /// motion seen by substeps up to the key's time changes: call it before stepping past the
+    /// last key. RigidTrack::append's ValueError, the motion unchanged, for a key it refuses.
+    virtual void appendMotionKey(const RigidKey& key) = 0;
     virtual ColliderStats stats() const = 0;
 };
 
