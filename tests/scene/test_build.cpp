@@ -476,6 +476,45 @@ TEST(BuildSimulation, ContactMetricsSumOverColliders)
 
 // ---- errors ------------------------------------------------------------------------------
 
+TEST(BuildSimulation, AVdbColliderTakesTheGridItNames)
+{
+    // A file with a fog volume first and two level sets: the collider is the one it names,
+    // and a name the file lacks is an error listing the float grids.
+    const std::string dir = test::scratchDir("BuildSimulation.NamedGrid");
+    initializeOpenVdb();
+    openvdb::FloatGrid::Ptr fog = openvdb::FloatGrid::create(0.f);
+    fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+    fog->setName("density");
+    fog->tree().setValue(openvdb::Coord(0, 0, 0), 1.f);
+    auto small = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.1f, openvdb::Vec3f(0.f), 0.01f);
+    small->setName("small");
+    auto large = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, openvdb::Vec3f(0.f), 0.01f);
+    large->setName("large");
+    writeVdb(dir + "/spheres.vdb", {fog, small, large});
+    const auto build = [&](const std::string& grid) {
+        return buildSimulation(parseScene(R"({"cloth": {"rectangle": {"columns": 3, "rows": 3}},
+            "effects": {"colliders": [{"sdf": {"vdb": "spheres.vdb"})" + grid + "}]}}", dir, "named.json"));
+    };
+    // Within the 3-voxel band of the sphere named, saturated or deep inside the other.
+    for (const char* name : {"small", "large"}) {
+        const Simulation sim = build(std::string(R"(, "grid": ")") + name + "\"");
+        const float r = name[0] == 's' ? 0.1f : 0.3f;
+        EXPECT_NEAR(sim.colliders[0]->sdf().wsValue({0.f, r + 0.015f, 0.f}), 0.015f, 0.002f) << name;
+        EXPECT_NE(sim.colliders[0]->describe().find("spheres.vdb"), std::string::npos);
+    }
+    // Unnamed: the first level set by name (OpenVDB lists a file's grids by name).
+    EXPECT_NEAR(build("").colliders[0]->sdf().wsValue({0.f, 0.315f, 0.f}), 0.015f, 0.002f);
+    try {
+        build(R"(, "grid": "surface")");
+        FAIL() << "a grid the file lacks was accepted";
+    } catch (const FormatError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("named.json: effects.colliders[0].sdf.vdb: "), std::string::npos) << what;
+        EXPECT_NE(what.find("no float grid named 'surface'"), std::string::npos) << what;
+        EXPECT_NE(what.find("large"), std::string::npos) << what;
+    }
+}
+
 TEST(BuildSimulation, RefusesAGridThatIsNotALevelSet)
 {
     const std::string dir = test::scratchDir("BuildSimulation.FogVolume");

@@ -746,7 +746,9 @@ const std::vector<BadCase> kBadCases = {
     {"UnknownColliderKey", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "respones": "split"}]})"), Kind::Format,
      "effects.colliders[0].respones: unknown key (allowed here: sdf, thickness, friction, static_friction, dynamic_friction, "
      "contacts, response, search, margin, max_contacts, element_slack, motion, interpolation, read_path, far_field, "
-     "max_depenetration_speed)"},
+     "grid, max_depenetration_speed)"},
+    {"GridOnAnAnalyticShape", withEffects(R"({"colliders": [{"sdf": {"plane": {}}, "grid": "surface"}]})"), Kind::Value,
+     "effects.colliders[0].grid: applies to vdb colliders only"},
     {"SampleBesideVdb", withEffects(R"({"colliders": [{"sdf": {"vdb": "box.obj", "sample": {"voxel_size": 0.01}}}]})"),
      Kind::Value, "effects.colliders[0].sdf.sample: applies to analytic shapes only"},
     {"SampleWithoutShape", withEffects(R"({"colliders": [{"sdf": {"sample": {"voxel_size": 0.01}}}]})"),

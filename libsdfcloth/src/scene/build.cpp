@@ -156,7 +156,7 @@ struct ShapeBuilder {
     SdfPtr operator()(const VdbColliderDesc& d) const
     {
         *label = fileName(d.path);
-        openvdb::FloatGrid::Ptr grid = withKeyPath(scene, key + ".vdb", [&] { return readFloatGrid(d.path); });
+        openvdb::FloatGrid::Ptr grid = withKeyPath(scene, key + ".vdb", [&] { return readFloatGrid(d.path, d.gridName); });
         if (grid->getGridClass() != openvdb::GRID_LEVEL_SET) {
             throw ValueError(where(scene, key + ".vdb") + d.path + ": grid \"" + grid->getName() +
                              "\" is not a level set (grid class \"" +

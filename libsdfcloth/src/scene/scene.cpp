@@ -553,7 +553,7 @@ public:
                 checkKeys(x[i], q, {"sdf", "thickness", "friction", "static_friction", "dynamic_friction", "contacts",
                                     "response", "search", "margin", "max_contacts", "element_slack", "motion",
                                     "interpolation", "read_path",
-                                    "far_field", "max_depenetration_speed"});
+                                    "far_field", "grid", "max_depenetration_speed"});
                 ColliderDesc c;
                 c.shape = colliderShape(require(x[i], q, "sdf"), jsonChild(q, "sdf"));
                 if (x[i]["sdf"].contains("sample")) c.sample = colliderSample(x[i]["sdf"]["sample"], jsonChild(jsonChild(q, "sdf"), "sample"));
@@ -598,6 +598,13 @@ public:
                         valueError(r, "applies to vdb and sampled colliders only (analytic shapes are exact)");
                     if (vdb) vdb->interpolation = m;
                     else c.sample->interpolation = m;
+                });
+                opt(x[i], q, "grid", [&](const Json& y, const std::string& r) {
+                    auto* vdb = std::get_if<VdbColliderDesc>(&c.shape);
+                    const std::string name = string(y, r);
+                    if (!vdb) valueError(r, "applies to vdb colliders only (it names a grid of the .vdb file)");
+                    if (name.empty()) valueError(r, "must not be empty (leave it out for the file's first level set)");
+                    vdb->gridName = name;
                 });
                 opt(x[i], q, "far_field", [&](const Json& y, const std::string& r) {
                     auto* vdb = std::get_if<VdbColliderDesc>(&c.shape);
@@ -818,7 +825,10 @@ std::string describeScene(const SceneDesc& s)
         std::visit(
             [&](const auto& d) {
                 using T = std::decay_t<decltype(d)>;
-                if constexpr (std::is_same_v<T, VdbColliderDesc>) o << "vdb " << d.path;
+                if constexpr (std::is_same_v<T, VdbColliderDesc>) {
+                    o << "vdb " << d.path;
+                    if (!d.gridName.empty()) o << " (grid \"" << d.gridName << "\")";
+                }
                 else if constexpr (std::is_same_v<T, PlaneColliderDesc>) o << "plane normal " << v3(d.normal) << ", offset " << formatNumber(d.offsetM) << " m";
                 else if constexpr (std::is_same_v<T, SphereColliderDesc>) o << "sphere center " << v3(d.centerM) << " m, radius " << formatNumber(d.radiusM) << " m";
                 else if constexpr (std::is_same_v<T, BoxColliderDesc>)

@@ -22,8 +22,9 @@ void writeVdb(const std::string& path, const openvdb::GridCPtrVec& grids,
 /// truncated, corrupt), the message starting with the path.
 openvdb::GridPtrVec readVdb(const std::string& path);
 
-/// The float grid called `gridName`, or when it is empty the first float grid of the file,
-/// preferring level sets. Throws FormatError when there is none.
+/// The float grid called `gridName`, or when it is empty the first float grid of the file by
+/// name (OpenVDB's io::File lists grids by name, not in file order), preferring level sets.
+/// Throws FormatError when there is none.
 openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string& gridName = "");
 
 } // namespace sdfcloth

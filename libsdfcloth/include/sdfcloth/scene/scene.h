@@ -151,6 +151,9 @@ struct KinematicPinDesc {
 
 struct VdbColliderDesc {
     std::string path; ///< a .vdb level set, resolved against the scene file's folder; exists
+    /// The collider's "grid" key: the level set's name in a file of several grids; empty: the
+    /// file's first float grid by name, level sets first (readFloatGrid).
+    std::string gridName;
     /// The collider's "interpolation" key ("trilinear", "triquadratic"; VdbSdfSettings).
     SdfInterpolation interpolation = SdfInterpolation::TriquadraticBSpline;
     /// The collider's "read_path" key ("nanovdb", "openvdb"; VdbSdfSettings::readPath).
