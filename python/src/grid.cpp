@@ -215,7 +215,7 @@ void bindGrid(py::module_& m)
                 return g;
             },
             py::arg("path"), py::arg("grid_name") = "",
-            "Reads the float grid `grid_name` of a .vdb file (default: the first float grid, level sets first). "
+            "Reads the float grid `grid_name` of a .vdb file (default: the first float grid by name, level sets first). "
             "Raises IoError or FormatError.")
         .def(
             "save",

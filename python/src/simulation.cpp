@@ -1,6 +1,7 @@
 // Simulation: a scene's Run (run/run.h), stepped frame by frame as `sdfcloth simulate` steps it
 // (the same Run, the same frame writer), so the frames it writes are bitwise the CLI's.
 #include "bindings.h"
+#include "grid_object.h"
 #include "scene_object.h"
 
 #include <sdfcloth/io/frame_writer.h>
@@ -288,6 +289,17 @@ void bindSimulation(py::module_& m)
             "bit for bit (linear keys). Raises ValueError for an index out of range, a collider whose scene keys "
             "reach past the current time, or a key its track refuses (slerp: 180 degrees or more about one axis "
             "from the last).")
+        .def(
+            "set_collider_grid",
+            [](PySimulation& s, std::size_t index, const PyGrid& grid) {
+                s.run().setColliderGrid(index, grid.grid, "Grid '" + (grid.grid ? grid.grid->getName() : std::string()) + "'");
+            },
+            py::arg("index"), py::arg("grid"),
+            "Gives vdb collider `index` the level set `grid` (an sdfcloth.Grid, in the collider's own frame) from "
+            "the next step on, read as the scene reads its file (its interpolation, far field, band widened to the "
+            "contact shell): a host stepping a deforming body's grids frame by frame. The field jumps between "
+            "frames, with no interpolation in time. Raises ValueError for an index out of range, an analytic "
+            "collider, or a grid that is not a level set.")
         .def_property_readonly(
             "triangles",
             [](py::object self) {

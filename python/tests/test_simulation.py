@@ -139,3 +139,21 @@ def test_a_collider_driven_from_python_matches_the_same_keys():
         driven.set_collider_pose(1)
     with pytest.raises(ValueError, match="slerp takes the shorter way round"):
         driven.set_collider_pose(0, rotate_deg=[0, 300, 0])
+
+
+def test_a_vdb_collider_takes_a_grid_from_python(box_obj, tmp_path):
+    import copy
+    box_grid = sdfcloth.bake(box_obj, resolution=64)
+    path = tmp_path / "box.vdb"
+    box_grid.save(path)
+    scene = copy.deepcopy(PLATFORM)
+    scene["effects"]["colliders"] = [{"sdf": {"vdb": str(path)}}, {"sdf": {"plane": {"offset": -1}}}]
+    scene["cloth"]["rectangle"]["center"] = [0, 0.6, 0]
+    sim = sdfcloth.Simulation(sdfcloth.Scene.from_dict(scene, name="swap"))
+    sim.step()
+    sim.set_collider_grid(0, box_grid)  # the same solid again: accepted, read as the scene reads it
+    sim.step()
+    with pytest.raises(ValueError, match="not a vdb collider"):
+        sim.set_collider_grid(1, box_grid)
+    with pytest.raises(ValueError, match="no collider 2"):
+        sim.set_collider_grid(2, box_grid)

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <random>
 #include <string>
 #include <vector>
@@ -637,4 +638,38 @@ TEST(ContactDetector, AStandingSearchIsNotRunAgainAndMissesNoContact)
     warm.resetWarmStart();
     warm.detect(m, grid, x.data(), a);
     EXPECT_EQ(a.stats.searchesReused, 0u);
+}
+
+TEST(ContactDetector, AFieldChangedAtTheSameAddressDropsWhatTheOldOneShowed)
+{
+    // A coarse cloth held clear of a sphere far below it; then a sphere poking 5 cm up through
+    // the middle of its first quad, built at the same address. Told the field changed, the
+    // detector finds the face contact a fresh one finds; its holds would have hidden it.
+    const ClothModel m = coarseCloth(3, 2.f, 0.f);
+    const Tri& t = m.rest.triangles[0];
+    const Vec3f c = (m.rest.positions[t[0]] + m.rest.positions[t[1]] + m.rest.positions[t[2]]) * (1.f / 3.f);
+    ContactDetectSettings s;
+    s.thickness = 0.005f;
+    alignas(SphereSdf) unsigned char storage[sizeof(SphereSdf)];
+    ContactBuffer fresh;
+    {
+        const SphereSdf poke(c - Vec3f{0.f, 0.25f, 0.f}, 0.3f);
+        ContactDetector(m, s).detect(m, poke, m.rest.positions.data(), fresh);
+    }
+    ASSERT_EQ(fresh.stats.faceContacts, 1u);
+    for (const bool told : {false, true}) {
+        ContactDetector d(m, s);
+        ContactBuffer b;
+        const Sdf* far = new (storage) SphereSdf({0.f, -5.f, 0.f}, 0.3f);
+        for (int k = 0; k < 2; ++k) d.detect(m, *far, m.rest.positions.data(), b);
+        EXPECT_EQ(b.stats.elementsHeldClear, m.edges.size() + m.rest.triangles.size());
+        far->~Sdf();
+        const Sdf* poke = new (storage) SphereSdf(c - Vec3f{0.f, 0.25f, 0.f}, 0.3f);
+        ASSERT_EQ(static_cast<const void*>(poke), static_cast<const void*>(storage));
+        if (told) d.fieldChanged();
+        d.detect(m, *poke, m.rest.positions.data(), b);
+        if (told) EXPECT_TRUE(sameBits(b, fresh));
+        else EXPECT_EQ(b.stats.faceContacts, 0u) << "the stale holds hide the poke (why fieldChanged exists)";
+        poke->~Sdf();
+    }
 }

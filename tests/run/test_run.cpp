@@ -3,12 +3,14 @@
 // message, and refuses a checkpoint of another cloth.
 #include "util/test_paths.h"
 
+#include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/run/run.h>
 #include <sdfcloth/scene/build.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/util/errors.h>
 
 #include <gtest/gtest.h>
+#include <openvdb/tools/LevelSetSphere.h>
 
 #include <cmath>
 #include <cstring>
@@ -222,4 +224,73 @@ TEST(Run, AClothRidesAMovingPlatformWithItsFriction)
         EXPECT_LT(length(centroid(after) - centroid(before)), 0.01f * float(carried));
         EXPECT_EQ(run.last().nonFinite, 0u);
     }
+}
+
+TEST(Run, AHostSwapsAVdbColliderGridAndTheClothLeavesTheNewSolid)
+{
+    // A cloth resting on a sphere grid of radius 0.1 m; the host hands over a grid a frame,
+    // each 2.5 mm larger, up to 0.15 m (a body swelling at 0.25 m/s): the cloth stays outside
+    // each new solid, no faster than the same cloth on the sphere that keeps its size by more
+    // than the depenetration cap (1 m/s), and rests on the last. A fog volume, or a grid for an
+    // analytic collider, is refused and changes nothing.
+    const std::string dir = test::scratchDir("Run.SwapGrid");
+    initializeOpenVdb();
+    const auto sphere = [](float r) {
+        auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(r, openvdb::Vec3f(0.f), 0.004f);
+        g->setName("body");
+        return g;
+    };
+    writeVdb(dir + "/body.vdb", {sphere(0.1f)});
+    const SceneDesc scene = parseScene(R"({
+      "frames": 80, "frame_rate": 100, "substeps": 10,
+      "cloth": { "rectangle": { "width": 0.4, "height": 0.4, "columns": 17, "rows": 17, "center": [0, 0.11, 0] } },
+      "effects": { "gravity": {}, "stretch": {}, "bending": {},
+                   "colliders": [ { "sdf": { "vdb": "body.vdb" } }, { "sdf": { "plane": { "offset": -0.5 } } } ] }
+    })", dir, "swap.json");
+    sdfcloth::Run run(scene), still(scene); // `still` keeps the 0.1 m sphere: the baseline
+    for (int k = 0; k < 30; ++k) run.step(), still.step();
+    const auto& x = run.simulation().state.x;
+    const auto deepest = [&](float r) {
+        float d = 1e9f;
+        for (const Vec3f& p : x) d = std::min(d, length(p) - r);
+        return d;
+    };
+    ASSERT_LT(deepest(0.15f), -0.03f) << "the cloth must start inside the new solid";
+    const std::string before = run.simulation().colliders[0]->describe();
+    openvdb::FloatGrid::Ptr fog = openvdb::FloatGrid::create(0.f);
+    fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+    fog->setName("density");
+    try {
+        run.setColliderGrid(0, fog, "the host's fog");
+        FAIL() << "a fog volume was taken";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("swap.json: effects.colliders[0].sdf.vdb: the host's fog: grid \"density\" is not a level set"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_THROW(run.setColliderGrid(1, sphere(0.15f), "host"), ValueError); // the plane
+    EXPECT_THROW(run.setColliderGrid(2, sphere(0.15f), "host"), ValueError);
+    EXPECT_EQ(run.simulation().colliders[0]->describe(), before);
+    float fastest = 0.f, fastestStill = 0.f, deepestWhileSwelling = 1.f;
+    for (int k = 1; k <= 20; ++k) {
+        const float r = 0.1f + 0.0025f * float(k);
+        run.setColliderGrid(0, sphere(r), "host frame " + std::to_string(k));
+        run.step();
+        still.step();
+        fastest = std::max(fastest, run.last().maxSpeed);
+        fastestStill = std::max(fastestStill, still.last().maxSpeed);
+        deepestWhileSwelling = std::min(deepestWhileSwelling, deepest(r));
+    }
+    for (int k = 50; k < 80; ++k) run.step();
+    const float thickness = scene.effects.colliders[0].settings.detect.thickness;
+    std::printf("[ stats    ] swelling: deepest vertex %.2f mm from each new sphere, fastest %.2f m/s (%.2f on the "
+                "sphere that keeps its size); at rest after: %.2f mm from the 0.15 m sphere (shell %.1f mm)\n",
+                double(deepestWhileSwelling) * 1e3, double(fastest), double(fastestStill), double(deepest(0.15f)) * 1e3,
+                double(thickness) * 1e3);
+    EXPECT_GT(deepestWhileSwelling, -0.0025f) << "no deeper than one frame's growth";
+    // (Measured: 0.5 m/s over the baseline, the hanging sides swinging out; a grid that jumps
+    // 5 cm in one frame launches them at 5.7 m/s, the jump's own speed.)
+    EXPECT_LT(fastest, fastestStill + 1.f) << "pushed out within the depenetration cap's 1 m/s, not launched";
+    EXPECT_GT(deepest(0.15f), thickness - 0.002f);
+    EXPECT_EQ(run.last().nonFinite, 0u);
 }

@@ -145,6 +145,15 @@ TEST(RigidTrack, SlerpRefusesKeysHalfATurnApartAndEulerTakesThem)
         EXPECT_NE(std::string(e.what()).find("keys 0 and 1 turn by 270 degrees"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("rotation: euler"), std::string::npos) << e.what();
     }
+    // Less than half a turn about every axis, but two degrees apart as rotations.
+    try {
+        RigidTrack track({RigidKey{0.0, {}, {0, 0, 0}}, RigidKey{1.0, {}, {179, 179, 179}}});
+        FAIL() << "slerp took (179, 179, 179) for a 2 degree turn";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("along their Euler angles but by 2 as rotations"), std::string::npos)
+            << e.what();
+    }
+    EXPECT_NO_THROW(RigidTrack({RigidKey{0.0, {}, {0, 0, 0}}, RigidKey{1.0, {}, {90, 90, 90}}}));
     RigidTrackSettings es;
     es.rotation = RotationInterpolation::Euler;
     const RigidTrack euler(keys, es);

@@ -425,6 +425,7 @@ public:
     const ColliderSettings& settings() const override { return mSettings; }
     RigidTransform transformAt(double) const override { return {}; }
     void appendMotionKey(const RigidKey&) override {}
+    void setSdf(SdfPtr) override {}
     ColliderStats stats() const override { return mStats; }
 
 private:

@@ -283,6 +283,12 @@ bool ContactDetector::reused(std::size_t element) const
     return element < mElementState.size() && mElementState[element] == kReused;
 }
 
+void ContactDetector::fieldChanged()
+{
+    mStateSdf = nullptr;
+    mStateAdopt = false;
+}
+
 void ContactDetector::resetWarmStart()
 {
     std::fill(mWarmValid.begin(), mWarmValid.end(), std::uint8_t(0));
@@ -325,10 +331,11 @@ void ContactDetector::restoreState(const std::string& state)
         nearRef.size() != mNearRef.size() || nearSq.size() != mNearSq.size() || reuseRef.size() != mReuseRef.size() ||
         reuseSq.size() != mReuseSq.size())
         throw FormatError("contact detector state: saved for " + std::to_string(std::max(valid.size(), clearState.size())) +
-                          " elements with warm starts " + (valid.empty() ? "off" : "on") + " and culling " +
-                          (clearState.empty() ? "off" : "on") + "; this detector has " +
-                          std::to_string(std::max(mWarmValid.size(), mClearState.size())) + " with warm starts " +
-                          (mWarmValid.empty() ? "off" : "on") + " and culling " + (mClearState.empty() ? "off" : "on"));
+                          " elements with warm starts " + (valid.empty() ? "off" : "on") + ", reuse " +
+                          (reuseSq.empty() ? "off" : "on") + " and culling " + (clearState.empty() ? "off" : "on") +
+                          "; this detector has " + std::to_string(std::max(mWarmValid.size(), mClearState.size())) +
+                          " with warm starts " + (mWarmValid.empty() ? "off" : "on") + ", reuse " +
+                          (mReuseSq.empty() ? "off" : "on") + " and culling " + (mClearState.empty() ? "off" : "on"));
     mWarmWeights = std::move(weights);
     mWarmValid = std::move(valid);
     mClearBox = std::move(clearBox);

@@ -64,6 +64,12 @@ void Run::setColliderPose(std::size_t index, const Vec3f& translateM, const Vec3
     }
 }
 
+void Run::setColliderGrid(std::size_t index, const openvdb::FloatGrid::Ptr& grid, const std::string& source)
+{
+    SdfPtr sdf = buildColliderGridSdf(mScene, index, grid, source);
+    mSim.colliders[index]->setSdf(std::move(sdf));
+}
+
 void Run::throwIfNotFinite() const
 {
     if (!mLast.nonFinite) return;

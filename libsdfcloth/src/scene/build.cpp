@@ -157,14 +157,20 @@ struct ShapeBuilder {
     {
         *label = fileName(d.path);
         openvdb::FloatGrid::Ptr grid = withKeyPath(scene, key + ".vdb", [&] { return readFloatGrid(d.path, d.gridName); });
+        return gridSdf(d, grid, d.path);
+    }
+    /// `grid` (from `source`: a file, or what a host handed over) checked as a collider level
+    /// set and read as the desc says.
+    SdfPtr gridSdf(const VdbColliderDesc& d, const openvdb::FloatGrid::Ptr& grid, const std::string& source) const
+    {
         if (grid->getGridClass() != openvdb::GRID_LEVEL_SET) {
-            throw ValueError(where(scene, key + ".vdb") + d.path + ": grid \"" + grid->getName() +
+            throw ValueError(where(scene, key + ".vdb") + source + ": grid \"" + grid->getName() +
                              "\" is not a level set (grid class \"" +
                              openvdb::GridBase::gridClassToString(grid->getGridClass()) +
                              "\"); bake one with sdfbake");
         }
         if (const std::string problem = levelSetMeaningProblem(*grid); !problem.empty())
-            throw ValueError(where(scene, key + ".vdb") + d.path + ": grid \"" + grid->getName() + "\" " + problem);
+            throw ValueError(where(scene, key + ".vdb") + source + ": grid \"" + grid->getName() + "\" " + problem);
         return withKeyPath(scene, key + ".vdb", [&] {
             VdbSdfSettings vs;
             vs.interpolation = d.interpolation;
@@ -295,6 +301,21 @@ void checkFloatSpacing(const SceneDesc& scene, const ClothModel& model)
 }
 
 } // namespace
+
+SdfPtr buildColliderGridSdf(const SceneDesc& scene, std::size_t index, const openvdb::FloatGrid::Ptr& grid,
+                            const std::string& source)
+{
+    if (index >= scene.effects.colliders.size())
+        throw ValueError(where(scene, "effects.colliders") + "no collider " + std::to_string(index));
+    const ColliderDesc& c = scene.effects.colliders[index];
+    const std::string key = "effects.colliders[" + std::to_string(index) + "].sdf";
+    const auto* vdb = std::get_if<VdbColliderDesc>(&c.shape);
+    if (!vdb) throw ValueError(where(scene, key) + "not a vdb collider: only a grid collider takes another grid");
+    if (!grid) throw ValueError(where(scene, key) + source + ": no grid");
+    std::string label;
+    const double shell = double(c.settings.detect.thickness) + double(c.settings.detect.margin);
+    return ShapeBuilder{scene, key, &label, shell}.gridSdf(*vdb, grid, source);
+}
 
 SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index)
 {

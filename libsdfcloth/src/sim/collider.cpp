@@ -97,6 +97,13 @@ public:
     const Sdf& sdf() const override { return *mSdf; }
     const ColliderSettings& settings() const override { return mS; }
     RigidTransform transformAt(double t) const override { return mS.motion ? mS.motion->at(t) : RigidTransform{}; }
+    void setSdf(SdfPtr sdf) override
+    {
+        if (!sdf) throw ValueError("collider '" + mS.label + "': setSdf: null sdf");
+        mSdf = std::move(sdf);
+        mDetector.fieldChanged();
+        mFieldReplaced = true;
+    }
     void appendMotionKey(const RigidKey& key) override
     {
         if (mS.motion) mS.motion->append(key);
@@ -116,6 +123,7 @@ public:
         bytes::Writer w;
         w.pod(st);
         w.str(mDetector.saveState());
+        w.pod(std::uint8_t(mFieldReplaced));
         return w.take();
     }
     void restoreState(const std::string& state) override
@@ -123,7 +131,11 @@ public:
         bytes::Reader r(state, "collider '" + mS.label + "' state");
         const ColliderStats st = r.pod<ColliderStats>();
         mDetector.restoreState(r.str());
+        // The holds of a run whose host replaced the field are the replacement's, which a
+        // checkpoint does not keep: the field the resumed run starts with must not adopt them.
+        mFieldReplaced = r.pod<std::uint8_t>() != 0;
         r.finish();
+        if (mFieldReplaced) mDetector.fieldChanged();
         const double detectS = mStats.detectSecondsTotal, respondS = mStats.respondSecondsTotal;
         mStats = st;
         mStats.detectSecondsTotal = detectS;
@@ -548,6 +560,7 @@ private:
     }
 
     SdfPtr mSdf;
+    bool mFieldReplaced = false; // setSdf was called: the field is not the one built with
     ColliderSettings mS;
     ContactDetector mDetector;
     ContactBuffer mBuffer;

@@ -42,6 +42,22 @@ void eulerMatrix(const D3& rot, double m[9])
     std::copy(r, r + 9, m);
 }
 
+/// Degrees turned from rotation a to rotation b (row-major matrices), from the trace of B A^T.
+double turnDegrees(const double a[9], const double b[9])
+{
+    double trace = 0.0;
+    for (int i = 0; i < 9; ++i) trace += a[i] * b[i];
+    return std::acos(std::max(-1.0, std::min(1.0, 0.5 * (trace - 1.0)))) / kDeg;
+}
+
+/// A slerp between two keys turns along the shorter arc; the Euler angles may say otherwise.
+/// They do when an angle changes by half a turn or more, or when the path of the Euler angles
+/// turns more than this many degrees farther than that arc ((0, 0, 0) to (179, 179, 179) is
+/// 2 degrees apart as rotations; (0, 0, 0) to (90, 90, 90) turns 116 along the angles, 90 by
+/// slerp, and passes).
+constexpr double kSlerpDetourDegrees = 45.0;
+constexpr int kEulerPathSamples = 16;
+
 } // namespace
 
 const char* toString(KeyInterpolation i) { return i == KeyInterpolation::Linear ? "linear" : "catmull-rom"; }
@@ -83,15 +99,19 @@ RigidTrack::RigidTrack(std::vector<RigidKey> keys, const RigidTrackSettings& set
     if (mKeys.empty()) throw ValueError("keyframes: need at least one key");
     for (std::size_t i = 0; i < mKeys.size(); ++i) check(i);
     if (mSettings.rotation == RotationInterpolation::Slerp) {
-        for (std::size_t i = 0; i < mKeys.size(); ++i) {
-            Quat q = quatOf(mKeys[i].rotateDegrees);
-            if (i > 0) {
-                const Quat& p = mQuats.back();
-                if (p.w * q.w + p.x * q.x + p.y * q.y + p.z * q.z < 0.0) q = {-q.w, -q.x, -q.y, -q.z};
-            }
-            mQuats.push_back(q);
-        }
+        mQuats.reserve(mKeys.size());
+        for (const RigidKey& k : mKeys) mQuats.push_back(alignedQuat(k.rotateDegrees));
     }
+}
+
+RigidTrack::Quat RigidTrack::alignedQuat(const Vec3f& rotateDegrees) const
+{
+    Quat q = quatOf(rotateDegrees);
+    if (!mQuats.empty()) {
+        const Quat& p = mQuats.back();
+        if (p.w * q.w + p.x * q.x + p.y * q.y + p.z * q.z < 0.0) q = {-q.w, -q.x, -q.y, -q.z};
+    }
+    return q;
 }
 
 void RigidTrack::check(std::size_t i) const
@@ -103,19 +123,35 @@ void RigidTrack::check(std::size_t i) const
     const RigidKey& prev = mKeys[i - 1];
     if (!(k.time > prev.time))
         throw ValueError("keyframes: key times must be strictly increasing (key " + std::to_string(i) + ")");
-    if (mSettings.rotation == RotationInterpolation::Slerp) {
-        const Vec3f d = k.rotateDegrees - prev.rotateDegrees;
-        const float turn = std::max({std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)});
-        if (!(turn < 180.f))
-            throw ValueError("keyframes: keys " + std::to_string(i - 1) + " and " + std::to_string(i) + " turn by " +
-                             std::to_string(int(std::lround(turn))) +
-                             " degrees about one axis; slerp takes the shorter way round: add keys less than 180 "
-                             "degrees apart, or interpolate rotations per Euler angle (rotation: euler)");
+    if (mSettings.rotation != RotationInterpolation::Slerp) return;
+    const std::string pair = "keyframes: keys " + std::to_string(i - 1) + " and " + std::to_string(i);
+    const char* advice = "slerp takes the shorter way round: add keys in between, or interpolate rotations per "
+                         "Euler angle (rotation: euler)";
+    const Vec3f d = k.rotateDegrees - prev.rotateDegrees;
+    const float axisTurn = std::max({std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)});
+    if (!(axisTurn < 180.f))
+        throw ValueError(pair + " turn by " + std::to_string(int(std::lround(axisTurn))) + " degrees about one axis; " +
+                         advice);
+    double a[9], b[9], along = 0.0;
+    eulerMatrix(toD(prev.rotateDegrees), a);
+    eulerMatrix(toD(k.rotateDegrees), b);
+    const double arc = turnDegrees(a, b);
+    for (int j = 1; j <= kEulerPathSamples; ++j) {
+        eulerMatrix(toD(prev.rotateDegrees) + toD(d) * (double(j) / kEulerPathSamples), b);
+        along += turnDegrees(a, b);
+        std::copy(b, b + 9, a);
     }
+    if (along - arc > kSlerpDetourDegrees)
+        throw ValueError(pair + " turn by " + std::to_string(int(std::lround(along))) +
+                         " degrees along their Euler angles but by " + std::to_string(int(std::lround(arc))) +
+                         " as rotations; " + advice);
 }
 
 void RigidTrack::append(const RigidKey& key)
 {
+    const bool slerp = mSettings.rotation == RotationInterpolation::Slerp;
+    mKeys.reserve(mKeys.size() + 1);
+    if (slerp) mQuats.reserve(mQuats.size() + 1);
     mKeys.push_back(key);
     try {
         check(mKeys.size() - 1);
@@ -123,12 +159,7 @@ void RigidTrack::append(const RigidKey& key)
         mKeys.pop_back();
         throw;
     }
-    if (mSettings.rotation == RotationInterpolation::Slerp) {
-        Quat q = quatOf(key.rotateDegrees);
-        const Quat& p = mQuats.back();
-        if (p.w * q.w + p.x * q.x + p.y * q.y + p.z * q.z < 0.0) q = {-q.w, -q.x, -q.y, -q.z};
-        mQuats.push_back(q);
-    }
+    if (slerp) mQuats.push_back(alignedQuat(key.rotateDegrees));
 }
 
 RigidTransform RigidTrack::at(double t) const

@@ -7,7 +7,7 @@ C-contiguous of the native dtype.
 """
 import builtins
 import os
-from typing import Any, Callable, Dict, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -242,6 +242,18 @@ class Simulation:
         """(V, 3) m, copied into the state."""
     def set_velocities(self, velocities: ArrayLike) -> None:
         """(V, 3) m/s, copied into the state."""
+    def set_collider_pose(self, index: int, translate: Sequence[float] = (0.0, 0.0, 0.0),
+                          rotate_deg: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
+        """Drives collider `index` from the host: at the end of the next step() it stands at
+        translate (m) and rotate_deg (degrees about x, then y, then z), moving there as its
+        track interpolates keys. The same poses written as one key per frame give the same
+        frames bit for bit (linear keys). ValueError for an index out of range, a collider
+        whose scene keys reach past the current time, or a key its track refuses."""
+    def set_collider_grid(self, index: int, grid: Grid) -> None:
+        """Gives vdb collider `index` the level set `grid` (its own frame) from the next step
+        on, read as the scene reads its file. The field jumps between frames (no time
+        interpolation). ValueError for an index out of range, an analytic collider or a grid
+        that is not a level set."""
     @property
     def triangles(self) -> npt.NDArray[np.uint32]:
         """(T, 3) uint32 triangle vertex indices. Read-only view."""

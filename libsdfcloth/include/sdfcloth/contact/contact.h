@@ -178,6 +178,10 @@ public:
     std::string saveState() const;
     void restoreState(const std::string& state);
     void resetWarmStart();
+    /// The next detection's field is another than the last one's, even at the same address
+    /// (a collider given a new grid): it forgets the holds and the standing searches, which
+    /// only the field that showed them backs (the warm starts stay: they are only starts).
+    void fieldChanged();
 
 private:
     ContactDetectSettings mSettings;

@@ -36,12 +36,23 @@ public:
     /// of the next frame, and first one at the current time holding the pose it stands at
     /// (its last key's, or the rest pose) when its last key is earlier. The same poses
     /// written as the scene's keys, one per frame at the frame times, give the same frames,
-    /// bit for bit, with linear keys (Catmull-Rom's tangent at the newest key is one-sided
-    /// until the host sets the next). A checkpoint does not keep the host's keys: a resumed
-    /// run is driven again. ValueError (nothing changed) for an index out of range, a
-    /// collider whose track has keys past the current time, or a key its track refuses
-    /// (RigidTrack::append).
+    /// bit for bit, with linear keys. With Catmull-Rom keys they do not, and the velocity is
+    /// not continuous across a host's keys: a frame is stepped with the newest key's tangent
+    /// one-sided, and the next key changes it afterwards. A checkpoint does not keep the
+    /// host's keys: a resumed run is driven again, and a Run restored to an earlier frame
+    /// (restoreFrom) keeps the keys it had, so its host cannot set poses before the last.
+    /// ValueError (nothing changed) for an index out of range, a collider whose track has
+    /// keys past the current time, or a key its track refuses (RigidTrack::append).
     void setColliderPose(std::size_t index, const Vec3f& translateM, const Vec3f& rotateDeg);
+    /// Gives vdb collider `index` another level set from the next substep on (a host stepping a
+    /// deforming body's grids): checked and read as the scene would read its file
+    /// (buildColliderGridSdf; `source` names where it came from in the errors). The field
+    /// jumps to it between two frames, with no interpolation in time. The collider's own frame
+    /// and motion stay. A checkpoint does not keep the grid (a resumed run starts from the
+    /// scene's, and is given the host's again); it keeps that the field was replaced, so the
+    /// resumed collider forgets the replacement's holds. buildColliderGridSdf's ValueErrors,
+    /// nothing changed.
+    void setColliderGrid(std::size_t index, const openvdb::FloatGrid::Ptr& grid, const std::string& source);
 
     /// ValueError, "<scene source>: frame k: vertex v is not finite (NaN or inf); stopping
     /// before writing it", when last() has non-finite positions; nothing otherwise.

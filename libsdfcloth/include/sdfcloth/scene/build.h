@@ -3,6 +3,7 @@
 #pragma once
 
 #include <sdfcloth/cloth/model.h>
+#include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/jitter.h>
@@ -29,6 +30,14 @@ struct Simulation {
 /// .vdb file read and wrapped in a VdbSdf with the collider's interpolation), in the
 /// collider's own frame. Throws as buildSimulation does; ValueError for an index out of range.
 SdfPtr buildColliderSdf(const SceneDesc& scene, std::size_t index);
+
+/// `grid` as vdb collider effects.colliders[index] would read it from its file: checked as a
+/// level set that means what it says (the load's ValueErrors, naming `source`: a file, or
+/// where a host's grid came from), read with the collider's interpolation, read path and far
+/// field, its band widened to the collider's shell. ValueError for an index out of range, a
+/// collider that is not a vdb one, or a null grid.
+SdfPtr buildColliderGridSdf(const SceneDesc& scene, std::size_t index, const openvdb::FloatGrid::Ptr& grid,
+                            const std::string& source);
 
 /// Builds the cloth (rectangle or mesh file), then the effects in a fixed order: gravity,
 /// wind, stretch, shear, bending, pins, kinematic pins (each in file order), tethers

@@ -102,6 +102,11 @@ public:
     /// motion seen by substeps up to the key's time changes: call it before stepping past the
     /// last key. RigidTrack::append's ValueError, the motion unchanged, for a key it refuses.
     virtual void appendMotionKey(const RigidKey& key) = 0;
+    /// Replaces the collider's shape (in its own frame) from the next substep on (a host
+    /// swapping a deforming body's grid frame by frame): the field jumps there, and the
+    /// detector forgets what only the old field showed (ContactDetector::fieldChanged).
+    /// ValueError for a null sdf.
+    virtual void setSdf(SdfPtr sdf) = 0;
     virtual ColliderStats stats() const = 0;
 };
 

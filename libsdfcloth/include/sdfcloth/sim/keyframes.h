@@ -46,9 +46,11 @@ enum class RotationInterpolation {
     /// The keys' rotations as unit quaternions, along the shorter great arc between two keys
     /// ("slerp"; with Catmull-Rom, the spline of the quaternions' components, hemisphere
     /// aligned to the previous key, normalised): the rotation turns about one axis at a steady
-    /// rate between two keys, whatever their Euler angles. Consecutive keys whose Euler angles
-    /// differ by 180 degrees or more about an axis are refused (the shorter arc would turn the
-    /// other way): add keys in between, or interpolate per Euler angle.
+    /// rate between two keys, whatever their Euler angles. Consecutive keys are refused where
+    /// the shorter arc is not the turn their Euler angles describe: an angle changes by 180
+    /// degrees or more, or the path of the angles turns more than 45 degrees farther than the
+    /// arc ((0, 0, 0) to (179, 179, 179) is 2 degrees apart as rotations). Add keys in between,
+    /// or interpolate per Euler angle.
     Slerp,
     /// Each Euler angle on its own ("euler"): a key pair may turn by any angle (0 to 720 is two
     /// turns), but the axis of a combined rotation wanders between keys.
@@ -71,7 +73,7 @@ struct RigidTrackSettings {
 };
 
 /// Throws ValueError when keys are empty, not finite, times not strictly increasing, or (slerp)
-/// two consecutive keys turn 180 degrees or more about one Euler axis.
+/// two consecutive keys whose shorter arc is not the turn their Euler angles describe.
 class RigidTrack {
 public:
     explicit RigidTrack(std::vector<RigidKey> keys, const RigidTrackSettings& settings = {});
@@ -89,6 +91,8 @@ private:
         double w = 1, x = 0, y = 0, z = 0;
     };
     static Quat quatOf(const Vec3f& rotateDegrees);
+    /// quatOf, in the hemisphere of the last key's (so slerp takes the shorter arc).
+    Quat alignedQuat(const Vec3f& rotateDegrees) const;
     void check(std::size_t i) const;
 
     std::vector<RigidKey> mKeys;
