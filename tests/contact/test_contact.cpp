@@ -673,3 +673,40 @@ TEST(ContactDetector, AFieldChangedAtTheSameAddressDropsWhatTheOldOneShowed)
         poke->~Sdf();
     }
 }
+
+TEST(ContactDetector, AStandingSearchStandsUntilACornerMovesPastItsAllowance)
+{
+    // One quad 6 mm over a plane (the shell's edge-and-face level 4.5 mm): every search finds
+    // its element 1.5 mm above it, so it stands while each corner stays within 0.99 x 1.5 mm
+    // (gradient bound 1) of where it was. Moved 0.98 of that, all 7 elements still stand;
+    // 1.01 of it, every one is searched again.
+    const float h = 0.006f, thickness = 0.005f;
+    const ClothModel m = coarseCloth(2, 0.2f, h);
+    const PlaneSdf plane({0.f, 1.f, 0.f}, 0.f);
+    ContactDetectSettings s;
+    s.thickness = thickness;
+    s.culling = false; // no holds of culling's: the standing searches alone
+    ContactDetector d(m, s);
+    const std::size_t elements = m.edges.size() + m.rest.triangles.size();
+    const float allow = 0.99f * (h - thickness * (1.f - s.elementSlack));
+    std::vector<Vec3f> x = m.rest.positions;
+    ContactBuffer b;
+    d.detect(m, plane, x.data(), b);
+    EXPECT_EQ(b.stats.searchesReused, 0u);
+    EXPECT_EQ(b.stats.edgesSearched + b.stats.facesSearched, elements);
+    d.detect(m, plane, x.data(), b);
+    EXPECT_EQ(b.stats.searchesReused, elements);
+    for (Vec3f& p : x) p.y = h - 0.98f * allow;
+    d.detect(m, plane, x.data(), b);
+    EXPECT_EQ(b.stats.searchesReused, elements);
+    EXPECT_EQ(b.stats.edgeContacts + b.stats.faceContacts, 0u); // (the vertices are in their shell now)
+    for (Vec3f& p : x) p.y = h - 1.01f * allow;
+    d.detect(m, plane, x.data(), b);
+    EXPECT_EQ(b.stats.searchesReused, 0u);
+    EXPECT_EQ(b.stats.edgesSearched + b.stats.facesSearched, elements);
+    // Off, nothing stands.
+    s.reuseSearches = false;
+    ContactDetector off(m, s);
+    for (int k = 0; k < 2; ++k) off.detect(m, plane, x.data(), b);
+    EXPECT_EQ(b.stats.searchesReused, 0u);
+}

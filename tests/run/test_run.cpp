@@ -294,3 +294,35 @@ TEST(Run, AHostSwapsAVdbColliderGridAndTheClothLeavesTheNewSolid)
     EXPECT_GT(deepest(0.15f), thickness - 0.002f);
     EXPECT_EQ(run.last().nonFinite, 0u);
 }
+
+TEST(Run, AResumedRunForgetsTheHoldsOfAGridTheHostReplaced)
+{
+    // Culling's holds go into checkpoints, and a resumed run adopts them for its collider's
+    // field: right for the scene's own grid, wrong for one a host handed over (the resumed
+    // run starts from the scene's grid again). One substep a frame, so the last detection's
+    // counts are the first after the resume.
+    const std::string dir = test::scratchDir("Run.ResumeAfterSwap");
+    initializeOpenVdb();
+    auto body = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.1f, openvdb::Vec3f(0.f), 0.004f);
+    writeVdb(dir + "/body.vdb", {body});
+    const SceneDesc scene = parseScene(R"({
+      "frames": 4, "frame_rate": 100, "substeps": 1,
+      "cloth": { "rectangle": { "width": 0.4, "height": 0.4, "columns": 9, "rows": 9, "center": [0, 0.3, 0] } },
+      "effects": { "colliders": [ { "sdf": { "vdb": "body.vdb" } } ] }
+    })", dir, "resume.json");
+    for (const bool swapped : {false, true}) {
+        sdfcloth::Run first(scene);
+        if (swapped) first.setColliderGrid(0, body, "host");
+        first.step();
+        first.step();
+        EXPECT_GT(first.simulation().colliders[0]->stats().detect.elementsHeldClear, 0u);
+        Checkpoint c;
+        first.saveTo(c);
+        sdfcloth::Run resumed(scene);
+        resumed.restoreFrom(c, "resume.json");
+        resumed.step();
+        const std::size_t held = resumed.simulation().colliders[0]->stats().detect.elementsHeldClear;
+        if (swapped) EXPECT_EQ(held, 0u) << "the replaced grid's holds were adopted";
+        else EXPECT_GT(held, 0u) << "the scene's own grid keeps its holds across a resume";
+    }
+}
