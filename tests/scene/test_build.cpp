@@ -476,16 +476,28 @@ TEST(BuildSimulation, ContactMetricsSumOverColliders)
 
 // ---- errors ------------------------------------------------------------------------------
 
+namespace {
+
+/// A one-voxel fog volume named "density": a float grid that is not a level set.
+openvdb::FloatGrid::Ptr fogVolume()
+{
+    initializeOpenVdb();
+    openvdb::FloatGrid::Ptr fog = openvdb::FloatGrid::create(0.f);
+    fog->setGridClass(openvdb::GRID_FOG_VOLUME);
+    fog->setName("density");
+    fog->tree().setValue(openvdb::Coord(0, 0, 0), 1.f);
+    return fog;
+}
+
+} // namespace
+
 TEST(BuildSimulation, AVdbColliderTakesTheGridItNames)
 {
     // A file with a fog volume first and two level sets: the collider is the one it names,
     // and a name the file lacks is an error listing the float grids.
     const std::string dir = test::scratchDir("BuildSimulation.NamedGrid");
     initializeOpenVdb();
-    openvdb::FloatGrid::Ptr fog = openvdb::FloatGrid::create(0.f);
-    fog->setGridClass(openvdb::GRID_FOG_VOLUME);
-    fog->setName("density");
-    fog->tree().setValue(openvdb::Coord(0, 0, 0), 1.f);
+    const openvdb::FloatGrid::Ptr fog = fogVolume();
     auto small = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.1f, openvdb::Vec3f(0.f), 0.01f);
     small->setName("small");
     auto large = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, openvdb::Vec3f(0.f), 0.01f);
@@ -519,10 +531,7 @@ TEST(BuildSimulation, RefusesAGridThatIsNotALevelSet)
 {
     const std::string dir = test::scratchDir("BuildSimulation.FogVolume");
     initializeOpenVdb();
-    openvdb::FloatGrid::Ptr fog = openvdb::FloatGrid::create(0.f);
-    fog->setGridClass(openvdb::GRID_FOG_VOLUME);
-    fog->setName("density");
-    fog->tree().setValue(openvdb::Coord(0, 0, 0), 1.f);
+    const openvdb::FloatGrid::Ptr fog = fogVolume();
     const std::string path = dir + "/fog.vdb";
     writeVdb(path, {fog});
     const SceneDesc scene = parseScene(R"({
