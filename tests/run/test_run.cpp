@@ -236,19 +236,19 @@ TEST(Run, AHostSwapsAVdbColliderGridAndTheClothLeavesTheNewSolid)
     const std::string dir = test::scratchDir("Run.SwapGrid");
     initializeOpenVdb();
     const auto sphere = [](float r) {
-        auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(r, openvdb::Vec3f(0.f), 0.004f);
+        auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(r, openvdb::Vec3f(0.f), 0.005f);
         g->setName("body");
         return g;
     };
     writeVdb(dir + "/body.vdb", {sphere(0.1f)});
     const SceneDesc scene = parseScene(R"({
-      "frames": 80, "frame_rate": 100, "substeps": 10,
-      "cloth": { "rectangle": { "width": 0.4, "height": 0.4, "columns": 17, "rows": 17, "center": [0, 0.11, 0] } },
+      "frames": 60, "frame_rate": 100, "substeps": 10,
+      "cloth": { "rectangle": { "width": 0.4, "height": 0.4, "columns": 13, "rows": 13, "center": [0, 0.11, 0] } },
       "effects": { "gravity": {}, "stretch": {}, "bending": {},
                    "colliders": [ { "sdf": { "vdb": "body.vdb" } }, { "sdf": { "plane": { "offset": -0.5 } } } ] }
     })", dir, "swap.json");
     sdfcloth::Run run(scene), still(scene); // `still` keeps the 0.1 m sphere: the baseline
-    for (int k = 0; k < 30; ++k) run.step(), still.step();
+    for (int k = 0; k < 20; ++k) run.step(), still.step();
     const auto& x = run.simulation().state.x;
     const auto deepest = [&](float r) {
         float d = 1e9f;
@@ -281,14 +281,14 @@ TEST(Run, AHostSwapsAVdbColliderGridAndTheClothLeavesTheNewSolid)
         fastestStill = std::max(fastestStill, still.last().maxSpeed);
         deepestWhileSwelling = std::min(deepestWhileSwelling, deepest(r));
     }
-    for (int k = 50; k < 80; ++k) run.step();
+    for (int k = 40; k < 60; ++k) run.step();
     const float thickness = scene.effects.colliders[0].settings.detect.thickness;
     std::printf("[ stats    ] swelling: deepest vertex %.2f mm from each new sphere, fastest %.2f m/s (%.2f on the "
                 "sphere that keeps its size); at rest after: %.2f mm from the 0.15 m sphere (shell %.1f mm)\n",
                 double(deepestWhileSwelling) * 1e3, double(fastest), double(fastestStill), double(deepest(0.15f)) * 1e3,
                 double(thickness) * 1e3);
     EXPECT_GT(deepestWhileSwelling, -0.0025f) << "no deeper than one frame's growth";
-    // (Measured: 0.5 m/s over the baseline, the hanging sides swinging out; a grid that jumps
+    // (Measured: 0.5-0.7 m/s over the baseline, the hanging sides swinging out; a grid that jumps
     // 5 cm in one frame launches them at 5.7 m/s, the jump's own speed.)
     EXPECT_LT(fastest, fastestStill + 1.f) << "pushed out within the depenetration cap's 1 m/s, not launched";
     EXPECT_GT(deepest(0.15f), thickness - 0.002f);

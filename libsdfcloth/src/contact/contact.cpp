@@ -390,6 +390,12 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             for (int k = 0; k < count; ++k) near = near && lengthSq(x[v[k]] - ref[std::size_t(k)]) <= allowSq;
             return near;
         };
+        // Holds element e while its corners stay within `allow` of where they are now.
+        const auto holdNear = [&](std::size_t e, float allow, std::array<Vec3f, 3>& ref, float& allowSq) {
+            const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
+            allowSq = allow * allow;
+            for (int k = 0; k < (e < ne ? 2 : 3); ++k) ref[std::size_t(k)] = x[v[k]];
+        };
         // Bounding spheres; an element none of whose vertices can move makes no contact, and
         // one whose corners are still in its clear box none either.
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nel, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -489,10 +495,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             }
             // Clear while no corner moves farther than the bound allows (Sdf::wsBoxFloor).
             const float allow = kNearShare * (floor - elementLimit) / gradientBound;
-            if (reuse && elementLimit > 0.f && allow > 0.f) {
-                mNearSq[e] = allow * allow;
-                for (int k = 0; k < count; ++k) mNearRef[e][std::size_t(k)] = p[k];
-            }
+            if (reuse && elementLimit > 0.f && allow > 0.f) holdNear(e, allow, mNearRef[e], mNearSq[e]);
             return true;
         };
         const float interior = s.interiorWeight;
@@ -586,11 +589,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                         // phi stays above the shell while no corner moves farther than the rest.
                         const float allow =
                             kNearShare * (mCenterPhi[e] - gradientBound * sphere.radius - elementLimit) / gradientBound;
-                        if (reuse && elementLimit > 0.f && allow > 0.f) {
-                            const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
-                            mNearSq[e] = allow * allow;
-                            for (int k = 0; k < (e < ne ? 2 : 3); ++k) mNearRef[e][std::size_t(k)] = x[v[k]];
-                        }
+                        if (reuse && elementLimit > 0.f && allow > 0.f) holdNear(e, allow, mNearRef[e], mNearSq[e]);
                     } else {
                         culled = (mCenterPhi[e] == mCenterPhi[e] ? mCenterPhi[e] >= elementLimit : cornersAbove()) &&
                                  boxClear(e);
@@ -639,11 +638,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 if (reuseSearch && mElementState[e] == kSearched && hit.iterations < s.search.iterations &&
                     usable(hit.gradient)) {
                     const float allow = kNearShare * (hit.phi - elementLimit) / gradientBound;
-                    if (allow > 0.f) {
-                        const std::uint32_t* v = e < ne ? edges[e].data() : tris[e - ne].data();
-                        mReuseSq[e] = allow * allow;
-                        for (int k = 0; k < (e < ne ? 2 : 3); ++k) mReuseRef[e][std::size_t(k)] = x[v[k]];
-                    }
+                    if (allow > 0.f) holdNear(e, allow, mReuseRef[e], mReuseSq[e]);
                 }
                 trySweep(mElementState[e] == kContact);
             }
