@@ -373,7 +373,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
     if (nel) {
         // A hold, and a kept search result, is good only for the field it was found on (an Sdf
         // never changes); restored ones are the next field's.
-        const bool reuse = s.culling && !mClearState.empty();
+        const bool holds = s.culling && !mClearState.empty(); // culling's holds
         const bool reuseSearch = !mReuseSq.empty();
         if (mStateSdf != &sdf) {
             if (!mStateAdopt) {
@@ -408,7 +408,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     mElementState[e] = kSkipped;
                     continue;
                 }
-                if (reuse && mClearState[e] == kClearHeld) {
+                if (holds && mClearState[e] == kClearHeld) {
                     bool inside = true;
                     for (int k = 0; k < count; ++k) inside = inside && inBox(mClearBox[e], x[v[k]]);
                     if (inside) {
@@ -417,7 +417,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                     }
                     mClearState[e] = kClearNone;
                 }
-                if (reuse && mNearSq[e] >= 0.f) {
+                if (holds && mNearSq[e] >= 0.f) {
                     if (cornersNear(v, count, mNearRef[e], mNearSq[e])) {
                         mElementState[e] = kHeldClear;
                         continue;
@@ -467,7 +467,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             Vec3f p[3];
             BBox3f box;
             for (int k = 0; k < count; ++k) p[k] = x[v[k]], box.expand(p[k]);
-            if (reuse) {
+            if (holds) {
                 std::uint8_t& state = mClearState[e];
                 if (state >> kBoxRetryShift) {
                     state = std::uint8_t(state - (1 << kBoxRetryShift));
@@ -490,12 +490,12 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
             float floor = sdf.wsBoxFloor(box, elementLimit);
             if (!(floor >= elementLimit)) floor = partsFloor(sdf, p, count, elementLimit, kSplitDepth);
             if (!(floor >= elementLimit)) {
-                if (reuse) mClearState[e] = std::uint8_t(mClearState[e] | (kBoxRetry << kBoxRetryShift));
+                if (holds) mClearState[e] = std::uint8_t(mClearState[e] | (kBoxRetry << kBoxRetryShift));
                 return false;
             }
             // Clear while no corner moves farther than the bound allows (Sdf::wsBoxFloor).
             const float allow = kNearShare * (floor - elementLimit) / gradientBound;
-            if (reuse && elementLimit > 0.f && allow > 0.f) holdNear(e, allow, mNearRef[e], mNearSq[e]);
+            if (holds && elementLimit > 0.f && allow > 0.f) holdNear(e, allow, mNearRef[e], mNearSq[e]);
             return true;
         };
         const float interior = s.interiorWeight;
@@ -589,7 +589,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                         // phi stays above the shell while no corner moves farther than the rest.
                         const float allow =
                             kNearShare * (mCenterPhi[e] - gradientBound * sphere.radius - elementLimit) / gradientBound;
-                        if (reuse && elementLimit > 0.f && allow > 0.f) holdNear(e, allow, mNearRef[e], mNearSq[e]);
+                        if (holds && elementLimit > 0.f && allow > 0.f) holdNear(e, allow, mNearRef[e], mNearSq[e]);
                     } else {
                         culled = (mCenterPhi[e] == mCenterPhi[e] ? mCenterPhi[e] >= elementLimit : cornersAbove()) &&
                                  boxClear(e);
