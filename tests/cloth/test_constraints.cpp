@@ -482,5 +482,5 @@ TEST(Isometric, TheFactorReproducesQAndItsCorrectionIsQs)
         }
     }
     const Hinge bad{Vec3f{0, 0, 0}, Vec3f{0, 0, 1}, Vec3f{0, 0, 0.5f}, Vec3f{1, 0, 0.5f}};
-    for (double v : isometricBendingFactor(isometricBendingQ(bad))) EXPECT_EQ(v, 0.0);
+    for (float v : isometricBendingFactor(isometricBendingQ(bad))) EXPECT_EQ(v, 0.f);
 }

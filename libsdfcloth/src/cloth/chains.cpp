@@ -135,9 +135,10 @@ bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const floa
         const double wsum = double(w[vertex[i]]) + double(w[vertex[i + 1]]);
         double rhs = 0.0;
         if (len > 0.0 && std::isfinite(len) && wsum + at > 0.0 && row(i, len, &rhs)) {
-            nrm[3 * i] = dx / len;
-            nrm[3 * i + 1] = dy / len;
-            nrm[3 * i + 2] = dz / len;
+            const double inv = 1.0 / len; // one division for the three components
+            nrm[3 * i] = dx * inv;
+            nrm[3 * i + 1] = dy * inv;
+            nrm[3 * i + 2] = dz * inv;
             dp[i] = rhs;
             violation += std::fabs(rhs);
         } else {
@@ -151,8 +152,15 @@ bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const floa
         return true;
     }
     // Thomas elimination: row i has a_i = w_i + w_{i+1} + alpha~ (1 for an inactive row),
-    // e_i = -w_{i+1} n_i . n_{i+1} to its right and e_{i-1} to its left.
-    double prevC = 0.0, prevD = 0.0, prevE = 0.0;
+    // e_i = -w_{i+1} n_i . n_{i+1} to its right and e_{i-1} to its left. Its pivots
+    // den_i = a_i - e_{i-1}^2 / den_{i-1} are ratios p_i / p_{i-1} of the continuants
+    // p_i = a_i p_{i-1} - e_{i-1}^2 p_{i-2} (p_{-1} = 1, p_{-2} = 0): the recurrence carried from
+    // row to row is two products and a difference, and each row's one division (1 / p_i) is off
+    // it, so rows overlap in the pipeline instead of waiting for a division each. p is rescaled
+    // by a power of two (exact) where it leaves [2^-500, 2^500]; ratios do not change.
+    constexpr double kBig = 0x1p500, kSmall = 0x1p-500;
+    double pPrev = 1.0, pPrev2 = 0.0, rPrev = 1.0; // p_{i-1}, p_{i-2}, 1 / p_{i-1}
+    double prevD = 0.0, prevE = 0.0;
     for (std::size_t i = 0; i < m; ++i) {
         const bool active = nrm[3 * i] != 0.0 || nrm[3 * i + 1] != 0.0 || nrm[3 * i + 2] != 0.0;
         const double a = active ? double(w[vertex[i]]) + double(w[vertex[i + 1]]) + at : 1.0;
@@ -160,13 +168,21 @@ bool solveChain(const std::uint32_t* vertex, std::size_t n, Vec3f* x, const floa
                                                                   nrm[3 * i + 1] * nrm[3 * i + 4] +
                                                                   nrm[3 * i + 2] * nrm[3 * i + 5])
                                    : 0.0;
-        const double den = a - prevE * prevC;
+        double p = a * pPrev - (prevE * prevE) * pPrev2;
+        double r = 1.0 / p;
+        const double den = p * rPrev;         // p_i / p_{i-1}
         if (!(den > kMinRelativePivot * a) || !std::isfinite(den)) return false;
-        cp[i] = e / den;
-        dp[i] = (dp[i] - prevE * prevD) / den;
-        prevC = cp[i];
+        const double invDen = pPrev * r;      // p_{i-1} / p_i
+        cp[i] = e * invDen;
+        dp[i] = (dp[i] - prevE * prevD) * invDen;
         prevD = dp[i];
         prevE = e;
+        double q = pPrev;
+        if (p > kBig) p *= kSmall, q *= kSmall, r *= kBig;
+        else if (p < kSmall) p *= kBig, q *= kBig, r *= kSmall;
+        pPrev2 = q;
+        pPrev = p;
+        rPrev = r;
     }
     dl[m - 1] = dp[m - 1];
     for (std::size_t i = m - 1; i-- > 0;) dl[i] = dp[i] - cp[i] * dl[i + 1];

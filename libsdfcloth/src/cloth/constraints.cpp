@@ -1,8 +1,10 @@
 // XPBD constraint kernels: distance, dihedral bending, isometric (quadratic) bending.
 //
-// Every kernel evaluates in double: the kernels are scalar and cheap next to the memory traffic
-// of a solver sweep, and double keeps the 0/0-prone quantities (angles of nearly flat hinges,
-// cotangents of thin triangles) accurate enough that float inputs get float-accurate answers.
+// The distance and dihedral kernels evaluate in double, as does the isometric model's rest
+// matrix: double keeps the 0/0-prone quantities (lengths of nearly coincident points, angles of
+// nearly flat hinges, cotangents of thin triangles) accurate enough that float inputs get
+// float-accurate answers. The isometric correction, the costliest sweep after the chains, has
+// no such quotient in its rank-one form and runs in float (constraints.h).
 // Degenerate input (coincident points, zero-area triangles, all vertices pinned) gives zero
 // corrections, never NaN: a solver must be able to pass any state through these.
 #include <sdfcloth/cloth/constraints.h>
@@ -144,7 +146,7 @@ std::array<float, 10> isometricBendingQ(const std::array<Vec3f, 4>& restF)
     return q;
 }
 
-std::array<double, 4> isometricBendingFactor(const std::array<float, 10>& q)
+std::array<float, 4> isometricBendingFactor(const std::array<float, 10>& q)
 {
     int j = 0;
     for (int i = 1; i < 4; ++i)
@@ -152,8 +154,8 @@ std::array<double, 4> isometricBendingFactor(const std::array<float, 10>& q)
     const double qjj = q[qIndex(j, j)];
     if (!(qjj > 0.0) || !std::isfinite(qjj)) return {};
     const double inv = 1.0 / std::sqrt(qjj);
-    std::array<double, 4> k;
-    for (int i = 0; i < 4; ++i) k[i] = double(q[qIndex(i, j)]) * inv; // column j / sqrt(Q_jj)
+    std::array<float, 4> k;
+    for (int i = 0; i < 4; ++i) k[i] = float(double(q[qIndex(i, j)]) * inv); // column j / sqrt(Q_jj)
     return k;
 }
 
@@ -166,8 +168,8 @@ Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, const std
     // the rank-one structure: x^T Q x of the rounded matrix is neither zero at flat nor
     // non-negative, and the step C grad C / |grad C|^2 of that noise is as long as the hinge.
     // Through the factor the noise in sum_j k_j x_j stays ~1e-7 |k| |x|, and so does the step.
-    const std::array<double, 4> k = isometricBendingFactor(q);
-    if (!(k[0] != 0.0 || k[1] != 0.0 || k[2] != 0.0 || k[3] != 0.0)) return Correction4{};
+    const std::array<float, 4> k = isometricBendingFactor(q);
+    if (!(k[0] != 0.f || k[1] != 0.f || k[2] != 0.f || k[3] != 0.f)) return Correction4{};
     return isometricBendingCorrection(xf, w, k, compliance, h);
 }
 

@@ -324,7 +324,9 @@ public:
         const std::string p = jsonChild(path, kind);
         if (kind == "vdb") {
             if (v.contains("sample")) valueError(jsonChild(path, "sample"), "applies to analytic shapes only (a vdb is already a grid)");
-            return VdbColliderDesc{filePath(s, p)};
+            VdbColliderDesc d;
+            d.path = filePath(s, p);
+            return d;
         }
         if (kind == "union") {
             requireArray(s, p);

@@ -79,15 +79,18 @@ Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& x, const std:
 
 /// The factor k (1/m) of an isometricBendingQ matrix, Q = k k^T: column j of Q over
 /// sqrt(Q_jj), for the largest diagonal entry Q_jj (the column least hurt by the entries' float
-/// rounding). All zeros for a degenerate hinge (q all zeros). A hinge's factor is constant:
-/// computed once, it spares every correction a square root and a division.
-std::array<double, 4> isometricBendingFactor(const std::array<float, 10>& q);
+/// rounding), evaluated in double and rounded to float. All zeros for a degenerate hinge (q all
+/// zeros). A hinge's factor is constant: computed once, it spares every correction a square
+/// root and a division.
+std::array<float, 4> isometricBendingFactor(const std::array<float, 10>& q);
 
-/// The correction above through the factor: C = 1/2 |sum_i k_i (x_i - x_0)|^2,
-/// grad_i C = k_i sum_j k_j (x_j - x_0). Bitwise the same as the correction from q when
-/// k = isometricBendingFactor(q).
+/// The correction above through the factor: C = 1/2 |v|^2 with v = sum_i k_i (x_i - x_0),
+/// grad_i C = k_i v, so dx_i = -w_i k_i v C / (|v|^2 sum_j w_j k_j^2 + alpha / h^2). Bitwise
+/// the same as the correction from q when k = isometricBendingFactor(q). Evaluated in float:
+/// the rank-one form has no cancelling quotient (at alpha = 0 the step is -v / (2 sum_j w_j
+/// k_j^2) whatever |v|), so float keeps float inputs' accuracy, at half the cost of double.
 inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& x, const std::array<float, 4>& w,
-                                              const std::array<double, 4>& k, float compliance, float h);
+                                              const std::array<float, 4>& k, float compliance, float h);
 
 // ---- Inline definitions: the kernels a solver sweep calls per constraint -------------------
 
@@ -185,18 +188,28 @@ inline bool strainLimitCorrection(const Vec3f& x0, const Vec3f& x1, float w0, fl
 }
 
 inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, const std::array<float, 4>& w,
-                                              const std::array<double, 4>& k, float compliance, float h)
+                                              const std::array<float, 4>& k, float compliance, float h)
 {
-    using namespace constraints_detail;
     // sum_i k_i = 0 up to rounding (Q annihilates translations); positions relative to x0 keep
     // that rounding from growing with the distance to the origin.
-    const D3 x0 = toD(xf[0]);
-    D3 v{};
-    for (int i = 1; i < 4; ++i) v = v + (toD(xf[i]) - x0) * k[i];
-    const double c = 0.5 * norm2(v);
-    std::array<D3, 4> grad;
-    for (int i = 0; i < 4; ++i) grad[i] = v * k[i];
-    return applyXpbd(grad, w, c, compliance, h);
+    const Vec3f& a = xf[0];
+    const float vx = (xf[1].x - a.x) * k[1] + (xf[2].x - a.x) * k[2] + (xf[3].x - a.x) * k[3];
+    const float vy = (xf[1].y - a.y) * k[1] + (xf[2].y - a.y) * k[2] + (xf[3].y - a.y) * k[3];
+    const float vz = (xf[1].z - a.z) * k[1] + (xf[2].z - a.z) * k[2] + (xf[3].z - a.z) * k[3];
+    const float v2 = vx * vx + vy * vy + vz * vz;
+    const float wk2 = w[0] * k[0] * k[0] + w[1] * k[1] * k[1] + w[2] * k[2] * k[2] + w[3] * k[3] * k[3];
+    const float at = !(compliance > 0.f) ? 0.f : !(h > 0.f) ? INFINITY : compliance / (h * h);
+    const float denom = v2 * wk2 + at;
+    const float dLambda = -0.5f * v2 / denom; // -C / denom
+    // One test for every output: finite and positive denom, finite v (a NaN fails both sides).
+    const float reach = std::fabs(dLambda) * (std::fabs(vx) + std::fabs(vy) + std::fabs(vz));
+    if (!(denom > 0.f) || !(reach < 1e30f)) return Correction4{};
+    Correction4 out;
+    for (int i = 0; i < 4; ++i) {
+        const float f = w[i] * k[i] * dLambda;
+        out.dx[i] = Vec3f{vx * f, vy * f, vz * f};
+    }
+    return out;
 }
 
 } // namespace sdfcloth

@@ -53,7 +53,7 @@ private:
     // The same, in colour order (mColoring.order), so a colour's sweep streams through memory.
     std::vector<std::array<std::uint32_t, 4>> mColoredHinges;
     std::vector<float> mColoredRestAngles;
-    std::vector<std::array<double, 4>> mColoredK; // Isometric: isometricBendingFactor of each Q
+    std::vector<std::array<float, 4>> mColoredK; // Isometric: isometricBendingFactor of each Q
     Coloring mColoring;
 };
 
