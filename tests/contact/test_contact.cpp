@@ -203,7 +203,7 @@ TEST(ContactDetector, CulledElementsReuseTheirClearBoxesAndNoContactIsMissed)
     ContactDetector all(m, s);
     std::vector<Vec3f> x = m.rest.positions;
     ContactBuffer a, b;
-    std::size_t culledLater = 0, heldLater = 0, heldAtJump = 0, contacts = 0;
+    std::size_t culledLater = 0, heldLater = 0, heldAtJump = 0, contacts = 0, verticesHeldLater = 0;
     for (int k = 0; k < 40; ++k) {
         for (Vec3f& p : x) p += Vec3f{noise(rng), -0.0005f + noise(rng), noise(rng)};
         if (k == 20)
@@ -218,12 +218,93 @@ TEST(ContactDetector, CulledElementsReuseTheirClearBoxesAndNoContactIsMissed)
         if (k >= 5 && k != 20) {
             culledLater += a.stats.edgesCulled + a.stats.facesCulled;
             heldLater += a.stats.elementsHeldClear;
+            verticesHeldLater += a.stats.verticesHeld;
         }
     }
     EXPECT_GT(contacts, 0u);
     EXPECT_EQ(heldAtJump, 0u) << "a 3 cm jump leaves every clear box";
-    std::printf("[ stats    ] drifting cloth: %zu elements culled, %zu of them held clear\n", culledLater, heldLater);
+    std::printf("[ stats    ] drifting cloth: %zu elements culled, %zu of them held clear; %zu vertex samples held\n",
+                culledLater, heldLater, verticesHeldLater);
     EXPECT_GT(double(heldLater), 0.5 * double(culledLater));
+    // Most vertices are far above the torus, drifting 0.5 mm a detection: held, not sampled.
+    EXPECT_GT(double(verticesHeldLater), 0.5 * 34.0 * double(m.vertexCount()));
+}
+
+TEST(ContactDetector, AVertexHeldClearIsSampledAgainPastItsAllowanceAndMissesNoContact)
+{
+    // One quad 8 mm over a plane, shell 5 mm, vertex contacts: a vertex sampled there is
+    // held, not sampled again, while it stays within 0.99 x 3 mm of where it was (gradient
+    // bound 1). Moved 0.98 of that, all 4 stay held and make no contact; 1.01 of it, all 4
+    // are sampled again; moved into the shell, the contacts are a fresh detector's, bit for
+    // bit. (With element contacts, the corners of a searched element are sampled each time:
+    // the drifting-cloth test above holds vertices there.)
+    const float h = 0.008f, thickness = 0.005f;
+    const ClothModel m = coarseCloth(2, 0.2f, h);
+    const PlaneSdf plane({0.f, 1.f, 0.f}, 0.f);
+    ContactDetectSettings s;
+    s.thickness = thickness;
+    s.set = ContactSet::Vertex;
+    {
+        ContactDetector d(m, s);
+        const float allow = 0.99f * (h - thickness);
+        std::vector<Vec3f> x = m.rest.positions;
+        ContactBuffer b;
+        d.detect(m, plane, x.data(), b);
+        EXPECT_EQ(b.stats.verticesHeld, 0u);
+        for (Vec3f& p : x) p.y = h - 0.98f * allow;
+        d.detect(m, plane, x.data(), b);
+        EXPECT_EQ(b.stats.verticesHeld, 4u);
+        EXPECT_EQ(b.size(), 0u);
+        for (Vec3f& p : x) p.y = h - 1.01f * allow;
+        d.detect(m, plane, x.data(), b);
+        EXPECT_EQ(b.stats.verticesHeld, 0u);
+        for (Vec3f& p : x) p.y = 0.5f * thickness;
+        d.detect(m, plane, x.data(), b);
+        ContactDetector fresh(m, s);
+        ContactBuffer f;
+        fresh.detect(m, plane, x.data(), f);
+        EXPECT_EQ(f.stats.vertexContacts, 4u);
+        EXPECT_TRUE(sameBits(b, f));
+        // Without culling, no vertex is held.
+        s.culling = false;
+        ContactDetector off(m, s);
+        for (int k = 0; k < 2; ++k) off.detect(m, plane, m.rest.positions.data(), b);
+        EXPECT_EQ(b.stats.verticesHeld, 0u);
+    }
+}
+
+TEST(ContactDetector, HeldVerticesGiveTheBitsOfSampledOnesOnAGrid)
+{
+    // Vertex contacts only (culling then holds nothing but vertices): the crumpled cloth
+    // drifting down onto the narrow-band torus and swinging sideways, 60 detections. A
+    // detector that holds vertices gives the bits of one that samples every vertex each time.
+    const TorusSdf torus = cullingTorus();
+    const VdbSdf grid(narrowBand(torus));
+    std::mt19937 rng(5);
+    const ClothModel m = crumpledCloth(0.14f, rng);
+    std::uniform_real_distribution<float> noise(-0.0003f, 0.0003f);
+    ContactDetectSettings s;
+    s.set = ContactSet::Vertex;
+    s.thickness = 0.005f;
+    ContactDetector held(m, s);
+    s.culling = false;
+    ContactDetector all(m, s);
+    std::vector<Vec3f> x = m.rest.positions;
+    ContactBuffer a, b;
+    std::size_t heldTotal = 0, contacts = 0;
+    for (int k = 0; k < 60; ++k) {
+        const float swing = 0.002f * std::sin(0.2f * float(k));
+        for (Vec3f& p : x) p += Vec3f{swing + noise(rng), -0.001f + noise(rng), noise(rng)};
+        held.detect(m, grid, x.data(), a);
+        all.detect(m, grid, x.data(), b);
+        ASSERT_TRUE(sameBits(a, b)) << "detection " << k;
+        heldTotal += a.stats.verticesHeld;
+        contacts += a.stats.vertexContacts;
+    }
+    std::printf("[ stats    ] drifting cloth, vertices: %zu of %zu samples held, %zu contacts\n", heldTotal,
+                60 * m.vertexCount(), contacts);
+    EXPECT_GT(contacts, 0u);
+    EXPECT_GT(heldTotal, 0u);
 }
 
 TEST(ContactDetector, AnElementClearedNearTheShellIsHeldWhileItsCornersStayClose)

@@ -239,6 +239,13 @@ ContactDetector::ContactDetector(const ClothModel& model, const ContactDetectSet
     const std::size_t nv = model.vertexCount();
     mVertexPhi.resize(nv);
     mVertexGrad.resize(nv);
+    if (s.culling) {
+        mVertexRef.resize(nv);
+        mVertexAllowSq.assign(nv, -1.f);
+        mVertexHeld.assign(nv, 0);
+        mVertexSearched.reset(new std::atomic<std::uint8_t>[nv]);
+        for (std::size_t i = 0; i < nv; ++i) mVertexSearched[i].store(0, std::memory_order_relaxed);
+    }
     const std::size_t ne = s.set != ContactSet::Vertex ? model.edges.size() : 0;
     const std::size_t nt = s.set == ContactSet::VertexEdgeFace ? model.rest.triangles.size() : 0;
     const std::size_t nel = ne + nt;
@@ -368,22 +375,60 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
     // kept entry is written by the compaction).
     out.overflow = 0;
     out.stats = {};
-    sdf.wsSample(x, nv, mVertexPhi.data(), mVertexGrad.data());
+    // A hold, and a kept search result, is good only for the field it was found on (an Sdf
+    // never changes); restored ones are the next field's. Vertex holds are not restored.
+    if (mStateSdf != &sdf) {
+        if (!mStateAdopt) {
+            std::fill(mClearState.begin(), mClearState.end(), kClearNone);
+            std::fill(mNearSq.begin(), mNearSq.end(), -1.f);
+            std::fill(mReuseSq.begin(), mReuseSq.end(), -1.f);
+        }
+        std::fill(mVertexAllowSq.begin(), mVertexAllowSq.end(), -1.f);
+        mStateSdf = &sdf;
+    }
+    mStateAdopt = false;
+    const bool vertexHolds = !mVertexAllowSq.empty();
+    if (vertexHolds) {
+        // A vertex whose sample showed phi above the shell is not sampled again while it stays
+        // within kNearShare (phi - limit) / gradientBound of where it was: phi cannot have
+        // fallen to the shell, so it makes no contact, and its kept sample (above the shell,
+        // as it still is) answers the corner pre-check of culling the same way. A search
+        // samples its corners again (cornerSample below), so no result depends on a hold.
+        const float allowScale = kNearShare / gradientBound;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 512), [&](const tbb::blocked_range<std::size_t>& r) {
+            std::unique_ptr<SdfReader> reader;
+            bool asked = false;
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                // (A corner of an element searched last time is likely one again: sampled here,
+                // once, rather than by each of its elements' searches.)
+                const bool searched = mVertexSearched[i].load(std::memory_order_relaxed) != 0;
+                if (searched) mVertexSearched[i].store(0, std::memory_order_relaxed);
+                if (!searched && mVertexAllowSq[i] >= 0.f && lengthSq(x[i] - mVertexRef[i]) <= mVertexAllowSq[i]) {
+                    mVertexHeld[i] = 1;
+                    continue;
+                }
+                mVertexHeld[i] = 0;
+                if (!asked) reader = sdf.reader(), asked = true;
+                Vec3f g;
+                const float phi = reader ? reader->wsValueAndGradient(x[i], &g) : sdf.wsValueAndGradient(x[i], &g);
+                mVertexPhi[i] = phi;
+                mVertexGrad[i] = g;
+                const float allow = allowScale * (phi - limit);
+                if (allow > 0.f) {
+                    mVertexRef[i] = x[i];
+                    mVertexAllowSq[i] = allow * allow;
+                } else {
+                    mVertexAllowSq[i] = -1.f;
+                }
+            }
+        });
+    } else {
+        sdf.wsSample(x, nv, mVertexPhi.data(), mVertexGrad.data());
+    }
 
     if (nel) {
-        // A hold, and a kept search result, is good only for the field it was found on (an Sdf
-        // never changes); restored ones are the next field's.
         const bool holds = s.culling && !mClearState.empty(); // culling's holds
         const bool reuseSearch = !mReuseSq.empty();
-        if (mStateSdf != &sdf) {
-            if (!mStateAdopt) {
-                std::fill(mClearState.begin(), mClearState.end(), kClearNone);
-                std::fill(mNearSq.begin(), mNearSq.end(), -1.f);
-                std::fill(mReuseSq.begin(), mReuseSq.end(), -1.f);
-            }
-            mStateSdf = &sdf;
-        }
-        mStateAdopt = false;
         // Corners k of element e within sqrt(allowSq) of ref[k].
         const auto cornersNear = [&](const std::uint32_t* v, int count, const std::array<Vec3f, 3>& ref, float allowSq) {
             bool near = true;
@@ -604,24 +649,31 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 const float* warm = warmStart && mWarmValid[e] ? mWarmWeights[e].data() : nullptr;
                 bool inside;
                 float interpolated; // phi interpolated from the corners at the found point
+                // The vertices' own samples: no second query, but for a held vertex, whose
+                // kept sample is an older position's (the same bits as the detection's batch).
+                CornerSamples corners;
+                const auto cornerSample = [&](int k, std::uint32_t v) {
+                    if (vertexHolds) mVertexSearched[v].store(1, std::memory_order_relaxed);
+                    if (vertexHolds && mVertexHeld[v])
+                        corners.phi[k] = withQueries([&](auto& q) { return q.wsValueAndGradient(x[v], &corners.grad[k]); });
+                    else
+                        corners.phi[k] = mVertexPhi[v], corners.grad[k] = mVertexGrad[v];
+                };
                 if (e < ne) {
                     const Edge& ed = edges[e];
-                    CornerSamples corners; // the vertices' own samples: no second query
-                    for (int k = 0; k < 2; ++k) corners.phi[k] = mVertexPhi[ed[k]], corners.grad[k] = mVertexGrad[ed[k]];
+                    for (int k = 0; k < 2; ++k) cornerSample(k, ed[std::size_t(k)]);
                     hit = withQueries(
                         [&](auto& q) { return closestPointOnEdge(q, x[ed[0]], x[ed[1]], s.search, warm, &corners); });
                     inside = hit.w[0] > interior && hit.w[1] > interior;
-                    interpolated = hit.w[0] * mVertexPhi[ed[0]] + hit.w[1] * mVertexPhi[ed[1]];
+                    interpolated = hit.w[0] * corners.phi[0] + hit.w[1] * corners.phi[1];
                 } else {
                     const Tri& t = tris[e - ne];
-                    CornerSamples corners;
-                    for (int k = 0; k < 3; ++k) corners.phi[k] = mVertexPhi[t[k]], corners.grad[k] = mVertexGrad[t[k]];
+                    for (int k = 0; k < 3; ++k) cornerSample(k, t[std::size_t(k)]);
                     hit = withQueries([&](auto& q) {
                         return closestPointOnTriangle(q, x[t[0]], x[t[1]], x[t[2]], s.search, warm, &corners);
                     });
                     inside = hit.w[0] > interior && hit.w[1] > interior && hit.w[2] > interior;
-                    interpolated = hit.w[0] * mVertexPhi[t[0]] + hit.w[1] * mVertexPhi[t[1]] +
-                                   hit.w[2] * mVertexPhi[t[2]];
+                    interpolated = hit.w[0] * corners.phi[0] + hit.w[1] * corners.phi[1] + hit.w[2] * corners.phi[2];
                 }
                 if (warmStart) {
                     std::copy(hit.w, hit.w + 3, mWarmWeights[e].begin());
@@ -668,6 +720,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 n += contact ? 1u : 0u;
                 if (i < nv) {
                     bs.vertexContacts += contact;
+                    bs.verticesHeld += vertexHolds && mVertexHeld[i];
                     continue;
                 }
                 const std::size_t e = i - nv;
@@ -750,6 +803,7 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
         st.facesCulled += bs.facesCulled;
         st.elementsHeldClear += bs.elementsHeldClear;
         st.searchesReused += bs.searchesReused;
+        st.verticesHeld += bs.verticesHeld;
         st.edgesSwept += bs.edgesSwept;
         st.facesSwept += bs.facesSwept;
         st.sweptContacts += bs.sweptContacts;

@@ -10,6 +10,8 @@
 #include <sdfcloth/util/vec.h>
 
 #include <array>
+#include <atomic>
+#include <memory>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -105,6 +107,11 @@ struct ContactDetectStats {
     /// it found the element above the shell, and no corner has moved far enough since for
     /// phi to fall to it): no query of the field.
     std::size_t searchesReused = 0;
+    /// Vertices held clear (culling): an earlier sample showed them far enough above the shell
+    /// that they have not moved far enough since for phi to fall to it, so they were not
+    /// sampled. Exact: they make no contact, and a search of an element at one of them samples
+    /// it then.
+    std::size_t verticesHeld = 0;
     /// Elements swept (continuous: fast and within reach of the shell over their motion), and
     /// the edge and face contacts found by a sweep rather than at the end positions (counted
     /// before maxContacts).
@@ -188,6 +195,16 @@ private:
     // Per element: found a contact? And its data, before compaction into the buffer.
     std::vector<float> mVertexPhi;
     std::vector<Vec3f> mVertexGrad;
+    // Vertex holds (culling): where the vertex's last sample was taken and how far (squared;
+    // < 0: no hold) it may move before it is sampled again; whether the last detection held it
+    // (its mVertexPhi/mVertexGrad are then that older sample's). Not state: they change no
+    // result, so checkpoints leave them out.
+    // A vertex a search sampled again in the last detection is sampled with the others in the
+    // next (set by the searches of any thread: relaxed atomics, no result depends on them).
+    std::vector<Vec3f> mVertexRef;
+    std::vector<float> mVertexAllowSq;
+    std::vector<std::uint8_t> mVertexHeld;
+    std::unique_ptr<std::atomic<std::uint8_t>[]> mVertexSearched;
     std::vector<Vec3f> mCenters;      // bounding-sphere centres: edges, then triangles
     std::vector<float> mRadii;
     std::vector<float> mCenterPhi;
