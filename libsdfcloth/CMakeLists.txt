@@ -44,6 +44,7 @@ set(SDFCLOTH_SOURCES
   src/scene/json_reader.cpp
   src/scene/scene.cpp
   src/scene/build.cpp
+  src/scene/wedge.cpp
   src/run/checkpoint.cpp
   src/run/resume.cpp
   src/run/run.cpp

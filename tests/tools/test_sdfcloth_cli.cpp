@@ -537,3 +537,63 @@ TEST(SdfclothRobustness, ABadCaseFileIsRefusedNamingTheKeyAndWritesNothing)
         EXPECT_FALSE(fs::exists(out)) << "wrote " << out;
     }
 }
+
+TEST(SdfclothCli, AWedgeRunFromItsManifestGivesTheFramesOfItsScenesRunByHand)
+{
+    // Three frictions of a cloth dropped onto a sphere: `sdfcloth wedge` writes the scenes and
+    // the manifest, `xargs -P 2` runs it from another folder; the same three scenes written and
+    // run by hand give the same frames, byte for byte. The scene's mesh is found from the
+    // wedge folder.
+    const std::string dir = test::scratchDir("cloth_cli_wedge");
+    std::string obj;
+    for (int r = 0; r < 9; ++r)
+        for (int c = 0; c < 9; ++c) obj += "v " + std::to_string(0.1 * c) + " 0.5 " + std::to_string(0.1 * r) + "\n";
+    for (int r = 0; r < 8; ++r)
+        for (int c = 0; c < 8; ++c) {
+            const int a = r * 9 + c + 1, b = a + 1, d = a + 9, e = d + 1;
+            obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(e) + "\nf " +
+                   std::to_string(a) + " " + std::to_string(e) + " " + std::to_string(d) + "\n";
+        }
+    writeFile(dir + "/cloth.obj", obj);
+    const std::string scene = R"({"version": 1, "frames": 20, "cloth": {"mesh": {"path": "cloth.obj"}},
+        "material": {"friction": FRICTION}, "output": {"every": 10},
+        "effects": {"gravity": {}, "stretch": {}, "colliders": [{"sdf": {"sphere": {"center": [0.3, 0.24, 0.3], "radius": 0.25}}}]}})";
+    const auto withFriction = [&](const std::string& f) {
+        std::string s = scene;
+        s.replace(s.find("FRICTION"), 8, f);
+        return s;
+    };
+    writeFile(dir + "/scene.json", withFriction("0.3"));
+    const std::vector<std::string> values{"0", "0.4", "0.9"};
+    const auto w = runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0,0.4,0.9", "-o",
+                               dir + "/w", "--command", kExe, "--simulate-flags", "-q --threads 1"});
+    ASSERT_EQ(w.exitCode, 0) << w.err;
+    const std::string manifest = dir + "/w/manifest.txt";
+    ASSERT_EQ(test::lines(test::readFile(manifest)).size(), 3u);
+    const auto x = runCommand({"/bin/sh", "-c", "cd / && xargs -P 2 -I{} sh -c '{}' < '" + manifest + "'"});
+    ASSERT_EQ(x.exitCode, 0) << x.err;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        const std::string hand = dir + "/hand" + std::to_string(i);
+        writeFile(hand + ".json", withFriction(values[i]));
+        const auto r = runCommand({kExe, "simulate", hand + ".json", "-o", hand, "-q", "--threads", "1"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const std::string wedge = dir + "/w/wedge.000" + std::to_string(i);
+        const std::set<std::string> names = filesIn(hand);
+        EXPECT_EQ(filesIn(wedge), names);
+        EXPECT_TRUE(names.count("frame.0020.obj"));
+        for (const std::string& name : names) {
+            if (name == "metrics.csv" || name == "checkpoint.bin") continue; // wall-clock times
+            EXPECT_TRUE(test::readFile(wedge + "/" + name) == test::readFile(hand + "/" + name)) << name << ", wedge " << i;
+        }
+        EXPECT_EQ(test::withoutStepSeconds(test::readFile(wedge + "/metrics.csv")),
+                  test::withoutStepSeconds(test::readFile(hand + "/metrics.csv")));
+    }
+    // The frictions differ where the cloth slides off the sphere: three different runs.
+    EXPECT_FALSE(test::readFile(dir + "/hand0/frame.0020.obj") == test::readFile(dir + "/hand2/frame.0020.obj"));
+    // Again into the same folder: refused (exit 1) unless --overwrite; a bad --vary is usage (2).
+    EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0", "-o", dir + "/w", "-q"}).exitCode, 1);
+    EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0", "-o", dir + "/w", "-q",
+                          "--overwrite"}).exitCode, 0);
+    EXPECT_EQ(test::lines(test::readFile(manifest)).size(), 1u);
+    EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction", "-o", dir + "/w2"}).exitCode, 2);
+}

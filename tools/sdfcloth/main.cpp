@@ -40,6 +40,7 @@
 #include <sdfcloth/run/run_folder.h>
 #include <sdfcloth/scene/build.h>
 #include <sdfcloth/scene/scene.h>
+#include <sdfcloth/scene/wedge.h>
 #include <sdfcloth/sim/jitter.h>
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/util/errors.h>
@@ -355,6 +356,32 @@ int main(int argc, char** argv)
     rob->add_option("--doc", ro.doc, "Also write the table into this page's marked section (docs/robustness.md)");
     rob->add_option("--doc-section", ro.docSection,
                     "The --doc page's section: between <!-- NAME: begin --> and <!-- NAME: end --> (default: robustness table)");
+    std::string wedgeScene, wedgeOut, wedgeCommand = "sdfcloth", wedgeFlags;
+    std::vector<std::string> wedgeVary;
+    bool wedgeOverwrite = false, wedgeQuiet = false;
+    CLI::App* wedge = app.add_subcommand(
+        "wedge", "Write one scene per combination of varied keys, a manifest of simulate commands (one per line, "
+                 "for a farm queue or xargs -P) and wedges.csv");
+    wedge->add_option("scene", wedgeScene, "The base scene file")->required();
+    wedge->add_option("--vary", wedgeVary,
+                      "key=v1,v2,...: a key path as the scene's messages name it (material.friction, "
+                      "effects.colliders[0].response) and its values (JSON, or text); repeatable: every combination")
+        ->required()
+        ->check([](const std::string& v) {
+            try {
+                parseWedgeAxis(v);
+            } catch (const std::exception& e) {
+                return std::string(e.what());
+            }
+            return std::string();
+        });
+    wedge->add_option("-o,--output", wedgeOut, "Folder for wedge.NNNN.json, manifest.txt and wedges.csv (created)")
+        ->required();
+    wedge->add_option("--command", wedgeCommand, "The sdfcloth the manifest's lines run (default: sdfcloth, on PATH)");
+    wedge->add_option("--simulate-flags", wedgeFlags, "Appended to every simulate line (e.g. \"--threads 4 -q\")");
+    wedge->add_flag("--overwrite", wedgeOverwrite,
+                    "Replace an earlier wedge in the folder: its scenes, manifest and CSV (not its runs' folders)");
+    wedge->add_flag("-q,--quiet", wedgeQuiet, "No summary");
     try {
         app.parse(argc, argv);
         if (sim->parsed() && !o.resume.empty()) {
@@ -366,6 +393,21 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         const int code = app.exit(e);
         return code == 0 ? cli::kExitOk : cli::kExitUsage;
+    }
+    if (wedge->parsed()) {
+        return cli::runTool("sdfcloth", 0, [&] {
+            std::vector<WedgeAxis> axes;
+            for (const std::string& v : wedgeVary) axes.push_back(parseWedgeAxis(v));
+            const std::vector<Wedge> wedges = makeWedges(wedgeScene, axes, wedgeOut);
+            const WedgeFiles f = writeWedges(wedges, axes, wedgeOut, wedgeCommand, wedgeFlags, wedgeOverwrite);
+            if (!wedgeQuiet) {
+                std::printf("sdfcloth wedge: %zu scenes in %s\n", f.scenes.size(), wedgeOut.c_str());
+                std::printf("  manifest  %s (one simulate command per line)\n", f.manifest.c_str());
+                std::printf("  values    %s\n", f.csv.c_str());
+                std::printf("  run them  xargs -P 2 -I{} sh -c '{}' < %s\n", f.manifest.c_str());
+            }
+            return cli::kExitOk;
+        });
     }
     if (rob->parsed()) {
         for (int i = 0; i < argc; ++i) ro.commandLine += std::string(i ? " " : "") + (i ? argv[i] : "sdfcloth");

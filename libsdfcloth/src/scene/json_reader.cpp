@@ -163,7 +163,9 @@ std::string JsonReader::filePath(const Json& v, const std::string& path) const
     if (!fs::is_regular_file(p, ec))
         throw IoError(mSource + ": " + path + ": file not found: " + p.string() +
                       (fs::exists(p, ec) ? " (not a regular file)" : ""));
-    return p.lexically_normal().string();
+    const std::string resolved = p.lexically_normal().string();
+    mFiles.emplace_back(path, resolved);
+    return resolved;
 }
 
 double JsonReader::numberIn(const Json& v, const std::string& path, double lo, double hi) const

@@ -743,6 +743,7 @@ public:
                                                                   {"production", QualityPreset::Production},
                                                                   {"hero", QualityPreset::Hero}}));
         });
+        s.files = files();
         return s;
     }
 

@@ -11,6 +11,8 @@
 
 #include <initializer_list>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sdfcloth {
 
@@ -92,9 +94,12 @@ public:
     /// A file the document references: resolved against baseDir(), and it must exist as a
     /// regular file (IoError otherwise). Returned lexically normal.
     std::string filePath(const Json& v, const std::string& path) const;
+    /// Every file filePath() has resolved: its key path and the resolved path, in reading order.
+    const std::vector<std::pair<std::string, std::string>>& files() const { return mFiles; }
 
 private:
     std::string mSource, mBase;
+    mutable std::vector<std::pair<std::string, std::string>> mFiles;
 };
 
 } // namespace sdfcloth

@@ -353,6 +353,9 @@ struct SceneDesc {
     std::optional<QualityPreset> quality;
     /// The file's "substeps" key, if it has one (filled by the parser): a preset goes under it.
     std::optional<int> fileSubsteps;
+    /// Every file the scene references: its key path as written ("effects.colliders[0].sdf.vdb")
+    /// and the path it resolved to, in reading order (filled by the parser).
+    std::vector<std::pair<std::string, std::string>> files;
 
     double frameDtS() const { return 1.0 / frameRateHz; }
     double substepDtS() const { return 1.0 / (frameRateHz * substeps); }
