@@ -140,7 +140,7 @@ void bindMesh(py::module_& m)
             return mesh;
         },
         py::arg("path"), py::arg("join_identical_vertices") = true,
-        "Loads every triangle of a mesh file (OBJ, STL, PLY, OFF, glTF/GLB, ... through assimp) and validates "
+        "Loads every triangle of a mesh file (OBJ, STL, PLY, OFF, glTF or GLB) and validates "
         "it. Raises IoError (missing/unreadable) or FormatError (empty, truncated, garbage, no triangles).");
     m.def("supported_mesh_extensions", &supportedMeshExtensions);
 }

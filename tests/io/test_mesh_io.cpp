@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -245,6 +247,25 @@ void expectFormatError(const std::string& path, const std::string& part = "")
 TEST(MeshIo, SupportedExtensions)
 {
     EXPECT_EQ(supportedMeshExtensions(), (std::vector<std::string>{"obj", "stl", "ply", "off", "gltf", "glb"}));
+}
+
+TEST(MeshIo, ReadmesFormatListIsWhatTheLoaderAccepts)
+{
+    // README's first mention of the formats names every extension the loader takes, and
+    // promises no others ("..." or "through assimp").
+    const std::string readme = test::readFile(test::sourceDir() + "/README.md");
+    const std::size_t at = readme.find("(OBJ, ");
+    ASSERT_NE(at, std::string::npos);
+    const std::string list = readme.substr(at, readme.find(')', at) - at);
+    const auto upper = [](std::string t) {
+        for (char& c : t) c = char(std::toupper(static_cast<unsigned char>(c)));
+        return t;
+    };
+    for (const std::string& ext : supportedMeshExtensions())
+        EXPECT_NE(upper(list).find(upper(ext)), std::string::npos) << ext << " missing from README's " << list;
+    EXPECT_EQ(list.find("\u2026"), std::string::npos) << list;
+    EXPECT_EQ(list.find("..."), std::string::npos) << list;
+    EXPECT_EQ(list.find("assimp"), std::string::npos) << list;
 }
 
 TEST(MeshIo, LoadsHandWrittenTextFormats)

@@ -100,7 +100,7 @@ TEST(SdfbakeCli, UsageErrorsExitTwo)
     EXPECT_EQ(runCommand({kExe, "--version"}).exitCode, 0);
 }
 
-TEST(SdfbakeCli, RangeErrorsSayWhatIsWrongInOneLineAndOutOfRangeResolutionsAlike)
+TEST(SdfbakeCli, RangeErrorsSayWhatIsWrongInOneLineAndExitTwoLikeEveryFlagsValue)
 {
     const std::string dir = test::scratchDir("cli_ranges");
     const std::string box = test::sourceDir() + "/data/meshes/box.obj";
@@ -109,11 +109,15 @@ TEST(SdfbakeCli, RangeErrorsSayWhatIsWrongInOneLineAndOutOfRangeResolutionsAlike
     EXPECT_EQ(zero.exitCode, 2);
     EXPECT_NE(zero.err.find("--voxel-size: must be a number > 0, got '0'"), std::string::npos) << zero.err;
     EXPECT_LT(zero.err.size(), 200u) << zero.err; // no 309-digit range
-    // --resolution's range is the bake's: 0 and 100000 are refused alike (1), naming the range.
-    for (const char* res : {"0", "3", "100000"}) {
+    // --resolution's range is the bake's: 0 and 100000 are refused alike, as flags' values are
+    // (2), naming the flag and the range.
+    for (const char* res : {"0", "3", "100000", "99999999999999999999", "-4", "2.5"}) {
         const auto r = runCommand({kExe, box, "-o", dir + "/b.vdb", "--resolution", res});
-        EXPECT_EQ(r.exitCode, 1) << res << ": " << r.err;
-        EXPECT_NE(r.err.find("resolution: must be in [4, 65536]"), std::string::npos) << r.err;
+        EXPECT_EQ(r.exitCode, 2) << res << ": " << r.err;
+        EXPECT_NE(r.err.find("--resolution: must be a whole number in [4, 65536], got '" + std::string(res) + "'"),
+                  std::string::npos)
+            << r.err;
+        EXPECT_LT(r.err.size(), 200u) << r.err;
         EXPECT_FALSE(fs::exists(dir + "/b.vdb"));
     }
     // A mesh that is not there is "not found", not a hashing failure.

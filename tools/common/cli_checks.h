@@ -42,6 +42,21 @@ inline CLI::Validator wholeNumber(bool zeroAllowed)
         bound, zeroAllowed ? "non-negative" : "positive integer");
 }
 
+/// A whole number in [lo, hi] (--resolution: "--resolution: must be a whole number in [4, 65536],
+/// got '0'"), the same range its library setting checks.
+inline CLI::Validator wholeNumberIn(long long lo, long long hi)
+{
+    const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    return CLI::Validator(
+        [lo, hi, range](std::string& s) {
+            const bool digits = !s.empty() && s.size() <= 18 && s.find_first_not_of("0123456789") == std::string::npos;
+            const long long v = digits ? std::stoll(s) : -1;
+            if (!digits || v < lo || v > hi) return "must be a whole number in " + range + ", got '" + s + "'";
+            return std::string();
+        },
+        range, "in range");
+}
+
 /// A whole number > 0 (--frames, --repeats).
 inline CLI::Validator positiveInteger() { return wholeNumber(false); }
 

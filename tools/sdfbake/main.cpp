@@ -164,12 +164,13 @@ int main(int argc, char** argv)
     Options o;
     CLI::App app{"sdfbake: bake a triangle mesh into a sparse OpenVDB narrow-band level set (.vdb)"};
     app.set_version_flag("--version", std::string("sdfbake ") + SDFCLOTH_VERSION_STRING);
-    app.add_option("mesh", o.input, "Mesh file: OBJ, STL, PLY, OFF, glTF/GLB, ...");
+    app.add_option("mesh", o.input, "Mesh file: OBJ, STL, PLY, OFF, glTF or GLB");
     app.add_option("-o,--output", o.output, "Output .vdb (default: the mesh's path with .vdb)");
     auto* vs = app.add_option("--voxel-size", o.voxelSize, "Voxel edge length in world units")
                    ->check(cli::positiveNumber());
-    // Its range is the bake's own check (BakeSettings: [4, 65536]), so 0 and 100000 say the same.
-    auto* res = app.add_option("--resolution", o.resolution, "Voxels along the longest bbox axis, 4 to 65536 (default 256)");
+    // The bake's own range (BakeSettings: [4, 65536]), checked as a flag's: usage (2), like --voxel-size.
+    auto* res = app.add_option("--resolution", o.resolution, "Voxels along the longest bbox axis, 4 to 65536 (default 256)")
+                    ->check(cli::wholeNumberIn(4, 65536));
     vs->excludes(res);
     auto* band = app.add_option("--band", o.band, "Narrow-band half-width in voxels, both sides (default 3)")
                      ->check(cli::positiveNumber());

@@ -264,8 +264,10 @@ int runScene(const SimulateOptions& o, const SceneDesc& scene, std::chrono::stea
                 toString(scene.output.format), std::max(1, scene.output.every));
     if (first > 1) std::printf("  resumed   from checkpoint.bin at frame %d\n", first - 1);
     if (!sim.colliders.empty()) {
-        std::printf("  contacts  %zu collider%s; last frame %zu contacts (%zu vertex, %zu edge, %zu face), max "
-                    "penetration %.3g m, mean %.3g m\n",
+        // Shell depth: max(0, thickness - phi) at contacts (docs/scene-format.md, "metrics.csv");
+        // over the thickness is inside the solid.
+        std::printf("  contacts  %zu collider%s; last frame %zu contacts (%zu vertex, %zu edge, %zu face), shell "
+                    "depth max %.3g m, mean %.3g m\n",
                     sim.colliders.size(), sim.colliders.size() == 1 ? "" : "s", last.contacts, last.vertexContacts,
                     last.edgeContacts, last.faceContacts, double(last.maxPenetration), double(last.meanPenetration));
     }

@@ -1,4 +1,5 @@
-// Mesh import through assimp: OBJ, STL, PLY, OFF, glTF/GLB (and whatever else assimp reads).
+// Mesh import through assimp: OBJ, STL, PLY, OFF, glTF and GLB (supportedMeshExtensions(); any
+// other extension is refused, whatever else assimp could read).
 #pragma once
 
 #include <sdfcloth/mesh/tri_mesh.h>
