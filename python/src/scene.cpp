@@ -45,6 +45,9 @@ void bindScene(py::module_& m)
             [](py::object path) {
                 auto s = std::make_shared<PyScene>();
                 s->desc = loadScene(fspath(path));
+                s->filePath = fspath(path);
+                s->fileFrames = s->desc.frames;
+                s->fileFormat = s->desc.output.format;
                 return s;
             },
             py::arg("path"), "Reads a scene JSON file; relative paths inside resolve against its folder.")

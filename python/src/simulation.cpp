@@ -5,6 +5,8 @@
 #include "scene_object.h"
 
 #include <sdfcloth/io/frame_writer.h>
+#include <sdfcloth/run/checkpoint.h>
+#include <sdfcloth/run/resume.h>
 #include <sdfcloth/run/run.h>
 #include <sdfcloth/run/run_folder.h>
 #include <sdfcloth/scene/build.h>
@@ -17,6 +19,7 @@
 #include <tbb/global_control.h>
 
 #include <array>
+#include <filesystem>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -30,6 +33,9 @@ class PySimulation {
 public:
     PySimulation(const PyScene& scene, int threads) : mScene(scene.desc), mThreads(threads)
     {
+        mFilePath = scene.filePath;
+        mFileFrames = scene.fileFrames;
+        mFileFormat = scene.fileFormat;
         if (threads < 0) throw sdfcloth::ValueError("Simulation: threads: must be >= 0 (0: all cores)");
         {
             py::gil_scoped_release nogil;
@@ -51,20 +57,64 @@ public:
         mRun->throwIfNotFinite();
     }
 
-    /// `frames` steps (default: up to the scene's frame count); callback(sim) after each, False stops.
-    int run(std::optional<int> frames, py::object callback, py::object self)
+    /// `frames` steps (default: up to the scene's frame count); callback(sim) after each, False
+    /// stops. With `output`, into a run folder as `sdfcloth simulate -o` writes one (RunFolder).
+    int run(std::optional<int> frames, py::object callback, py::object self, py::object output, bool overwrite)
     {
         const int n = frames ? *frames : std::max(0, mScene.frames - frame());
         if (n < 0) throw sdfcloth::ValueError("Simulation.run: frames: must be >= 0");
-        int done = 0;
-        for (int k = 0; k < n; ++k) {
-            step();
-            ++done;
-            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-            if (!callback.is_none()) {
-                py::object r = callback(self);
-                if (!r.is_none() && !py::bool_(r)) break;
+        std::optional<RunFolder> folder;
+        if (!output.is_none()) {
+            const std::string dir = fspath(output);
+            if (frame() != 0)
+                throw sdfcloth::ValueError("Simulation.run: output: a run folder starts at frame 0; this simulation is at frame " +
+                                           std::to_string(frame()));
+            const std::vector<std::string> old = RunFolder::runFiles(dir);
+            if (!old.empty() && !overwrite)
+                throw sdfcloth::IoError(dir + ": holds an earlier run (" + old.front() +
+                                        ", ...): overwrite=True replaces it (removing that run's files only)");
+            py::gil_scoped_release nogil;
+            std::optional<RunFolder::Origin> origin;
+            if (!mFilePath.empty()) {
+                // What `sdfcloth simulate` records for this scene file with these overrides.
+                origin.emplace();
+                origin->scenePath = std::filesystem::absolute(mFilePath).lexically_normal().string();
+                origin->key = makeCheckpointKey(
+                    mFilePath, mScene,
+                    runOverrides(mScene.frames != mFileFrames ? mScene.frames : 0,
+                                 mScene.output.format != mFileFormat ? toString(mScene.output.format) : "", ""));
             }
+            if (!old.empty()) RunFolder::removeRun(dir);
+            folder.emplace(*mRun, dir, origin);
+        }
+        int done = 0;
+        bool stopped = false;
+        try {
+            for (int k = 0; k < n; ++k) {
+                step();
+                if (folder) {
+                    py::gil_scoped_release nogil;
+                    folder->record();
+                }
+                ++done;
+                if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+                if (!callback.is_none()) {
+                    py::object r = callback(self);
+                    if (!r.is_none() && !py::bool_(r)) {
+                        stopped = true;
+                        break;
+                    }
+                }
+            }
+        } catch (...) {
+            // Stopped by an error or Ctrl-C: what was done stays readable (and resumable).
+            if (folder) folder->interrupt();
+            throw;
+        }
+        if (folder) {
+            py::gil_scoped_release nogil;
+            if (!stopped && frame() >= mScene.frames) folder->finish();
+            else folder->interrupt();
         }
         return done;
     }
@@ -190,6 +240,10 @@ public:
     ClothState& state() { return mRun->simulation().state; }
     int frame() const { return mRun->frame(); }
     const SceneDesc& scene() const { return mScene; }
+    // A Scene.from_file's path, frames and format (PyScene): its run folders checkpoint.
+    std::string mFilePath;
+    int mFileFrames = 0;
+    OutputFormat mFileFormat = OutputFormat::Obj;
     Run& run() { return *mRun; }
     std::string explain() const { return mRun->simulation().solver->explain(); }
 
@@ -237,13 +291,17 @@ void bindSimulation(py::module_& m)
              "the frame's metrics. Raises ValueError when a vertex becomes non-finite.")
         .def(
             "run",
-            [](py::object self, std::optional<int> frames, py::object callback) {
-                return self.cast<PySimulation&>().run(frames, callback, self);
+            [](py::object self, std::optional<int> frames, py::object callback, py::object output, bool overwrite) {
+                return self.cast<PySimulation&>().run(frames, callback, self, output, overwrite);
             },
-            py::arg("frames") = py::none(), py::arg("callback") = py::none(),
+            py::arg("frames") = py::none(), py::arg("callback") = py::none(), py::kw_only(),
+            py::arg("output") = py::none(), py::arg("overwrite") = false,
             "Steps `frames` frames (default: until scene.frames). callback(sim) -> bool|None runs after each; "
             "returning False stops. Returns the number of frames stepped. Ctrl-C raises KeyboardInterrupt "
-            "between frames.")
+            "between frames. output: a folder (from frame 0) written as `sdfcloth simulate -o` writes it: frame "
+            "files, metrics.csv, jitter.csv and, for a Scene.from_file, checkpoint.bin, which `sdfcloth simulate "
+            "--resume` continues (a host's poses and grids are not in it); a folder holding an earlier run is "
+            "refused unless overwrite=True. Stopped early, the folder gets a checkpoint of the last frame.")
         .def("write_frame", &PySimulation::writeFrame, py::arg("path"), py::arg("format") = py::none(),
              "Writes the current positions as `sdfcloth simulate` writes a frame file (OBJ with normals, or binary "
              "PLY with normals and velocities vx vy vz in m/s; format None: the scene's output.format), atomically.")

@@ -157,3 +157,39 @@ def test_a_vdb_collider_takes_a_grid_from_python(box_obj, tmp_path):
         sim.set_collider_grid(1, box_grid)
     with pytest.raises(ValueError, match="no collider 2"):
         sim.set_collider_grid(2, box_grid)
+
+
+def test_run_into_a_folder_writes_the_clis_folder_and_the_cli_resumes_it(source_dir, sdfcloth_cli, tmp_path):
+    # Simulation.run(output=...) writes the folder `sdfcloth simulate -o` writes (frames,
+    # metrics.csv, jitter.csv, checkpoint.bin); stopped early, `sdfcloth simulate --resume`
+    # finishes it with the frames of an uninterrupted CLI run.
+    scene_path = source_dir / "data" / "scenes" / "drape-sphere.json"
+    cli_out = tmp_path / "cli"
+    subprocess.run([str(sdfcloth_cli), "simulate", str(scene_path), "-o", str(cli_out), "--frames", str(FRAMES), "-q"],
+                   check=True)
+    scene = sdfcloth.Scene.from_file(scene_path)
+    scene.frames = FRAMES
+    py_out = tmp_path / "py"
+    sim = sdfcloth.Simulation(scene)
+    assert sim.run(FRAMES // 2, output=py_out) == FRAMES // 2
+    assert (py_out / "checkpoint.bin").exists()
+    subprocess.run([str(sdfcloth_cli), "simulate", "--resume", str(py_out), "-q"], check=True)
+    names = sorted(p.name for p in cli_out.iterdir())
+    assert names == sorted(p.name for p in py_out.iterdir())
+    assert "jitter.csv" in names and "checkpoint.bin" in names
+    for name in names:
+        if name.startswith("frame.") or name == "jitter.csv":
+            assert (cli_out / name).read_bytes() == (py_out / name).read_bytes(), name
+    assert without_step_seconds((cli_out / "metrics.csv").read_text()) == \
+        without_step_seconds((py_out / "metrics.csv").read_text())
+    # Whole, in one go, the same; an earlier run there is refused unless overwrite=True.
+    with pytest.raises(sdfcloth.IoError, match="holds an earlier run"):
+        sdfcloth.Simulation(scene).run(output=py_out)
+    again = sdfcloth.Simulation(scene)
+    assert again.run(output=py_out, overwrite=True) == FRAMES
+    for name in names:
+        if name.startswith("frame."):
+            assert (cli_out / name).read_bytes() == (py_out / name).read_bytes(), name
+    # A folder starts at frame 0.
+    with pytest.raises(ValueError, match="starts at frame 0"):
+        again.run(1, output=tmp_path / "late")

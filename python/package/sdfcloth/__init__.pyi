@@ -224,9 +224,13 @@ class Simulation:
     def step(self) -> None:
         """One frame: frame_dt seconds in scene.substeps substeps (GIL released). Raises
         ValueError ("<scene>: frame k: vertex i is not finite ...") when the state blows up."""
-    def run(self, frames: Optional[int] = None, callback: Optional[Callable[[Simulation], Optional[bool]]] = None) -> int:
+    def run(self, frames: Optional[int] = None, callback: Optional[Callable[[Simulation], Optional[bool]]] = None,
+            *, output: Optional[PathLike] = None, overwrite: bool = False) -> int:
         """Steps `frames` frames (default: until scene.frames); callback(sim) after each,
-        returning False stops. Returns the frames stepped. Ctrl-C: KeyboardInterrupt between frames."""
+        returning False stops. Returns the frames stepped. Ctrl-C: KeyboardInterrupt between frames.
+        output: a run folder (from frame 0) as `sdfcloth simulate -o` writes it, checkpoint.bin
+        included for a Scene.from_file (`sdfcloth simulate --resume` continues it); an earlier
+        run there is refused unless overwrite=True."""
     def write_frame(self, path: PathLike, format: Optional[str] = None) -> None:
         """Current positions as a frame file: 'obj' (v, vn, f) or 'ply' (binary); None: the
         scene's output.format. Atomic."""
