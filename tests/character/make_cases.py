@@ -146,7 +146,7 @@ for v in [5, 10, 20]:
          "cloth": cloth([0.0, 0.5, 0.0], n=41, size=0.6, u=[1, 0, 0], v=[0, -1, 0]),
          "material": {"density": 0.1, "thickness": 0.005, "damping": 0.5},
          "effects": {"gravity": {}, "stretch": {}, "shear": {}, "bending": {}, "damping": {},
-                     "pins": [{"grid_row": 0}],
+                     "pins": [{"grid_row": 0}], "tethers": {},
                      "colliders": [{"sdf": {"sphere": {"center": [0.0, 0.45, 0.0], "radius": 0.15}},
                                     "motion": {"keys": [{"time": t0, "translate": [0, 0, -dist / 2]},
                                                         {"time": t0 + dist / v, "translate": [0, 0, dist / 2]}]}}]},

@@ -216,6 +216,7 @@ TEST(BuildSimulation, EffectsComeInTheDocumentedOrderWhateverTheFileOrder)
                            "motion": { "keys": [ { "time": 0 }, { "time": 1, "rotate_deg": [0, 90, 0] } ] } } ],
           "kinematic_pins": [ { "vertices": [35, 34], "keys": [ { "time": 0 }, { "time": 1, "translate": [1, 0, 0] } ] } ],
           "pins": [ { "vertices": [7] }, { "grid_column": 0 } ],
+          "tethers": {},
           "bending": { "model": "isometric" },
           "shear": {},
           "stretch": {},
@@ -655,7 +656,7 @@ TEST(BuildSimulation, MeshClothIsTransformedAndItsPinsAreChecked)
     const SceneDesc ok = parseScene(base + R"( "effects": { "gravity": {}, "stretch": {}, "bending": {},
         "pins": [ { "vertices": [0, 1985] } ] } })", "", "mesh.json");
     const Simulation sim = buildSimulation(ok);
-    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "bending", "pins", "tethers", "strain_limit"}));
+    EXPECT_EQ(effectNames(sim), (std::vector<std::string>{"gravity", "stretch", "bending", "pins", "strain_limit"}));
     const ClothModel& m = sim.solver->model();
     ASSERT_EQ(m.vertexCount(), 1986u);
     EXPECT_EQ(m.gridRows, 0);

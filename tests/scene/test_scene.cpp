@@ -224,9 +224,9 @@ TEST(SceneParse, StretchAndShearIterationsDefaultAndRange)
     EXPECT_EQ(*parse(R"({"cloth": {"rectangle": {}}, "effects": {"stretch": {"strain_limit": 0.2}}})")
                    .effects.stretch->strainLimit,
               0.2f);
-    // Tethers come with the pins unless the scene turns them off or sets their slack.
-    ASSERT_TRUE(d.effects.tethers.has_value());
-    EXPECT_EQ(d.effects.tethers->slack, 0.1f);
+    // Tethers only where the scene names them ({} takes the default slack); false is absent.
+    EXPECT_FALSE(d.effects.tethers.has_value());
+    EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "effects": {"tethers": {}}})").effects.tethers->slack, 0.1f);
     EXPECT_FALSE(parse(R"({"cloth": {"rectangle": {}}, "effects": {"tethers": false}})").effects.tethers.has_value());
     EXPECT_EQ(parse(R"({"cloth": {"rectangle": {}}, "effects": {"tethers": {"slack": 0.25}}})").effects.tethers->slack, 0.25f);
     // The default bending model follows the cloth: flat rectangles isometric, meshes dihedral.
@@ -617,7 +617,7 @@ const std::vector<BadCase> kBadCases = {
      "output.start_frame: must be in [0, 10000000], got -1"},
     {"ZeroTetherSlack", withEffects(R"({"tethers": {"slack": 0}})"), Kind::Value, "effects.tethers.slack: must be > 0, got 0"},
     {"TethersTrue", withEffects(R"({"tethers": true})"), Kind::Format,
-     "effects.tethers: must be an object ({\"slack\": 0.1}) or false, got a boolean"},
+     "effects.tethers: must be an object ({} or {\"slack\": 0.1}) or false, got a boolean"},
     {"UnknownTetherKey", withEffects(R"({"tethers": {"stiffness": 1}})"), Kind::Format, "effects.tethers.stiffness: unknown key"},
     {"ZeroStrainLimit", withEffects(R"({"stretch": {"strain_limit": 0}})"), Kind::Value,
      "effects.stretch.strain_limit: must be > 0, got 0"},

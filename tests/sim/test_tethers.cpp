@@ -73,11 +73,15 @@ TEST(Tethers, OnePinListOrSeveralGiveTheSameFramesBitwise)
 {
     constexpr int kRows = 15;
     std::string one, two, off;
-    const std::vector<Vec3f> a = finalPositions(strip(kRows, R"([{"vertices": [0, 1]}])", ""), &one);
-    const std::vector<Vec3f> b = finalPositions(strip(kRows, R"([{"vertices": [1]}, {"vertices": [0]}])", ""), &two);
+    const std::string on = R"(, "tethers": {})";
+    const std::vector<Vec3f> a = finalPositions(strip(kRows, R"([{"vertices": [0, 1]}])", on), &one);
+    const std::vector<Vec3f> b = finalPositions(strip(kRows, R"([{"vertices": [1]}, {"vertices": [0]}])", on), &two);
     EXPECT_EQ(a, b);
     EXPECT_NE(one.find("tethers"), std::string::npos) << one;
     EXPECT_NE(two.find("tethers"), std::string::npos) << two;
-    finalPositions(strip(kRows, R"([{"vertices": [0, 1]}])", R"(, "tethers": false)"), &off);
+    // Pins alone add none: the scene names every effect it runs.
+    const std::vector<Vec3f> c = finalPositions(strip(kRows, R"([{"vertices": [0, 1]}])", ""), &off);
     EXPECT_EQ(off.find("tethers"), std::string::npos) << off;
+    EXPECT_EQ(c, finalPositions(strip(kRows, R"([{"vertices": [0, 1]}])", R"(, "tethers": false)")));
+    EXPECT_NE(c, a);
 }

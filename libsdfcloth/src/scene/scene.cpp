@@ -510,7 +510,8 @@ public:
                 e.tethers.reset();
                 return;
             }
-            if (!x.is_object()) formatError(p, std::string("must be an object ({\"slack\": 0.1}) or false, got ") + jsonTypeName(x));
+            if (!x.is_object())
+                formatError(p, std::string("must be an object ({} or {\"slack\": 0.1}) or false, got ") + jsonTypeName(x));
             checkKeys(x, p, {"slack"});
             TetherSettings t;
             opt(x, p, "slack", [&](const Json& y, const std::string& q) { t.slack = floatValue(y, q); });

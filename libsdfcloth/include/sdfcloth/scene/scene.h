@@ -262,10 +262,10 @@ struct EffectsDesc {
     std::vector<PinDesc> pins;
     std::vector<KinematicPinDesc> kinematicPins;
     /// The "tethers" key: every free vertex kept within (1 + slack) of its rest path length
-    /// from the nearest pinned vertex (sim/tethers.h). On by default; built where the scene
-    /// has pins and a stretch effect (a cloth without stretch falls freely); `false` (unset
-    /// here) turns them off.
-    std::optional<TetherSettings> tethers = TetherSettings{};
+    /// from the nearest pinned vertex (sim/tethers.h). Off unless the scene names it ({} or
+    /// {"slack": s}; `false` is the same as absent); built where the scene has pins and a
+    /// stretch effect (a cloth without stretch falls freely).
+    std::optional<TetherSettings> tethers;
     std::vector<ColliderDesc> colliders;
 };
 
