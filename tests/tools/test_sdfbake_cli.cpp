@@ -201,3 +201,35 @@ TEST(SdfbakeCliShared, EveryTeamMeshBakes)
         std::cout << r.out;
     }
 }
+
+// ---- inputs that parse but mean something wrong: exit 1, naming the file, nothing written
+
+TEST(SdfbakeCliMeaning, ObjCutMidNumber)
+{
+    // The file cut mid-number and glued to the next line ("v 0.051750v 1 2"): assimp would
+    // read a vertex; refused naming the file and the line.
+    const std::string dir = test::scratchDir("cli_meaning_cut");
+    writeFile(dir + "/cut.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0.051750v 1 2\nf 1 2 3\n");
+    const auto r = runCommand({kExe, dir + "/cut.obj", "-o", dir + "/cut.vdb"});
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_NE(r.err.find(dir + "/cut.obj"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("line 4"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/cut.vdb"));
+}
+
+TEST(SdfbakeCliMeaning, FlatSheetAskedForASignedBake)
+{
+    // One flat quad encloses no volume: the default sign (auto: winding numbers for a mesh that
+    // is not watertight) and winding find no inside, and a cloth would pass through it. Refused
+    // naming the mesh and what to do. (--sign flood is a forced choice: it bakes what the flood
+    // fill gives, and the summary says the mesh is not watertight.)
+    const std::string dir = test::scratchDir("cli_meaning_flat");
+    writeFile(dir + "/sheet.obj", "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nf 1 2 3\nf 1 3 4\n");
+    for (const char* sign : {"auto", "winding"}) {
+        const auto r = runCommand({kExe, dir + "/sheet.obj", "-o", dir + "/sheet.vdb", "--resolution", "32", "--sign", sign});
+        EXPECT_EQ(r.exitCode, 1) << sign << ": " << r.err;
+        EXPECT_NE(r.err.find("sheet.obj"), std::string::npos) << sign << ": " << r.err;
+        EXPECT_NE(r.err.find("encloses no volume"), std::string::npos) << sign << ": " << r.err;
+        EXPECT_FALSE(fs::exists(dir + "/sheet.vdb")) << sign;
+    }
+}

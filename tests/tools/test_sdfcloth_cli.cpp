@@ -6,6 +6,7 @@
 
 #include <sdfcloth/cloth/model.h>
 #include <sdfcloth/io/mesh_io.h>
+#include <sdfcloth/io/vdb_io.h>
 #include <sdfcloth/sdf/analytic.h>
 #include <sdfcloth/sim/collider.h>
 #include <sdfcloth/sim/metrics.h>
@@ -596,4 +597,82 @@ TEST(SdfclothCli, AWedgeRunFromItsManifestGivesTheFramesOfItsScenesRunByHand)
                           "--overwrite"}).exitCode, 0);
     EXPECT_EQ(test::lines(test::readFile(manifest)).size(), 1u);
     EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction", "-o", dir + "/w2"}).exitCode, 2);
+}
+
+// ---- inputs that parse but mean something wrong: exit 1, a message naming file and key, no output
+
+namespace {
+
+/// A 5^3-voxel ball's values (negative at the centre) as a level set named "surface".
+openvdb::FloatGrid::Ptr ballGrid(float background, float inside, float outside, double voxel = 0.01)
+{
+    initializeOpenVdb();
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(background);
+    g->setGridClass(openvdb::GRID_LEVEL_SET);
+    g->setName("surface");
+    g->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
+    for (int i = -2; i <= 2; ++i)
+        for (int j = -2; j <= 2; ++j)
+            for (int k = -2; k <= 2; ++k)
+                g->tree().setValue(openvdb::Coord(i, j, k), i == 0 && j == 0 && k == 0 ? inside : outside);
+    return g;
+}
+
+/// `sdfcloth simulate` of a scene whose collider is `grid`, written as <name>.vdb: exit 1, the
+/// message naming the scene, the key and the file and saying `says`; no output folder.
+void expectRefusedCollider(const std::string& name, const openvdb::GridBase::Ptr& grid, const std::string& says)
+{
+    const std::string dir = test::scratchDir("cloth_cli_meaning_" + name);
+    writeVdb(dir + "/" + name + ".vdb", {grid});
+    const std::string scene = dir + "/scene.json";
+    writeFile(scene, R"({"cloth": {"rectangle": {"columns": 3, "rows": 3}},
+        "effects": {"gravity": {}, "colliders": [{"sdf": {"vdb": ")" + name + R"(.vdb"}}]}})");
+    const auto r = runCommand({kExe, "simulate", scene, "-o", dir + "/out", "-q"});
+    EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
+    for (const std::string& needle : {scene + ": effects.colliders[0].sdf.vdb", name + ".vdb", says})
+        EXPECT_NE(r.err.find(needle), std::string::npos) << needle << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+} // namespace
+
+TEST(SdfclothCliMeaning, InvertedLevelSetSign) { expectRefusedCollider("inverted", ballGrid(-0.03f, 0.01f, -0.01f), "sign is inverted"); }
+
+TEST(SdfclothCliMeaning, UnsignedDistanceField) { expectRefusedCollider("unsigned", ballGrid(0.03f, 0.f, 0.01f), "unsigned distance field"); }
+
+TEST(SdfclothCliMeaning, EmptyGrid)
+{
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.03f);
+    g->setGridClass(openvdb::GRID_LEVEL_SET);
+    g->setName("surface");
+    expectRefusedCollider("empty", g, "no active voxels");
+}
+
+TEST(SdfclothCliMeaning, GridThatIsNotALevelSet)
+{
+    openvdb::FloatGrid::Ptr g = ballGrid(0.03f, -0.01f, 0.01f);
+    g->setGridClass(openvdb::GRID_FOG_VOLUME);
+    expectRefusedCollider("fog", g, "not a level set");
+}
+
+TEST(SdfclothCliMeaning, NonCubicVoxels)
+{
+    openvdb::FloatGrid::Ptr g = ballGrid(0.03f, -0.01f, 0.01f);
+    auto xf = openvdb::math::Transform::createLinearTransform(0.01);
+    xf->postScale(openvdb::Vec3d(1.0, 2.0, 1.0));
+    g->setTransform(xf);
+    expectRefusedCollider("stretched", g, "not cubic");
+}
+
+TEST(SdfclothCliMeaning, SceneFarFromTheOrigin)
+{
+    // 1e5 m out, float positions are 7.8 mm apart: more than the 5 mm contact thickness.
+    const std::string dir = test::scratchDir("cloth_cli_meaning_far");
+    const std::string scene = dir + "/far.json";
+    writeFile(scene, R"({"cloth": {"rectangle": {"columns": 5, "rows": 5, "center": [1e5, 1, 0]}},
+        "effects": {"gravity": {}, "stretch": {}, "colliders": [{"sdf": {"plane": {}}}]}})");
+    const auto r = runCommand({kExe, "simulate", scene, "-o", dir + "/out", "-q"});
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_NE(r.err.find(scene + ": cloth: the cloth reaches 1e+05 m from the origin"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir + "/out"));
 }

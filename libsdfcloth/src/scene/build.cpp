@@ -177,7 +177,11 @@ struct ShapeBuilder {
             vs.readPath = d.readPath;
             vs.farField = d.farField;
             vs.minExteriorBandM = minExteriorBandM;
-            return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid), vs));
+            try {
+                return SdfPtr(std::make_shared<VdbSdf>(openvdb::FloatGrid::ConstPtr(grid), vs));
+            } catch (const ValueError& e) { // the grid's own problems (voxels, values): name where it came from
+                throw ValueError(source + ": " + e.what());
+            }
         });
     }
     SdfPtr operator()(const PlaneColliderDesc& d) const
