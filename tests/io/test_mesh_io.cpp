@@ -612,6 +612,10 @@ TEST(MeshIo, InputsAssimpMisreadsAreRefusedFirst)
     // ASCII PLY with values missing from a face line (assimp fills in whatever it likes).
     writeText(dir + "/short_face.ply", boxPlyAscii().substr(0, boxPlyAscii().size() - 5) + "\n");
     expectFormatError(dir + "/short_face.ply", "missing or bad value");
+    // The message names the file's line (header 4 lines, a blank line, then the bad vertex).
+    writeText(dir + "/bad_value.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n"
+                                      "0.5\n\nx\n");
+    expectFormatError(dir + "/bad_value.ply", "element 'vertex' #1: missing or bad value in 'x' (line 8)");
 
     // OFF: truncated face list (assimp drops the missing faces), a face line where a vertex
     // line should be (read as a vertex), and polygons of more than 9 corners (dropped).

@@ -43,15 +43,21 @@ bool isLineEnd(char c) { return c == '\n' || c == '\r' || c == '\f'; }
 
 /// Splits text into lines the way assimp's GetNextLine() does: any run of line-end characters
 /// ends a line, so empty lines do not exist. `text` must outlive the views.
-std::vector<std::string_view> splitLines(std::string_view text)
+/// The non-empty lines of text; with `numbers`, each one's line number in the file too (text
+/// starting on line firstLine; a line ends at '\n').
+std::vector<std::string_view> splitLines(std::string_view text, std::vector<std::size_t>* numbers = nullptr,
+                                         std::size_t firstLine = 1)
 {
     std::vector<std::string_view> lines;
-    std::size_t pos = 0;
+    std::size_t pos = 0, line = firstLine;
     while (pos < text.size()) {
-        while (pos < text.size() && isLineEnd(text[pos])) ++pos;
+        while (pos < text.size() && isLineEnd(text[pos])) line += text[pos++] == '\n';
         const std::size_t start = pos;
         while (pos < text.size() && !isLineEnd(text[pos])) ++pos;
-        if (pos > start) lines.push_back(text.substr(start, pos - start));
+        if (pos > start) {
+            lines.push_back(text.substr(start, pos - start));
+            if (numbers) numbers->push_back(line);
+        }
     }
     return lines;
 }
@@ -208,7 +214,9 @@ void precheckPly(const std::string& path, std::uintmax_t fileSize)
     if (bytes.size() < fileSize) bytes += readBytes(path, bytes.size(), fileSize - bytes.size());
     const std::string_view body(bytes.data() + pos, bytes.size() - pos);
     // ASCII: one line per element instance, as assimp reads them.
-    const std::vector<std::string_view> lines = splitLines(body);
+    std::vector<std::size_t> lineNumbers;
+    const std::vector<std::string_view> lines = splitLines(body, &lineNumbers, lineNo + 1);
+    const auto at = [&](std::size_t li) { return " (line " + std::to_string(lineNumbers[li]) + ")"; };
     std::size_t li = 0;
     for (const Element& e : elements) {
         if (e.count > lines.size() - li) {
@@ -227,11 +235,12 @@ void precheckPly(const std::string& path, std::uintmax_t fileSize)
                 for (std::uint64_t k = 0; k < n; ++k, ++t) {
                     if (t >= tok.size() || !isNumber(tok[t])) {
                         bad("element '" + e.name + "' #" + std::to_string(i) + ": missing or bad value in " +
-                            quoted(lines[li]));
+                            quoted(lines[li]) + at(li));
                     }
                 }
             }
-            if (t < e.isList.size()) bad("element '" + e.name + "' #" + std::to_string(i) + ": bad list count in " + quoted(lines[li]));
+            if (t < e.isList.size())
+                bad("element '" + e.name + "' #" + std::to_string(i) + ": bad list count in " + quoted(lines[li]) + at(li));
         }
     }
 }
