@@ -16,4 +16,5 @@ echo
 cp build/quickstart/box.vdb data/scenes/box.vdb
 ./build/tools/sdfcloth/sdfcloth simulate data/scenes/drape-box-vdb.json -o build/quickstart/drape-box --overwrite
 echo
-/usr/bin/python3 tools/plot/render_run.py build/quickstart/drape-box --title "sdfcloth quick start: drape-box-vdb.json"
+PYTHONPATH=build/python /usr/bin/python3 tools/plot/render_run.py build/quickstart/drape-box --scene data/scenes/drape-box-vdb.json \
+  --title "sdfcloth quick start: drape-box-vdb.json"

@@ -27,6 +27,14 @@ x, t = r.read_ply('frame.10000.ply'); assert x.shape == (441, 3) and t.shape == 
 assert abs(x[:, 1].max() - 2.0) < 1e-6, x[:, 1].max()\" && \
 '${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' . && test -s run.png")
   set_tests_properties(tools.render_run_ply PROPERTIES LABELS unit TIMEOUT 120)
+  # --scene draws the colliders: the analytic shapes' surfaces land where they are (a sphere of
+  # radius 0.3 at (0, 0.5, 0): every drawn point 0.3 m from its centre, to a lattice cell).
+  add_test(NAME tools.render_run_colliders
+    COMMAND bash -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/render-col' && '$<TARGET_FILE:sdfcloth_cli>' simulate '${PROJECT_SOURCE_DIR}/data/scenes/drape-sphere.json' -o '${CMAKE_CURRENT_BINARY_DIR}/render-col' --frames 4 --quiet && '${SDFCLOTH_DEBIAN_PYTHON}' '${PROJECT_SOURCE_DIR}/tools/plot/render_run.py' '${CMAKE_CURRENT_BINARY_DIR}/render-col' --scene '${PROJECT_SOURCE_DIR}/data/scenes/drape-sphere.json' && test -s '${CMAKE_CURRENT_BINARY_DIR}/render-col/run.png' && '${SDFCLOTH_DEBIAN_PYTHON}' -c \"import sys, numpy as np; sys.path.insert(0, '${PROJECT_SOURCE_DIR}/tools/plot'); import render_run as r; \
+cols = dict(r.collider_points('${PROJECT_SOURCE_DIR}/data/scenes/drape-sphere.json', np.array([-1.0, -0.5, -1.0]), np.array([1.0, 1.5, 1.0]))); \
+print(sorted(cols)); s = [p for k, p in cols.items() if k.endswith('sphere')][0]; d = np.linalg.norm(s - [0, 0.5, 0], axis=1); \
+assert len(s) > 100 and abs(d - 0.3).max() < 2.0 / 47 * 3 ** 0.5, (len(s), abs(d - 0.3).max())\"")
+  set_tests_properties(tools.render_run_colliders PROPERTIES LABELS unit TIMEOUT 120)
 endif()
 sdfcloth_add_test(test_sdfcloth_compare test_sdfcloth_compare.cpp)
 target_compile_definitions(test_sdfcloth_compare PRIVATE SDFCLOTH_EXE="$<TARGET_FILE:sdfcloth_cli>")
