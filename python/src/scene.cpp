@@ -4,6 +4,8 @@
 #include "bindings.h"
 #include "scene_object.h"
 
+#include <filesystem>
+
 #include <sdfcloth/util/errors.h>
 
 #include <pybind11/stl.h>
@@ -45,7 +47,7 @@ void bindScene(py::module_& m)
             [](py::object path) {
                 auto s = std::make_shared<PyScene>();
                 s->desc = loadScene(fspath(path));
-                s->filePath = fspath(path);
+                s->filePath = std::filesystem::absolute(fspath(path)).lexically_normal().string();
                 s->fileFrames = s->desc.frames;
                 s->fileFormat = s->desc.output.format;
                 return s;

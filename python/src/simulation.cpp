@@ -69,6 +69,9 @@ public:
             if (frame() != 0)
                 throw sdfcloth::ValueError("Simulation.run: output: a run folder starts at frame 0; this simulation is at frame " +
                                            std::to_string(frame()));
+            if (n > mScene.frames - frame())
+                throw sdfcloth::ValueError("Simulation.run: frames: " + std::to_string(n) + " steps past the scene's last frame (" +
+                                           std::to_string(mScene.frames) + "): a run folder ends there; set scene.frames for a longer run");
             const std::vector<std::string> old = RunFolder::runFiles(dir);
             if (!old.empty() && !overwrite)
                 throw sdfcloth::IoError(dir + ": holds an earlier run (" + old.front() +
@@ -91,10 +94,21 @@ public:
         bool stopped = false;
         try {
             for (int k = 0; k < n; ++k) {
-                step();
                 if (folder) {
+                    // As the CLI's loop: a frame that is not finite is recorded (metrics.csv,
+                    // jitter.csv) and refused by the folder itself, which writes no frame file
+                    // or checkpoint of it; the last checkpoint stays the last good frame.
                     py::gil_scoped_release nogil;
-                    folder->record();
+                    auto limit = threadLimit();
+                    mMetrics.push_back(mRun->step());
+                    try {
+                        folder->record();
+                    } catch (...) {
+                        folder.reset(); // nothing more to write: not an interruption
+                        throw;
+                    }
+                } else {
+                    step();
                 }
                 ++done;
                 if (PyErr_CheckSignals() != 0) throw py::error_already_set();
@@ -107,7 +121,8 @@ public:
                 }
             }
         } catch (...) {
-            // Stopped by an error or Ctrl-C: what was done stays readable (and resumable).
+            // Stopped by Ctrl-C or the callback's error: the frames done stay, with a
+            // checkpoint of the last (resumable).
             if (folder) folder->interrupt();
             throw;
         }

@@ -193,3 +193,19 @@ def test_run_into_a_folder_writes_the_clis_folder_and_the_cli_resumes_it(source_
     # A folder starts at frame 0.
     with pytest.raises(ValueError, match="starts at frame 0"):
         again.run(1, output=tmp_path / "late")
+
+
+def test_a_run_folder_keeps_no_frame_that_is_not_finite(tmp_path):
+    # A kinematic pin thrown to 3e38 m: frame 1 is not finite. The folder gets metrics.csv
+    # (frames 0 and 1) and frame 0's file, not frame 1's, as `sdfcloth simulate` leaves it.
+    scene = sdfcloth.Scene.from_dict({"frames": 10, "cloth": {"rectangle": {"columns": 5, "rows": 5}},
+                                      "effects": {"stretch": {}, "kinematic_pins": [{"vertices": [0], "keys": [
+                                          {"time": 0}, {"time": 0.02, "translate": [3e38, 3e38, 0]}]}]}})
+    out = tmp_path / "blowup"
+    with pytest.raises(ValueError, match="not finite"):
+        sdfcloth.Simulation(scene).run(output=out)
+    assert sorted(p.name for p in out.glob("frame.*")) == ["frame.0000.obj"]
+    assert len((out / "metrics.csv").read_text().strip().splitlines()) == 3  # header, frames 0 and 1
+    # A run folder ends at scene.frames.
+    with pytest.raises(ValueError, match="past the scene's last frame"):
+        sdfcloth.Simulation(scene).run(11, output=tmp_path / "long")

@@ -265,6 +265,14 @@ TEST(ContactDetector, AVertexHeldClearIsSampledAgainPastItsAllowanceAndMissesNoC
         fresh.detect(m, plane, x.data(), f);
         EXPECT_EQ(f.stats.vertexContacts, 4u);
         EXPECT_TRUE(sameBits(b, f));
+        // A vertex sampled at infinity (a blown-up step) holds nothing: back in the shell, its
+        // contact is found again.
+        std::vector<Vec3f> far = x;
+        far[0].y = INFINITY;
+        d.detect(m, plane, far.data(), b);
+        d.detect(m, plane, x.data(), b);
+        EXPECT_EQ(b.stats.verticesHeld, 0u);
+        EXPECT_TRUE(sameBits(b, f));
         // Without culling, no vertex is held.
         s.culling = false;
         ContactDetector off(m, s);

@@ -51,8 +51,12 @@ TEST(WedgeAxis, ValuesAreJsonOrTextAndBracketsKeepTheirCommas)
     ASSERT_EQ(c.values.size(), 3u);
     EXPECT_EQ(c.values[1], Json(1e-3));
     EXPECT_EQ(c.values[2], Json("a,b"));
+    // Spaces around a value are not part of it.
+    const WedgeAxis d = parseWedgeAxis("effects.colliders[0].response=pbd, split");
+    EXPECT_EQ(d.values[1], Json("split"));
     for (const char* bad : {"material.friction", "material.friction=", "material.friction=0.1,,0.2", "=1",
-                            "material..friction=1", "colliders[x].friction=1", "material.friction=1,1"}) {
+                            "material..friction=1", "colliders[x].friction=1", "material.friction=1,1",
+                            "material.friction=1, 1", "effects.wind.velocity=1],2"}) {
         try {
             parseWedgeAxis(bad);
             ADD_FAILURE() << "accepted " << bad;

@@ -566,19 +566,21 @@ TEST(SdfclothCli, AWedgeRunFromItsManifestGivesTheFramesOfItsScenesRunByHand)
     };
     writeFile(dir + "/scene.json", withFriction("0.3"));
     const std::vector<std::string> values{"0", "0.4", "0.9"};
-    const auto w = runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0,0.4,0.9", "-o",
-                               dir + "/w", "--command", kExe, "--simulate-flags", "-q --threads 1"});
+    // (A folder name with a space and a quote: the manifest's lines are shell-quoted.)
+    const std::string wd = dir + "/w it's";
+    const auto w = runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0, 0.4,0.9", "-o",
+                               wd, "--command", kExe, "--simulate-flags", "-q --threads 1"});
     ASSERT_EQ(w.exitCode, 0) << w.err;
-    const std::string manifest = dir + "/w/manifest.txt";
+    const std::string manifest = wd + "/manifest.txt";
     ASSERT_EQ(test::lines(test::readFile(manifest)).size(), 3u);
-    const auto x = runCommand({"/bin/sh", "-c", "cd / && xargs -P 2 -I{} sh -c '{}' < '" + manifest + "'"});
+    const auto x = runCommand({"/bin/sh", "-c", "cd / && xargs -d '\\n' -P 2 -I{} sh -c '{}' < \"" + manifest + "\""});
     ASSERT_EQ(x.exitCode, 0) << x.err;
     for (std::size_t i = 0; i < values.size(); ++i) {
         const std::string hand = dir + "/hand" + std::to_string(i);
         writeFile(hand + ".json", withFriction(values[i]));
         const auto r = runCommand({kExe, "simulate", hand + ".json", "-o", hand, "-q", "--threads", "1"});
         ASSERT_EQ(r.exitCode, 0) << r.err;
-        const std::string wedge = dir + "/w/wedge.000" + std::to_string(i);
+        const std::string wedge = wd + "/wedge.000" + std::to_string(i);
         const std::set<std::string> names = filesIn(hand);
         EXPECT_EQ(filesIn(wedge), names);
         EXPECT_TRUE(names.count("frame.0020.obj"));
@@ -592,8 +594,8 @@ TEST(SdfclothCli, AWedgeRunFromItsManifestGivesTheFramesOfItsScenesRunByHand)
     // The frictions differ where the cloth slides off the sphere: three different runs.
     EXPECT_FALSE(test::readFile(dir + "/hand0/frame.0020.obj") == test::readFile(dir + "/hand2/frame.0020.obj"));
     // Again into the same folder: refused (exit 1) unless --overwrite; a bad --vary is usage (2).
-    EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0", "-o", dir + "/w", "-q"}).exitCode, 1);
-    EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0", "-o", dir + "/w", "-q",
+    EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0", "-o", wd, "-q"}).exitCode, 1);
+    EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction=0", "-o", wd, "-q",
                           "--overwrite"}).exitCode, 0);
     EXPECT_EQ(test::lines(test::readFile(manifest)).size(), 1u);
     EXPECT_EQ(runCommand({kExe, "wedge", dir + "/scene.json", "--vary", "material.friction", "-o", dir + "/w2"}).exitCode, 2);

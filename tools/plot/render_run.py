@@ -7,7 +7,7 @@ and the energies and peak speed per frame from metrics.csv.
 usage: render_run.py OUTDIR [-o picture.png] [--title TEXT] [--scene scene.json]
 
 Uses only Debian's python3-matplotlib and python3-numpy (no network, no PyPI); a .vdb collider
-is drawn with the sdfcloth module if it imports (PYTHONPATH=build/python), else as its box.
+is drawn with the sdfcloth module if it imports (PYTHONPATH=build/python), else not at all.
 """
 import argparse
 import csv

@@ -406,7 +406,7 @@ int main(int argc, char** argv)
                 std::printf("sdfcloth wedge: %zu scenes in %s\n", f.scenes.size(), wedgeOut.c_str());
                 std::printf("  manifest  %s (one simulate command per line)\n", f.manifest.c_str());
                 std::printf("  values    %s\n", f.csv.c_str());
-                std::printf("  run them  xargs -P 2 -I{} sh -c '{}' < %s\n", f.manifest.c_str());
+                std::printf("  run them  xargs -d '\\n' -P 2 -I{} sh -c '{}' < '%s'\n", f.manifest.c_str());
             }
             return cli::kExitOk;
         });

@@ -46,6 +46,9 @@ constexpr float kClearGrowthOfRadius = 0.25f;
 constexpr std::uint8_t kClearRetry = 8;
 /// A margin over the round-off of the corners' distances.
 constexpr float kNearShare = 0.99f;
+/// A vertex hold's gap is taken less this times the magnitudes of the sample's position and
+/// phi (8 float ulps): the round-off of a sampled phi.
+constexpr float kHoldRoundOff = 1e-6f;
 // mClearState, low 4 bits: 0 try a grown box, 1 holds one, 2 + k wait k more detections; high
 // bits: how many more times the box test is skipped (kBoxRetry after it failed).
 enum : std::uint8_t { kClearNone = 0, kClearHeld = 1, kClearWait = 2 };
@@ -413,8 +416,11 @@ void ContactDetector::detect(const ClothModel& model, const Sdf& sdf, const Vec3
                 const float phi = reader ? reader->wsValueAndGradient(x[i], &g) : sdf.wsValueAndGradient(x[i], &g);
                 mVertexPhi[i] = phi;
                 mVertexGrad[i] = g;
-                const float allow = allowScale * (phi - limit);
-                if (allow > 0.f) {
+                // Less the sample's own round-off (a float phi is a few ulps of the position's
+                // and phi's magnitudes off): a held vertex stays above the shell as sampled.
+                const float pad = kHoldRoundOff * (std::fabs(x[i].x) + std::fabs(x[i].y) + std::fabs(x[i].z) + std::fabs(phi));
+                const float allow = allowScale * (phi - limit - pad);
+                if (allow > 0.f && std::isfinite(allow * allow)) {
                     mVertexRef[i] = x[i];
                     mVertexAllowSq[i] = allow * allow;
                 } else {

@@ -135,7 +135,7 @@ WedgeAxis parseWedgeAxis(const std::string& arg)
         }
         if (c == '"') quoted = true;
         else if (c == '[' || c == '{') ++depth;
-        else if (c == ']' || c == '}') --depth;
+        else if ((c == ']' || c == '}') && --depth < 0) throw ValueError(what + ": an unmatched '" + std::string(1, c) + "'");
         if (c == ',' && depth == 0) {
             parts.push_back(cur);
             cur.clear();
@@ -144,7 +144,9 @@ WedgeAxis parseWedgeAxis(const std::string& arg)
         cur += c;
     }
     parts.push_back(cur);
-    for (const std::string& p : parts) {
+    for (std::string& p : parts) {
+        const std::size_t b = p.find_first_not_of(" \t"), e = p.find_last_not_of(" \t");
+        p = b == std::string::npos ? std::string() : p.substr(b, e - b + 1); // "pbd, split": two words
         if (p.empty()) throw ValueError(what + ": an empty value (values are separated by single commas)");
         Json v = Json::parse(p, nullptr, /*allow_exceptions=*/false);
         if (v.is_discarded()) v = p; // not JSON: the text itself (pbd, split)

@@ -201,9 +201,10 @@ inline Correction4 isometricBendingCorrection(const std::array<Vec3f, 4>& xf, co
     const float at = !(compliance > 0.f) ? 0.f : !(h > 0.f) ? INFINITY : compliance / (h * h);
     const float denom = v2 * wk2 + at;
     const float dLambda = -0.5f * v2 / denom; // -C / denom
-    // One test for every output: finite and positive denom, finite v (a NaN fails both sides).
+    // Finite, positive denom (an infinite one: infinitely soft, or an infinite weight) and
+    // finite v (a NaN fails every test); then every output is finite but for an overflow.
     const float reach = std::fabs(dLambda) * (std::fabs(vx) + std::fabs(vy) + std::fabs(vz));
-    if (!(denom > 0.f) || !(reach < 1e30f)) return Correction4{};
+    if (!(denom > 0.f) || !(denom < INFINITY) || !(reach < 1e30f)) return Correction4{};
     Correction4 out;
     for (int i = 0; i < 4; ++i) {
         const float f = w[i] * k[i] * dLambda;
