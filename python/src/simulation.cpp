@@ -19,6 +19,7 @@
 #include <tbb/global_control.h>
 
 #include <array>
+#include <exception>
 #include <filesystem>
 #include <cstring>
 #include <limits>
@@ -91,46 +92,43 @@ public:
             folder.emplace(*mRun, dir, origin);
         }
         int done = 0;
-        bool stopped = false;
-        try {
+        // Python's own checks after each frame: Ctrl-C, then callback(sim); false stops.
+        const auto pythonSaysStop = [&]() -> bool {
+            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+            if (callback.is_none()) return false;
+            py::object r = callback(self);
+            return !r.is_none() && !py::bool_(r);
+        };
+        if (!folder) {
             for (int k = 0; k < n; ++k) {
-                if (folder) {
-                    // As the CLI's loop: a frame that is not finite is recorded (metrics.csv,
-                    // jitter.csv) and refused by the folder itself, which writes no frame file
-                    // or checkpoint of it; the last checkpoint stays the last good frame.
-                    py::gil_scoped_release nogil;
-                    auto limit = threadLimit();
-                    mMetrics.push_back(mRun->step());
-                    try {
-                        folder->record();
-                    } catch (...) {
-                        folder.reset(); // nothing more to write: not an interruption
-                        throw;
-                    }
-                } else {
-                    step();
-                }
+                step();
                 ++done;
-                if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-                if (!callback.is_none()) {
-                    py::object r = callback(self);
-                    if (!r.is_none() && !py::bool_(r)) {
-                        stopped = true;
-                        break;
-                    }
-                }
+                if (pythonSaysStop()) break;
             }
-        } catch (...) {
-            // Stopped by Ctrl-C or the callback's error: the frames done stay, with a
-            // checkpoint of the last (resumable).
-            if (folder) folder->interrupt();
-            throw;
+            return done;
         }
-        if (folder) {
+        // The CLI's frame loop (runToEnd): the folder records each frame, refuses one that is
+        // not finite (no frame file or checkpoint of it), checkpoints the last frame when the
+        // run stops early and finishes it at scene.frames. An error of Python's own stops it
+        // as an interruption, then is raised again.
+        std::exception_ptr pythonError;
+        {
             py::gil_scoped_release nogil;
-            if (!stopped && frame() >= mScene.frames) folder->finish();
-            else folder->interrupt();
+            auto limit = threadLimit();
+            runToEnd(*mRun, *folder, [&](std::string_view, float) {
+                mMetrics.push_back(mRun->last());
+                ++done;
+                py::gil_scoped_acquire gil;
+                try {
+                    if (pythonSaysStop()) return false;
+                } catch (...) {
+                    pythonError = std::current_exception();
+                    return false;
+                }
+                return done < n || frame() >= mScene.frames;
+            });
         }
+        if (pythonError) std::rethrow_exception(pythonError);
         return done;
     }
 

@@ -194,6 +194,20 @@ def test_run_into_a_folder_writes_the_clis_folder_and_the_cli_resumes_it(source_
     with pytest.raises(ValueError, match="starts at frame 0"):
         again.run(1, output=tmp_path / "late")
 
+    # A callback's error stops the run as an interruption (a checkpoint of its last frame), is
+    # raised, and the CLI finishes the folder as if nothing had happened.
+    def fail_at_3(s):
+        if s.frame == 3:
+            raise RuntimeError("stop here")
+
+    broken = tmp_path / "broken"
+    with pytest.raises(RuntimeError, match="stop here"):
+        sdfcloth.Simulation(scene).run(callback=fail_at_3, output=broken)
+    subprocess.run([str(sdfcloth_cli), "simulate", "--resume", str(broken), "-q"], check=True)
+    for name in names:
+        if name.startswith("frame.") or name == "jitter.csv":
+            assert (cli_out / name).read_bytes() == (broken / name).read_bytes(), name
+
 
 def test_a_run_folder_keeps_no_frame_that_is_not_finite(tmp_path):
     # A kinematic pin thrown to 3e38 m: frame 1 is not finite. The folder gets metrics.csv
