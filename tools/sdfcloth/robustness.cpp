@@ -17,6 +17,7 @@
 #include <sdfcloth/sim/metrics.h>
 #include <sdfcloth/sim/penetration.h>
 #include <sdfcloth/util/atomic_file.h>
+#include <sdfcloth/util/csv.h>
 #include <sdfcloth/util/errors.h>
 
 #include <algorithm>
@@ -699,13 +700,6 @@ std::string mdEscape(std::string s)
 {
     for (std::size_t i = 0; (i = s.find('|', i)) != std::string::npos; i += 2) s.replace(i, 1, "\\|");
     return s;
-}
-
-std::string csvField(std::string s)
-{
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    for (std::size_t i = 0; (i = s.find('"', i)) != std::string::npos; i += 2) s.insert(i, "\"");
-    return "\"" + s + "\"";
 }
 
 std::string opt(const std::optional<double>& v, double scale, const char* f)

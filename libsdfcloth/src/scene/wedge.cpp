@@ -1,6 +1,7 @@
 #include <sdfcloth/scene/scene.h>
 #include <sdfcloth/scene/wedge.h>
 #include <sdfcloth/util/atomic_file.h>
+#include <sdfcloth/util/csv.h>
 #include <sdfcloth/util/errors.h>
 
 #include <cctype>
@@ -81,14 +82,6 @@ std::string shellQuote(const std::string& s)
     std::string q = "'";
     for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
     return q + "'";
-}
-
-std::string csvField(const std::string& s)
-{
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string q = "\"";
-    for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + "\"";
 }
 
 std::string wedgeName(std::size_t i)
